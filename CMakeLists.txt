@@ -1,0 +1,39 @@
+# fieldtune: a live response-surface optimisation service.
+cmake_minimum_required(VERSION 3.25)
+project(fieldtune VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(FIELDTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FIELDTUNE_BENCH "Build the benchmarks in tests/bench" ON)
+
+# Warnings as an INTERFACE target (cpp-best-practices cmake_template).
+add_library(fieldtune_warnings INTERFACE)
+target_compile_options(fieldtune_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+
+add_library(fieldtune_sanitizers INTERFACE)
+if(FIELDTUNE_SANITIZE)
+  target_compile_options(fieldtune_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(fieldtune_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+enable_testing()
+add_subdirectory(core)
+add_subdirectory(schema)
+add_subdirectory(server)
+add_subdirectory(tests)

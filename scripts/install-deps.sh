@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages fieldtune needs, only when some are missing.
+# Idempotent and quiet when everything is present. Run as root (or with sudo available).
+# Usage: scripts/install-deps.sh [build|test|bench|all]   (default: test)
+set -euo pipefail
+
+build_packages=(
+  g++ cmake make pkg-config git ca-certificates
+  libeigen3-dev libnlopt-cxx-dev libnlopt-dev libboost-math-dev
+  libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
+)
+test_packages=(
+  libgtest-dev libgmock-dev libbenchmark-dev python3 curl
+)
+bench_packages=(
+  python3-statsmodels python3-numpy wrk
+)
+
+want=("${build_packages[@]}")
+case "${1:-test}" in
+  build) ;;
+  test) want+=("${test_packages[@]}") ;;
+  bench|all) want+=("${test_packages[@]}" "${bench_packages[@]}") ;;
+  *) echo "install-deps: unknown set '$1' (build|test|bench|all)" >&2; exit 2 ;;
+esac
+
+missing=()
+for pkg in "${want[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

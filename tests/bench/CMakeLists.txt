@@ -1,0 +1,1 @@
+# tests/bench: Google Benchmark programs (built, run by 'make bench').

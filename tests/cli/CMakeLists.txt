@@ -1,0 +1,1 @@
+# tests/cli: tests that run the real fieldtune executable.
