@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/factor.h"
+#include "core/fitted_model.h"
 #include "core/status.h"
 #include "core/terms.h"
 
@@ -120,6 +121,7 @@ struct Analysis {
   std::vector<FitSummaryRow> fit_summary;
   std::vector<std::string> aliased;   // terms that could not be estimated (named, never silently dropped)
   std::vector<std::string> removed;   // terms removed by backward reduction, in removal order
+  FittedModel fitted;                 // for prediction, optimisation and suggestions
   std::vector<std::string> warnings;  // plain-language warnings (negative predicted R², LOF, adeq. precision < 4, ...)
 };
 
