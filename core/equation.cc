@@ -1,0 +1,157 @@
+// The coded equation as text and its exact expansion into natural units.
+#include "core/equation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace fieldtune {
+namespace {
+
+// Coded coefficients: at least 2 decimals and at least 3 significant digits (Design-Expert shows "+6.63").
+constexpr int kCodedMinDecimals = 2;
+constexpr int kCodedSignificant = 3;
+// Actual coefficients carry more digits: their terms cancel strongly, so 6 significant digits.
+constexpr int kActualSignificant = 6;
+constexpr int kMaxDecimals = 15;
+// Relative nudge so that a decimal tie (6.625 -> 6.63) rounds away from zero as a calculator does,
+// not to even as printf does with the exact binary value.
+constexpr double kTieNudge = 1e-12;
+
+int MagnitudeOf(double v) { return static_cast<int>(std::floor(std::log10(std::abs(v)))); }
+
+// "+6.63" / "-3.13": fixed notation with `decimals` decimals, ties away from zero, sign always shown.
+std::string FormatSigned(double v, int decimals) {
+  if (!std::isfinite(v)) return v != v ? "+nan" : (v > 0 ? "+inf" : "-inf");
+  const double p10 = std::pow(10.0, decimals);
+  double rounded = std::round(std::abs(v) * p10 * (1 + kTieNudge)) / p10;
+  const bool negative = v < 0 && rounded != 0;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%c%.*f", negative ? '-' : '+', decimals, rounded);
+  return buf;
+}
+
+std::string FormatWithDigits(double v, int significant, int min_decimals) {
+  int decimals = min_decimals;
+  if (v != 0 && std::isfinite(v)) decimals = std::max(min_decimals, significant - 1 - MagnitudeOf(v));
+  if (decimals > kMaxDecimals || (v != 0 && std::abs(v) >= 1e15)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%+.*e", significant - 1, v);
+    return buf;
+  }
+  return FormatSigned(v, decimals);
+}
+
+// "omega", "omega*theta", "omega^2*theta" from powers over factor keys.
+std::string NaturalName(const std::vector<int>& powers, const std::vector<Factor>& factors) {
+  std::string name;
+  for (size_t i = 0; i < powers.size(); ++i) {
+    if (powers[i] == 0) continue;
+    if (!name.empty()) name += '*';
+    name += factors[i].key;
+    if (powers[i] > 1) {
+      name += '^';
+      name += std::to_string(powers[i]);
+    }
+  }
+  return name.empty() ? "Intercept" : name;
+}
+
+double Binomial(int n, int r) {
+  double c = 1;
+  for (int i = 1; i <= r; ++i) c = c * (n - r + i) / i;
+  return c;
+}
+
+struct Monomial {
+  std::vector<int> powers;
+  double coefficient = 0;
+  bool in_model = false;  // the coded model has a term with these powers
+};
+
+int FindOrAdd(std::vector<Monomial>& poly, const std::vector<int>& powers) {
+  for (size_t i = 0; i < poly.size(); ++i) {
+    if (poly[i].powers == powers) return static_cast<int>(i);
+  }
+  poly.push_back({powers, 0.0, false});
+  return static_cast<int>(poly.size()) - 1;
+}
+
+// Adds estimate * prod_i ((x_i - m_i)/h_i)^p_i, expanded binomially per factor, to `poly`.
+void AddExpanded(const std::vector<int>& powers, double estimate, const std::vector<Factor>& factors,
+                 std::vector<Monomial>& poly) {
+  const size_t k = powers.size();
+  std::vector<int> q(k, 0);  // exponent of x_i taken from (alpha_i x_i + beta_i)^p_i
+  while (true) {
+    double c = estimate;
+    for (size_t i = 0; i < k; ++i) {
+      const double alpha = 1.0 / factors[i].HalfRange();
+      const double beta = -factors[i].Mid() / factors[i].HalfRange();
+      c *= Binomial(powers[i], q[i]) * std::pow(alpha, q[i]) * std::pow(beta, powers[i] - q[i]);
+    }
+    poly[FindOrAdd(poly, q)].coefficient += c;
+    size_t i = 0;
+    while (i < k && q[i] == powers[i]) q[i++] = 0;
+    if (i == k) break;
+    ++q[i];
+  }
+}
+
+}  // namespace
+
+Equation BuildEquation(const std::string& response, const std::vector<Factor>& factors, const std::vector<Term>& terms,
+                       const std::vector<double>& estimates) {
+  Equation eq;
+  const size_t n = std::min(terms.size(), estimates.size());
+  const size_t k = factors.size();
+  eq.coded = response + " =";
+  for (size_t t = 0; t < n; ++t) {
+    eq.coded += ' ';
+    eq.coded += FormatWithDigits(estimates[t], kCodedSignificant, kCodedMinDecimals);
+    if (!terms[t].IsIntercept()) {
+      eq.coded += '*';
+      eq.coded += terms[t].Name();
+    }
+  }
+
+  // Natural polynomial: intercept first, then the monomials of the coded terms in model order, then any
+  // lower-order monomial the expansion creates that the (non-hierarchical) model does not list.
+  std::vector<Monomial> poly;
+  poly.push_back({std::vector<int>(k, 0), 0.0, true});
+  for (size_t t = 0; t < n; ++t) {
+    if (terms[t].powers.size() != k) continue;
+    poly[FindOrAdd(poly, terms[t].powers)].in_model = true;
+  }
+  const size_t listed = poly.size();
+  for (size_t t = 0; t < n; ++t) {
+    if (terms[t].powers.size() != k) continue;
+    AddExpanded(terms[t].powers, estimates[t], factors, poly);
+  }
+  std::vector<Monomial> extra(poly.begin() + static_cast<long>(listed), poly.end());
+  poly.resize(listed);
+  std::stable_sort(extra.begin(), extra.end(), [](const Monomial& a, const Monomial& b) {
+    int da = 0, db = 0;
+    for (int p : a.powers) da += p;
+    for (int p : b.powers) db += p;
+    return da != db ? da < db : a.powers > b.powers;
+  });
+  for (const Monomial& m : extra) {
+    if (m.coefficient != 0) poly.push_back(m);
+  }
+
+  eq.actual = response + " =";
+  for (const Monomial& m : poly) {
+    const std::string name = NaturalName(m.powers, factors);
+    eq.actual_terms.push_back(name);
+    eq.actual_coefficients.push_back(m.coefficient);
+    eq.actual += ' ';
+    eq.actual += FormatWithDigits(m.coefficient, kActualSignificant, 0);
+    if (name != "Intercept") {
+      eq.actual += '*';
+      eq.actual += name;
+    }
+  }
+  return eq;
+}
+
+}  // namespace fieldtune
