@@ -8,6 +8,7 @@ foreach(test_source ${FIELDTUNE_UNIT_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
   target_link_libraries(${test_name} PRIVATE fieldtune_server fieldtune_warnings GTest::gtest_main)
+  target_link_libraries(${test_name} PRIVATE Eigen3::Eigen)  # tests may build reference matrices with Eigen
   target_compile_definitions(${test_name} PRIVATE FIELDTUNE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   gtest_discover_tests(${test_name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endforeach()
