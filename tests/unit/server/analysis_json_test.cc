@@ -7,39 +7,22 @@
 #include <limits>
 #include <string>
 
+#include "tests/unit/server/seed_analysis_fixture.h"
+
 namespace fieldtune {
 namespace {
 
 constexpr double kExact = 0.0;  // JSON numbers are written with round-trip precision
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// An Analysis filled by hand with numbers printed in the seed paper (shared seed README): the model row, the A row,
-// the residual and total rows of its ANOVA, the intercept and A coefficient, R^2, and the contribution rates.
+// The seed paper's printed numbers plus the parts the paper does not print, set to recognisable values.
 Analysis SeedLikeAnalysis() {
-  Analysis a;
-  a.response = "success";
-  a.model = "quadratic";
-  a.n = 17;
-  a.terms = {"Intercept", "A"};
-  a.fitted.factors = {{"omega", "omega", "rad/s", 2.62, 3.39}};
-  a.coefficients = {{"Intercept", 40.80, 3.196, 12.77, 0.0, 33.24, 48.36, kNaN},
-                    {"A", 6.625, 2.527, 2.62, 0.0343, 0.65, 12.60, 1.0}};
-  a.anova = {{"model", 2698.45, 9, 299.83, 5.87, 0.0146},
-             {"A", 351.12, 1, 351.12, 6.87, 0.0343},
-             {"residual", 357.55, 7, 51.08, kNaN, kNaN},
-             {"total", 3056.00, 16, kNaN, kNaN, kNaN}};
-  a.fit = {7.15, 51.0, 14.0, 0.883, 0.733, -0.21, kInf, 8.0};
-  a.equation.coded = "success = +40.80 +6.63*A";
-  a.equation.actual = "success = +1.0 +2.0*omega";
-  a.contribution = {{"omega", 2.41, 1}, {"lM", 2.39, 2}, {"theta", 1.94, 3}};
-  a.canonical.available = true;
-  a.canonical.stationary_coded = {0.1};
-  a.canonical.stationary_actual = {3.0435};
-  a.canonical.predicted = 40.0;
-  a.canonical.eigenvalues = {13.875, 10.484, -2.684};  // the seed model's eigenvalues (issue 2, "Must show")
-  a.canonical.eigenvectors = {{1.0}};
-  a.canonical.nature = "saddle";
+  Analysis a = testing::SeedAnalysisAsPrinted();
+  a.coefficients[0].std_error = 3.196;  // sqrt(MS_residual / 5 centre points) = sqrt(51.08 / 5)
+  a.fit.press = kInf;                   // PRESS undefined (a leverage of 1): written as null
+  a.canonical.stationary_coded = {0.1, 0.2, 0.3};
+  a.canonical.stationary_actual = {3.0435, 158.0, 51.7};
+  a.canonical.eigenvectors = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}};
   a.canonical.inside_region = true;
   a.diagnostics = {{1, 58, 60, -2, 0.625, -0.45, -0.42, 0.03, -0.5}};
   a.fit_summary = {{"quadratic", 1025.6, 3, 6.7, 0.018, 216.75, 3, 2.05, 0.2492, 0.883, 0.733, -0.21, 3700, false,
@@ -85,8 +68,11 @@ TEST(AnalysisJsonTest, CarriesTheSeedNumbers) {
   EXPECT_EQ(j["anova"][0]["df"], 9);
   EXPECT_NEAR(j["fit"]["r2"].get<double>(), 0.883, kExact);
   EXPECT_NEAR(j["contribution"][0]["k"].get<double>(), 2.41, kExact);
-  EXPECT_EQ(j["contribution"][2]["factor"], "theta");
-  EXPECT_EQ(j["contribution"][2]["rank"], 3);
+  EXPECT_EQ(j["contribution"][1]["factor"], "theta");
+  EXPECT_EQ(j["contribution"][1]["rank"], 3);
+  EXPECT_EQ(j["anova"].size(), 14u);
+  EXPECT_EQ(j["anova"][11]["source"], "lack_of_fit");
+  EXPECT_NEAR(j["anova"][11]["p"].get<double>(), 0.2492, kExact);
   EXPECT_NEAR(j["canonical"]["eigenvalues"][2].get<double>(), -2.684, kExact);
   EXPECT_EQ(j["canonical"]["nature"], "saddle");
   EXPECT_EQ(j["factors"][0]["letter"], "A");
@@ -102,8 +88,8 @@ TEST(AnalysisJsonTest, CarriesTheSeedNumbers) {
 TEST(AnalysisJsonTest, NonFiniteNumbersBecomeNull) {
   nlohmann::json j = AnalysisToJson(SeedLikeAnalysis());
   EXPECT_TRUE(j["coefficients"][0]["vif"].is_null()) << "intercept VIF is NaN";
-  EXPECT_TRUE(j["anova"][2]["f"].is_null());
-  EXPECT_TRUE(j["anova"][3]["ms"].is_null());
+  EXPECT_TRUE(j["anova"][10]["f"].is_null()) << "residual row is not tested";
+  EXPECT_TRUE(j["anova"][13]["ms"].is_null()) << "total row has no mean square";
   EXPECT_TRUE(j["fit"]["press"].is_null()) << "infinite PRESS (a leverage of 1)";
   EXPECT_TRUE(JsonNumber(-kInf).is_null());
   EXPECT_NEAR(JsonNumber(-0.21).get<double>(), -0.21, kExact);
