@@ -4,7 +4,7 @@ list(FILTER FIELDTUNE_SERVER_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
 add_library(fieldtune_server STATIC ${FIELDTUNE_SERVER_SOURCES})
 target_include_directories(fieldtune_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fieldtune_server
-  PUBLIC fieldtune_core nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads
+  PUBLIC fieldtune_core fieldtune_schema nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads PkgConfig::HTTPLIB
   PRIVATE fieldtune_warnings)
 
 add_executable(fieldtune main.cc)

@@ -1,0 +1,208 @@
+// The SQLite store: the only code with SQL. Reads use a pool of read connections (WAL: they never wait for the
+// writer); every write is queued to one writer thread that commits concurrent submissions together (group commit)
+// and returns to each caller only after its commit. Thread-safe.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/factor.h"
+#include "core/status.h"
+#include "server/sha256.h"
+
+struct sqlite3;
+
+namespace fieldtune {
+
+struct ResponseDef {
+  std::string key, label, unit;
+  std::string goal = "none";  // maximize, minimize, target, in_range, none
+  std::optional<double> lower, upper, target;
+  double weight = 1.0;
+  int importance = 3;
+  std::optional<double> min_value, max_value;  // physical bounds
+};
+
+struct Study {
+  std::int64_t id = 0;
+  std::string name, notes;
+  bool archived = false;
+  std::string model_order = "quadratic";
+  std::vector<Factor> factors;
+  std::vector<ResponseDef> responses;
+  std::string design_type;  // "box_behnken", "custom", ...
+  std::string design_spec;  // the design request as JSON text
+  std::string created_at, updated_at;
+};
+
+struct PlannedRun {
+  std::int64_t id = 0;
+  int std_order = 0, run_order = 0, block = 1;
+  std::vector<double> settings;  // natural values in factor order
+  std::string status;            // "pending", "done", "excluded" (filled by ListRuns)
+  std::vector<std::int64_t> trial_ids;
+};
+
+struct NewStudy {
+  std::string name, notes, model_order = "quadratic";
+  std::vector<Factor> factors;
+  std::vector<ResponseDef> responses;
+  std::string design_type, design_spec;
+  std::vector<PlannedRun> runs;  // id and status ignored
+};
+
+struct StudyPatch {
+  std::optional<std::string> name, notes;
+  std::optional<bool> archived;
+};
+
+// A response observation: a number, or successes out of attempts (value = 100 * successes / attempts, percent).
+struct ResponseValue {
+  double value = 0;
+  std::optional<std::int64_t> successes, attempts;
+};
+
+struct TrialData {
+  std::optional<std::int64_t> run_id;
+  std::vector<double> settings;                  // natural values in factor order
+  std::map<std::string, ResponseValue> responses;  // by response key
+  bool outside = false;                          // settings outside the design region (accepted on request)
+  std::string operator_name, notes;
+};
+
+// The current state of a trial: its original row folded with its corrections and exclusions.
+struct Trial {
+  std::int64_t id = 0;  // id of the original row; stable
+  std::int64_t study_id = 0;
+  int version = 1;      // 1 + the number of rows pointing at it
+  std::int64_t cursor = 0;  // id of the latest row about this trial (for ?after=)
+  TrialData data;
+  bool excluded = false;
+  std::string exclusion_reason, correction_reason;
+  std::string client_id, created_by, created_at, updated_at;
+};
+
+struct NewTrial {
+  TrialData data;
+  std::string client_id;  // empty: no idempotency
+};
+
+struct TrialWrite {
+  Trial trial;
+  bool replay = false;  // an earlier trial with the same client_id was returned instead
+};
+
+struct TokenRecord {
+  std::int64_t id = 0;
+  std::string name, role, created_at;
+  Sha256Digest hash{};
+};
+
+struct AuditEntry {
+  std::int64_t id = 0;
+  std::string at, actor, action, detail;
+  std::optional<std::int64_t> study_id;
+};
+
+// What one committed write changed; given to the commit listener on the writer thread, before the callers return.
+struct Change {
+  std::int64_t study_id = 0;
+  std::optional<Study> study;  // set when the study itself was created or changed
+  std::vector<Trial> trials;   // new states of the trials written
+};
+
+struct StoreStats {
+  std::uint64_t commits = 0, writes = 0, trials_written = 0;
+};
+
+class Store {
+ public:
+  struct Options {
+    int busy_timeout_ms = 5000;
+    int max_batch = 256;
+    int read_connections = 8;
+  };
+  using CommitListener = std::function<void(const std::vector<Change>&)>;
+
+  // Opens (creating) the database at `path` (":memory:" not supported: readers need the file), applies the
+  // migrations, sets WAL, synchronous=FULL, foreign keys and the busy timeout, and starts the writer thread.
+  static StatusOr<std::unique_ptr<Store>> Open(const std::string& path, const Options& options);
+  ~Store();  // finishes every queued write, then closes
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // Called on the writer thread after each commit, before any caller of that batch returns. Set before writing.
+  void SetCommitListener(CommitListener listener);
+
+  // Reads. NotFound when the study does not exist.
+  StatusOr<std::vector<Study>> ListStudies();
+  StatusOr<Study> GetStudy(std::int64_t study_id);
+  StatusOr<std::vector<PlannedRun>> ListRuns(std::int64_t study_id);
+  // Trials whose latest row is after `after` (0: all), in id order; `*cursor` gets the latest row id of the study.
+  StatusOr<std::vector<Trial>> ListTrials(std::int64_t study_id, std::int64_t after, std::int64_t* cursor);
+  StatusOr<std::vector<TokenRecord>> ListTokens();
+  StatusOr<std::vector<AuditEntry>> ListAudit(std::int64_t after, int limit);
+
+  // Writes; each returns after its transaction committed (or failed, changing nothing).
+  StatusOr<Study> CreateStudy(const NewStudy& study, const std::string& actor);
+  StatusOr<Study> UpdateStudy(std::int64_t study_id, const StudyPatch& patch, const std::string& actor);
+  // All trials or none. A trial whose client_id is already stored returns the stored one (replay = true).
+  // NotFound for a missing study or run.
+  StatusOr<std::vector<TrialWrite>> AddTrials(std::int64_t study_id, const std::vector<NewTrial>& trials,
+                                              const std::string& actor);
+  // Exclude (true) or include (false) with a reason. NotFound when the trial is not in the study.
+  StatusOr<Trial> SetExcluded(std::int64_t study_id, std::int64_t trial_id, bool excluded, const std::string& reason,
+                              const std::string& actor);
+  // A correction: new settings and responses. Aborted when `expected_version` is not the current version.
+  StatusOr<Trial> CorrectTrial(std::int64_t study_id, std::int64_t trial_id, int expected_version,
+                               const TrialData& data, const std::string& reason, const std::string& actor);
+  // Stores a token (hash only). AlreadyExists when the same secret is stored.
+  StatusOr<TokenRecord> CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
+                                    const std::string& actor);
+
+  StoreStats Stats();
+
+ private:
+  struct Tx;
+  struct WriteOp {
+    std::function<Status(Tx&)> fn;
+    Status result;
+    bool done = false;
+  };
+  class ReadLease;
+
+  Store() = default;
+  Status Submit(std::function<Status(Tx&)> fn);
+  void WriterLoop();
+  sqlite3* AcquireReader();
+  void ReleaseReader(sqlite3* db);
+
+  std::string path_;
+  Options options_;
+  sqlite3* writer_db_ = nullptr;
+
+  std::mutex queue_mu_;
+  std::condition_variable queue_cv_;   // the writer waits for work
+  std::condition_variable done_cv_;    // callers wait for their op
+  std::deque<WriteOp*> queue_;
+  bool stopping_ = false;
+  StoreStats stats_;
+  CommitListener listener_;
+  std::thread writer_;
+
+  std::mutex readers_mu_;
+  std::condition_variable readers_cv_;
+  std::vector<sqlite3*> idle_readers_;
+  std::vector<sqlite3*> all_readers_;
+};
+
+}  // namespace fieldtune
