@@ -16,8 +16,9 @@ std::vector<std::vector<int>> BoxBehnkenGroups(int k) {
       return {{0, 1}, {2, 3}, {0, 3}, {1, 2}, {0, 2}, {1, 3}};
     case 5:
       return {{0, 1}, {0, 2}, {2, 3}, {3, 4}, {1, 4}, {0, 3}, {0, 4}, {1, 2}, {1, 3}, {2, 4}};
-    case 6:  // a balanced incomplete block design of 6 triples
-      return {{0, 1, 3}, {1, 2, 4}, {2, 3, 5}, {0, 3, 4}, {0, 4, 5}, {0, 2, 5}};
+    case 6:  // 6 triples covering every pair (x1x4, x2x5, x3x6 twice). An older rsm release had {1,5,6} for the
+             // fifth triple, which leaves x2x6 unestimable; Box & Behnken's table and later rsm have {2,5,6}.
+      return {{0, 1, 3}, {1, 2, 4}, {2, 3, 5}, {0, 3, 4}, {1, 4, 5}, {0, 2, 5}};
     case 7:  // the Fano plane: 7 triples, each pair of factors in exactly one
       return {{3, 4, 5}, {0, 5, 6}, {1, 4, 6}, {0, 1, 3}, {2, 3, 6}, {0, 2, 4}, {1, 2, 5}};
     default:
