@@ -1,0 +1,136 @@
+// Per-run diagnostics, PRESS, predicted R² and adequate precision from the distinct settings of a FitState.
+#include "core/diagnostics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+
+namespace fieldtune {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// A leverage within this of 1 makes the deleted residual undefined.
+constexpr double kUnitLeverageTolerance = 1e-9;
+// Design-Expert's thresholds for the model-quality warnings.
+constexpr double kMinAdequatePrecision = 4.0;
+constexpr double kMaxPredAdjGap = 0.2;
+
+struct SettingFit {
+  double predicted = 0;
+  double leverage = 0;
+};
+
+std::vector<SettingFit> FitSettings(const FitState& state, const LeastSquaresFit& fit) {
+  std::vector<SettingFit> out(state.settings().size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    const SettingStats& st = state.settings()[i];
+    if (st.count == 0) continue;
+    const std::vector<double> row = state.Row(st.coded, st.block);
+    out[i].predicted = FittedValue(fit, row);
+    out[i].leverage = Leverage(fit, row);
+  }
+  return out;
+}
+
+double PressFromSettings(const FitState& state, const std::vector<SettingFit>& sf) {
+  double press = 0;
+  for (size_t i = 0; i < sf.size(); ++i) {
+    const SettingStats& st = state.settings()[i];
+    if (st.count == 0) continue;
+    const double one_minus_h = 1.0 - sf[i].leverage;
+    if (one_minus_h < kUnitLeverageTolerance) return kNaN;
+    // Sum over the setting's runs of (y - yhat)^2 = m2 + count * (mean - yhat)^2.
+    const double d = st.mean - sf[i].predicted;
+    press += (st.m2 + st.count * d * d) / (one_minus_h * one_minus_h);
+  }
+  return press;
+}
+
+}  // namespace
+
+double Press(const FitState& state, const LeastSquaresFit& fit) {
+  return PressFromSettings(state, FitSettings(state, fit));
+}
+
+void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool per_run, Analysis* out) {
+  const std::vector<SettingFit> sf = FitSettings(state, eval.full);
+  const int n = state.n();
+  const int p = eval.full.rank();
+  const double mse = eval.mse;
+
+  FitStatistics& fit = out->fit;
+  fit.press = PressFromSettings(state, sf);
+  const double ss_adjusted = eval.base.sse;  // corrected total minus the block SS
+  fit.pred_r2 = std::isfinite(fit.press) && ss_adjusted > 0 ? 1.0 - fit.press / ss_adjusted : kNaN;
+  if (!std::isfinite(fit.press)) {
+    out->warnings.push_back("PRESS and predicted R² are undefined: some run has leverage 1 (the model passes "
+                            "exactly through it).");
+  } else {
+    if (fit.pred_r2 < 0) {
+      out->warnings.push_back("Predicted R² is negative: the overall mean predicts new runs better than this model.");
+    }
+    if (std::isfinite(fit.adj_r2) && std::fabs(fit.pred_r2 - fit.adj_r2) > kMaxPredAdjGap) {
+      out->warnings.push_back("Predicted R² and adjusted R² differ by more than 0.2: the model may be over-fitted "
+                              "or some runs are influential.");
+    }
+  }
+
+  // Adequate precision: range of the fitted values over the runs against their average prediction SE,
+  // sqrt(mean leverage * MSE) = sqrt(p MSE / n) with p the number of fitted parameters (blocks included).
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t i = 0; i < sf.size(); ++i) {
+    if (state.settings()[i].count == 0) continue;
+    lo = std::min(lo, sf[i].predicted);
+    hi = std::max(hi, sf[i].predicted);
+  }
+  fit.adeq_precision = mse > 0 ? (hi - lo) / std::sqrt(p * mse / n) : kNaN;
+  if (std::isfinite(fit.adeq_precision) && fit.adeq_precision < kMinAdequatePrecision) {
+    out->warnings.push_back("Adequate precision is below 4: the signal is too weak against the noise to navigate "
+                            "the design space.");
+  }
+
+  // Design points and their largest leverage under the block-averaged model (the quantity Predict reports).
+  std::set<std::vector<double>> points;
+  double max_leverage = 0;
+  const int nbc = state.num_block_columns();
+  for (const SettingStats& st : state.settings()) {
+    if (st.count == 0) continue;
+    if (!points.insert(st.coded).second) continue;
+    std::vector<double> row = state.Row(st.coded, 0);
+    for (int j = 1; j <= nbc; ++j) row[j] = 0.0;
+    max_leverage = std::max(max_leverage, Leverage(eval.full, row));
+  }
+  out->fitted.design_points.assign(points.begin(), points.end());
+  out->fitted.max_design_leverage = max_leverage;
+
+  out->diagnostics.clear();
+  if (!per_run) return;
+  out->diagnostics.reserve(n);
+  const int df_res = eval.df_residual;
+  for (const TrialRecord& t : state.trials()) {
+    const SettingFit& s = sf[t.setting];
+    RunDiagnostic d;
+    d.run = t.run;
+    d.actual = t.y;
+    d.predicted = s.predicted;
+    d.residual = t.y - s.predicted;
+    d.leverage = s.leverage;
+    const double one_minus_h = 1.0 - s.leverage;
+    if (one_minus_h < kUnitLeverageTolerance || !(mse > 0)) {
+      d.student_internal = d.student_external = d.cooks_distance = d.dffits = kNaN;
+    } else {
+      d.student_internal = d.residual / std::sqrt(mse * one_minus_h);
+      // Deleted variance s_(i)^2 = (SSE - e^2 / (1 - h)) / (df - 1).
+      const double s2_deleted =
+          df_res > 1 ? (eval.full.sse - d.residual * d.residual / one_minus_h) / (df_res - 1) : kNaN;
+      d.student_external = s2_deleted > 0 ? d.residual / std::sqrt(s2_deleted * one_minus_h) : kNaN;
+      d.cooks_distance = d.student_internal * d.student_internal * s.leverage / (p * one_minus_h);
+      d.dffits = d.student_external * std::sqrt(s.leverage / one_minus_h);
+    }
+    out->diagnostics.push_back(d);
+  }
+}
+
+}  // namespace fieldtune

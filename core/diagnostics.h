@@ -1,0 +1,20 @@
+// The statistics that need a pass over the runs: per-run diagnostics (leverage, studentized residuals, Cook's
+// distance, DFFITS), PRESS and predicted R², adequate precision, and the design points with their largest leverage.
+// Cost O(d p^2) for d distinct settings plus O(n). Pure functions; thread-safe for concurrent reads of the state.
+#pragma once
+
+#include "core/analysis.h"
+#include "core/anova.h"
+#include "core/fit_state.h"
+#include "core/least_squares.h"
+
+namespace fieldtune {
+
+// PRESS = sum (e_i / (1 - h_i))^2 of `fit` over the state's runs; NaN when some leverage is 1 (to round-off).
+double Press(const FitState& state, const LeastSquaresFit& fit);
+
+// Fills out->fit.press, pred_r2, adeq_precision, out->fitted.max_design_leverage and design_points, and
+// out->diagnostics when `per_run`; adds the warnings these raise. `eval` must come from EvaluateModel(state, ...).
+void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool per_run, Analysis* out);
+
+}  // namespace fieldtune

@@ -1,0 +1,42 @@
+// F and t distributions through Boost.Math, with NaN (never an exception) for undefined arguments.
+#include "core/distributions.h"
+
+#include <cmath>
+#include <limits>
+
+#include <boost/math/distributions/fisher_f.hpp>
+#include <boost/math/distributions/students_t.hpp>
+
+namespace fieldtune {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Boost reports domain errors by returning NaN under this policy instead of throwing.
+using NoThrowPolicy = boost::math::policies::policy<
+    boost::math::policies::domain_error<boost::math::policies::ignore_error>,
+    boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
+    boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
+
+}  // namespace
+
+double FUpperTail(double f, double df1, double df2) {
+  if (!std::isfinite(f) || !(df1 > 0) || !(df2 > 0)) return kNaN;
+  if (f <= 0) return 1.0;
+  boost::math::fisher_f_distribution<double, NoThrowPolicy> dist(df1, df2);
+  return boost::math::cdf(boost::math::complement(dist, f));
+}
+
+double TTwoSided(double t, double df) {
+  if (!std::isfinite(t) || !(df > 0)) return kNaN;
+  boost::math::students_t_distribution<double, NoThrowPolicy> dist(df);
+  return 2.0 * boost::math::cdf(boost::math::complement(dist, std::fabs(t)));
+}
+
+double TQuantile(double q, double df) {
+  if (!(q > 0 && q < 1) || !(df > 0)) return kNaN;
+  boost::math::students_t_distribution<double, NoThrowPolicy> dist(df);
+  return boost::math::quantile(dist, q);
+}
+
+}  // namespace fieldtune
