@@ -2,6 +2,7 @@
 #include "core/quadratic_surface.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 
@@ -31,6 +32,15 @@ double Dot(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 Status CheckFactors(const QuadraticSurface& surface, const std::vector<Factor>& factors) {
+  const size_t k = surface.b.size();
+  bool finite = std::isfinite(surface.b0);
+  for (double v : surface.b) finite = finite && std::isfinite(v);
+  if (surface.B.size() != k) return InvalidArgumentError("the second-order matrix is not k x k");
+  for (const auto& row : surface.B) {
+    if (row.size() != k) return InvalidArgumentError("the second-order matrix is not k x k");
+    for (double v : row) finite = finite && std::isfinite(v);
+  }
+  if (!finite) return InvalidArgumentError("the surface has a non-finite coefficient");
   if (static_cast<int>(factors.size()) != surface.k()) {
     return InvalidArgumentError("the surface has " + std::to_string(surface.k()) + " factors but " +
                                 std::to_string(factors.size()) + " were given");
@@ -112,6 +122,7 @@ std::vector<double> RidgeOnSphere(const SymmetricEigen& eig, const std::vector<d
 }  // namespace
 
 double QuadraticSurface::Evaluate(const std::vector<double>& coded) const {
+  assert(static_cast<int>(coded.size()) == k());
   double y = b0;
   const int n = k();
   for (int i = 0; i < n; ++i) {

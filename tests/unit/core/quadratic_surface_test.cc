@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace fieldtune {
 namespace {
@@ -123,6 +124,54 @@ TEST(QuadraticSurfaceTest, NatureOfDefiniteSurfaces) {
   EXPECT_EQ(min->nature, "minimum");
   EXPECT_NEAR(min->stationary_coded[0], -2.0, kIdentity);  // outside the cube
   EXPECT_FALSE(min->inside_region);
+}
+
+TEST(QuadraticSurfaceTest, CanonicalFormReproducesTheSurface) {
+  // Canonical form (Myers, Montgomery & Anderson-Cook, sec. 6.3): y = y_s + sum_j lambda_j w_j^2, w = V'(x - x_s).
+  QuadraticSurface s = SeedSurface();
+  StatusOr<CanonicalAnalysis> can = Canonical(s, SeedFactors(), 0.0);
+  ASSERT_TRUE(can.ok());
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int trial = 0; trial < 100; ++trial) {
+    const std::vector<double> x = {u(rng), u(rng), u(rng)};
+    double y = can->predicted;
+    for (int j = 0; j < 3; ++j) {
+      double w = 0;
+      for (int i = 0; i < 3; ++i) w += can->eigenvectors[j][i] * (x[i] - can->stationary_coded[i]);
+      y += can->eigenvalues[j] * w * w;
+    }
+    EXPECT_NEAR(y, s.Evaluate(x), kIdentity * 100) << "trial " << trial;
+  }
+}
+
+TEST(QuadraticSurfaceTest, CanonicalPathRisesOrFallsAsLambdaTimesDistanceSquared) {
+  // Along eigenvector j from the stationary point, y = y_s + lambda_j d^2: ascent uses the largest eigenvalue,
+  // descent the smallest (rsm::canonical.path's `which` default).
+  QuadraticSurface s = SeedSurface();
+  StatusOr<CanonicalAnalysis> can = Canonical(s, SeedFactors(), 0.0);
+  ASSERT_TRUE(can.ok());
+  const std::vector<double> dists = {-2, -0.5, 0, 1, 3};
+  for (bool ascent : {true, false}) {
+    StatusOr<std::vector<PathPoint>> path = CanonicalPath(s, SeedFactors(), dists, ascent, 0.0);
+    ASSERT_TRUE(path.ok()) << path.status().ToString();
+    const double lambda = can->eigenvalues[ascent ? 0 : 2];
+    for (size_t r = 0; r < dists.size(); ++r) {
+      EXPECT_EQ((*path)[r].dist, dists[r]);
+      EXPECT_NEAR((*path)[r].predicted, can->predicted + lambda * dists[r] * dists[r], kIdentity * 100)
+          << (ascent ? "ascent" : "descent") << " d=" << dists[r];
+    }
+  }
+}
+
+TEST(QuadraticSurfaceTest, RejectsBadThresholdAndNonFiniteSurfaces) {
+  QuadraticSurface s = SeedSurface();
+  EXPECT_FALSE(Canonical(s, SeedFactors(), -0.1).ok());
+  EXPECT_FALSE(Canonical(s, SeedFactors(), 1.0).ok());
+  s.B[0][1] = std::nan("");
+  EXPECT_FALSE(Canonical(s, SeedFactors(), 0.0).ok());
+  EXPECT_FALSE(RidgeAnalysis(s, SeedFactors(), {1.0}, true).ok());
+  EXPECT_FALSE(SurfaceFromCoefficients(BuildTerms(ModelOrder::kLinear, 1), {1.0, std::nan("")}).ok());
 }
 
 }  // namespace
