@@ -5,8 +5,13 @@
 
 #include "core/analysis.h"
 #include "core/anova.h"
+#include "core/contribution.h"
 #include "core/diagnostics.h"
+#include "core/equation.h"
 #include "core/fit_state.h"
+#include "core/fit_summary.h"
+#include "core/quadratic_surface.h"
+#include "core/reduction.h"
 
 namespace fieldtune {
 namespace {
@@ -68,6 +73,28 @@ Status ValidateDataset(const Dataset& data, const AnalysisOptions& options, int 
   return Status::Ok();
 }
 
+// A full quadratic: every pure quadratic and every two-factor interaction present, nothing above degree 2.
+bool IsFullQuadratic(const std::vector<Term>& terms, int k) {
+  int second_order = 0;
+  for (const Term& t : terms) {
+    if (t.Degree() > 2) return false;
+    if (t.Degree() == 2) ++second_order;
+  }
+  return second_order == k * (k + 1) / 2;
+}
+
+void FillCanonical(const std::vector<Factor>& factors, Analysis* out) {
+  out->canonical = CanonicalAnalysis{};
+  if (!IsFullQuadratic(out->term_list, static_cast<int>(factors.size()))) return;
+  std::vector<double> estimates;
+  for (const CoefficientRow& c : out->coefficients) estimates.push_back(c.estimate);
+  StatusOr<QuadraticSurface> surface = SurfaceFromCoefficients(out->term_list, estimates);
+  if (!surface.ok()) return;
+  // Threshold 0: the true stationary point (rsm's default 0.1 would move it along a near-zero eigenvector).
+  StatusOr<CanonicalAnalysis> canonical = Canonical(*surface, factors, 0.0);
+  if (canonical.ok()) out->canonical = *canonical;
+}
+
 }  // namespace
 
 StatusOr<Analysis> Analyze(const Dataset& data, const AnalysisOptions& options) {
@@ -79,24 +106,44 @@ StatusOr<Analysis> Analyze(const Dataset& data, const AnalysisOptions& options) 
   const int num_parameters = static_cast<int>(model_terms->size()) + num_blocks - 1;
   FIELDTUNE_RETURN_IF_ERROR(ValidateDataset(data, options, num_parameters));
 
-  StatusOr<FitState> state = FitState::Create(k, *model_terms, num_blocks);
+  // One state holds the model's terms and those the fit summary compares; every fit is a column subset of it.
+  std::vector<Term> state_terms = *model_terms;
+  if (options.fit_summary) {
+    for (const Term& t : FitSummaryTerms(k)) {
+      if (std::find(state_terms.begin(), state_terms.end(), t) == state_terms.end()) state_terms.push_back(t);
+    }
+  }
+  StatusOr<FitState> state = FitState::Create(k, state_terms, num_blocks);
   if (!state.ok()) return state.status();
   FIELDTUNE_RETURN_IF_ERROR(state->AddTrials(data.runs));
 
   std::vector<int> term_indices(model_terms->size());
   for (size_t i = 0; i < term_indices.size(); ++i) term_indices[i] = static_cast<int>(i);
-  StatusOr<ModelEvaluation> eval = EvaluateModel(*state, term_indices);
-  if (!eval.ok()) return eval.status();
-  if (eval->full.rank() <= eval->base.rank() && model_terms->size() > 1) {
-    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
-  }
-
   Analysis out;
   out.response = data.response;
   out.model = options.model.terms.empty() ? ModelOrderName(options.model.order) : "custom";
+  if (options.reduce) {
+    StatusOr<Reduction> reduction = BackwardReduce(*state, term_indices, options.alpha_out);
+    if (!reduction.ok()) return reduction.status();
+    term_indices = reduction->kept;
+    for (int t : reduction->removed) out.removed.push_back(state->terms()[t].Name());
+    if (!out.removed.empty()) out.model = "reduced " + out.model;
+  }
+  StatusOr<ModelEvaluation> eval = EvaluateModel(*state, term_indices);
+  if (!eval.ok()) return eval.status();
+  if (eval->estimable_terms.size() == 1 && term_indices.size() > 1) {
+    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
+  }
+
   FillModelResults(*state, *eval, options.confidence, &out);
   FillRunStatistics(*state, *eval, options.diagnostics, &out);
   out.fitted.factors = data.factors;
+  if (options.fit_summary) out.fit_summary = FitSummary(*state);
+  std::vector<double> estimates;
+  for (const CoefficientRow& c : out.coefficients) estimates.push_back(c.estimate);
+  out.equation = BuildEquation(data.response, data.factors, out.term_list, estimates);
+  out.contribution = ContributionRates(data.factors, out.term_list, out.anova);
+  FillCanonical(data.factors, &out);
   return out;
 }
 

@@ -7,6 +7,8 @@
 #include <set>
 #include <string>
 
+#include <Eigen/Dense>
+
 namespace fieldtune {
 namespace {
 
@@ -17,51 +19,61 @@ constexpr double kUnitLeverageTolerance = 1e-9;
 constexpr double kMinAdequatePrecision = 4.0;
 constexpr double kMaxPredAdjGap = 0.2;
 
-struct SettingFit {
-  double predicted = 0;
-  double leverage = 0;
-};
+}  // namespace
 
-std::vector<SettingFit> FitSettings(const FitState& state, const LeastSquaresFit& fit) {
-  std::vector<SettingFit> out(state.settings().size());
-  for (size_t i = 0; i < out.size(); ++i) {
+std::vector<SettingValues> EvaluateAtSettings(const FitState& state, const std::vector<const LeastSquaresFit*>& fits) {
+  const int d = static_cast<int>(state.settings().size());
+  const int p = state.num_columns();
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> m(d, p);
+  for (int i = 0; i < d; ++i) {
     const SettingStats& st = state.settings()[i];
-    if (st.count == 0) continue;
     const std::vector<double> row = state.Row(st.coded, st.block);
-    out[i].predicted = FittedValue(fit, row);
-    out[i].leverage = Leverage(fit, row);
+    for (int j = 0; j < p; ++j) m(i, j) = row[j];
+  }
+  std::vector<SettingValues> out;
+  for (const LeastSquaresFit* fit : fits) {
+    const int r = fit->rank();
+    Eigen::MatrixXd xs = m(Eigen::all, fit->columns);
+    Eigen::Map<const Eigen::VectorXd> beta(fit->beta.data(), r);
+    Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> rinv(
+        fit->r_inverse.data(), r, r);
+    Eigen::VectorXd yhat = xs * beta;
+    // h = |R^-T x|^2: the rows of X R^-1.
+    Eigen::MatrixXd u = xs * rinv.triangularView<Eigen::Upper>();
+    Eigen::VectorXd h = u.rowwise().squaredNorm();
+    SettingValues v;
+    v.predicted.assign(yhat.data(), yhat.data() + d);
+    v.leverage.assign(h.data(), h.data() + d);
+    for (int i = 0; i < d; ++i) {
+      if (state.settings()[i].count == 0) v.predicted[i] = v.leverage[i] = 0.0;
+    }
+    out.push_back(std::move(v));
   }
   return out;
 }
 
-double PressFromSettings(const FitState& state, const std::vector<SettingFit>& sf) {
+double Press(const FitState& state, const SettingValues& values) {
   double press = 0;
-  for (size_t i = 0; i < sf.size(); ++i) {
+  for (size_t i = 0; i < values.predicted.size(); ++i) {
     const SettingStats& st = state.settings()[i];
     if (st.count == 0) continue;
-    const double one_minus_h = 1.0 - sf[i].leverage;
+    const double one_minus_h = 1.0 - values.leverage[i];
     if (one_minus_h < kUnitLeverageTolerance) return kNaN;
     // Sum over the setting's runs of (y - yhat)^2 = m2 + count * (mean - yhat)^2.
-    const double d = st.mean - sf[i].predicted;
-    press += (st.m2 + st.count * d * d) / (one_minus_h * one_minus_h);
+    const double e = st.mean - values.predicted[i];
+    press += (st.m2 + st.count * e * e) / (one_minus_h * one_minus_h);
   }
   return press;
 }
 
-}  // namespace
-
-double Press(const FitState& state, const LeastSquaresFit& fit) {
-  return PressFromSettings(state, FitSettings(state, fit));
-}
-
 void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool per_run, Analysis* out) {
-  const std::vector<SettingFit> sf = FitSettings(state, eval.full);
+  const SettingValues sv = EvaluateAtSettings(state, {&eval.full}).front();
   const int n = state.n();
   const int p = eval.full.rank();
   const double mse = eval.mse;
 
   FitStatistics& fit = out->fit;
-  fit.press = PressFromSettings(state, sf);
+  fit.press = Press(state, sv);
   const double ss_adjusted = eval.base.sse;  // corrected total minus the block SS
   fit.pred_r2 = std::isfinite(fit.press) && ss_adjusted > 0 ? 1.0 - fit.press / ss_adjusted : kNaN;
   if (!std::isfinite(fit.press)) {
@@ -80,10 +92,10 @@ void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool 
   // Adequate precision: range of the fitted values over the runs against their average prediction SE,
   // sqrt(mean leverage * MSE) = sqrt(p MSE / n) with p the number of fitted parameters (blocks included).
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (size_t i = 0; i < sf.size(); ++i) {
+  for (size_t i = 0; i < sv.predicted.size(); ++i) {
     if (state.settings()[i].count == 0) continue;
-    lo = std::min(lo, sf[i].predicted);
-    hi = std::max(hi, sf[i].predicted);
+    lo = std::min(lo, sv.predicted[i]);
+    hi = std::max(hi, sv.predicted[i]);
   }
   fit.adeq_precision = mse > 0 ? (hi - lo) / std::sqrt(p * mse / n) : kNaN;
   if (std::isfinite(fit.adeq_precision) && fit.adeq_precision < kMinAdequatePrecision) {
@@ -110,14 +122,14 @@ void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool 
   out->diagnostics.reserve(n);
   const int df_res = eval.df_residual;
   for (const TrialRecord& t : state.trials()) {
-    const SettingFit& s = sf[t.setting];
+    const double h = sv.leverage[t.setting];
     RunDiagnostic d;
     d.run = t.run;
     d.actual = t.y;
-    d.predicted = s.predicted;
-    d.residual = t.y - s.predicted;
-    d.leverage = s.leverage;
-    const double one_minus_h = 1.0 - s.leverage;
+    d.predicted = sv.predicted[t.setting];
+    d.residual = t.y - d.predicted;
+    d.leverage = h;
+    const double one_minus_h = 1.0 - h;
     if (one_minus_h < kUnitLeverageTolerance || !(mse > 0)) {
       d.student_internal = d.student_external = d.cooks_distance = d.dffits = kNaN;
     } else {
@@ -126,8 +138,8 @@ void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool 
       const double s2_deleted =
           df_res > 1 ? (eval.full.sse - d.residual * d.residual / one_minus_h) / (df_res - 1) : kNaN;
       d.student_external = s2_deleted > 0 ? d.residual / std::sqrt(s2_deleted * one_minus_h) : kNaN;
-      d.cooks_distance = d.student_internal * d.student_internal * s.leverage / (p * one_minus_h);
-      d.dffits = d.student_external * std::sqrt(s.leverage / one_minus_h);
+      d.cooks_distance = d.student_internal * d.student_internal * h / (p * one_minus_h);
+      d.dffits = d.student_external * std::sqrt(h / one_minus_h);
     }
     out->diagnostics.push_back(d);
   }

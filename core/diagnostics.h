@@ -3,6 +3,8 @@
 // Cost O(d p^2) for d distinct settings plus O(n). Pure functions; thread-safe for concurrent reads of the state.
 #pragma once
 
+#include <vector>
+
 #include "core/analysis.h"
 #include "core/anova.h"
 #include "core/fit_state.h"
@@ -10,8 +12,17 @@
 
 namespace fieldtune {
 
-// PRESS = sum (e_i / (1 - h_i))^2 of `fit` over the state's runs; NaN when some leverage is 1 (to round-off).
-double Press(const FitState& state, const LeastSquaresFit& fit);
+// Fitted value and leverage of one fit at every setting of a state (0 for settings with no runs left).
+struct SettingValues {
+  std::vector<double> predicted;
+  std::vector<double> leverage;
+};
+
+// Evaluates each of `fits` at every setting, from one model matrix of the distinct settings (O(d p r) each).
+std::vector<SettingValues> EvaluateAtSettings(const FitState& state, const std::vector<const LeastSquaresFit*>& fits);
+
+// PRESS = sum over runs of (e_i / (1 - h_i))^2; NaN when some leverage is 1 (to round-off).
+double Press(const FitState& state, const SettingValues& values);
 
 // Fills out->fit.press, pred_r2, adeq_precision, out->fitted.max_design_leverage and design_points, and
 // out->diagnostics when `per_run`; adds the warnings these raise. `eval` must come from EvaluateModel(state, ...).

@@ -97,6 +97,15 @@ inline void ExpectPrintsAs(const std::string& what, double actual, double expect
       << what << ": expected " << expected << " (" << decimals << " dp), actual " << actual;
 }
 
+// Asserts that `actual` truncated (not rounded) to `decimals` places is `expected` (for tables printed by truncation).
+inline void ExpectTruncatesTo(const std::string& what, double actual, double expected, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  const double truncated = std::trunc(actual * scale) / scale;
+  constexpr double kRoundingSlack = 1e-9;
+  EXPECT_NEAR(truncated, expected, kRoundingSlack)
+      << what << ": expected " << expected << " (truncated to " << decimals << " dp), actual " << actual;
+}
+
 inline void ExpectClose(const std::string& what, double actual, double expected, double tolerance) {
   EXPECT_NEAR(actual, expected, tolerance) << what << ": expected " << expected << ", actual " << actual
                                            << ", tolerance " << tolerance;

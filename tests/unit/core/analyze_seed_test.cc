@@ -92,5 +92,70 @@ TEST(AnalyzeSeedTest, CsvCentreThreeGivesIndependentToolsValues) {
   ExpectPrintsAs("SSE", FindRow(a, "residual")->ss, 358.06, 2);
 }
 
+
+TEST(AnalyzeSeedTest, ContributionRatesAndRanking) {
+  const Analysis a = AnalyzeFixture("tea_bbd_midpoint.csv");
+  ASSERT_EQ(a.contribution.size(), 3u);
+  struct Expected { const char* factor; double k; int rank; };
+  // Published: A 2.41, B 1.94, C 2.39; ranking A (omega) > C (lM) > B (theta). The paper truncates to 2 decimals:
+  // B's K from the published F values is 1.947 (printed 1.94); A 2.4117 and C 2.3917 print the same either way.
+  for (const Expected& e : {Expected{"omega", 2.41, 1}, {"theta", 1.94, 3}, {"lM", 2.39, 2}}) {
+    bool found = false;
+    for (const Contribution& c : a.contribution) {
+      if (c.factor != e.factor) continue;
+      found = true;
+      testing_util::ExpectTruncatesTo(std::string("contribution ") + e.factor, c.k, e.k, 2);
+      EXPECT_EQ(c.rank, e.rank) << e.factor;
+    }
+    EXPECT_TRUE(found) << e.factor;
+  }
+}
+
+TEST(AnalyzeSeedTest, CanonicalAnalysisIsASaddle) {
+  const Analysis a = AnalyzeFixture("tea_bbd_midpoint.csv");
+  ASSERT_TRUE(a.canonical.available);
+  EXPECT_EQ(a.canonical.nature, "saddle");
+  ASSERT_EQ(a.canonical.eigenvalues.size(), 3u);
+  const double expected[] = {13.875, 10.484, -2.684};
+  for (int i = 0; i < 3; ++i) {
+    ExpectPrintsAs("eigenvalue " + std::to_string(i), a.canonical.eigenvalues[i], expected[i], 3);
+  }
+}
+
+TEST(AnalyzeSeedTest, FitSummaryFlagsTheBoxBehnkenCubicAsAliased) {
+  const Analysis a = AnalyzeFixture("tea_bbd_midpoint.csv");
+  ASSERT_EQ(a.fit_summary.size(), 5u);
+  const FitSummaryRow& quadratic = a.fit_summary[3];
+  const FitSummaryRow& cubic = a.fit_summary[4];
+  EXPECT_EQ(quadratic.model, "quadratic");
+  EXPECT_FALSE(quadratic.aliased);
+  EXPECT_TRUE(cubic.aliased) << "a 17-run BBD cannot estimate the 20-term cubic";
+  // The quadratic row's lack of fit and R² are the quadratic model's (published LOF 216.75 on 3 df, R² 0.883).
+  ExpectPrintsAs("quadratic LOF SS", quadratic.lof_ss, 216.75, 2);
+  EXPECT_EQ(quadratic.lof_df, 3);
+  ExpectPrintsAs("quadratic R2", quadratic.r2, 0.883, 3);
+  ExpectPrintsAs("quadratic pred R2", quadratic.pred_r2, -0.21, 2);
+  // Identity: the sequential SS of linear + 2FI + quadratic add up to the model SS 2698.45.
+  double sum = 0;
+  for (int i = 1; i <= 3; ++i) sum += a.fit_summary[i].seq_ss;
+  ExpectPrintsAs("sum of sequential SS", sum, 2698.45, 2);
+  int suggested = 0;
+  for (const FitSummaryRow& r : a.fit_summary) suggested += r.suggested ? 1 : 0;
+  EXPECT_EQ(suggested, 1);
+}
+
+TEST(AnalyzeSeedTest, FittedModelCarriesTheCodedModel) {
+  const Analysis a = AnalyzeFixture("tea_bbd_midpoint.csv");
+  ASSERT_EQ(a.fitted.terms.size(), 10u);
+  ExpectPrintsAs("fitted intercept", a.fitted.beta[0], 40.80, 2);
+  ExpectPrintsAs("sigma2", a.fitted.sigma2, 51.08, 2);
+  EXPECT_EQ(a.fitted.df_residual, 7);
+  EXPECT_EQ(a.fitted.n, 17);
+  EXPECT_EQ(a.fitted.design_points.size(), 13u);  // 12 edge midpoints + the centre
+  // Exact identity for a BBD with 5 centre points: Var(b0)/sigma^2 = 1/5, so (X'X)^-1_00 = 0.2.
+  constexpr double kIdentityTolerance = 1e-12;
+  ExpectClose("(X'X)^-1 intercept", a.fitted.xtx_inv[0][0], 0.2, kIdentityTolerance);
+}
+
 }  // namespace
 }  // namespace fieldtune

@@ -1,0 +1,23 @@
+// Design-Expert's fit summary: for mean, linear, 2FI, quadratic and cubic, the sequential (Type I) SS the order adds
+// after blocks and lower orders, its lack of fit, R²/adjusted/predicted R², PRESS, aliasing, and a suggested order.
+// Pure functions; thread-safe for concurrent reads of the state.
+#pragma once
+
+#include <vector>
+
+#include "core/analysis.h"
+#include "core/fit_state.h"
+
+namespace fieldtune {
+
+// The cubic row is left out when the full cubic would have more terms than this (k >= 7), to keep the analysis cheap.
+inline constexpr int kMaxCubicSummaryTerms = 84;
+
+// Every term the fit summary needs for k factors, intercept first, in Design-Expert order.
+std::vector<Term> FitSummaryTerms(int k);
+
+// One row per order whose terms are all in state.terms() (use a state built with FitSummaryTerms).
+// suggested: the highest order that is not aliased and whose sequential p-value is below 0.05 (mean when none is).
+std::vector<FitSummaryRow> FitSummary(const FitState& state);
+
+}  // namespace fieldtune
