@@ -100,5 +100,37 @@ TEST(GenerateDesignRunOrderTest, SeededRunOrderIsAReproduciblePermutation) {
   EXPECT_NE(order_first, identity);
 }
 
+TEST(GenerateDesignRunOrderTest, BlockedDesignKeepsEachBlockInItsOwnRunRange) {
+  // CCD for 3 factors in 3 blocks (2 factorial blocks + axial): each block's run orders are the block's own range.
+  DesignSpec spec;
+  spec.type = DesignType::kCentralComposite;
+  spec.k = 3;
+  spec.blocks = 3;
+  spec.centre_points = 2;
+  spec.axial_centre_points = 2;
+  spec.alpha_kind = AlphaKind::kOrthogonal;
+  spec.randomize = true;
+  spec.seed = 5;
+  const StatusOr<Design> design = GenerateDesign(spec);
+  ASSERT_TRUE(design.ok()) << design.status().ToString();
+  ASSERT_EQ(design->runs.size(), 20u);
+  bool shuffled = false;
+  for (int b = 1; b <= 3; ++b) {
+    int first_std = 0, last_std = 0;
+    std::vector<int> orders;
+    for (const DesignRun& run : design->runs) {
+      if (run.block != b) continue;
+      if (first_std == 0) first_std = run.std_order;
+      last_std = run.std_order;
+      orders.push_back(run.run_order);
+      shuffled = shuffled || run.run_order != run.std_order;
+    }
+    std::sort(orders.begin(), orders.end());
+    ASSERT_EQ(static_cast<int>(orders.size()), last_std - first_std + 1) << "block " << b;
+    for (size_t i = 0; i < orders.size(); ++i) EXPECT_EQ(orders[i], first_std + static_cast<int>(i)) << "block " << b;
+  }
+  EXPECT_TRUE(shuffled);
+}
+
 }  // namespace
 }  // namespace fieldtune
