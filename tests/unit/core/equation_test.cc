@@ -76,6 +76,15 @@ TEST(EquationTest, SeedCodedEquationInDesignExpertStyle) {
   EXPECT_EQ(eq.actual_terms, (std::vector<std::string>{"Intercept", "omega", "theta", "lM", "omega*theta", "omega*lM",
                                                         "theta*lM", "omega^2", "theta^2", "lM^2"}));
   EXPECT_EQ(eq.actual.rfind("success = ", 0), 0u) << eq.actual;
+  // Second-order natural coefficients by hand: b_ij / (h_i h_j), h = (0.385, 15, 9).
+  ASSERT_EQ(eq.actual_coefficients.size(), 10u);
+  EXPECT_NEAR(eq.actual_coefficients[4], 9.25 / (0.385 * 15), kExact);   // omega*theta
+  EXPECT_NEAR(eq.actual_coefficients[5], -6.00 / (0.385 * 9), kExact);   // omega*lM
+  EXPECT_NEAR(eq.actual_coefficients[6], 13.50 / (15 * 9), kExact);      // theta*lM
+  EXPECT_NEAR(eq.actual_coefficients[7], 7.975 / (0.385 * 0.385), kExact);  // omega^2
+  EXPECT_NEAR(eq.actual_coefficients[8], 6.475 / 225, kExact);           // theta^2
+  EXPECT_NEAR(eq.actual_coefficients[9], 7.225 / 81, kExact);            // lM^2
+  EXPECT_NE(eq.actual.find("+0.100000*theta*lM"), std::string::npos) << eq.actual;
 }
 
 TEST(EquationTest, SmallCoefficientsKeepThreeSignificantDigits) {
