@@ -184,8 +184,11 @@ void Coefficients(const Analysis& a, std::ostream& out) {
 }
 
 void Equations(const Analysis& a, std::ostream& out) {
-  out << "\nFinal equation in terms of coded factors\n  " << a.equation.coded << "\n";
-  out << "\nFinal equation in terms of actual factors\n  " << a.equation.actual << "\n";
+  const std::string missing = "(not available)";
+  out << "\nFinal equation in terms of coded factors\n  " << (a.equation.coded.empty() ? missing : a.equation.coded)
+      << "\n";
+  out << "\nFinal equation in terms of actual factors\n  "
+      << (a.equation.actual.empty() ? missing : a.equation.actual) << "\n";
 }
 
 void ContributionBlock(const Analysis& a, std::ostream& out) {

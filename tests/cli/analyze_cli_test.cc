@@ -1,0 +1,279 @@
+// Integration tests: run the real `fieldtune analyze` binary on the seed fixtures and on bad input, and check its
+// JSON against the seed paper (shared seed README), its text report, its exit codes and its one-line errors.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+// The paper prints 2 decimals for coefficients, SS, MS, F; 4 for p; 3 for R^2: agree to half a printed unit.
+constexpr double kTwoDecimals = 0.005;
+constexpr double kThreeDecimals = 0.0005;
+constexpr double kFourDecimals = 0.00005;
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class AnalyzeCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = ::testing::TempDir() + "fieldtune_cli_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl.data()), nullptr) << tmpl;
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    for (const std::string& f : files_) std::remove(f.c_str());
+    rmdir(dir_.c_str());
+  }
+
+  // Runs the binary with `args`; stdout and stderr are captured through files in the temp folder.
+  Result Run(const std::vector<std::string>& args) {
+    const std::string out_path = Track(dir_ + "/stdout"), err_path = Track(dir_ + "/stderr");
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    std::vector<std::string> all = {FIELDTUNE_BINARY};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    Result r;
+    int rc = posix_spawn(&pid, FIELDTUNE_BINARY, &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    EXPECT_EQ(rc, 0) << "cannot start " << FIELDTUNE_BINARY;
+    if (rc != 0) return r;
+    int status = 0;
+    waitpid(pid, &status, 0);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = ReadAll(out_path);
+    r.err = ReadAll(err_path);
+    return r;
+  }
+
+  // Writes `text` to a file in the temp folder and returns its path.
+  std::string WriteFile(const std::string& name, const std::string& text) {
+    const std::string path = Track(dir_ + "/" + name);
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  // The 17 data lines of tests/data/tea_bbd_midpoint.csv (std,omega,theta,lM,success): no comments, no header.
+  static std::vector<std::string> SeedDataLines() {
+    std::istringstream in(ReadAll(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv"));
+    std::vector<std::string> lines;
+    bool header = false;
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      if (header) lines.push_back(line);
+      header = true;
+    }
+    return lines;
+  }
+
+  // Writes `header` and `lines` (joined with `eol`) to a file in the temp folder.
+  std::string WriteTable(const std::string& name, const std::string& header, const std::vector<std::string>& lines,
+                         const std::string& eol = "\n") {
+    std::string text = header + eol;
+    for (const std::string& l : lines) text += l + eol;
+    return WriteFile(name, text);
+  }
+
+  static std::vector<std::string> SeedArgs(const std::string& csv) {
+    // The seed paper's factor limits (shared seed README, factor table).
+    return {"analyze", csv, "--factor", "omega:2.62:3.39", "--factor", "theta:140:170", "--factor", "lM:40:58",
+            "--response", "success", "--model", "quadratic"};
+  }
+
+  static std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& extra) {
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+
+  // A failure: non-zero `code`, nothing on stdout, exactly one line on stderr with the prefix and every `needle`.
+  static void ExpectOneLineError(const Result& r, int code, const std::vector<std::string>& needles) {
+    EXPECT_EQ(r.exit_code, code) << "stderr: " << r.err;
+    EXPECT_EQ(r.out, "") << "nothing may go to stdout on failure";
+    ASSERT_FALSE(r.err.empty());
+    EXPECT_EQ(r.err.rfind("fieldtune analyze: ", 0), 0u) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line only: " << r.err;
+    for (const std::string& n : needles) EXPECT_NE(r.err.find(n), std::string::npos) << "'" << n << "' not in " << r.err;
+  }
+
+  std::string Track(const std::string& path) {
+    files_.push_back(path);
+    return path;
+  }
+
+  std::string dir_;
+  std::vector<std::string> files_;
+};
+
+const nlohmann::json& Row(const nlohmann::json& rows, const std::string& key, const std::string& value) {
+  for (const nlohmann::json& r : rows) {
+    if (r[key] == value) return r;
+  }
+  static const nlohmann::json kNull;
+  ADD_FAILURE() << "no row with " << key << " = " << value;
+  return kNull;
+}
+
+TEST_F(AnalyzeCliTest, SeedMidpointJsonReproducesThePaper) {
+  Result r = Run(With(SeedArgs(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv"), {"--format", "json"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["response"], "success");
+  EXPECT_EQ(j["n"], 17);
+  ASSERT_EQ(j["terms"].size(), 10u);
+  // Seed README: coded model 40.80 + 6.625A - 3.125B - 6.25C + 9.25AB - 6.00AC + 13.50BC + 7.975A² + ...
+  const nlohmann::json& intercept = Row(j["coefficients"], "term", "Intercept");
+  EXPECT_NEAR(intercept["estimate"].get<double>(), 40.80, kTwoDecimals);
+  EXPECT_NEAR(Row(j["coefficients"], "term", "BC")["estimate"].get<double>(), 13.50, kTwoDecimals);
+  EXPECT_NEAR(Row(j["coefficients"], "term", "A^2")["estimate"].get<double>(), 7.975, kTwoDecimals);
+  // ANOVA: model F 5.87 p 0.0146; lack of fit 216.75, F 2.05, p 0.2492; residual 357.55 on 7 df.
+  const nlohmann::json& model = Row(j["anova"], "source", "model");
+  EXPECT_NEAR(model["f"].get<double>(), 5.87, kTwoDecimals);
+  EXPECT_NEAR(model["p"].get<double>(), 0.0146, kFourDecimals);
+  EXPECT_NEAR(model["ss"].get<double>(), 2698.45, kTwoDecimals);
+  EXPECT_EQ(model["df"], 9);
+  const nlohmann::json& lof = Row(j["anova"], "source", "lack_of_fit");
+  EXPECT_NEAR(lof["ss"].get<double>(), 216.75, kTwoDecimals);
+  EXPECT_NEAR(lof["f"].get<double>(), 2.05, kTwoDecimals);
+  EXPECT_NEAR(lof["p"].get<double>(), 0.2492, kFourDecimals);
+  EXPECT_NEAR(Row(j["anova"], "source", "residual")["ss"].get<double>(), 357.55, kTwoDecimals);
+  EXPECT_TRUE(Row(j["anova"], "source", "residual")["f"].is_null()) << "untested F is null, not NaN";
+  EXPECT_NEAR(j["fit"]["r2"].get<double>(), 0.883, kThreeDecimals);
+  EXPECT_EQ(j["diagnostics"].size(), 17u);
+  EXPECT_EQ(j["diagnostics"][8]["run"], 9) << "run numbers come from the std column";
+  for (const char* key : {"equation", "contribution", "fit_summary", "aliased", "removed", "warnings"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+}
+
+TEST_F(AnalyzeCliTest, SeedAsPrintedGivesTheIndependentToolsIntercept) {
+  // Issue 2: with omega's centre written 3.00 (coded -0.013), independent tools give intercept 40.885, SSE 358.06.
+  Result r = Run(With(SeedArgs(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd.csv"), {"--format=json"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(Row(j["coefficients"], "term", "Intercept")["estimate"].get<double>(), 40.885, kThreeDecimals);
+  EXPECT_NEAR(Row(j["anova"], "source", "residual")["ss"].get<double>(), 358.06, kTwoDecimals);
+}
+
+TEST_F(AnalyzeCliTest, TextReportIsTheDefault) {
+  Result r = Run(SeedArgs(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"Lack of Fit", "Pure Error", "Cor Total", "Sum of Squares", "Adeq Precision",
+                        "Final equation in terms of actual factors", "Canonical analysis"}) {
+    EXPECT_NE(r.out.find(s), std::string::npos) << "'" << s << "' not in\n" << r.out;
+  }
+  // The model row as the paper prints it: SS 2698.45, 9 df, MS 299.83, F 5.87, p 0.0146.
+  EXPECT_NE(r.out.find("2698.45   9       299.83     5.87   0.0146  significant"), std::string::npos) << r.out;
+}
+
+TEST_F(AnalyzeCliTest, ColumnMappingBomAndCrlf) {
+  // A spreadsheet export: UTF-8 BOM, CRLF, other column names, run numbers in a "run" column.
+  const std::string csv = WriteTable("renamed.csv", "\xEF\xBB\xBFrun,w,t,l,y", SeedDataLines(), "\r\n");
+  Result r = Run({"analyze", csv, "--factor", "omega=w:2.62:3.39", "--factor", "theta=t:140:170", "--factor",
+                  "lM=l:40:58", "--response", "success=y", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["response"], "success");
+  EXPECT_EQ(j["n"], 17);
+  EXPECT_EQ(j["diagnostics"][16]["run"], 17);
+  // The same numbers as the seed paper: intercept 40.80, model F 5.87.
+  EXPECT_NEAR(Row(j["coefficients"], "term", "Intercept")["estimate"].get<double>(), 40.80, kTwoDecimals);
+  EXPECT_NEAR(Row(j["anova"], "source", "model")["f"].get<double>(), 5.87, kTwoDecimals);
+}
+
+TEST_F(AnalyzeCliTest, MissingFile) {
+  Result r = Run(SeedArgs(dir_ + "/does_not_exist.csv"));
+  ExpectOneLineError(r, 1, {"does_not_exist.csv", "cannot open"});
+}
+
+TEST_F(AnalyzeCliTest, MissingColumnIsNamed) {
+  Result r = Run({"analyze", std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd.csv", "--factor", "omega:2.62:3.39",
+                  "--factor", "speed:1:2", "--response", "success"});
+  ExpectOneLineError(r, 1, {"column 'speed' not found", "std, omega, theta, lM, success"});
+}
+
+TEST_F(AnalyzeCliTest, NonNumberNamesRowAndColumn) {
+  std::vector<std::string> lines = SeedDataLines();
+  lines[6] = "7,2.62,abc,58,52";
+  const std::string csv = WriteTable("bad_value.csv", "std,omega,theta,lM,success", lines);
+  Result r = Run(SeedArgs(csv));
+  ExpectOneLineError(r, 1, {"row 7", "column 'theta'", "'abc' is not a number"});
+}
+
+TEST_F(AnalyzeCliTest, FewerRunsThanTermsSaysBothCounts) {
+  std::vector<std::string> lines = SeedDataLines();
+  lines.resize(6);
+  const std::string csv = WriteTable("short.csv", "std,omega,theta,lM,success", lines);
+  Result r = Run(SeedArgs(csv));
+  ExpectOneLineError(r, 1, {"6 runs", "quadratic model has 10 terms"});
+}
+
+TEST_F(AnalyzeCliTest, FactorWithLowNotBelowHigh) {
+  Result r = Run({"analyze", std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd.csv", "--factor", "omega:3.39:2.62",
+                  "--factor", "theta:140:170", "--factor", "lM:40:58", "--response", "success"});
+  ExpectOneLineError(r, 2, {"factor 'omega'", "low 3.39 must be less than high 2.62"});
+}
+
+TEST_F(AnalyzeCliTest, BadFactorSpec) {
+  Result r = Run({"analyze", std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd.csv", "--factor", "omega-2.62-3.39",
+                  "--response", "success"});
+  ExpectOneLineError(r, 2, {"bad --factor 'omega-2.62-3.39'", "KEY:LOW:HIGH"});
+}
+
+TEST_F(AnalyzeCliTest, UnknownOption) {
+  Result r = Run(With(SeedArgs(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd.csv"), {"--optimise"}));
+  ExpectOneLineError(r, 2, {"unknown option '--optimise'"});
+}
+
+TEST_F(AnalyzeCliTest, SingularDesign) {
+  // Every run at the same magnet distance: nothing about lM can be estimated.
+  std::vector<std::string> lines = SeedDataLines();
+  for (std::string& line : lines) {  // std,omega,theta,lM,success: replace the lM cell by 49
+    const size_t third = line.find(',', line.find(',', line.find(',') + 1) + 1);
+    const size_t fourth = line.find(',', third + 1);
+    line = line.substr(0, third + 1) + "49" + line.substr(fourth);
+  }
+  Result r = Run(SeedArgs(WriteTable("singular.csv", "std,omega,theta,lM,success", lines)));
+  ExpectOneLineError(r, 1, {"lM"});
+}
+
+TEST_F(AnalyzeCliTest, UsageAndHelp) {
+  Result help = Run({"analyze", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("usage: fieldtune analyze FILE.csv"), std::string::npos) << help.out;
+  Result none = Run({});
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("analyze"), std::string::npos);
+  Result unknown = Run({"frobnicate"});
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("unknown command 'frobnicate'"), std::string::npos);
+}
+
+}  // namespace
