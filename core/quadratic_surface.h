@@ -26,7 +26,12 @@ struct QuadraticSurface {
 StatusOr<QuadraticSurface> SurfaceFromCoefficients(const std::vector<Term>& terms, const std::vector<double>& estimates);
 
 // Canonical analysis. Eigenvalues with |value| < threshold * max|value| are treated as zero for the
-// stationary point (rsm's default threshold is 0.1; pass 0 for the true stationary point).
+// stationary point (rsm's default threshold is 0.1; pass 0 for the true stationary point): they are reported as 0,
+// x_s is the pseudo-inverse solution in the canonical basis (rsm's "altered" point) and nature is
+// "stationary_ridge". Eigenvalues below 1e-12 * max|value| always count as zero. Eigenvectors are unit length with
+// their largest-magnitude component positive (R's eigen() signs are not reproducible; compare up to sign).
+// A surface without second-order terms gives available = false; all-zero second-order terms fail (FailedPrecondition);
+// a factor count different from k, a threshold outside [0, 1) or a non-finite coefficient fail (InvalidArgument).
 StatusOr<CanonicalAnalysis> Canonical(const QuadraticSurface& surface, const std::vector<Factor>& factors,
                                       double threshold = 0.1);
 
@@ -44,7 +49,10 @@ StatusOr<std::vector<PathPoint>> CanonicalPath(const QuadraticSurface& surface, 
                                                double threshold = 0.1);
 
 // Ridge analysis (Hoerl): the point of maximum (ascent) or minimum predicted value on each sphere of radius r.
-// For a first-order surface it is the steepest-ascent line. Equals rsm::steepest().
+// For a first-order surface it is the steepest-ascent line. Equals rsm::steepest() (which prints 3 decimals and
+// evaluates yhat at the rounded point; here nothing is rounded). r = 0 is the centre; radii must be >= 0. When the
+// linear part has no component along the extreme eigenvector (Hoerl's "hard case", where rsm's root search fails),
+// the point is completed along that eigenvector (positive sign).
 StatusOr<std::vector<PathPoint>> RidgeAnalysis(const QuadraticSurface& surface, const std::vector<Factor>& factors,
                                                const std::vector<double>& radii, bool ascent = true);
 
