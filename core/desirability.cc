@@ -12,11 +12,16 @@ bool WeightOk(double w) { return std::isfinite(w) && w >= kMinDesirabilityWeight
 
 const char* GoalName(Goal goal) {
   switch (goal) {
-    case Goal::kNone: return "none";
-    case Goal::kMaximize: return "maximize";
-    case Goal::kMinimize: return "minimize";
-    case Goal::kTarget: return "target";
-    case Goal::kInRange: return "in_range";
+    case Goal::kNone:
+      return "none";
+    case Goal::kMaximize:
+      return "maximize";
+    case Goal::kMinimize:
+      return "minimize";
+    case Goal::kTarget:
+      return "target";
+    case Goal::kInRange:
+      return "in_range";
   }
   return "none";
 }

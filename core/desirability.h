@@ -1,5 +1,6 @@
 // Derringer–Suich desirability (as Design-Expert defines it): per-response goals with limits, weights and importance,
-// and the overall desirability D as the importance-weighted geometric mean. Value types and pure functions; thread-safe.
+// and the overall desirability D as the importance-weighted geometric mean. Value types and pure functions;
+// thread-safe.
 #pragma once
 
 #include <optional>

@@ -1,9 +1,8 @@
 // Prediction from a FittedModel: mean, SE, confidence interval and prediction interval for the mean of m new runs.
+#include <boost/math/distributions/students_t.hpp>
 #include <cassert>
 #include <cmath>
 #include <limits>
-
-#include <boost/math/distributions/students_t.hpp>
 
 #include "core/fitted_model.h"
 

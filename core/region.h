@@ -23,7 +23,7 @@ struct LinearConstraint {
 
 struct Region {
   RegionShape shape = RegionShape::kCube;
-  double radius = 1.0;  // sphere radius in coded units (the CCD's alpha); ignored for the cube
+  double radius = 1.0;                        // sphere radius in coded units (the CCD's alpha); ignored for the cube
   std::vector<LinearConstraint> constraints;  // natural units
 };
 

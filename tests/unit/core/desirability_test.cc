@@ -2,10 +2,10 @@
 // geometric mean, and Design-Expert's default limits (the observed range).
 #include "core/desirability.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 namespace fieldtune {
 namespace {

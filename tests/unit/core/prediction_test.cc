@@ -1,9 +1,9 @@
 // Tests for Predict (core/prediction.cc): prediction variance identities of the 3-factor BBD, R rsm's varfcn table,
 // CI/PI widths from the textbook t quantile, and the seed paper's reported optimum under its two codings.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 #include "core/fitted_model.h"
 #include "tests/unit/core/seed_bbd_fixture.h"
@@ -31,8 +31,8 @@ TEST(PredictionTest, BbdLeverageIdentities) {
     std::vector<double> x;
     double v;
   };
-  for (const Case& c : {Case{{0, 0, 0}, 0.2}, Case{{1, 0, 0}, 0.3625}, Case{{1, 1, 0}, 0.75},
-                        Case{{1, 1, 1}, 1.3625}, Case{{1, -1, -1}, 1.3625}}) {
+  for (const Case& c : {Case{{0, 0, 0}, 0.2}, Case{{1, 0, 0}, 0.3625}, Case{{1, 1, 0}, 0.75}, Case{{1, 1, 1}, 1.3625},
+                        Case{{1, -1, -1}, 1.3625}}) {
     const Prediction p = Predict(model, c.x);
     std::printf("v(%g,%g,%g): expected %.10f actual %.10f\n", c.x[0], c.x[1], c.x[2], c.v, p.leverage);
     EXPECT_NEAR(p.leverage, c.v, kExactTolerance);
@@ -52,10 +52,10 @@ TEST(PredictionTest, ScaledPredictionVarianceMatchesRsmVarfcn) {
     double vf;
   };
   const double s2 = std::sqrt(2.0), s3 = std::sqrt(3.0);
-  for (const Case& c : {Case{1, 0.0, 3.400000000}, Case{1, 0.5, 3.333593750}, Case{1, 1.0, 6.162500000},
-                        Case{1, 1.5, 20.971093750}, Case{2, 0.5, 3.267187500}, Case{2, 1.0, 5.100000000},
-                        Case{2, 1.5, 15.592187500}, Case{3, 0.5, 3.245052083}, Case{3, 1.0, 4.745833333},
-                        Case{3, 1.25, 7.806331380}}) {
+  for (const Case& c :
+       {Case{1, 0.0, 3.400000000}, Case{1, 0.5, 3.333593750}, Case{1, 1.0, 6.162500000}, Case{1, 1.5, 20.971093750},
+        Case{2, 0.5, 3.267187500}, Case{2, 1.0, 5.100000000}, Case{2, 1.5, 15.592187500}, Case{3, 0.5, 3.245052083},
+        Case{3, 1.0, 4.745833333}, Case{3, 1.25, 7.806331380}}) {
     std::vector<double> x = {c.dist, 0, 0};
     if (c.dir == 2) x = {c.dist / s2, c.dist / s2, 0};
     if (c.dir == 3) x = {c.dist / s3, c.dist / s3, c.dist / s3};
@@ -114,8 +114,9 @@ TEST(PredictionTest, PaperOptimumUnderBothOmegaCodings) {
   paper_coding.factors[0].high = 3.00 + 0.385;
   const double printed = Predict(paper_coding, ToCoded(paper_coding.factors, natural)).mean;
 
-  std::printf("paper optimum: design coding expected 75.08 actual %.4f; centre-3.00 coding expected 75.43 actual %.4f\n",
-              own, printed);
+  std::printf(
+      "paper optimum: design coding expected 75.08 actual %.4f; centre-3.00 coding expected 75.43 actual %.4f\n", own,
+      printed);
   EXPECT_NEAR(design_coding.factors[0].Mid(), 3.005, 1e-12);
   EXPECT_NEAR(own, 75.08, kTwoDecimals);
   EXPECT_NEAR(printed, 75.43, kTwoDecimals);

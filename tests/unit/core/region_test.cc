@@ -1,10 +1,10 @@
 // Tests for core/region: bounds, natural -> coded linear constraints, violation and boundary detection, validation.
 #include "core/region.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
-
-#include <gtest/gtest.h>
 
 namespace fieldtune {
 namespace {
@@ -48,8 +48,8 @@ TEST(RegionTest, NaturalConstraintToCoded) {
 TEST(RegionTest, SphereViolationAndBoundary) {
   Region sphere{RegionShape::kSphere, std::sqrt(2.0), {}};
   const std::vector<CodedConstraint> none;
-  EXPECT_TRUE(OnRegionBoundary(sphere, none, {1, 1}, 1e-9));       // |x| = sqrt 2
-  EXPECT_FALSE(OnRegionBoundary(sphere, none, {1, 0.9}, 1e-9));    // inside, off every bound
+  EXPECT_TRUE(OnRegionBoundary(sphere, none, {1, 1}, 1e-9));     // |x| = sqrt 2
+  EXPECT_FALSE(OnRegionBoundary(sphere, none, {1, 0.9}, 1e-9));  // inside, off every bound
   EXPECT_NEAR(RegionViolation(sphere, none, {1.2, 1.2}), 1.2 * std::sqrt(2.0) - std::sqrt(2.0), kExactTolerance);
   // The corner (1, 1, 1) of the cube lies outside the sphere of radius 1.
   Region unit_sphere{RegionShape::kSphere, 1.0, {}};
@@ -61,8 +61,8 @@ TEST(RegionTest, Validation) {
   EXPECT_TRUE(ValidateRegion(Region{}, f).ok());
   EXPECT_EQ(ValidateRegion(Region{RegionShape::kSphere, 0.0, {}}, f).code(), StatusCode::kInvalidArgument);
   EXPECT_FALSE(ValidateRegion(Region{RegionShape::kSphere, NAN, {}}, f).ok());
-  EXPECT_FALSE(ValidateRegion(Region{RegionShape::kCube, 1.0, {{{1.0}, 1.0}}}, f).ok());         // one coefficient
-  EXPECT_FALSE(ValidateRegion(Region{RegionShape::kCube, 1.0, {{{0.0, 0.0}, 1.0}}}, f).ok());    // all zero
+  EXPECT_FALSE(ValidateRegion(Region{RegionShape::kCube, 1.0, {{{1.0}, 1.0}}}, f).ok());       // one coefficient
+  EXPECT_FALSE(ValidateRegion(Region{RegionShape::kCube, 1.0, {{{0.0, 0.0}, 1.0}}}, f).ok());  // all zero
   EXPECT_FALSE(ValidateRegion(Region{RegionShape::kCube, 1.0, {{{1.0, INFINITY}, 1.0}}}, f).ok());
   EXPECT_EQ(*ParseRegionShape("sphere"), RegionShape::kSphere);
   EXPECT_STREQ(RegionShapeName(RegionShape::kCube), "cube");

@@ -2,10 +2,9 @@
 // model (JIA Jiangming et al., Trans. CSAM 2022, 53(5): 86-92, doi:10.6041/j.issn.1000-1298.2022.05.009). Test-only.
 #pragma once
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "core/factor.h"
 #include "core/fitted_model.h"
@@ -16,12 +15,14 @@ namespace fieldtune::testing {
 // The 3-factor Box–Behnken design in Design-Expert standard order (Stat-Ease dexpy dexpy/data/BB_03.csv, = the std
 // order of the paper's Table 2 in tests/data/tea_bbd.csv) followed by its 5 centre points: 17 runs, coded.
 inline std::vector<std::vector<double>> SeedBbdCoded() {
-  return {{-1, -1, 0}, {1, -1, 0}, {-1, 1, 0}, {1, 1, 0}, {-1, 0, -1}, {1, 0, -1}, {-1, 0, 1}, {1, 0, 1},
-          {0, -1, -1}, {0, 1, -1}, {0, -1, 1}, {0, 1, 1}, {0, 0, 0},  {0, 0, 0}, {0, 0, 0},  {0, 0, 0}, {0, 0, 0}};
+  return {{-1, -1, 0}, {1, -1, 0}, {-1, 1, 0}, {1, 1, 0}, {-1, 0, -1}, {1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {0, -1, -1},
+          {0, 1, -1},  {0, -1, 1}, {0, 1, 1},  {0, 0, 0}, {0, 0, 0},   {0, 0, 0},  {0, 0, 0},  {0, 0, 0}};
 }
 
 // Success rates (%) of the 17 runs in the same order (the paper's Table 2, tests/data/tea_bbd.csv).
-inline std::vector<double> SeedSuccess() { return {58, 62, 30, 71, 56, 72, 52, 44, 74, 44, 38, 62, 45, 35, 38, 37, 49}; }
+inline std::vector<double> SeedSuccess() {
+  return {58, 62, 30, 71, 56, 72, 52, 44, 74, 44, 38, 62, 45, 35, 38, 37, 49};
+}
 
 // The paper's factors with the design's own linear coding (omega centre = midpoint 3.005, half-range 0.385).
 inline std::vector<Factor> SeedFactors() {
@@ -30,7 +31,9 @@ inline std::vector<Factor> SeedFactors() {
 
 // The paper's coded model in Design-Expert term order Intercept, A, B, C, AB, AC, BC, A^2, B^2, C^2:
 // phi = 40.80 + 6.625A - 3.125B - 6.25C + 9.25AB - 6.00AC + 13.50BC + 7.975A^2 + 6.475B^2 + 7.225C^2.
-inline std::vector<double> SeedCoefficients() { return {40.80, 6.625, -3.125, -6.25, 9.25, -6.00, 13.50, 7.975, 6.475, 7.225}; }
+inline std::vector<double> SeedCoefficients() {
+  return {40.80, 6.625, -3.125, -6.25, 9.25, -6.00, 13.50, 7.975, 6.475, 7.225};
+}
 
 // A FittedModel for `terms` over the coded runs `design` with coefficients `beta` and noise `sigma2` on `df` residual
 // degrees of freedom: (X'X)^-1, leverages and distinct design points computed here with Eigen.
