@@ -90,14 +90,16 @@ void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool 
   }
 
   // Adequate precision: range of the fitted values over the runs against their average prediction SE,
-  // sqrt(mean leverage * MSE) = sqrt(p MSE / n) with p the number of fitted parameters (blocks included).
+  // sqrt(p MSE / n) with p the number of model parameters, block effects not counted (Design-Expert: this
+  // reproduces ChemReact's 78.559478; counting the block column gives 72.73). The fitted values include blocks.
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (size_t i = 0; i < sv.predicted.size(); ++i) {
     if (state.settings()[i].count == 0) continue;
     lo = std::min(lo, sv.predicted[i]);
     hi = std::max(hi, sv.predicted[i]);
   }
-  fit.adeq_precision = mse > 0 ? (hi - lo) / std::sqrt(p * mse / n) : kNaN;
+  const int p_model = p - (eval.base.rank() - 1);
+  fit.adeq_precision = mse > 0 ? (hi - lo) / std::sqrt(p_model * mse / n) : kNaN;
   if (std::isfinite(fit.adeq_precision) && fit.adeq_precision < kMinAdequatePrecision) {
     out->warnings.push_back("Adequate precision is below 4: the signal is too weak against the noise to navigate "
                             "the design space.");
