@@ -88,15 +88,11 @@ std::vector<Term> BuildTerms(ModelOrder order, int k) {
   for (int i = 0; i < k; ++i)
     for (int j = i + 1; j < k; ++j)
       for (int l = j + 1; l < k; ++l) terms.push_back(MakeTerm(k, {{i, 1}, {j, 1}, {l, 1}}));
-  std::vector<Term> mixed;
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; j < k; ++j)
-      if (i != j) mixed.push_back(MakeTerm(k, {{i, 2}, {j, 1}}));
-  // Sort mixed terms the way Design-Expert lists them: by first letter, then squared-first.
-  std::stable_sort(mixed.begin(), mixed.end(), [](const Term& a, const Term& b) {
-    return a.Name() < b.Name();
-  });
-  terms.insert(terms.end(), mixed.begin(), mixed.end());
+  // Then, per first factor i: A^2B, A^2C, ... (i squared), then AB^2, AC^2, ... (the later factor squared).
+  for (int i = 0; i < k; ++i) {
+    for (int j = i + 1; j < k; ++j) terms.push_back(MakeTerm(k, {{i, 2}, {j, 1}}));
+    for (int j = i + 1; j < k; ++j) terms.push_back(MakeTerm(k, {{i, 1}, {j, 2}}));
+  }
   for (int i = 0; i < k; ++i) terms.push_back(MakeTerm(k, {{i, 3}}));
   return terms;
 }

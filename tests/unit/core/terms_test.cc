@@ -17,6 +17,14 @@ TEST(TermsTest, QuadraticThreeFactorsInDesignExpertOrder) {
             (std::vector<std::string>{"Intercept", "A", "B", "C", "AB", "AC", "BC", "A^2", "B^2", "C^2"}));
 }
 
+TEST(TermsTest, CubicThreeFactorsInDesignExpertOrder) {
+  // Design-Expert's cubic listing: ABC, A^2B, A^2C, AB^2, AC^2, B^2C, BC^2, A^3, B^3, C^3 after the quadratic.
+  std::vector<std::string> names = Names(BuildTerms(ModelOrder::kCubic, 3));
+  std::vector<std::string> cubic(names.begin() + 10, names.end());
+  EXPECT_EQ(cubic, (std::vector<std::string>{"ABC", "A^2B", "A^2C", "AB^2", "AC^2", "B^2C", "BC^2", "A^3", "B^3",
+                                             "C^3"}));
+}
+
 TEST(TermsTest, TermCountsFollowBinomialFormulas) {
   // Quadratic in k factors has (k+1)(k+2)/2 terms; 8 factors -> 45.
   EXPECT_EQ(BuildTerms(ModelOrder::kQuadratic, 8).size(), 45u);
