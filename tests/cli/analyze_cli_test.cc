@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,9 @@ namespace {
 constexpr double kTwoDecimals = 0.005;
 constexpr double kThreeDecimals = 0.0005;
 constexpr double kFourDecimals = 0.00005;
+constexpr double kTruncation = 1e-9;  // comparing values already truncated to the printed digits
+// The reference files print Design-Expert-convention values with 6 decimals (or 4 for F and p).
+constexpr double kSixDecimals = 0.0000005;
 
 struct Result {
   int exit_code = -1;
@@ -166,6 +170,23 @@ TEST_F(AnalyzeCliTest, SeedMidpointJsonReproducesThePaper) {
   EXPECT_NEAR(Row(j["anova"], "source", "residual")["ss"].get<double>(), 357.55, kTwoDecimals);
   EXPECT_TRUE(Row(j["anova"], "source", "residual")["f"].is_null()) << "untested F is null, not NaN";
   EXPECT_NEAR(j["fit"]["r2"].get<double>(), 0.883, kThreeDecimals);
+  // Canonical analysis (issue 2): a saddle with eigenvalues 13.875, 10.484, -2.684.
+  EXPECT_EQ(j["canonical"]["nature"], "saddle");
+  ASSERT_EQ(j["canonical"]["eigenvalues"].size(), 3u);
+  EXPECT_NEAR(j["canonical"]["eigenvalues"][0].get<double>(), 13.875, kThreeDecimals);
+  EXPECT_NEAR(j["canonical"]["eigenvalues"][1].get<double>(), 10.484, kThreeDecimals);
+  EXPECT_NEAR(j["canonical"]["eigenvalues"][2].get<double>(), -2.684, kThreeDecimals);
+  // Contribution rates A 2.41, B 1.94, C 2.39 (the paper truncates to 2 decimals), ranking omega > lM > theta.
+  const nlohmann::json& k_omega = Row(j["contribution"], "factor", "omega");
+  const nlohmann::json& k_theta = Row(j["contribution"], "factor", "theta");
+  const nlohmann::json& k_lm = Row(j["contribution"], "factor", "lM");
+  EXPECT_NEAR(std::floor(k_omega["k"].get<double>() * 100) / 100, 2.41, kTruncation);
+  EXPECT_NEAR(std::floor(k_theta["k"].get<double>() * 100) / 100, 1.94, kTruncation);
+  EXPECT_NEAR(std::floor(k_lm["k"].get<double>() * 100) / 100, 2.39, kTruncation);
+  EXPECT_EQ(k_omega["rank"], 1);
+  EXPECT_EQ(k_lm["rank"], 2);
+  EXPECT_EQ(k_theta["rank"], 3);
+  EXPECT_NE(j["equation"]["coded"].get<std::string>().find("+40.80"), std::string::npos) << j["equation"];
   EXPECT_EQ(j["diagnostics"].size(), 17u);
   EXPECT_EQ(j["diagnostics"][8]["run"], 9) << "run numbers come from the std column";
   for (const char* key : {"equation", "contribution", "fit_summary", "aliased", "removed", "warnings"}) {
@@ -206,6 +227,47 @@ TEST_F(AnalyzeCliTest, ColumnMappingBomAndCrlf) {
   // The same numbers as the seed paper: intercept 40.80, model F 5.87.
   EXPECT_NEAR(Row(j["coefficients"], "term", "Intercept")["estimate"].get<double>(), 40.80, kTwoDecimals);
   EXPECT_NEAR(Row(j["anova"], "source", "model")["f"].get<double>(), 5.87, kTwoDecimals);
+}
+
+TEST_F(AnalyzeCliTest, BackwardReductionKeepsHierarchy) {
+  Result r = Run(With(SeedArgs(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv"),
+                      {"--reduce", "--alpha-out", "0.10", "--format", "json"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  // Seed ANOVA p-values above 0.10: B 0.2561 (kept: AB and BC contain it), AC 0.1370, B² 0.1054.
+  // Backward reduction removes the least significant removable term first: AC.
+  ASSERT_FALSE(j["removed"].empty()) << r.out;
+  EXPECT_EQ(j["removed"][0], "AC");
+  bool has_b = false;
+  for (const auto& t : j["terms"]) has_b = has_b || t == "B";
+  EXPECT_TRUE(has_b) << "hierarchy keeps B while AB or BC stay: " << j["terms"];
+  for (const auto& t : j["removed"]) {
+    const nlohmann::json* none = nullptr;
+    for (const auto& c : j["coefficients"]) {
+      if (c["term"] == t) none = &c;
+    }
+    EXPECT_EQ(none, nullptr) << t << " was removed but still has a coefficient";
+  }
+}
+
+TEST_F(AnalyzeCliTest, BlockedCcdMatchesDesignExpertConventions) {
+  // ChemReact (Myers, Montgomery & Anderson-Cook Table 7.6; tests/data/chemreact.csv): 2 blocks, Design-Expert
+  // convention values from the shared reference file: Block SS 69.531429, Model F 206.3846, R² 0.993262,
+  // intercept 81.866662, lack of fit p 0.6851, stationary point Time 86.861477, Temp 176.671901.
+  Result r = Run({"analyze", std::string(FIELDTUNE_TEST_DATA) + "/chemreact.csv", "--factor", "Time:80:90",
+                  "--factor", "Temp:170:180", "--response", "Yield", "--block", "Block", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["n"], 14);
+  EXPECT_NEAR(Row(j["anova"], "source", "block")["ss"].get<double>(), 69.531429, kSixDecimals);
+  EXPECT_NEAR(Row(j["anova"], "source", "model")["f"].get<double>(), 206.3846, kFourDecimals);
+  EXPECT_NEAR(Row(j["anova"], "source", "lack_of_fit")["p"].get<double>(), 0.6851, kFourDecimals);
+  EXPECT_NEAR(j["fit"]["r2"].get<double>(), 0.993262, kSixDecimals);
+  EXPECT_NEAR(Row(j["coefficients"], "term", "Intercept")["estimate"].get<double>(), 81.866662, kSixDecimals);
+  ASSERT_EQ(j["canonical"]["stationary_point"]["actual"].size(), 2u);
+  EXPECT_NEAR(j["canonical"]["stationary_point"]["actual"][0].get<double>(), 86.861477, kSixDecimals);
+  EXPECT_NEAR(j["canonical"]["stationary_point"]["actual"][1].get<double>(), 176.671901, kSixDecimals);
+  EXPECT_EQ(j["canonical"]["nature"], "maximum");
 }
 
 TEST_F(AnalyzeCliTest, MissingFile) {

@@ -1,0 +1,398 @@
+// The field simulator: plays tea-picking seasons against the ground truths of core/ground_truth.h with binomial trials
+// (100 attempts) plus run-to-run noise, for the strategies paper, paper_capped, fieldtune and random, and prints the
+// median and 90th percentile of the simple regret after 17, 20, 25 and 30 trials as a Markdown table.
+// Usage: field_sim [--seeds N] [--first-seed S] [--check]
+//   --check exits 1 unless the criteria hold (fieldtune at 25 vs paper at 20, fieldtune vs random).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/analysis.h"
+#include "core/design.h"
+#include "core/fitted_model.h"
+#include "core/ground_truth.h"
+#include "core/suggest.h"
+
+namespace fieldtune::sim {
+namespace {
+
+constexpr int kAttempts = 100;          // pick attempts per trial
+constexpr double kRunToRunSd = 0.03;    // SD of the per-trial random offset on the success probability
+constexpr int kDesignRuns = 17;         // 3-factor Box–Behnken with 5 centre points
+constexpr int kCentrePoints = 5;
+constexpr int kConfirmRuns = 3;
+constexpr int kBudgets[] = {17, 20, 25, 30};
+constexpr int kMaxBudget = 30;
+constexpr double kGridStep = 0.1;       // coded grid of the simulator's own model optimum search
+constexpr int kNumBudgets = sizeof(kBudgets) / sizeof(kBudgets[0]);
+
+using Point = std::vector<double>;
+
+// splitmix64: a small, portable, seedable generator (the same numbers on every platform).
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : state_(seed) {}
+  uint64_t Next() {
+    uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+  double Normal() {  // Box–Muller
+    const double u1 = std::max(Uniform(), 1e-300), u2 = Uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+  }
+
+ private:
+  uint64_t state_;
+};
+
+const std::vector<Factor>& SeedFactors() {
+  static const std::vector<Factor> f = {
+      {"omega", "omega", "rad/s", 2.62, 3.39}, {"theta", "theta", "deg", 140, 170}, {"lM", "lM", "mm", 40, 58}};
+  return f;
+}
+
+// One trial: successes out of 100 attempts at p_true + offset. The noise of trial `index` depends only on the seed,
+// the truth and the index, so every strategy sees the same noise on the same trial (common random numbers).
+double RunTrial(GroundTruthKind truth, const Point& x, uint64_t seed, int index) {
+  Rng rng(seed * 1000003ULL + static_cast<uint64_t>(truth) * 7919ULL + static_cast<uint64_t>(index) * 104729ULL);
+  const double p = std::clamp(TrueSuccessRate(truth, x) / 100.0 + kRunToRunSd * rng.Normal(), 0.0, 1.0);
+  int successes = 0;
+  for (int i = 0; i < kAttempts; ++i) successes += rng.Uniform() < p;
+  return 100.0 * successes / kAttempts;
+}
+
+std::vector<DesignRun> BoxBehnken() {
+  DesignSpec spec;
+  spec.type = DesignType::kBoxBehnken;
+  spec.k = 3;
+  spec.centre_points = kCentrePoints;
+  StatusOr<Design> d = GenerateDesign(spec);
+  if (!d.ok() || d->runs.size() != kDesignRuns) {
+    std::fprintf(stderr, "field_sim: cannot build the Box-Behnken design\n");
+    std::exit(2);
+  }
+  return d->runs;
+}
+
+StatusOr<Analysis> FitQuadratic(const std::vector<Point>& x, const std::vector<double>& y) {
+  Dataset data;
+  data.factors = SeedFactors();
+  data.response = "success";
+  for (size_t i = 0; i < x.size(); ++i) data.runs.push_back({x[i], 0, y[i], static_cast<int>(i) + 1});
+  AnalysisOptions options;
+  options.fit_summary = false;
+  options.diagnostics = false;
+  return Analyze(data, options);
+}
+
+// Maximises `f` over the coded cube: a grid with step kGridStep, then coordinate refinement from the best grid point.
+Point MaximiseOnCube(const std::function<double(const Point&)>& f) {
+  Point best;
+  double best_f = -1e300;
+  const int n = static_cast<int>(std::lround(2.0 / kGridStep)) + 1;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      for (int l = 0; l < n; ++l) {
+        const Point x = {-1 + i * kGridStep, -1 + j * kGridStep, -1 + l * kGridStep};
+        const double v = f(x);
+        if (v > best_f) {
+          best_f = v;
+          best = x;
+        }
+      }
+    }
+  }
+  for (double step = kGridStep / 2; step > 1e-4; step /= 2) {
+    bool improved = true;
+    while (improved) {
+      improved = false;
+      for (int d = 0; d < 3; ++d) {
+        for (double s : {-1.0, 1.0}) {
+          Point x = best;
+          x[d] = std::clamp(x[d] + s * step, -1.0, 1.0);
+          const double v = f(x);
+          if (v > best_f + 1e-12) {
+            best_f = v;
+            best = x;
+            improved = true;
+          }
+        }
+      }
+    }
+  }
+  return best;
+}
+
+// Design-Expert's default desirability: d = ((y - L) / (U - L)) clipped to [0, 1], L and U the observed range. Its
+// local search from the design points stops at the first point whose prediction reaches U (d = 1 is flat there).
+Point CappedOptimum(const FittedModel& model, const std::vector<DesignRun>& design, const std::vector<double>& y) {
+  const double lo = *std::min_element(y.begin(), y.end());
+  const double hi = *std::max_element(y.begin(), y.end());
+  auto d = [&](const Point& x) { return std::clamp((Predict(model, x).mean - lo) / (hi - lo), 0.0, 1.0); };
+  Point best;
+  double best_d = -1.0;
+  for (const DesignRun& run : design) {
+    Point x = run.coded;
+    double fx = d(x);
+    for (double step = 0.05; step > 1e-4 && fx < 1.0; step /= 2) {
+      bool improved = true;
+      while (improved && fx < 1.0) {
+        improved = false;
+        for (int k = 0; k < 3 && fx < 1.0; ++k) {
+          for (double s : {-1.0, 1.0}) {
+            Point z = x;
+            z[k] = std::clamp(z[k] + s * step, -1.0, 1.0);
+            const double fz = d(z);
+            if (fz > fx + 1e-12) {
+              x = z;
+              fx = fz;
+              improved = true;
+              if (fx >= 1.0) break;
+            }
+          }
+        }
+      }
+    }
+    if (fx >= 1.0) return x;  // the first start that reaches d = 1 ends the search
+    if (fx > best_d) {
+      best_d = fx;
+      best = x;
+    }
+  }
+  return best;
+}
+
+enum class Strategy { kPaper, kPaperCapped, kFieldtune, kRandom };
+constexpr Strategy kStrategies[] = {Strategy::kPaper, Strategy::kPaperCapped, Strategy::kFieldtune, Strategy::kRandom};
+const char* StrategyName(Strategy s) {
+  switch (s) {
+    case Strategy::kPaper: return "paper";
+    case Strategy::kPaperCapped: return "paper_capped";
+    case Strategy::kFieldtune: return "fieldtune";
+    case Strategy::kRandom: return "random";
+  }
+  return "?";
+}
+
+// The recommended setting after each budget for one season.
+using Recommendations = std::array<Point, kNumBudgets>;
+
+Recommendations PlayPaper(GroundTruthKind truth, uint64_t seed, bool capped) {
+  const std::vector<DesignRun> design = BoxBehnken();
+  std::vector<Point> x;
+  std::vector<double> y;
+  for (int i = 0; i < kDesignRuns; ++i) {
+    x.push_back(design[i].coded);
+    y.push_back(RunTrial(truth, design[i].coded, seed, i));
+  }
+  Point rec = {0, 0, 0};
+  StatusOr<Analysis> fit = FitQuadratic(x, y);
+  if (fit.ok()) {
+    const FittedModel& model = fit->fitted;
+    rec = capped ? CappedOptimum(model, design, y)
+                 : MaximiseOnCube([&](const Point& p) { return Predict(model, p).mean; });
+  }
+  // Trials 18.. are confirmation runs at the reported optimum: the report does not change.
+  Recommendations out;
+  out.fill(rec);
+  return out;
+}
+
+Recommendations PlayRandom(GroundTruthKind truth, uint64_t seed) {
+  Rng rng(seed * 31337ULL + 17);
+  Recommendations out;
+  Point best;
+  double best_y = -1.0;
+  for (int i = 0, b = 0; i < kMaxBudget; ++i) {
+    const Point x = {2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1};
+    const double y = RunTrial(truth, x, seed, i);
+    if (y > best_y) {
+      best_y = y;
+      best = x;
+    }
+    if (b < kNumBudgets && i + 1 == kBudgets[b]) out[b++] = best;
+  }
+  return out;
+}
+
+Recommendations PlayFieldtune(GroundTruthKind truth, uint64_t seed, std::map<std::string, int>* reasons) {
+  const std::vector<DesignRun> design = BoxBehnken();
+  StudyState state;
+  state.factors = SeedFactors();
+  state.response = "success";
+  state.goal = Goal::kMaximize;
+  for (const DesignRun& r : design) state.design.push_back({r.run_order, r.coded, false});
+  Recommendations out;
+  int b = 0;
+  for (int i = 0; i <= kMaxBudget; ++i) {
+    StatusOr<SuggestResult> s = Suggest(state, 1);
+    if (!s.ok()) {
+      std::fprintf(stderr, "field_sim: Suggest failed: %s\n", s.status().ToString().c_str());
+      std::exit(2);
+    }
+    if (b < kNumBudgets && i == kBudgets[b]) {
+      Point rec = s->recommended_coded;
+      if (rec.empty()) {  // no model: the best observed setting
+        double best = -1;
+        for (const StudyTrial& t : state.trials) {
+          if (t.y > best) {
+            best = t.y;
+            rec = t.coded;
+          }
+        }
+      }
+      out[b++] = rec;
+    }
+    if (i == kMaxBudget || s->suggestions.empty()) {
+      if (i < kMaxBudget) {
+        std::fprintf(stderr, "field_sim: no suggestion after %d trials\n", i);
+        std::exit(2);
+      }
+      break;
+    }
+    const Suggestion& next = s->suggestions.front();
+    if (std::getenv("FIELD_SIM_TRACE") != nullptr) {
+      std::fprintf(stderr, "%s seed %llu trial %d: %s (%.2f %.2f %.2f) pred %.1f se %.1f ei %.2f | model %s rec (%.2f %.2f %.2f) "
+                   "%.1f true %.1f | %s\n", GroundTruthName(truth), static_cast<unsigned long long>(seed), i + 1,
+                   SuggestionReasonName(next.reason), next.coded[0], next.coded[1], next.coded[2], next.predicted,
+                   next.se, next.expected_improvement, SuggestModelName(s->model),
+                   s->recommended_coded.empty() ? 0 : s->recommended_coded[0],
+                   s->recommended_coded.empty() ? 0 : s->recommended_coded[1],
+                   s->recommended_coded.empty() ? 0 : s->recommended_coded[2], s->recommended_predicted,
+                   s->recommended_coded.empty() ? 0 : TrueSuccessRate(truth, s->recommended_coded),
+                   s->adequacy_note.c_str());
+    }
+    if (reasons != nullptr) ++(*reasons)[SuggestionReasonName(next.reason)];
+    for (StudyRun& r : state.design) {
+      if (next.reason == SuggestionReason::kPlanned && r.run_order == next.run_order) r.done = true;
+    }
+    // Settings are clipped to the cube (relocation is not allowed here: the engineering limits are the design's).
+    Point x = next.coded;
+    for (double& c : x) c = std::clamp(c, -1.0, 1.0);
+    state.trials.push_back({x, RunTrial(truth, x, seed, i), next.reason == SuggestionReason::kConfirm});
+  }
+  return out;
+}
+
+// Linear-interpolation quantile (R's type 7).
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double h = (v.size() - 1) * q;
+  const size_t lo = static_cast<size_t>(std::floor(h));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - lo) * (v[hi] - v[lo]);
+}
+
+struct Cell {
+  double median = 0, p90 = 0;
+};
+
+int Main(int argc, char** argv) {
+  int seeds = 100;
+  uint64_t first_seed = 1;
+  bool check = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
+      seeds = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--first-seed") && i + 1 < argc) {
+      first_seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (!std::strcmp(argv[i], "--check")) {
+      check = true;
+    } else {
+      std::fprintf(stderr, "usage: field_sim [--seeds N] [--first-seed S] [--check]\n");
+      return 2;
+    }
+  }
+  if (seeds < 2) {
+    std::fprintf(stderr, "field_sim: --seeds must be >= 2\n");
+    return 2;
+  }
+
+  std::printf("Simple regret (true optimum − true success rate at the recommended setting, percentage points), "
+              "median / 90th percentile over %d seeds (%llu..%llu); trials of %d attempts with run-to-run SD %.0f %%.\n\n",
+              seeds, static_cast<unsigned long long>(first_seed),
+              static_cast<unsigned long long>(first_seed + seeds - 1), kAttempts, kRunToRunSd * 100);
+  std::printf("| truth (optimum) | strategy |");
+  for (int b : kBudgets) std::printf(" %d trials |", b);
+  std::printf("\n|---|---|");
+  for (int i = 0; i < kNumBudgets; ++i) std::printf("---|");
+  std::printf("\n");
+
+  std::map<std::pair<GroundTruthKind, Strategy>, std::array<Cell, kNumBudgets>> table;
+  std::map<std::string, int> reasons;
+  for (GroundTruthKind truth : AllGroundTruths()) {
+    const TrueOptimum opt = FindTrueOptimum(truth);
+    for (Strategy strategy : kStrategies) {
+      std::array<std::vector<double>, kNumBudgets> regrets;
+      for (int s = 0; s < seeds; ++s) {
+        const uint64_t seed = first_seed + s;
+        Recommendations rec;
+        switch (strategy) {
+          case Strategy::kPaper: rec = PlayPaper(truth, seed, false); break;
+          case Strategy::kPaperCapped: rec = PlayPaper(truth, seed, true); break;
+          case Strategy::kFieldtune: rec = PlayFieldtune(truth, seed, &reasons); break;
+          case Strategy::kRandom: rec = PlayRandom(truth, seed); break;
+        }
+        for (int b = 0; b < kNumBudgets; ++b) regrets[b].push_back(opt.value - TrueSuccessRate(truth, rec[b]));
+      }
+      std::printf("| %s (%.1f %%) | %s |", GroundTruthName(truth), opt.value, StrategyName(strategy));
+      for (int b = 0; b < kNumBudgets; ++b) {
+        Cell& c = table[{truth, strategy}][b];
+        c.median = Quantile(regrets[b], 0.5);
+        c.p90 = Quantile(regrets[b], 0.9);
+        std::printf(" %.1f / %.1f |", c.median, c.p90);
+      }
+      std::printf("\n");
+      std::fflush(stdout);
+    }
+  }
+  std::printf("\nfieldtune's trials by reason:");
+  for (const auto& [name, n] : reasons) std::printf(" %s %d", name.c_str(), n);
+  std::printf("\n");
+  if (!check) return 0;
+
+  // The criteria. Index 1 = 20 trials, 2 = 25 trials.
+  int failures = 0;
+  auto expect = [&](bool ok, const std::string& what, double expected, double actual) {
+    std::printf("%s: %s (bound %.2f, fieldtune %.2f)\n", ok ? "ok  " : "FAIL", what.c_str(), expected, actual);
+    failures += !ok;
+  };
+  for (GroundTruthKind truth : AllGroundTruths()) {
+    const std::string name = GroundTruthName(truth);
+    const Cell ft25 = table[{truth, Strategy::kFieldtune}][2];
+    const Cell paper20 = table[{truth, Strategy::kPaper}][1];
+    const bool quadratic = truth == GroundTruthKind::kSeedSurface;
+    if (quadratic) {
+      expect(ft25.median <= paper20.median, name + ": fieldtune@25 median <= paper@20 median", paper20.median,
+             ft25.median);
+    } else {
+      expect(ft25.median < paper20.median, name + ": fieldtune@25 median < paper@20 median", paper20.median,
+             ft25.median);
+    }
+    expect(ft25.p90 < paper20.p90, name + ": fieldtune@25 p90 < paper@20 p90", paper20.p90, ft25.p90);
+    for (int b = 0; b < kNumBudgets; ++b) {
+      const Cell ft = table[{truth, Strategy::kFieldtune}][b];
+      const Cell rnd = table[{truth, Strategy::kRandom}][b];
+      expect(ft.median < rnd.median, name + ": fieldtune median < random median at " + std::to_string(kBudgets[b]),
+             rnd.median, ft.median);
+    }
+  }
+  std::printf("%d criteria failed\n", failures);
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace fieldtune::sim
+
+int main(int argc, char** argv) { return fieldtune::sim::Main(argc, argv); }
