@@ -11,12 +11,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "core/analysis.h"
 #include "core/design.h"
+#include "core/designs/run_order.h"
 #include "core/fitted_model.h"
 #include "core/ground_truth.h"
 #include "core/suggest.h"
@@ -36,24 +38,18 @@ constexpr int kNumBudgets = sizeof(kBudgets) / sizeof(kBudgets[0]);
 
 using Point = std::vector<double>;
 
-// splitmix64: a small, portable, seedable generator (the same numbers on every platform).
+// Uniform and normal variates from core's splitmix64 (the same numbers on every platform).
 class Rng {
  public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
-  uint64_t Next() {
-    uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+  explicit Rng(uint64_t seed) : bits_(seed) {}
+  double Uniform() { return static_cast<double>(bits_.Next() >> 11) * 0x1.0p-53; }
   double Normal() {  // Box–Muller
     const double u1 = std::max(Uniform(), 1e-300), u2 = Uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
   }
 
  private:
-  uint64_t state_;
+  SplitMix64 bits_;
 };
 
 const std::vector<Factor>& SeedFactors() {
@@ -96,7 +92,34 @@ StatusOr<Analysis> FitQuadratic(const std::vector<Point>& x, const std::vector<d
   return Analyze(data, options);
 }
 
-// Maximises `f` over the coded cube: a grid with step kGridStep, then coordinate refinement from the best grid point.
+// Coordinate ascent of `f` on the coded cube from `x` with steps step0, step0 / 2, ... down to 1e-4; stops as soon as
+// f reaches `stop`.
+Point Climb(const std::function<double(const Point&)>& f, Point x, double step0, double stop) {
+  double fx = f(x);
+  for (double step = step0; step > 1e-4 && fx < stop; step /= 2) {
+    bool improved = true;
+    while (improved && fx < stop) {
+      improved = false;
+      for (int d = 0; d < 3 && fx < stop; ++d) {
+        for (double s : {-1.0, 1.0}) {
+          Point z = x;
+          z[d] = std::clamp(z[d] + s * step, -1.0, 1.0);
+          const double fz = f(z);
+          if (fz > fx + 1e-12) {
+            x = std::move(z);
+            fx = fz;
+            improved = true;
+            if (fx >= stop) break;
+          }
+        }
+      }
+    }
+  }
+  return x;
+}
+
+// Maximises `f` over the coded cube: a grid with step kGridStep, then coordinate ascent from the best grid point.
+// (The simulator's own search; core/optimize.h's OptimizeModel can replace it.)
 Point MaximiseOnCube(const std::function<double(const Point&)>& f) {
   Point best;
   double best_f = -1e300;
@@ -113,25 +136,7 @@ Point MaximiseOnCube(const std::function<double(const Point&)>& f) {
       }
     }
   }
-  for (double step = kGridStep / 2; step > 1e-4; step /= 2) {
-    bool improved = true;
-    while (improved) {
-      improved = false;
-      for (int d = 0; d < 3; ++d) {
-        for (double s : {-1.0, 1.0}) {
-          Point x = best;
-          x[d] = std::clamp(x[d] + s * step, -1.0, 1.0);
-          const double v = f(x);
-          if (v > best_f + 1e-12) {
-            best_f = v;
-            best = x;
-            improved = true;
-          }
-        }
-      }
-    }
-  }
-  return best;
+  return Climb(f, best, kGridStep / 2, std::numeric_limits<double>::infinity());
 }
 
 // Design-Expert's default desirability: d = ((y - L) / (U - L)) clipped to [0, 1], L and U the observed range. Its
@@ -143,27 +148,8 @@ Point CappedOptimum(const FittedModel& model, const std::vector<DesignRun>& desi
   Point best;
   double best_d = -1.0;
   for (const DesignRun& run : design) {
-    Point x = run.coded;
-    double fx = d(x);
-    for (double step = 0.05; step > 1e-4 && fx < 1.0; step /= 2) {
-      bool improved = true;
-      while (improved && fx < 1.0) {
-        improved = false;
-        for (int k = 0; k < 3 && fx < 1.0; ++k) {
-          for (double s : {-1.0, 1.0}) {
-            Point z = x;
-            z[k] = std::clamp(z[k] + s * step, -1.0, 1.0);
-            const double fz = d(z);
-            if (fz > fx + 1e-12) {
-              x = z;
-              fx = fz;
-              improved = true;
-              if (fx >= 1.0) break;
-            }
-          }
-        }
-      }
-    }
+    const Point x = Climb(d, run.coded, 0.05, 1.0);
+    const double fx = d(x);
     if (fx >= 1.0) return x;  // the first start that reaches d = 1 ends the search
     if (fx > best_d) {
       best_d = fx;
