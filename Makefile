@@ -7,6 +7,7 @@ FIELDTUNE := $(BUILD_DIR)/server/fieldtune
 
 deps:
 	@bash scripts/install-deps.sh test
+	@bash scripts/install-web.sh
 
 deps-bench:
 	@bash scripts/install-deps.sh bench

@@ -11,6 +11,7 @@ build_packages=(
 )
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev python3 curl
+  chromium nodejs npm  # dashboard browser tests (playwright-core drives /usr/bin/chromium); npm ci in scripts/install-web.sh
 )
 bench_packages=(
   python3-statsmodels python3-numpy wrk
@@ -26,6 +27,8 @@ esac
 
 missing=()
 for pkg in "${want[@]}"; do
+  # A nodejs build that bundles npm (e.g. NodeSource's) conflicts with Debian's npm package: an npm command is enough.
+  if [ "$pkg" = npm ] && command -v npm >/dev/null 2>&1; then continue; fi
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$pkg")
   fi

@@ -1,0 +1,107 @@
+// Pure helpers of the analysis and create pages: the design preview against the seed paper's Table 2, the normal
+// quantile against R's qnorm, plain-language warnings on the seed fit, term counts, SSE parsing.
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { test } from 'node:test';
+import { fileURLToPath } from 'node:url';
+import { previewDesign } from '../../../web/js/design_preview.js';
+import { parseSse } from '../../../web/js/events.js';
+import { fixed, modelWarnings, pValue, significance, termCount } from '../../../web/js/format.js';
+import { normalPlotPoints, normalQuantile } from '../../../web/js/stats.js';
+import { toCoded } from '../../../web/js/surface.js';
+
+const kData = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../data');
+const kQuantileTolerance = 1e-8; // Acklam's approximation: relative error < 1.15e-9
+const kTolerance = 1e-12;
+
+function readCsv(name) {
+  const lines = fs.readFileSync(path.join(kData, name), 'utf8').split('\n').filter((l) => l && !l.startsWith('#'));
+  const header = lines[0].split(',');
+  return lines.slice(1).map((l) => Object.fromEntries(l.split(',').map((v, i) => [header[i], Number(v)])));
+}
+
+test('Box-Behnken preview for 3 factors and 5 centre points is Table 2 of the seed paper, in std order', () => {
+  const factors = [
+    { key: 'omega', low: 2.62, high: 3.39 },
+    { key: 'theta', low: 140, high: 170 },
+    { key: 'lM', low: 40, high: 58 },
+  ];
+  const rows = readCsv('tea_bbd_midpoint.csv');
+  const { runs } = previewDesign({ type: 'box_behnken', centre_points: 5 }, 3);
+  assert.equal(runs.length, 17);
+  rows.forEach((row, n) => {
+    const expected = factors.map((f) => toCoded(f, row[f.key]));
+    runs[n].forEach((c, j) => assert.ok(Math.abs(c - expected[j]) < 1e-9, `std ${row.std} factor ${j}: expected ${expected[j]}, actual ${c}`));
+  });
+});
+
+test('design preview sizes: BBD k=4..7, factorials, CCD with rotatable alpha', () => {
+  // Box & Behnken (1960): 24, 40, 48, 56 non-centre runs for k = 4, 5, 6, 7.
+  assert.deepEqual([4, 5, 6, 7].map((k) => previewDesign({ type: 'box_behnken', centre_points: 0 }, k).runs.length), [24, 40, 48, 56]);
+  assert.equal(previewDesign({ type: 'factorial_2level', centre_points: 3 }, 3).runs.length, 11);
+  assert.equal(previewDesign({ type: 'factorial_3level', centre_points: 0 }, 3).runs.length, 27);
+  const ccd = previewDesign({ type: 'central_composite', centre_points: 6, alpha: 'rotatable' }, 3);
+  assert.equal(ccd.runs.length, 8 + 6 + 6);
+  assert.ok(Math.abs(ccd.alpha - 8 ** 0.25) < kTolerance, `alpha ${ccd.alpha}`); // 1.68179 (Montgomery)
+  assert.ok(Math.abs(previewDesign({ type: 'central_composite', alpha: 'spherical' }, 3).alpha - Math.sqrt(3)) < kTolerance);
+  assert.equal(previewDesign({ type: 'central_composite', alpha: 'orthogonal' }, 3).error, 'preview.alpha_server');
+  assert.equal(previewDesign({ type: 'box_behnken' }, 2).error, 'preview.bbd_k');
+});
+
+test('normal quantile matches R qnorm', () => {
+  const cases = [
+    [0.5, 0],
+    [0.975, 1.959963984540054],
+    [0.025, -1.959963984540054],
+    [0.9, 1.281551565544601],
+    [0.001, -3.090232306167813],
+    [0.99999, 4.264890793922602],
+  ];
+  for (const [p, q] of cases) assert.ok(Math.abs(normalQuantile(p) - q) < kQuantileTolerance * Math.max(1, Math.abs(q)), `qnorm(${p}): expected ${q}, actual ${normalQuantile(p)}`);
+  const points = normalPlotPoints([3, -1, 2, null, 0]);
+  assert.deepEqual(points.map((x) => x.value), [-1, 0, 2, 3]);
+  assert.ok(Math.abs(points[0].p - 0.625 / 4.25) < kTolerance, "Blom's position (1 - 3/8) / (n + 1/4)");
+  assert.ok(Math.abs(points[1].z + points[2].z) < kTolerance, 'symmetric positions');
+});
+
+test('the seed fit gets the negative predicted R² warning and no lack-of-fit warning', () => {
+  // Seed notes: model p 0.0146, lack of fit p 0.2492, adjusted R² ≈ 0.733, predicted R² ≈ −0.21.
+  const analysis = {
+    n: 17,
+    anova: [
+      { source: 'model', df: 9, p: 0.0146 },
+      { source: 'residual', df: 7, p: null },
+      { source: 'lack_of_fit', df: 3, p: 0.2492 },
+      { source: 'pure_error', df: 4, p: null },
+    ],
+    fit: { adj_r2: 0.733, pred_r2: -0.21, press: 3700, adeq_precision: 8.1 },
+    aliased: [],
+    canonical: { inside_region: true },
+  };
+  assert.deepEqual(modelWarnings(analysis).map((w) => w.key), ['warn.pred_r2_negative']);
+  const worse = { ...analysis, anova: [{ source: 'model', df: 9, p: 0.2 }, { source: 'lack_of_fit', df: 3, p: 0.01 }, { source: 'residual', df: 0 }], fit: { adj_r2: 0.9, pred_r2: 0.5, press: null, adeq_precision: 3 } };
+  assert.deepEqual(modelWarnings(worse).map((w) => w.key), ['warn.model_not_significant', 'warn.lack_of_fit', 'warn.pred_adj_gap', 'warn.press_undefined', 'warn.adeq_precision', 'warn.no_residual_df', 'warn.no_pure_error']);
+});
+
+test('number formats and significance classes as Design-Expert prints them', () => {
+  assert.equal(pValue(0.0146), '0.0146');
+  assert.equal(pValue(0.00001), '< 0.0001');
+  assert.equal(pValue(null), '—');
+  assert.equal(fixed(5.8698, 2), '5.87');
+  assert.deepEqual([0.0069, 0.0343, 0.0767, 0.2561].map(significance), ['highly', 'significant', 'marginal', 'not']);
+});
+
+test('term counts of full models (as core BuildTerms)', () => {
+  assert.deepEqual(['mean', 'linear', '2fi', 'quadratic', 'cubic'].map((o) => termCount(o, 3)), [1, 4, 7, 10, 20]);
+  assert.equal(termCount('quadratic', 8), 45); // the benchmark's 8-factor quadratic has 45 terms
+});
+
+test('server-sent events parse into id, event and data; comments and partial blocks are kept back', () => {
+  const { events, rest } = parseSse('id: 3\nevent: model\ndata: {"version":3}\n\n: keep-alive\n\ndata: a\ndata: b\n\nid: 4\nevent: mo');
+  assert.deepEqual(events, [
+    { event: 'model', data: '{"version":3}', id: '3' },
+    { event: 'message', data: 'a\nb', id: '' },
+  ]);
+  assert.equal(rest, 'id: 4\nevent: mo');
+});

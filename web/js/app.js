@@ -1,0 +1,123 @@
+// Dashboard entry: hash router, session token, language switch, network state, live events. Browser only.
+import * as api from './api.js';
+import { h, clear } from './dom.js';
+import { subscribe } from './events.js';
+import { applyStatic, getLang, setLang, t } from './i18n.js';
+import { SubmissionQueue } from './queue.js';
+import { errorBox, showBanner } from './ui.js';
+import * as studiesPage from './pages/studies.js';
+import * as runSheetPage from './pages/run_sheet.js';
+import * as resultsPage from './pages/results.js';
+import * as analysisPage from './pages/analysis.js';
+import * as optimumPage from './pages/optimum.js';
+
+const kStudyPages = {
+  run: runSheetPage,
+  results: resultsPage,
+  analysis: analysisPage,
+  optimum: optimumPage,
+};
+
+// The run sheet remembers an adopted suggestion by extra_id while its trial is queued; the API never sees it.
+export const queue = new SubmissionQueue(localStorage, (studyId, { extra_id: _local, ...body }) =>
+  api.post(`/studies/${studyId}/trials`, body, { headers: { 'Idempotency-Key': body.client_id } }),
+);
+
+const state = { cleanup: null, page: null, stopEvents: null, eventsStudy: null, liveState: '' };
+
+function parseRoute() {
+  const parts = location.hash.replace(/^#\/?/, '').split('/').filter(Boolean);
+  if (parts[0] === 's' && parts[1]) return { studyId: Number(parts[1]), page: kStudyPages[parts[2]] ? parts[2] : 'run' };
+  return { studyId: null, page: 'studies' };
+}
+
+function renderNav(route) {
+  const nav = clear(document.getElementById('nav'));
+  const link = (href, key, active) => h('a', { href, class: active ? 'active' : '', dataset: { nav: key } }, t(`nav.${key}`));
+  nav.append(link('#/studies', 'studies', route.page === 'studies'));
+  if (route.studyId) {
+    for (const key of Object.keys(kStudyPages)) nav.append(link(`#/s/${route.studyId}/${key}`, key, route.page === key));
+  }
+}
+
+function renderNetState() {
+  const el = document.getElementById('net-state');
+  const online = navigator.onLine;
+  const live = state.liveState === 'live';
+  el.textContent = online ? (live ? t('net.live') : t('net.online')) : t('net.offline');
+  el.className = `net ${online ? (live ? 'live' : 'online') : 'offline'}`;
+}
+
+function ensureEvents(studyId) {
+  if (state.eventsStudy === studyId) return;
+  if (state.stopEvents) state.stopEvents();
+  state.stopEvents = null;
+  state.eventsStudy = studyId;
+  state.liveState = '';
+  if (!studyId) return renderNetState();
+  state.stopEvents = subscribe(
+    studyId,
+    (event) => {
+      if (state.page && state.page.onEvent) state.page.onEvent(event);
+    },
+    (s) => {
+      state.liveState = s;
+      renderNetState();
+    },
+  );
+}
+
+async function route() {
+  const r = parseRoute();
+  if (state.cleanup) state.cleanup();
+  state.cleanup = null;
+  showBanner('');
+  renderNav(r);
+  ensureEvents(r.studyId);
+  const root = clear(document.getElementById('main'));
+  const page = r.page === 'studies' ? studiesPage : kStudyPages[r.page];
+  state.page = {};
+  const ctx = { root, studyId: r.studyId, queue, showBanner, page: state.page };
+  root.dataset.page = r.page;
+  try {
+    state.cleanup = (await page.render(ctx)) || null;
+  } catch (error) {
+    root.append(errorBox(error));
+  }
+}
+
+function boot() {
+  const lang = document.getElementById('lang');
+  lang.value = getLang();
+  lang.addEventListener('change', () => {
+    setLang(lang.value);
+    applyStatic(document);
+    renderNetState();
+    route();
+  });
+  const token = document.getElementById('token');
+  token.value = api.getToken();
+  document.getElementById('login').addEventListener('submit', (event) => {
+    event.preventDefault();
+    api.setToken(token.value.trim());
+    state.eventsStudy = null;
+    queue.flush();
+    route();
+  });
+  window.addEventListener('online', () => {
+    renderNetState();
+    queue.flush();
+  });
+  window.addEventListener('offline', renderNetState);
+  window.addEventListener('hashchange', route);
+  setInterval(() => {
+    if (navigator.onLine && queue.items().some((item) => item.state !== 'rejected')) queue.flush();
+  }, 10000);
+  applyStatic(document);
+  renderNetState();
+  if (!location.hash) location.hash = '#/studies';
+  route();
+  queue.flush();
+}
+
+boot();

@@ -1,0 +1,401 @@
+// Analysis: ANOVA with significance, fit statistics with plain-language warnings, coefficients, equations,
+// contribution ranking, canonical analysis, diagnostics plots and the response surface (contour and 3D) for any
+// pair of factors with the others on sliders. Updates live on model events. Browser only.
+import * as api from '../api.js';
+import { h, clear } from '../dom.js';
+import { fixed, modelWarnings, num, pValue, significance, termCount } from '../format.js';
+import { t } from '../i18n.js';
+import * as plots from '../plots.js';
+import { toActual, toCoded } from '../surface.js';
+import { loadStudy } from '../study_data.js';
+import { emptyState, errorBox, factorName, field } from '../ui.js';
+
+const kPlotConfig = { responsive: true, displaylogo: false };
+
+// "A^2" -> "A²"; with factors, "A" -> "A-omega" (Design-Expert's source names).
+export function termLabel(term, factors) {
+  const pretty = term.replace(/\^2/g, '²').replace(/\^3/g, '³');
+  if (/^[A-Z]$/.test(term) && factors) {
+    const f = factors[term.charCodeAt(0) - 65];
+    if (f) return `${term}-${f.label || f.key}`;
+  }
+  return pretty;
+}
+
+function sourceLabel(source, factors) {
+  const known = ['model', 'block', 'residual', 'lack_of_fit', 'pure_error', 'total'];
+  return known.includes(source) ? t(`anova.${source}`) : termLabel(source, factors);
+}
+
+export async function render(ctx) {
+  const { root, studyId } = ctx;
+  const view = { study: null, response: null, analysis: null, trials: [], optimum: null, surface: null, etag: '' };
+  const head = h('div');
+  const body = h('div.analysis');
+  root.append(head, body);
+
+  async function load() {
+    try {
+      const study = (await loadStudy(studyId)).data;
+      view.study = study;
+      if (!view.response || !study.responses.some((r) => r.key === view.response)) view.response = study.responses[0].key;
+      const [analysis, trials, optimum] = await Promise.all([
+        api.get(`/studies/${studyId}/model?response=${encodeURIComponent(view.response)}`),
+        api.get(`/studies/${studyId}/trials`),
+        api.get(`/studies/${studyId}/optimum`).catch(() => null),
+      ]);
+      view.analysis = analysis;
+      view.trials = api.listOf(trials, 'trials');
+      view.optimum = optimum;
+    } catch (error) {
+      clear(body).append(errorBox(error));
+      return;
+    }
+    drawHead();
+    drawBody();
+  }
+
+  function drawHead() {
+    const select = h(
+      'select',
+      { name: 'response' },
+      view.study.responses.map((r) => h('option', { value: r.key, selected: r.key === view.response }, factorName(r))),
+    );
+    select.addEventListener('change', () => {
+      view.response = select.value;
+      load();
+    });
+    clear(head).append(
+      h(
+        'div.row.between',
+        h('h1', t('analysis.title'), ' · ', view.study.name),
+        view.study.responses.length > 1 ? field('analysis.response', select) : null,
+      ),
+      h('p.muted', { dataset: { modelVersion: view.analysis.version } }, t('analysis.version', { version: view.analysis.version, n: view.analysis.n ?? 0 })),
+    );
+  }
+
+  function missingState() {
+    const a = view.analysis;
+    const total = view.trials.length;
+    const excluded = view.trials.filter((tr) => tr.excluded).length;
+    const k = view.study.factors.length;
+    const needed = termCount(view.study.model || 'quadratic', k);
+    const params = { n: a.n ?? 0, needed, total, excluded, model: t(`model.${view.study.model || 'quadratic'}`), detail: a.detail || '' };
+    if (total === 0) return emptyState('analysis.no_trials', 'analysis.no_trials_detail', params, h('a.button', { href: `#/s/${studyId}/run` }, t('nav.run')));
+    if (excluded === total) return emptyState('analysis.all_excluded', 'analysis.all_excluded_detail', params, h('a.button', { href: `#/s/${studyId}/results` }, t('nav.results')));
+    return emptyState('analysis.not_estimable', 'analysis.not_estimable_detail', params, h('p.muted', a.detail || ''));
+  }
+
+  function drawBody() {
+    const a = view.analysis;
+    clear(body);
+    if (!a.estimable) {
+      body.append(missingState());
+      return;
+    }
+    const factors = a.factors && a.factors.length ? a.factors : view.study.factors;
+    body.append(
+      warningsCard(a),
+      anovaCard(a, factors),
+      fitCard(a),
+      coefficientsCard(a, factors),
+      equationCard(a),
+      contributionCard(a),
+      canonicalCard(a, factors),
+      diagnosticsCard(a),
+      surfaceCard(a, factors),
+    );
+    drawPlots(a);
+  }
+
+  function warningsCard(a) {
+    const own = modelWarnings(a);
+    const server = a.warnings || [];
+    const card = h('section.card.warnings', { dataset: { section: 'warnings' } }, h('h2', t('analysis.warnings')));
+    if (!own.length && !server.length) card.append(h('p.ok', t('analysis.no_warnings')));
+    card.append(
+      h('ul', own.map((w) => h('li.warn', { dataset: { warning: w.key } }, t(w.key, w.params)))),
+      server.length ? h('details', h('summary', t('analysis.server_notes', { n: server.length })), h('ul', server.map((w) => h('li', w)))) : null,
+    );
+    return card;
+  }
+
+  function anovaCard(a, factors) {
+    const rows = a.anova || [];
+    return h(
+      'section.card',
+      { dataset: { section: 'anova' } },
+      h('h2', t('analysis.anova')),
+      h('p.muted', t('analysis.anova_note')),
+      h(
+        'div.scroll',
+        h(
+          'table.data.anova',
+          h('thead', h('tr', ['anova.source', 'anova.ss', 'anova.df', 'anova.ms', 'anova.f', 'anova.p', 'anova.significance'].map((k) => h('th', t(k))))),
+          h(
+            'tbody',
+            rows.map((r) => {
+              const sig = significance(r.p);
+              return h(
+                'tr',
+                { dataset: { source: r.source }, class: r.source === 'model' || r.source === 'total' ? 'strong' : '' },
+                h('td', sourceLabel(r.source, factors)),
+                h('td.num', { dataset: { col: 'ss' } }, fixed(r.ss, 2)),
+                h('td.num', { dataset: { col: 'df' } }, r.df),
+                h('td.num', { dataset: { col: 'ms' } }, fixed(r.ms, 2)),
+                h('td.num', { dataset: { col: 'f' } }, fixed(r.f, 2)),
+                h('td.num', { dataset: { col: 'p' } }, pValue(r.p)),
+                h('td', sig ? h(`span.sig.${sig}`, t(`sig.${sig}`)) : ''),
+              );
+            }),
+          ),
+        ),
+      ),
+    );
+  }
+
+  function fitCard(a) {
+    const f = a.fit || {};
+    const items = [
+      ['std_dev', fixed(f.std_dev, 2)],
+      ['mean', fixed(f.mean, 2)],
+      ['cv_pct', fixed(f.cv_pct, 2)],
+      ['r2', fixed(f.r2, 4)],
+      ['adj_r2', fixed(f.adj_r2, 4)],
+      ['pred_r2', fixed(f.pred_r2, 4)],
+      ['press', fixed(f.press, 2)],
+      ['adeq_precision', fixed(f.adeq_precision, 3)],
+    ];
+    return h(
+      'section.card',
+      { dataset: { section: 'fit' } },
+      h('h2', t('analysis.fit')),
+      h('dl.stats', items.map(([key, text]) => h('div', { dataset: { stat: key } }, h('dt', t(`fit.${key}`)), h('dd', text)))),
+      h('p.muted', t('analysis.fit_note')),
+    );
+  }
+
+  function coefficientsCard(a, factors) {
+    return h(
+      'section.card',
+      { dataset: { section: 'coefficients' } },
+      h('h2', t('analysis.coefficients')),
+      h(
+        'div.scroll',
+        h(
+          'table.data',
+          h('thead', h('tr', ['coef.term', 'coef.estimate', 'coef.se', 'coef.ci', 'coef.t', 'coef.p', 'coef.vif'].map((k) => h('th', t(k))))),
+          h(
+            'tbody',
+            (a.coefficients || []).map((c) =>
+              h(
+                'tr',
+                { dataset: { term: c.term } },
+                h('td', c.term === 'Intercept' ? t('coef.intercept') : termLabel(c.term, factors)),
+                h('td.num', num(c.estimate, 5)),
+                h('td.num', num(c.std_error, 4)),
+                h('td.num', `${num(c.ci_low, 4)} … ${num(c.ci_high, 4)}`),
+                h('td.num', fixed(c.t, 2)),
+                h('td.num', pValue(c.p)),
+                h('td.num', fixed(c.vif, 2)),
+              ),
+            ),
+          ),
+        ),
+      ),
+    );
+  }
+
+  function equationCard(a) {
+    const eq = a.equation || {};
+    return h(
+      'section.card',
+      { dataset: { section: 'equation' } },
+      h('h2', t('analysis.equations')),
+      h('h3', t('analysis.coded')),
+      h('pre.equation', { dataset: { equation: 'coded' } }, eq.coded || '—'),
+      h('h3', t('analysis.actual')),
+      h('pre.equation', { dataset: { equation: 'actual' } }, eq.actual || '—'),
+      h('p.muted', t('analysis.equation_note')),
+    );
+  }
+
+  function contributionCard(a) {
+    const rows = [...(a.contribution || [])].sort((x, y) => x.rank - y.rank);
+    return h(
+      'section.card',
+      { dataset: { section: 'contribution' } },
+      h('h2', t('analysis.contribution')),
+      rows.length
+        ? h(
+            'table.data.compact',
+            h('thead', h('tr', h('th', t('contribution.rank')), h('th', t('contribution.factor')), h('th', 'K'))),
+            h('tbody', rows.map((c) => h('tr', { dataset: { factor: c.factor } }, h('td', c.rank), h('td', c.factor), h('td.num', fixed(c.k, 2))))),
+          )
+        : h('p.muted', t('analysis.no_contribution')),
+      rows.length ? h('p', t('analysis.ranking', { order: rows.map((c) => c.factor).join(' > ') })) : null,
+      h('p.muted', t('analysis.contribution_note')),
+    );
+  }
+
+  function canonicalCard(a, factors) {
+    const c = a.canonical;
+    const card = h('section.card', { dataset: { section: 'canonical' } }, h('h2', t('analysis.canonical')));
+    if (!c) return card.append(h('p.muted', t('analysis.no_canonical'))), card;
+    card.append(
+      h('p', { dataset: { nature: c.nature } }, t('canonical.nature_line', { nature: t(`nature.${c.nature}`) }), ' ', c.inside_region ? t('canonical.inside') : t('canonical.outside')),
+      h(
+        'table.data.compact',
+        h('thead', h('tr', h('th', t('canonical.factor')), h('th', t('canonical.coded')), h('th', t('canonical.actual')))),
+        h('tbody', factors.map((f, i) => h('tr', h('td', factorName(f)), h('td.num', num(c.stationary_point.coded[i], 4)), h('td.num', num(c.stationary_point.actual[i], 5))))),
+      ),
+      h('p', t('canonical.predicted', { value: num(c.predicted, 5) })),
+      h('p', t('canonical.eigenvalues', { values: (c.eigenvalues || []).map((v) => num(v, 5)).join(', ') })),
+    );
+    return card;
+  }
+
+  function diagnosticsCard(a) {
+    const ready = (a.diagnostics || []).length > 0;
+    return h(
+      'section.card.plots',
+      { dataset: { section: 'diagnostics' } },
+      h('h2', t('analysis.diagnostics')),
+      ready
+        ? h('div.plot-grid', h('div.plot', { id: 'plot-pred-actual' }), h('div.plot', { id: 'plot-resid-run' }), h('div.plot', { id: 'plot-normal' }))
+        : h('p.muted', t('analysis.no_diagnostics')),
+    );
+  }
+
+  function surfaceCard(a, factors) {
+    const k = factors.length;
+    const card = h('section.card.plots', { dataset: { section: 'surface' } }, h('h2', t('analysis.surface')));
+    if (k < 2) return card.append(h('p.muted', t('analysis.surface_one_factor'))), card;
+    const s = view.surface && view.surface.k === k ? view.surface : { k, i: 0, j: 1, held: new Array(k).fill(0) };
+    view.surface = s;
+    const pick = (name, value) =>
+      h('select', { name }, factors.map((f, m) => h('option', { value: m, selected: m === value }, `${f.letter || String.fromCharCode(65 + m)}: ${factorName(f)}`)));
+    const xs = pick('surface-x', s.i);
+    const ys = pick('surface-y', s.j);
+    const sliders = h('div.sliders');
+    const drawSliders = () => {
+      clear(sliders);
+      factors.forEach((f, m) => {
+        if (m === s.i || m === s.j) return;
+        const out = h('output', `${num(toActual(f, s.held[m]), 5)} ${f.unit || ''}`);
+        const slider = h('input', { type: 'range', min: -1, max: 1, step: 0.05, value: s.held[m], name: `hold-${f.key}` });
+        slider.addEventListener('input', () => {
+          s.held[m] = Number(slider.value);
+          out.textContent = `${num(toActual(f, s.held[m]), 5)} ${f.unit || ''}`;
+          drawSurface(a, factors);
+        });
+        sliders.append(h('label.slider', h('span', t('analysis.hold', { factor: factorName(f) })), slider, out));
+      });
+      if (!sliders.childNodes.length) sliders.append(h('p.muted', t('analysis.no_held')));
+    };
+    const change = () => {
+      let i = Number(xs.value);
+      let j = Number(ys.value);
+      if (i === j) j = (i + 1) % k;
+      s.i = i;
+      s.j = j;
+      ys.value = String(j);
+      drawSliders();
+      drawSurface(a, factors);
+    };
+    xs.addEventListener('change', change);
+    ys.addEventListener('change', change);
+    const atOptimum = h('button.secondary', { type: 'button', name: 'hold-optimum' }, t('analysis.hold_at_optimum'));
+    atOptimum.addEventListener('click', () => {
+      const o = optimumPoint(factors);
+      if (!o) return;
+      factors.forEach((f, m) => {
+        s.held[m] = Math.max(-1, Math.min(1, toCoded(f, o.settings[m])));
+      });
+      drawSliders();
+      drawSurface(a, factors);
+    });
+    drawSliders();
+    card.append(
+      h('div.row', field('analysis.x_factor', xs), field('analysis.y_factor', ys), optimumPoint(factors) ? atOptimum : null),
+      sliders,
+      h('div.plot-grid.two', h('div.plot.tall', { id: 'plot-contour' }), h('div.plot.tall', { id: 'plot-surface' })),
+    );
+    return card;
+  }
+
+  function optimumPoint(factors) {
+    const optima = (view.optimum && view.optimum.model_optima) || [];
+    const o = optima.find((x) => x.response === view.response);
+    if (!o || !o.settings) return null;
+    const actual = o.settings.actual || o.settings;
+    return { settings: factors.map((f) => actual[f.key]), predicted: o.predicted };
+  }
+
+  function trialPoints(factors) {
+    return view.trials
+      .filter((tr) => !tr.excluded && tr.responses[view.response] !== undefined)
+      .map((tr) => {
+        const v = tr.responses[view.response];
+        return { settings: factors.map((f) => tr.settings[f.key]), value: typeof v === 'object' ? v.value : v };
+      });
+  }
+
+  function drawSurface(a, factors) {
+    if (!window.Plotly || !view.surface) return;
+    const s = view.surface;
+    const responseDef = view.study.responses.find((r) => r.key === view.response) || { key: view.response };
+    const common = {
+      analysis: a,
+      factors,
+      i: s.i,
+      j: s.j,
+      heldCoded: s.held,
+      points: trialPoints(factors),
+      optimum: optimumPoint(factors),
+      labels: { response: factorName(responseDef), designPoints: t('plot.design_points'), optimum: t('plot.optimum') },
+    };
+    const contour = plots.responseSurface({ ...common, kind: 'contour', labels: { ...common.labels, title: t('plot.contour') } });
+    const surface = plots.responseSurface({ ...common, kind: 'surface', steps: 31, labels: { ...common.labels, title: t('plot.surface') } });
+    const c = document.getElementById('plot-contour');
+    const d = document.getElementById('plot-surface');
+    if (c) window.Plotly.react(c, contour.data, contour.layout, kPlotConfig);
+    if (d) window.Plotly.react(d, surface.data, surface.layout, kPlotConfig);
+  }
+
+  function drawPlots(a) {
+    if (!window.Plotly) {
+      for (const el of body.querySelectorAll('.plot')) el.textContent = t('analysis.no_plotly');
+      return;
+    }
+    const diagnostics = a.diagnostics || [];
+    const factors = a.factors && a.factors.length ? a.factors : view.study.factors;
+    if (diagnostics.length) {
+      const pa = plots.predictedVsActual(diagnostics, { title: t('plot.pred_actual'), actual: t('plot.actual'), predicted: t('plot.predicted'), runs: t('plot.runs') });
+      const rr = plots.residualsVsRun(diagnostics, { title: t('plot.resid_run'), run: t('plot.run_order'), residual: t('plot.ext_residual') });
+      const np = plots.normalPlot(diagnostics, { title: t('plot.normal'), residual: t('plot.ext_residual'), quantile: t('plot.normal_quantile') });
+      window.Plotly.react('plot-pred-actual', pa.data, pa.layout, kPlotConfig);
+      window.Plotly.react('plot-resid-run', rr.data, rr.layout, kPlotConfig);
+      window.Plotly.react('plot-normal', np.data, np.layout, kPlotConfig);
+    }
+    if (factors.length >= 2) drawSurface(a, factors);
+  }
+
+  let reloadTimer = null;
+  ctx.page.onEvent = (event) => {
+    if (event.event !== 'model') return;
+    let version = null;
+    try {
+      version = JSON.parse(event.data).version;
+    } catch {
+      // keep-alive or malformed: reload anyway
+    }
+    if (view.analysis && version === view.analysis.version) return;
+    clearTimeout(reloadTimer);
+    reloadTimer = setTimeout(() => load(), 150);
+  };
+  if (!window.Plotly && document.readyState !== 'complete') await new Promise((resolve) => window.addEventListener('load', resolve, { once: true }));
+  await load();
+  return () => clearTimeout(reloadTimer);
+}

@@ -1,0 +1,163 @@
+// Optimum and next runs: the model's own optimum per response with CI/PI and flags, the desirability answer when
+// the server offers one, a prediction form, and the suggestion list; one click puts a suggestion on the run sheet.
+import * as api from '../api.js';
+import { h, clear } from '../dom.js';
+import { num } from '../format.js';
+import { t } from '../i18n.js';
+import { addExtraRun, loadStudy, selectRunOnSheet } from '../study_data.js';
+import { emptyState, errorBox, factorName } from '../ui.js';
+
+const interval = (pair) => (Array.isArray(pair) ? `${num(pair[0], 4)} … ${num(pair[1], 4)}` : '—');
+const actualOf = (settings) => (settings && settings.actual ? settings.actual : settings || {});
+
+function flagList(flags) {
+  const on = Object.entries(flags || {}).filter(([, v]) => v === true).map(([k]) => k);
+  if (!on.length) return h('span.muted', t('optimum.no_flags'));
+  return h('ul.flags', on.map((k) => h('li.warn', { dataset: { flag: k } }, t(`flag.${k}`))));
+}
+
+function settingsTable(factors, settings) {
+  const actual = actualOf(settings);
+  return h(
+    'table.data.compact',
+    h('tbody', factors.map((f) => h('tr', { dataset: { factor: f.key } }, h('th', factorName(f)), h('td.num', num(actual[f.key], 5))))),
+  );
+}
+
+export async function render(ctx) {
+  const { root, studyId } = ctx;
+  const head = h('div');
+  const optimumBox = h('section.card', { dataset: { section: 'optimum' } });
+  const predictBox = h('section.card', { dataset: { section: 'predict' } });
+  const suggestBox = h('section.card', { dataset: { section: 'suggestions' } });
+  root.append(head, optimumBox, suggestBox, predictBox);
+  let study = null;
+
+  async function load() {
+    try {
+      study = (await loadStudy(studyId)).data;
+      clear(head).append(h('h1', t('optimum.title'), ' · ', study.name));
+      const [optimum, suggestions] = await Promise.all([api.get(`/studies/${studyId}/optimum`), api.get(`/studies/${studyId}/suggestions?count=5`)]);
+      drawOptimum(optimum);
+      drawSuggestions(api.listOf(suggestions, 'suggestions'));
+      if (!predictBox.childNodes.length) drawPredict();
+    } catch (error) {
+      clear(optimumBox).append(errorBox(error));
+    }
+  }
+
+  function drawOptimum(optimum) {
+    clear(optimumBox).append(h('h2', t('optimum.model_optimum')));
+    const optima = optimum.model_optima || [];
+    if (!optima.length) {
+      optimumBox.append(emptyState('optimum.none', 'optimum.none_detail', { responses: (optimum.not_estimable || []).join(', ') }));
+      return;
+    }
+    const columns = h('div.columns');
+    for (const o of optima) {
+      const def = study.responses.find((r) => r.key === o.response) || { key: o.response };
+      columns.append(
+        h(
+          'div.optimum',
+          { dataset: { response: o.response } },
+          h('h3', factorName(def), ' · ', t(`goal.${o.goal}`)),
+          settingsTable(study.factors, o.settings),
+          h('p.big-number', { dataset: { predicted: o.predicted } }, num(o.predicted, 4), h('small', ` ${def.unit || ''}`)),
+          h(
+            'dl.stats',
+            h('div', h('dt', t('optimum.se')), h('dd', num(o.se, 4))),
+            h('div', h('dt', t('optimum.ci')), h('dd', interval(o.ci))),
+            h('div', h('dt', t('optimum.pi')), h('dd', interval(o.pi))),
+          ),
+          flagList(o.flags),
+        ),
+      );
+    }
+    const desirability = optimum.desirability;
+    columns.append(
+      h(
+        'div.optimum.desirability',
+        h('h3', t('optimum.desirability')),
+        desirability && (desirability.solutions || []).length
+          ? [
+              settingsTable(study.factors, desirability.solutions[0].settings),
+              h('p', t('optimum.d_value', { d: num(desirability.solutions[0].desirability, 4) })),
+              desirability.capped ? h('p.warn', t('flag.desirability_capped')) : null,
+            ]
+          : h('p.muted', t('optimum.no_desirability')),
+      ),
+    );
+    optimumBox.append(columns, optimum.method ? h('p.muted', t('optimum.method', { method: optimum.method })) : null);
+  }
+
+  function drawSuggestions(list) {
+    clear(suggestBox).append(h('h2', t('optimum.suggestions')));
+    if (!list.length) {
+      suggestBox.append(emptyState('optimum.no_suggestions', 'optimum.no_suggestions_detail'));
+      return;
+    }
+    suggestBox.append(
+      h(
+        'ol.suggestions',
+        list.map((s, index) =>
+          h(
+            'li',
+            { dataset: { reason: s.reason, index } },
+            h('strong', t(`reason.${s.reason}`)),
+            ' — ',
+            study.factors.map((f) => `${f.label || f.key} ${num(actualOf(s.settings)[f.key], 5)}`).join(', '),
+            s.predicted !== undefined ? h('span', ` · ${t('optimum.predicted_short', { value: num(s.predicted, 4) })}`) : null,
+            s.pi ? h('span', ` · ${t('optimum.pi')} ${interval(s.pi)}`) : null,
+            s.explanation ? h('p.muted', s.explanation) : null,
+            h('button', { type: 'button', name: 'use-suggestion', onclick: () => use(s) }, t('optimum.use')),
+          ),
+        ),
+      ),
+    );
+  }
+
+  // A planned run is selected on the sheet; any other suggestion becomes a run on the sheet (kept locally until a
+  // trial is stored for it, since the API has no endpoint that adds planned runs).
+  function use(s) {
+    if (s.run_id) selectRunOnSheet(studyId, s.run_id);
+    else addExtraRun(studyId, { settings: actualOf(s.settings), reason: s.reason, predicted: s.predicted, pi: s.pi, explanation: s.explanation || '' });
+    location.hash = `#/s/${studyId}/run`;
+  }
+
+  function drawPredict() {
+    const inputs = study.factors.map((f) => h('input', { name: `predict-${f.key}`, type: 'number', step: 'any', value: (f.low + f.high) / 2 }));
+    const out = h('div.prediction', { 'aria-live': 'polite' });
+    const form = h(
+      'form',
+      { name: 'predict' },
+      h('h2', t('optimum.predict')),
+      h('div.row', study.factors.map((f, i) => h('label.field', h('span', factorName(f)), inputs[i]))),
+      h('button', { type: 'submit' }, t('optimum.predict_button')),
+      out,
+    );
+    form.addEventListener('submit', async (event) => {
+      event.preventDefault();
+      clear(out);
+      try {
+        const settings = Object.fromEntries(study.factors.map((f, i) => [f.key, Number(inputs[i].value)]));
+        const result = await api.post(`/studies/${studyId}/predict`, { settings });
+        const rows = result.predictions || [];
+        if (!rows.length) out.append(h('p.muted', t('optimum.none')));
+        for (const p of rows) {
+          out.append(h('p', { dataset: { response: p.response } }, `${p.response}: ${num(p.predicted, 5)} · ${t('optimum.ci')} ${interval(p.ci)} · ${t('optimum.pi')} ${interval(p.pi)}`, flagList(p.flags)));
+        }
+      } catch (error) {
+        out.append(errorBox(error));
+      }
+    });
+    clear(predictBox).append(form);
+  }
+
+  let reloadTimer = null;
+  ctx.page.onEvent = () => {
+    clearTimeout(reloadTimer);
+    reloadTimer = setTimeout(load, 200);
+  };
+  await load();
+  return () => clearTimeout(reloadTimer);
+}

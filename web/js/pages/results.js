@@ -1,0 +1,271 @@
+// Results: the trial table (sort, filter, exclude/include with a reason, correct a value with If-Match), CSV export
+// and import with the server's per-row report. Browser only.
+import * as api from '../api.js';
+import { h, clear } from '../dom.js';
+import { num } from '../format.js';
+import { t } from '../i18n.js';
+import { loadRuns, loadStudy } from '../study_data.js';
+import { emptyState, errorBox, factorName, field } from '../ui.js';
+
+const responseText = (v) => (v && typeof v === 'object' ? `${v.successes}/${v.attempts} (${num(v.value, 4)})` : num(v, 6));
+const responseNumber = (v) => (v && typeof v === 'object' ? v.value : v);
+
+export async function render(ctx) {
+  const { root, studyId } = ctx;
+  const view = { study: null, runs: [], trials: [], sort: { key: 'id', dir: 1 }, filter: '', state: 'all', open: null };
+  const head = h('div');
+  const tools = h('section.card.tools');
+  const table = h('section.card.trials');
+  root.append(head, tools, table);
+
+  async function load() {
+    try {
+      const [study, runs, trials] = await Promise.all([loadStudy(studyId), loadRuns(studyId), api.get(`/studies/${studyId}/trials`)]);
+      view.study = study.data;
+      view.runs = runs.runs;
+      view.trials = api.listOf(trials, 'trials');
+    } catch (error) {
+      clear(head).append(errorBox(error));
+      return;
+    }
+    clear(head).append(h('h1', t('results.title'), ' · ', view.study.name));
+    drawTools();
+    drawTable();
+  }
+
+  const runOrder = (id) => (view.runs.find((r) => r.id === id) || {}).run_order;
+
+  function columns() {
+    const s = view.study;
+    return [
+      { key: 'id', label: '#', value: (tr) => tr.id },
+      { key: 'run', label: t('runs.run'), value: (tr) => runOrder(tr.run_id) ?? '—' },
+      ...s.factors.map((f) => ({ key: `f:${f.key}`, label: factorName(f), value: (tr) => tr.settings[f.key], show: (v) => num(v, 5) })),
+      ...s.responses.map((r) => ({
+        key: `r:${r.key}`,
+        label: factorName(r),
+        value: (tr) => responseNumber(tr.responses[r.key]),
+        show: (_, tr) => (tr.responses[r.key] === undefined ? '—' : responseText(tr.responses[r.key])),
+      })),
+      { key: 'operator', label: t('run.operator'), value: (tr) => tr.operator || '' },
+      { key: 'notes', label: t('run.notes'), value: (tr) => tr.notes || '' },
+      { key: 'created_at', label: t('results.time'), value: (tr) => tr.created_at || '' },
+      { key: 'state', label: t('runs.status'), value: (tr) => (tr.excluded ? 'excluded' : 'active') },
+    ];
+  }
+
+  function visible() {
+    const cols = columns();
+    const needle = view.filter.toLowerCase();
+    const rows = view.trials.filter((tr) => {
+      if (view.state === 'active' && tr.excluded) return false;
+      if (view.state === 'excluded' && !tr.excluded) return false;
+      if (!needle) return true;
+      return cols.some((c) => String(c.value(tr)).toLowerCase().includes(needle)) || (tr.exclusion_reason || '').toLowerCase().includes(needle);
+    });
+    const col = cols.find((c) => c.key === view.sort.key) || cols[0];
+    return rows.sort((a, b) => {
+      const x = col.value(a);
+      const y = col.value(b);
+      const cmp = typeof x === 'number' && typeof y === 'number' ? x - y : String(x).localeCompare(String(y));
+      return cmp * view.sort.dir;
+    });
+  }
+
+  function drawTools() {
+    const filter = h('input', { name: 'filter', type: 'search', value: view.filter, placeholder: t('results.filter_hint') });
+    filter.addEventListener('input', () => {
+      view.filter = filter.value;
+      drawTable();
+    });
+    const state = h(
+      'select',
+      { name: 'state-filter' },
+      ['all', 'active', 'excluded'].map((s) => h('option', { value: s, selected: view.state === s }, t(`results.show_${s}`))),
+    );
+    state.addEventListener('change', () => {
+      view.state = state.value;
+      drawTable();
+    });
+    const file = h('input', { type: 'file', name: 'import-file', accept: '.csv,text/csv' });
+    const report = h('div.import-report', { 'aria-live': 'polite' });
+    clear(tools).append(
+      h('div.row', field('results.filter', filter), field('results.state', state)),
+      h(
+        'div.row',
+        h('button.secondary', { type: 'button', name: 'export', onclick: () => exportCsv(report) }, t('results.export')),
+        field('results.import_file', file),
+        h('button.secondary', { type: 'button', name: 'import', onclick: () => importCsv(file, report) }, t('results.import')),
+      ),
+      report,
+    );
+  }
+
+  async function exportCsv(report) {
+    clear(report);
+    try {
+      const response = await fetch(`${api.kApiBase}/studies/${studyId}/export.csv`, { headers: api.authHeaders() });
+      if (!response.ok) throw new api.ApiError(response.status, await response.json().catch(() => null));
+      const blob = await response.blob();
+      const link = h('a', { href: URL.createObjectURL(blob), download: `study-${studyId}.csv` }, t('results.download'));
+      report.append(link);
+      link.click();
+    } catch (error) {
+      report.append(errorBox(error));
+    }
+  }
+
+  async function importCsv(file, report) {
+    clear(report);
+    if (!file.files.length) {
+      report.append(h('p.notice.error', t('results.choose_file')));
+      return;
+    }
+    try {
+      const text = await file.files[0].text();
+      const out = await api.post(`/studies/${studyId}/import`, text, { contentType: 'text/csv' });
+      report.append(h('p.notice.ok', { dataset: { imported: out.imported } }, t('results.imported', { n: out.imported, replayed: out.replayed || 0 })));
+      await load();
+    } catch (error) {
+      report.append(errorBox(error));
+      const errors = (error.problem && error.problem.errors) || [];
+      if (errors.length) {
+        report.append(
+          h(
+            'table.data.compact.import-errors',
+            h('thead', h('tr', h('th', t('results.row')), h('th', t('results.column')), h('th', t('results.problem')))),
+            h('tbody', errors.map((e) => h('tr', h('td', e.row || '—'), h('td', e.column || '—'), h('td', e.detail)))),
+          ),
+        );
+      }
+    }
+  }
+
+  function drawTable() {
+    clear(table);
+    if (!view.trials.length) {
+      table.append(emptyState('results.empty', 'results.empty_detail'));
+      return;
+    }
+    const cols = columns();
+    const rows = visible();
+    const excluded = view.trials.filter((tr) => tr.excluded).length;
+    table.append(h('p', t('results.count', { n: view.trials.length, excluded, shown: rows.length })));
+    if (excluded === view.trials.length) table.append(h('p.notice.warn', t('results.all_excluded')));
+    const sortHead = (c) =>
+      h(
+        'th',
+        {
+          class: 'sortable',
+          dataset: { sort: c.key },
+          onclick: () => {
+            view.sort = { key: c.key, dir: view.sort.key === c.key ? -view.sort.dir : 1 };
+            drawTable();
+          },
+        },
+        c.label,
+        view.sort.key === c.key ? (view.sort.dir > 0 ? ' ▲' : ' ▼') : '',
+      );
+    table.append(
+      h(
+        'div.scroll',
+        h(
+          'table.data.trial-table',
+          h('thead', h('tr', cols.map(sortHead), h('th', ''))),
+          h(
+            'tbody',
+            rows.map((tr) => [
+              h(
+                'tr',
+                { dataset: { trialId: tr.id, excluded: tr.excluded ? 'true' : 'false' }, class: tr.excluded ? 'excluded' : '' },
+                cols.map((c) =>
+                  h('td', c.key === 'state' ? stateCell(tr) : c.show ? c.show(c.value(tr), tr) : c.value(tr)),
+                ),
+                h(
+                  'td.actions',
+                  h('button.secondary', { type: 'button', name: tr.excluded ? 'include' : 'exclude', onclick: () => openForm(tr.id, tr.excluded ? 'include' : 'exclude') }, t(tr.excluded ? 'results.include' : 'results.exclude')),
+                  h('button.secondary', { type: 'button', name: 'correct', onclick: () => openForm(tr.id, 'correct') }, t('results.correct')),
+                ),
+              ),
+              view.open && view.open.id === tr.id ? h('tr.edit', h('td', { colspan: cols.length + 1 }, editForm(tr, view.open.kind))) : null,
+            ]),
+          ),
+        ),
+      ),
+    );
+  }
+
+  function stateCell(tr) {
+    if (!tr.excluded) return h('span.status.done', t('results.active'), tr.correction_reason ? h('small', ` · ${t('results.corrected')}: ${tr.correction_reason}`) : null);
+    return h('span.status.excluded', t('status.excluded'), tr.exclusion_reason ? h('small', ` · ${tr.exclusion_reason}`) : null);
+  }
+
+  function openForm(id, kind) {
+    view.open = view.open && view.open.id === id && view.open.kind === kind ? null : { id, kind };
+    drawTable();
+  }
+
+  function editForm(tr, kind) {
+    const reason = h('input', { name: 'reason', required: true });
+    const status = h('div.status');
+    const inputs = kind === 'correct'
+      ? view.study.responses.map((r) => {
+          const v = tr.responses[r.key];
+          return field('results.new_value', h('input', { name: `correct-${r.key}`, type: 'number', step: 'any', value: v === undefined ? '' : responseNumber(v) }));
+        })
+      : [];
+    const form = h(
+      'form.inline-edit',
+      { name: `${kind}-form` },
+      h('strong', t(`results.${kind}_title`, { id: tr.id })),
+      inputs,
+      field('results.reason', reason),
+      h('button', { type: 'submit', name: `confirm-${kind}` }, t(`results.${kind}`)),
+      h('button.secondary', { type: 'button', onclick: () => openForm(tr.id, kind) }, t('action.cancel')),
+      status,
+    );
+    form.addEventListener('submit', async (event) => {
+      event.preventDefault();
+      clear(status);
+      if (!reason.value.trim()) {
+        status.append(h('p.notice.error', t('results.need_reason')));
+        return;
+      }
+      try {
+        if (kind === 'correct') {
+          const responses = { ...tr.responses };
+          for (const r of view.study.responses) {
+            const text = form.elements[`correct-${r.key}`].value.trim();
+            if (text !== '') responses[r.key] = Number(text);
+            else delete responses[r.key];
+          }
+          for (const [key, v] of Object.entries(responses)) {
+            if (v && typeof v === 'object') responses[key] = { successes: v.successes, attempts: v.attempts };
+          }
+          const body = { responses, operator: tr.operator || '', notes: tr.notes || '', reason: reason.value.trim() };
+          if (tr.run_id) body.run_id = tr.run_id;
+          else body.settings = tr.settings;
+          if (tr.outside_region) body.allow_outside = true;
+          await api.request('PUT', `/studies/${studyId}/trials/${tr.id}`, { body, headers: { 'If-Match': `"${tr.version}"` } });
+        } else {
+          await api.post(`/studies/${studyId}/trials/${tr.id}:${kind}`, { reason: reason.value.trim() });
+        }
+        view.open = null;
+        await load();
+      } catch (error) {
+        status.append(errorBox(error));
+        if (error.status === 409 || error.status === 412) status.append(h('p', t('results.stale')));
+      }
+    });
+    return form;
+  }
+
+  let reloadTimer = null;
+  ctx.page.onEvent = () => {
+    if (view.open) return; // do not redraw under an open form
+    clearTimeout(reloadTimer);
+    reloadTimer = setTimeout(load, 200);
+  };
+  await load();
+  return () => clearTimeout(reloadTimer);
+}

@@ -1,0 +1,287 @@
+// Run sheet (phone first): the next planned or adopted run in big type, the result form, the offline queue, and
+// the state of every run. Submissions go through the SubmissionQueue, so nothing entered is lost offline.
+import { h, clear } from '../dom.js';
+import { num } from '../format.js';
+import { t } from '../i18n.js';
+import { newClientId } from '../queue.js';
+import { extraRuns, loadRuns, loadStudy, removeExtraRun, settingsOf, takeSelectedRun } from '../study_data.js';
+import { emptyState, errorBox, factorName, field } from '../ui.js';
+
+const kOperatorKey = 'fieldtune.operator';
+
+export async function render(ctx) {
+  const { root, studyId, queue } = ctx;
+  const view = { study: null, runs: [], cached: false, selected: takeSelectedRun(studyId), message: null };
+  const top = h('div');
+  const card = h('section.card.next-run');
+  const queueBox = h('section.card.queue', { dataset: { section: 'queue' } });
+  const runsBox = h('section.card.runs');
+  root.append(top, card, queueBox, runsBox);
+
+  async function load() {
+    try {
+      const [study, runs] = await Promise.all([loadStudy(studyId), loadRuns(studyId)]);
+      view.study = study.data;
+      view.runs = runs.runs;
+      view.cached = study.cached || runs.cached;
+    } catch (error) {
+      clear(top).append(errorBox(error));
+      return;
+    }
+    draw();
+  }
+
+  const queuedIds = () => new Set(queue.pending(studyId).map((item) => item.body.run_id || item.body.extra_id));
+
+  // Runs to do: adopted suggestions first (they were asked for), then planned runs in run order.
+  function candidates() {
+    const queued = queuedIds();
+    const extras = extraRuns(studyId)
+      .filter((r) => !queued.has(r.extra_id))
+      .map((r) => ({ ...r, kind: 'suggested' }));
+    const planned = [...view.runs]
+      .sort((a, b) => a.run_order - b.run_order)
+      .filter((r) => r.status !== 'done' && !queued.has(r.id))
+      .map((r) => ({ ...r, kind: 'planned' }));
+    return [...extras, ...planned];
+  }
+
+  function current() {
+    const list = candidates();
+    if (view.selected) {
+      const chosen = [...list, ...view.runs.map((r) => ({ ...r, kind: 'planned' }))].find(
+        (r) => (r.extra_id || r.id) === view.selected,
+      );
+      if (chosen) return chosen;
+    }
+    return list[0] || null;
+  }
+
+  function draw() {
+    const study = view.study;
+    const done = view.runs.filter((r) => r.status === 'done').length;
+    clear(top).append(
+      h('h1', study.name, study.archived ? h('span.tag', t('studies.archived')) : null),
+      h('p.progress', { dataset: { done, total: view.runs.length } }, t('run.progress', { done, total: view.runs.length })),
+      view.cached ? h('p.notice', t('run.cached')) : null,
+    );
+    drawCard();
+    drawQueue();
+    drawRuns();
+  }
+
+  function drawCard() {
+    clear(card);
+    const run = current();
+    if (!run) {
+      card.append(emptyState('run.all_done', 'run.all_done_detail'));
+      return;
+    }
+    const factors = view.study.factors;
+    const settings = settingsOf(run, factors);
+    card.dataset.runId = run.extra_id || run.id;
+    const title =
+      run.kind === 'suggested'
+        ? t('run.suggested_title', { reason: t(`reason.${run.reason}`) })
+        : t('run.planned_title', { run: run.run_order, std: run.std_order });
+    card.append(
+      h('h2', title, run.status === 'done' ? h('span.tag.done', t('status.done')) : null),
+      h(
+        'dl.settings',
+        factors.map((f, i) =>
+          h('div.setting', { dataset: { factor: f.key, value: settings[i] } }, h('dt', factorName(f)), h('dd', num(settings[i], 6), h('small', f.unit || ''))),
+        ),
+      ),
+      resultForm(run),
+    );
+    if (view.message) card.append(view.message);
+  }
+
+  function responseInput(resp) {
+    const valueInput = h('input', { name: `value-${resp.key}`, type: 'number', step: 'any', inputmode: 'decimal', required: true });
+    const successes = h('input', { name: `successes-${resp.key}`, type: 'number', min: 0, step: 1, inputmode: 'numeric' });
+    const attempts = h('input', { name: `attempts-${resp.key}`, type: 'number', min: 1, step: 1, inputmode: 'numeric', value: 100 });
+    const mode = h(
+      'select',
+      { name: `mode-${resp.key}` },
+      h('option', { value: 'value' }, t('run.mode_value')),
+      h('option', { value: 'count' }, t('run.mode_count')),
+    );
+    const valueBox = h('div.value-box', field('run.value', valueInput, 'big'));
+    const countBox = h('div.count-box', field('run.successes', successes, 'big'), h('span.of', t('run.of')), field('run.attempts', attempts, 'big'));
+    const sync = () => {
+      valueBox.hidden = mode.value !== 'value';
+      countBox.hidden = mode.value !== 'count';
+    };
+    mode.addEventListener('change', sync);
+    sync();
+    return h('fieldset.response', { dataset: { response: resp.key } }, h('legend', factorName(resp)), mode, valueBox, countBox);
+  }
+
+  function readResponses(form) {
+    const out = {};
+    for (const resp of view.study.responses) {
+      const mode = form.elements[`mode-${resp.key}`].value;
+      if (mode === 'value') {
+        const text = form.elements[`value-${resp.key}`].value.trim();
+        if (text === '') continue;
+        out[resp.key] = Number(text);
+      } else {
+        const s = form.elements[`successes-${resp.key}`].value.trim();
+        const a = form.elements[`attempts-${resp.key}`].value.trim();
+        if (s === '' || a === '') continue;
+        out[resp.key] = { successes: Number(s), attempts: Number(a) };
+      }
+    }
+    return out;
+  }
+
+  function resultForm(run) {
+    const operator = h('input', { name: 'operator', value: localStorage.getItem(kOperatorKey) || '', autocomplete: 'name' });
+    const notes = h('textarea', { name: 'notes', rows: 2 });
+    const form = h(
+      'form.result',
+      { name: 'result', novalidate: true },
+      view.study.responses.map(responseInput),
+      h('div.row', field('run.operator', operator), field('run.notes', notes)),
+      h('button.big', { type: 'submit', name: 'submit-result' }, t('run.submit')),
+    );
+    form.addEventListener('submit', async (event) => {
+      event.preventDefault();
+      const responses = readResponses(form);
+      if (!Object.keys(responses).length) {
+        view.message = h('p.notice.error', { dataset: { state: 'invalid' } }, t('run.need_value'));
+        drawCard();
+        return;
+      }
+      localStorage.setItem(kOperatorKey, operator.value.trim());
+      const body = { responses, operator: operator.value.trim(), notes: notes.value.trim(), client_id: newClientId() };
+      if (run.kind === 'suggested') {
+        body.settings = Object.fromEntries(view.study.factors.map((f, i) => [f.key, settingsOf(run, view.study.factors)[i]]));
+        if (run.outside) body.allow_outside = true;
+      } else {
+        body.run_id = run.id;
+      }
+      view.selected = null;
+      const label = run.kind === 'suggested' ? t('run.suggested_short') : t('run.run_short', { run: run.run_order });
+      view.message = h('p.notice', { dataset: { state: 'sending' } }, t('run.sending', { label }));
+      // The queue keeps the client_id and the body; an adopted suggestion is remembered by its local id while queued.
+      const queued = run.kind === 'suggested' ? { ...body, extra_id: run.extra_id } : body;
+      drawCard();
+      const result = await queue.add(studyId, queued);
+      const mine = result.results.find((r) => r.client_id === body.client_id);
+      if (mine && mine.stored) {
+        if (run.kind === 'suggested') removeExtraRun(studyId, run.extra_id);
+        view.message = h('p.notice.ok', { dataset: { state: 'saved', trialId: mine.stored.id } }, t('run.saved', { label, id: mine.stored.id }));
+        await load();
+      } else if (mine && mine.error) {
+        view.message = h('p.notice.error', { dataset: { state: 'rejected' } }, t('run.rejected', { label, detail: mine.error.message }));
+        draw();
+      } else {
+        view.message = h('p.notice.warn', { dataset: { state: 'queued' } }, t('run.queued', { label }));
+        draw();
+      }
+    });
+    return form;
+  }
+
+  function drawQueue() {
+    clear(queueBox);
+    const items = queue.pending(studyId);
+    queueBox.dataset.count = items.length;
+    queueBox.append(h('h2', t('queue.title', { n: items.length })));
+    if (!items.length) {
+      queueBox.append(h('p.muted', t('queue.empty')));
+      return;
+    }
+    queueBox.append(
+      h('p', t('queue.explain')),
+      h(
+        'ul.queue-list',
+        items.map((item) =>
+          h(
+            'li',
+            { dataset: { clientId: item.body.client_id, state: item.state } },
+            h('code', item.body.client_id.slice(0, 8)),
+            ' ',
+            item.body.run_id ? t('run.run_short', { run: runOrderOf(item.body.run_id) }) : t('run.suggested_short'),
+            ' · ',
+            Object.entries(item.body.responses)
+              .map(([k, v]) => `${k} = ${typeof v === 'object' ? `${v.successes}/${v.attempts}` : v}`)
+              .join(', '),
+            ' · ',
+            item.state === 'rejected' ? t('queue.rejected') : t('queue.waiting'),
+            item.error ? h('small.error', ` ${item.error}`) : null,
+            item.state === 'rejected'
+              ? h('button.secondary', { type: 'button', onclick: () => queue.discard(item.body.client_id) }, t('queue.discard'))
+              : null,
+          ),
+        ),
+      ),
+      h('button.secondary', { type: 'button', name: 'send-now', onclick: () => queue.flush() }, t('queue.send_now')),
+    );
+  }
+
+  const runOrderOf = (id) => (view.runs.find((r) => r.id === id) || {}).run_order || id;
+
+  function drawRuns() {
+    clear(runsBox);
+    const factors = view.study.factors;
+    const queued = queuedIds();
+    const extras = extraRuns(studyId);
+    runsBox.append(h('h2', t('run.all_runs')));
+    if (!view.runs.length && !extras.length) {
+      runsBox.append(emptyState('run.no_runs', 'run.no_runs_detail'));
+      return;
+    }
+    const row = (r, kind) => {
+      const id = r.extra_id || r.id;
+      const status = queued.has(id) ? 'queued' : kind === 'suggested' ? 'suggested' : r.status || 'pending';
+      return h(
+        'tr',
+        { dataset: { runId: id, status }, class: view.selected === id ? 'selected' : '', onclick: () => select(id) },
+        h('td', kind === 'suggested' ? '★' : r.run_order),
+        h('td', kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
+        settingsOf(r, factors).map((x) => h('td', num(x, 5))),
+        h('td', h(`span.status.${status}`, t(`status.${status}`))),
+      );
+    };
+    runsBox.append(
+      h(
+        'div.scroll',
+        h(
+          'table.data.runs-table',
+          h('thead', h('tr', h('th', t('runs.run')), h('th', t('runs.std')), factors.map((f) => h('th', factorName(f))), h('th', t('runs.status')))),
+          h('tbody', extras.map((r) => row(r, 'suggested')), [...view.runs].sort((a, b) => a.run_order - b.run_order).map((r) => row(r, 'planned'))),
+        ),
+      ),
+    );
+  }
+
+  function select(id) {
+    view.selected = id;
+    view.message = null;
+    drawCard();
+    drawRuns();
+    card.scrollIntoView({ behavior: 'smooth', block: 'start' });
+  }
+
+  const stopQueue = queue.onChange(() => {
+    if (!view.study) return;
+    drawQueue();
+    drawRuns();
+  });
+  let reloadTimer = null;
+  ctx.page.onEvent = () => {
+    clearTimeout(reloadTimer);
+    reloadTimer = setTimeout(load, 200);
+  };
+  const onOnline = () => queue.flush().then(load);
+  window.addEventListener('online', onOnline);
+  await load();
+  return () => {
+    stopQueue();
+    clearTimeout(reloadTimer);
+    window.removeEventListener('online', onOnline);
+  };
+}

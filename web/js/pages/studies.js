@@ -1,0 +1,251 @@
+// Studies page: the list (archive / restore), and the create form with factors, responses, design and a preview of
+// the run sheet. Browser only.
+import * as api from '../api.js';
+import { previewDesign } from '../design_preview.js';
+import { h, clear } from '../dom.js';
+import { t } from '../i18n.js';
+import { num } from '../format.js';
+import { toActual } from '../surface.js';
+import { emptyState, errorBox, field, factorName } from '../ui.js';
+
+const kGoals = ['maximize', 'minimize', 'target', 'in_range', 'none'];
+const kDesigns = ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level'];
+const kAlphas = ['rotatable', 'orthogonal', 'spherical', 'face_centred', 'custom'];
+const kModels = ['quadratic', '2fi', 'linear', 'cubic'];
+
+export async function render(ctx) {
+  const { root } = ctx;
+  const showArchived = h('input', { type: 'checkbox', name: 'show-archived' });
+  const list = h('div.study-list');
+  root.append(
+    h('section.card', h('div.row.between', h('h1', t('studies.title')), field('studies.show_archived', showArchived, 'inline')), list),
+    createForm(),
+  );
+  async function load() {
+    clear(list);
+    try {
+      const studies = api.listOf(await api.get(`/studies${showArchived.checked ? '?archived=true' : ''}`), 'studies');
+      if (!studies.length) list.append(emptyState('studies.empty', 'studies.empty_detail'));
+      else list.append(studyTable(studies, load));
+    } catch (error) {
+      list.append(errorBox(error));
+    }
+  }
+  showArchived.addEventListener('change', load);
+  await load();
+}
+
+function studyTable(studies, reload) {
+  return h(
+    'table.data',
+    h('thead', h('tr', ['studies.name', 'studies.factors', 'studies.design', 'studies.state', ''].map((k) => h('th', k ? t(k) : '')))),
+    h(
+      'tbody',
+      studies.map((s) =>
+        h(
+          'tr',
+          { dataset: { studyId: s.id } },
+          h('td', h('a', { href: `#/s/${s.id}/run` }, s.name)),
+          h('td', (s.factors || []).map((f) => `${f.letter || ''} ${factorName(f)}`).join(', ')),
+          h('td', t(`design.${s.design && s.design.type}`)),
+          h('td', s.archived ? t('studies.archived') : t('studies.active')),
+          h(
+            'td',
+            h(
+              'button.secondary',
+              {
+                type: 'button',
+                name: s.archived ? 'restore' : 'archive',
+                onclick: async (event) => {
+                  event.target.disabled = true;
+                  try {
+                    await api.patch(`/studies/${s.id}`, { archived: !s.archived });
+                    reload();
+                  } catch (error) {
+                    event.target.replaceWith(errorBox(error));
+                  }
+                },
+              },
+              s.archived ? t('studies.restore') : t('studies.archive'),
+            ),
+          ),
+        ),
+      ),
+    ),
+  );
+}
+
+function input(name, attrs = {}) {
+  return h('input', { name, ...attrs });
+}
+
+function select(name, values, labelPrefix, value) {
+  return h('select', { name }, values.map((v) => h('option', { value: v, selected: v === value }, t(`${labelPrefix}.${v}`))));
+}
+
+// Key, label and unit: the fields factors and responses share ('factor' or 'response' labels).
+function namedFields(kind, placeholder) {
+  return [
+    field(`${kind}.key`, input('key', { placeholder, required: true })),
+    field(`${kind}.label`, input('label')),
+    field(`${kind}.unit`, input('unit', { size: 6 })),
+  ];
+}
+
+function factorRow(remove) {
+  return h(
+    'div.grid-row',
+    { dataset: { row: 'factor' } },
+    namedFields('factor', 'omega'),
+    field('factor.low', input('low', { type: 'number', step: 'any', required: true })),
+    field('factor.high', input('high', { type: 'number', step: 'any', required: true })),
+    h('button.icon', { type: 'button', title: t('action.remove'), onclick: remove }, '×'),
+  );
+}
+
+function responseRow(remove) {
+  const optional = (name) => input(name, { type: 'number', step: 'any' });
+  return h(
+    'div.grid-row',
+    { dataset: { row: 'response' } },
+    namedFields('response', 'success'),
+    field('response.goal', select('goal', kGoals, 'goal', 'maximize')),
+    field('response.lower', optional('lower')),
+    field('response.upper', optional('upper')),
+    field('response.target', optional('target')),
+    field('response.min_value', optional('min_value')),
+    field('response.max_value', optional('max_value')),
+    field('response.weight', input('weight', { type: 'number', step: 'any', min: 0.1, max: 10, value: 1 })),
+    field('response.importance', input('importance', { type: 'number', step: 1, min: 1, max: 5, value: 3 })),
+    h('button.icon', { type: 'button', title: t('action.remove'), onclick: remove }, '×'),
+  );
+}
+
+function rowsOf(container, build) {
+  const add = () => {
+    const row = build(() => row.remove());
+    container.append(row);
+    return row;
+  };
+  return add;
+}
+
+const value = (row, name) => row.querySelector(`[name="${name}"]`).value.trim();
+const numberOrNull = (text) => (text === '' ? null : Number(text));
+
+// Reads the form into the POST /studies body.
+function readForm(form) {
+  const factors = [...form.querySelectorAll('[data-row=factor]')].map((row) => ({
+    key: value(row, 'key'),
+    label: value(row, 'label') || value(row, 'key'),
+    unit: value(row, 'unit'),
+    low: Number(value(row, 'low')),
+    high: Number(value(row, 'high')),
+  }));
+  const responses = [...form.querySelectorAll('[data-row=response]')].map((row) => {
+    const r = { key: value(row, 'key'), label: value(row, 'label') || value(row, 'key'), unit: value(row, 'unit'), goal: value(row, 'goal') };
+    for (const name of ['lower', 'upper', 'target', 'min_value', 'max_value']) {
+      const v = numberOrNull(value(row, name));
+      if (v !== null) r[name] = v;
+    }
+    r.weight = Number(value(row, 'weight') || 1);
+    r.importance = Number(value(row, 'importance') || 3);
+    return r;
+  });
+  const design = { type: form.elements['design-type'].value, centre_points: Number(form.elements['centre-points'].value || 0) };
+  const replicates = Number(form.elements.replicates.value || 1);
+  if (replicates > 1) design.replicates = replicates;
+  if (design.type === 'central_composite') {
+    design.alpha = form.elements.alpha.value;
+    if (design.alpha === 'custom') design.alpha_value = Number(form.elements['alpha-value'].value);
+    design.fraction = form.elements.fraction.value;
+  }
+  if (form.elements.randomize.checked) {
+    design.randomize = true;
+    design.seed = Number(form.elements.seed.value || 1);
+  }
+  return { name: form.elements.name.value.trim(), notes: form.elements.notes.value, model: form.elements.model.value, factors, responses, design };
+}
+
+function previewTable(body) {
+  const k = body.factors.length;
+  const result = previewDesign(body.design, k);
+  if (result.error) return h('p.notice', t(result.error, result.params));
+  const bad = body.factors.find((f) => !(Number.isFinite(f.low) && Number.isFinite(f.high) && f.low < f.high));
+  if (bad) return h('p.notice.error', t('preview.limits', { key: bad.key || '?' }));
+  return h(
+    'div.preview',
+    h('p', t('preview.summary', { n: result.runs.length, k }), result.alpha ? ` α = ${num(result.alpha, 4)}` : ''),
+    h(
+      'table.data.compact',
+      h('thead', h('tr', h('th', t('runs.std')), body.factors.map((f) => h('th', factorName(f))))),
+      h('tbody', result.runs.map((coded, i) => h('tr', h('td', i + 1), coded.map((c, j) => h('td', num(toActual(body.factors[j], c), 5)))))),
+    ),
+  );
+}
+
+function createForm() {
+  const factors = h('div.rows');
+  const responses = h('div.rows');
+  const addFactor = rowsOf(factors, factorRow);
+  const addResponse = rowsOf(responses, responseRow);
+  addFactor();
+  addResponse();
+  const designType = select('design-type', kDesigns, 'design', 'box_behnken');
+  const ccdOnly = h(
+    'div.row.ccd-only',
+    field('design.alpha', select('alpha', kAlphas, 'alpha', 'rotatable')),
+    field('design.alpha_value', input('alpha-value', { type: 'number', step: 'any', min: 0 })),
+    field('design.fraction', h('select', { name: 'fraction' }, h('option', { value: 'full' }, t('fraction.full')), h('option', { value: 'half' }, t('fraction.half')))),
+  );
+  const showCcd = () => {
+    ccdOnly.hidden = designType.value !== 'central_composite';
+  };
+  designType.addEventListener('change', showCcd);
+  showCcd();
+  const preview = h('div.preview-box');
+  const status = h('div.status', { 'aria-live': 'polite' });
+  const form = h(
+    'form.card.create',
+    { name: 'create-study', novalidate: true },
+    h('h2', t('create.title')),
+    h('div.row', field('studies.name', input('name', { required: true })), field('create.notes', input('notes'))),
+    h('h3', t('create.factors')),
+    factors,
+    h('button.secondary', { type: 'button', name: 'add-factor', onclick: () => addFactor() }, t('create.add_factor')),
+    h('h3', t('create.responses')),
+    responses,
+    h('button.secondary', { type: 'button', name: 'add-response', onclick: () => addResponse() }, t('create.add_response')),
+    h('h3', t('create.design')),
+    h(
+      'div.row',
+      field('design.type', designType),
+      field('design.centre_points', input('centre-points', { type: 'number', min: 0, step: 1, value: 5 })),
+      field('design.replicates', input('replicates', { type: 'number', min: 1, step: 1, value: 1 })),
+      field('create.model', select('model', kModels, 'model', 'quadratic')),
+      field('design.randomize', input('randomize', { type: 'checkbox' }), 'inline'),
+      field('design.seed', input('seed', { type: 'number', min: 0, step: 1, value: 1 })),
+    ),
+    ccdOnly,
+    h(
+      'div.row',
+      h('button.secondary', { type: 'button', name: 'preview', onclick: () => clear(preview).append(previewTable(readForm(form))) }, t('create.preview')),
+      h('button', { type: 'submit', name: 'create' }, t('create.submit')),
+    ),
+    status,
+    preview,
+  );
+  form.addEventListener('submit', async (event) => {
+    event.preventDefault();
+    clear(status);
+    const body = readForm(form);
+    try {
+      const study = await api.post('/studies', body);
+      location.hash = `#/s/${study.id}/run`;
+    } catch (error) {
+      status.append(errorBox(error));
+      if (error.problem && error.problem.pointer) status.append(h('p.pointer', t('error.field', { pointer: error.problem.pointer })));
+    }
+  });
+  return form;
+}
