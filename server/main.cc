@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "server/cli_analyze.h"
+#include "server/serve_command.h"
 #include "server/version.h"
 
 namespace {
@@ -19,6 +20,7 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {"analyze", "FILE.csv ...  offline RSM analysis of a CSV of runs", fieldtune::AnalyzeCommand},
+    {"serve", "[--db PATH] [--port N] ...  the HTTP API and dashboard server", fieldtune::ServeCommand},
 };
 
 void PrintUsage(std::ostream& out) {

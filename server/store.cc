@@ -441,28 +441,45 @@ StatusOr<Study> Store::GetStudy(std::int64_t study_id) {
   return LoadStudy(lease.db(), study_id);
 }
 
-StatusOr<std::vector<PlannedRun>> Store::ListRuns(std::int64_t study_id) {
-  ReadLease lease(this);
+namespace {
+
+StatusOr<std::vector<PlannedRun>> LoadRuns(sqlite3* db, std::int64_t study_id) {
   {
-    StatusOr<Study> s = LoadStudy(lease.db(), study_id);
-    if (!s.ok()) return s.status();
+    Stmt q(db, "SELECT 1 FROM studies WHERE id = ?1");
+    q.Bind(1, study_id);
+    if (!q.Step()) {
+      FIELDTUNE_RETURN_IF_ERROR(q.status());
+      return NotFoundError("study " + std::to_string(study_id) + " does not exist");
+    }
   }
   std::vector<PlannedRun> runs;
-  {
-    Stmt q(lease.db(),
-           "SELECT id, std_order, run_order, block, settings FROM runs WHERE study_id = ?1 ORDER BY run_order, id");
-    q.Bind(1, study_id);
-    while (q.Step()) {
-      PlannedRun r;
-      r.id = q.Int(0);
-      r.std_order = static_cast<int>(q.Int(1));
-      r.run_order = static_cast<int>(q.Int(2));
-      r.block = static_cast<int>(q.Int(3));
-      r.settings = ParseSettings(q.Text(4));
-      runs.push_back(std::move(r));
-    }
-    FIELDTUNE_RETURN_IF_ERROR(q.status());
+  Stmt q(db, "SELECT id, std_order, run_order, block, settings FROM runs WHERE study_id = ?1 ORDER BY run_order, id");
+  q.Bind(1, study_id);
+  while (q.Step()) {
+    PlannedRun r;
+    r.id = q.Int(0);
+    r.std_order = static_cast<int>(q.Int(1));
+    r.run_order = static_cast<int>(q.Int(2));
+    r.block = static_cast<int>(q.Int(3));
+    r.settings = ParseSettings(q.Text(4));
+    runs.push_back(std::move(r));
   }
+  FIELDTUNE_RETURN_IF_ERROR(q.status());
+  return runs;
+}
+
+}  // namespace
+
+StatusOr<std::vector<PlannedRun>> Store::ListPlannedRuns(std::int64_t study_id) {
+  ReadLease lease(this);
+  return LoadRuns(lease.db(), study_id);
+}
+
+StatusOr<std::vector<PlannedRun>> Store::ListRuns(std::int64_t study_id) {
+  ReadLease lease(this);
+  StatusOr<std::vector<PlannedRun>> planned = LoadRuns(lease.db(), study_id);
+  if (!planned.ok()) return planned.status();
+  std::vector<PlannedRun>& runs = *planned;
   StatusOr<std::vector<Trial>> trials = LoadTrials(lease.db(), study_id);
   if (!trials.ok()) return trials.status();
   std::unordered_map<std::int64_t, std::pair<int, int>> counts;  // run id -> (active, excluded)

@@ -147,6 +147,8 @@ class Store {
   StatusOr<std::vector<Study>> ListStudies();
   StatusOr<Study> GetStudy(std::int64_t study_id);
   StatusOr<std::vector<PlannedRun>> ListRuns(std::int64_t study_id);
+  // The planned runs without their status (cheap: no trials read).
+  StatusOr<std::vector<PlannedRun>> ListPlannedRuns(std::int64_t study_id);
   // Trials whose latest row is after `after` (0: all), in id order; `*cursor` gets the latest row id of the study.
   StatusOr<std::vector<Trial>> ListTrials(std::int64_t study_id, std::int64_t after, std::int64_t* cursor);
   StatusOr<std::vector<TokenRecord>> ListTokens();

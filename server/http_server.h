@@ -1,0 +1,42 @@
+// The HTTP server: cpp-httplib tuned for the API (TCP_NODELAY, a sized pool, keep-alive, timeouts, body limit),
+// problem+json for every error it produces itself, an exception handler that reveals nothing, the API under /api/v1
+// and the static dashboard at /. Thread-safe: Stop() may be called from any thread while Listen() runs.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "server/routes.h"
+
+namespace fieldtune {
+
+struct HttpOptions {
+  std::string bind = "127.0.0.1";
+  int port = 8080;  // 0: any free port
+  int threads = 64;  // pool size: each keep-alive connection (and each SSE stream) holds one thread
+  std::size_t keep_alive_max_count = 10000;
+  int keep_alive_timeout_s = 5;
+  int read_timeout_s = 5;
+  int write_timeout_s = 5;
+  std::size_t payload_max_bytes = 1 << 20;
+  std::string web_dir;  // mounted at / when set
+};
+
+class HttpServer {
+ public:
+  HttpServer(App* app, HttpOptions options);
+  ~HttpServer();
+
+  // Binds; returns the port, or -1.
+  int Bind();
+  // Serves until Stop(). Returns false when serving failed.
+  bool Listen();
+  void Stop();
+
+ private:
+  App* app_;
+  HttpOptions options_;
+  std::unique_ptr<httplib::Server> server_;
+};
+
+}  // namespace fieldtune

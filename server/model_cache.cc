@@ -1,0 +1,133 @@
+// Refit, render and publish per-study model snapshots.
+#include "server/model_cache.h"
+
+#include <nlohmann/json.hpp>
+
+#include "core/terms.h"
+#include "server/analysis_json.h"
+
+namespace fieldtune {
+
+const ResponseModel* ModelSnapshot::Find(const std::string& key) const {
+  for (const ResponseModel& r : responses) {
+    if (r.key == key) return &r;
+  }
+  return nullptr;
+}
+
+Dataset BuildDataset(const Study& study, const std::map<std::int64_t, Trial>& trials, const std::string& response) {
+  Dataset data;
+  data.factors = study.factors;
+  data.response = response;
+  for (const auto& [id, t] : trials) {
+    if (t.excluded) continue;
+    auto it = t.data.responses.find(response);
+    if (it == t.data.responses.end() || t.data.settings.size() != study.factors.size()) continue;
+    Observation obs;
+    obs.coded = ToCoded(study.factors, t.data.settings);
+    obs.y = it->second.value;
+    obs.run = static_cast<int>(id);
+    data.runs.push_back(std::move(obs));
+  }
+  return data;
+}
+
+void ModelCache::Load(const Study& study, const std::vector<Trial>& trials) {
+  Live& live = live_[study.id];
+  live.study = study;
+  for (const Trial& t : trials) {
+    live.trials[t.id] = t;
+    live.version = std::max(live.version, t.cursor);
+  }
+  Publish(live);
+}
+
+void ModelCache::Apply(const std::vector<Change>& changes) {
+  std::map<std::int64_t, bool> touched;
+  for (const Change& c : changes) {
+    Live& live = live_[c.study_id];
+    if (c.study) live.study = *c.study;
+    for (const Trial& t : c.trials) {
+      live.trials[t.id] = t;
+      live.version = std::max(live.version, t.cursor);
+    }
+    touched[c.study_id] = true;
+  }
+  for (const auto& [id, unused] : touched) Publish(live_[id]);
+}
+
+void ModelCache::Publish(Live& live) {
+  auto start = std::chrono::steady_clock::now();
+  auto snapshot = std::make_shared<ModelSnapshot>();
+  snapshot->study_id = live.study.id;
+  snapshot->version = live.version;
+  snapshot->study = std::make_shared<const Study>(live.study);
+  for (const auto& [id, t] : live.trials) snapshot->active_trials += t.excluded ? 0 : 1;
+  AnalysisOptions options;
+  StatusOr<ModelOrder> order = ParseModelOrder(live.study.model_order);
+  if (order.ok()) options.model.order = *order;
+  for (const ResponseDef& r : live.study.responses) {
+    ResponseModel m;
+    m.key = r.key;
+    Dataset data = BuildDataset(live.study, live.trials, r.key);
+    StatusOr<Analysis> analysis = data.runs.empty() ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
+                                                    : Analyze(data, options);
+    nlohmann::json body;
+    if (analysis.ok()) {
+      m.estimable = true;
+      m.analysis = std::make_shared<const Analysis>(std::move(analysis).value());
+      body = AnalysisToJson(*m.analysis);
+    } else {
+      body = {{"response", r.key}, {"n", static_cast<int>(data.runs.size())},
+              {"detail", "the model cannot be fitted yet: " + analysis.status().message()}};
+    }
+    body["estimable"] = m.estimable;
+    body["study_id"] = live.study.id;
+    body["version"] = live.version;
+    m.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    m.etag = "\"m" + std::to_string(live.study.id) + "-" + std::to_string(live.version) + "-" + r.key + "\"";
+    snapshot->responses.push_back(std::move(m));
+  }
+  if (metrics_) {
+    metrics_->RecordRefit(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    snapshots_[live.study.id] = std::move(snapshot);
+  }
+  changed_.notify_all();
+}
+
+std::shared_ptr<const ModelSnapshot> ModelCache::Get(std::int64_t study_id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = snapshots_.find(study_id);
+  return it == snapshots_.end() ? nullptr : it->second;
+}
+
+std::shared_ptr<const ModelSnapshot> ModelCache::WaitNewer(std::int64_t study_id, std::int64_t version,
+                                                           std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  std::shared_ptr<const ModelSnapshot> found;
+  changed_.wait_for(lock, timeout, [&] {
+    if (stopped_) return true;
+    auto it = snapshots_.find(study_id);
+    if (it != snapshots_.end() && it->second->version > version) found = it->second;
+    return found != nullptr;
+  });
+  return stopped_ ? nullptr : found;
+}
+
+void ModelCache::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopped_ = true;
+  }
+  changed_.notify_all();
+}
+
+bool ModelCache::stopped() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return stopped_;
+}
+
+}  // namespace fieldtune

@@ -1,0 +1,234 @@
+// GET /studies/{id}/export.csv and POST /studies/{id}/import (text/csv; all rows or none, with a per-row report).
+// Columns: std (the planned run's standard order, optional), one per factor key, one per response key (a number,
+// or "successes/attempts"), and optional operator, notes, client_id. The export's own extra columns
+// (trial_id, run_id, excluded, outside_region, created_at) are accepted and ignored, so an export imports back.
+#include <cctype>
+#include <map>
+#include <set>
+#include <string>
+
+#include "server/csv_reader.h"
+#include "server/routes.h"
+#include "server/routes_json.h"
+
+namespace fieldtune {
+namespace {
+
+constexpr std::size_t kMaxImportRows = 10000;
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  double back = 0;
+  for (int precision = 6; precision <= 17; ++precision) {  // shortest text that reads back exactly
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    back = std::strtod(buf, nullptr);
+    if (back == v) break;
+  }
+  return buf;
+}
+
+std::string Trim(const std::string& s) {
+  std::size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+bool ParseInt(const std::string& text, std::int64_t* out) {
+  std::string t = Trim(text);
+  if (t.empty() || t.size() > 15 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+  *out = std::stoll(t);
+  return true;
+}
+
+}  // namespace
+
+Outcome HandleExportCsv(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
+  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
+  const Study& study = *snapshot->study;
+  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListPlannedRuns(study.id);
+  if (!runs.ok()) return ProblemFromStatus(runs.status());
+  std::int64_t cursor = 0;
+  StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(study.id, 0, &cursor);
+  if (!trials.ok()) return ProblemFromStatus(trials.status());
+  std::map<std::int64_t, int> std_of_run;
+  for (const PlannedRun& r : *runs) std_of_run[r.id] = r.std_order;
+  std::string out = "trial_id,run_id,std";
+  for (const Factor& f : study.factors) out += "," + CsvField(f.key);
+  for (const ResponseDef& r : study.responses) out += "," + CsvField(r.key);
+  out += ",excluded,outside_region,operator,notes,client_id,created_at\r\n";
+  for (const Trial& t : *trials) {
+    out += std::to_string(t.id) + ",";
+    if (t.data.run_id) out += std::to_string(*t.data.run_id) + "," + std::to_string(std_of_run[*t.data.run_id]);
+    else out += ",";
+    for (double x : t.data.settings) out += "," + Num(x);
+    for (const ResponseDef& r : study.responses) {
+      out += ",";
+      auto it = t.data.responses.find(r.key);
+      if (it == t.data.responses.end()) continue;
+      const ResponseValue& v = it->second;
+      out += v.successes && v.attempts ? std::to_string(*v.successes) + "/" + std::to_string(*v.attempts) : Num(v.value);
+    }
+    out += std::string(",") + (t.excluded ? "true" : "false") + "," + (t.data.outside ? "true" : "false") + "," +
+           CsvField(t.data.operator_name) + "," + CsvField(t.data.notes) + "," + CsvField(t.client_id) + "," +
+           t.created_at + "\r\n";
+  }
+  ctx.res.set_header("Content-Disposition",
+                     "attachment; filename=\"study-" + std::to_string(study.id) + ".csv\"");
+  ctx.res.set_content(out, "text/csv; charset=utf-8");
+  return std::nullopt;
+}
+
+Outcome HandleImportCsv(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
+  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
+  const Study& study = *snapshot->study;
+  std::string type = ctx.req.get_header_value("Content-Type");
+  type = type.substr(0, type.find(';'));
+  for (char& c : type) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (Trim(type) != "text/csv") {
+    return Problem{ProblemKind::kUnsupportedMediaType, "the body must be text/csv, not '" + type + "'", "", nullptr};
+  }
+  bool allow_outside = ctx.req.get_param_value("allow_outside") == "true";
+  StatusOr<CsvTable> table = ParseCsv(ctx.req.body);
+  if (!table.ok()) {
+    return Problem{ProblemKind::kInvalidCsv, table.status().message(), "", {{"errors", nlohmann::json::array()}}};
+  }
+  if (table->rows.size() > kMaxImportRows) {
+    return Problem{ProblemKind::kPayloadTooLarge, "at most 10000 rows per import", "", nullptr};
+  }
+  nlohmann::json errors = nlohmann::json::array();
+  auto error = [&](int row, int line, const std::string& column, const std::string& detail) {
+    errors.push_back({{"row", row}, {"line", line}, {"column", column}, {"detail", detail}});
+  };
+  static const std::set<std::string> kIgnored = {"trial_id", "run_id", "excluded", "outside_region", "created_at"};
+  std::set<std::string> known = {"std", "operator", "notes", "client_id"};
+  for (const Factor& f : study.factors) known.insert(f.key);
+  for (const ResponseDef& r : study.responses) known.insert(r.key);
+  for (const std::string& raw : table->header) {
+    std::string h = Trim(raw);
+    if (!known.count(h) && !kIgnored.count(h)) error(0, 0, h, "unknown column '" + h + "'");
+  }
+  int std_col = table->ColumnIndex("std");
+  std::vector<int> factor_cols;
+  int present = 0;
+  for (const Factor& f : study.factors) {
+    factor_cols.push_back(table->ColumnIndex(f.key));
+    present += factor_cols.back() >= 0 ? 1 : 0;
+  }
+  if (present != 0 && present != static_cast<int>(study.factors.size())) {
+    error(0, 0, "", "give a column for every factor, or none (settings from the std column)");
+  }
+  if (present == 0 && std_col < 0) error(0, 0, "std", "without factor columns a std column is needed");
+  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListPlannedRuns(study.id);
+  if (!runs.ok()) return ProblemFromStatus(runs.status());
+  std::vector<NewTrial> trials;
+  if (errors.empty()) {
+    for (std::size_t i = 0; i < table->rows.size(); ++i) {
+      const auto& row = table->rows[i];
+      const int n = static_cast<int>(i) + 1, line = table->lines[i];
+      std::size_t before = errors.size();
+      TrialRequest request;
+      request.allow_outside = allow_outside;
+      if (std_col >= 0 && !Trim(row[std_col]).empty()) {
+        std::int64_t std_order = 0;
+        const PlannedRun* run = nullptr;
+        if (ParseInt(row[std_col], &std_order)) {
+          for (const PlannedRun& r : *runs) {
+            if (r.std_order == std_order) run = &r;
+          }
+        }
+        if (!run) {
+          error(n, line, "std", "'" + row[std_col] + "' is not the std order of a planned run");
+        } else {
+          request.trial.data.run_id = run->id;
+        }
+      }
+      if (present > 0) {
+        request.has_settings = true;
+        for (std::size_t j = 0; j < study.factors.size(); ++j) {
+          double x = 0;
+          if (!ParseFiniteNumber(row[factor_cols[j]], &x)) {
+            error(n, line, study.factors[j].key, "'" + row[factor_cols[j]] + "' is not a finite number");
+          }
+          request.trial.data.settings.push_back(x);
+        }
+      } else if (!request.trial.data.run_id) {
+        error(n, line, "std", "no settings and no planned run");
+      }
+      for (const ResponseDef& def : study.responses) {
+        int col = table->ColumnIndex(def.key);
+        if (col < 0 || Trim(row[col]).empty()) continue;
+        std::string cell = Trim(row[col]);
+        ResponseValue value;
+        std::size_t slash = cell.find('/');
+        std::int64_t s = 0, a = 0;
+        if (slash != std::string::npos) {
+          if (!ParseInt(cell.substr(0, slash), &s) || !ParseInt(cell.substr(slash + 1), &a) || a < 1 || s > a) {
+            error(n, line, def.key, "'" + cell + "' is not successes/attempts with 0 <= successes <= attempts");
+            continue;
+          }
+          value.successes = s;
+          value.attempts = a;
+          value.value = 100.0 * static_cast<double>(s) / static_cast<double>(a);
+        } else if (!ParseFiniteNumber(cell, &value.value)) {
+          error(n, line, def.key, "'" + cell + "' is not a finite number");
+          continue;
+        }
+        if (auto p = CheckResponseValue(def, value, "")) {
+          error(n, line, def.key, p->detail);
+          continue;
+        }
+        request.trial.data.responses[def.key] = value;
+      }
+      if (request.trial.data.responses.empty() && errors.size() == before) {
+        error(n, line, "", "the row has no response value");
+      }
+      auto text = [&](const char* name, std::string* out) {
+        int col = table->ColumnIndex(name);
+        if (col >= 0) *out = row[col];
+      };
+      text("operator", &request.trial.data.operator_name);
+      text("notes", &request.trial.data.notes);
+      text("client_id", &request.trial.client_id);
+      if (errors.size() == before) {
+        if (auto p = ResolveTrial(study, *runs, "", &request)) {
+          error(n, line, p->pointer.empty() ? "" : p->pointer.substr(p->pointer.rfind('/') + 1), p->detail);
+        }
+      }
+      trials.push_back(std::move(request.trial));
+    }
+  }
+  if (!errors.empty()) {
+    return Problem{ProblemKind::kInvalidCsv,
+                   std::to_string(errors.size()) + " problem(s) in the CSV; nothing was imported", "",
+                   {{"errors", errors}}};
+  }
+  if (trials.empty()) return Problem{ProblemKind::kInvalidCsv, "the CSV has no rows", "", {{"errors", errors}}};
+  StatusOr<std::vector<TrialWrite>> written = ctx.app.store->AddTrials(study.id, trials, ctx.who.name);
+  if (!written.ok()) return ProblemFromStatus(written.status());
+  nlohmann::json ids = nlohmann::json::array();
+  int replays = 0;
+  for (const TrialWrite& w : *written) {
+    ids.push_back(w.trial.id);
+    replays += w.replay ? 1 : 0;
+  }
+  nlohmann::json out = {{"study_id", study.id}, {"imported", written->size() - replays}, {"replayed", replays},
+                        {"trial_ids", ids}};
+  if (auto s = ctx.app.models->Get(study.id)) out["model_version"] = s->version;
+  return ReplyJson(ctx, 201, out);
+}
+
+}  // namespace fieldtune
