@@ -51,19 +51,25 @@ struct CompiledModel {
     double y = intercept;
     for (const Factorised& f : terms) {
       double value = 1.0;
-      for (const auto& [i, p] : f.powers) value *= std::pow(x[i], p);
+      for (const auto& [i, p] : f.powers) value *= IntPow(x[i], p);
       y += f.beta * value;
       if (grad == nullptr) continue;
       for (size_t a = 0; a < f.powers.size(); ++a) {
         const auto [i, p] = f.powers[a];
-        double d = p * std::pow(x[i], p - 1);
+        double d = p * IntPow(x[i], p - 1);
         for (size_t b = 0; b < f.powers.size(); ++b) {
-          if (b != a) d *= std::pow(x[f.powers[b].first], f.powers[b].second);
+          if (b != a) d *= IntPow(x[f.powers[b].first], f.powers[b].second);
         }
         grad[i] += scale * f.beta * d;
       }
     }
     return y;
+  }
+
+  static double IntPow(double x, int p) {
+    double r = 1.0;
+    for (int e = 0; e < p; ++e) r *= x;
+    return r;
   }
 };
 
@@ -246,8 +252,8 @@ class Searcher {
     for (const CodedConstraint& c : constraints_) {
       nlopt_add_inequality_constraint(opt, NloptLinear, const_cast<CodedConstraint*>(&c), kConstraintTolerance);
     }
-    nlopt_set_xtol_rel(opt, 1e-10);
-    nlopt_set_ftol_rel(opt, 1e-14);
+    nlopt_set_xtol_rel(opt, 1e-8);
+    nlopt_set_ftol_rel(opt, 1e-12);
     nlopt_set_maxeval(opt, options_.max_evaluations);
     for (const std::vector<double>& start : starts_) {
       std::vector<double> x = start;
