@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <set>
 #include <string>
 
 #include <Eigen/Dense>
@@ -21,29 +20,39 @@ constexpr double kMaxPredAdjGap = 0.2;
 
 }  // namespace
 
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Fitted values and leverages of `fit` for every row of the full model matrix `m`.
+SettingValues EvaluateRows(const RowMatrix& m, const LeastSquaresFit& fit) {
+  const int r = fit.rank();
+  const Eigen::Index d = m.rows();
+  Eigen::MatrixXd xs = m(Eigen::all, fit.columns);
+  Eigen::Map<const Eigen::VectorXd> beta(fit.beta.data(), r);
+  Eigen::Map<const RowMatrix> rinv(fit.r_inverse.data(), r, r);
+  Eigen::VectorXd yhat = xs * beta;
+  // h = |R^-T x|^2: the squared row norms of X R^-1.
+  Eigen::MatrixXd u = xs * rinv.triangularView<Eigen::Upper>();
+  Eigen::VectorXd h = u.rowwise().squaredNorm();
+  SettingValues v;
+  v.predicted.assign(yhat.data(), yhat.data() + d);
+  v.leverage.assign(h.data(), h.data() + d);
+  return v;
+}
+
+}  // namespace
+
 std::vector<SettingValues> EvaluateAtSettings(const FitState& state, const std::vector<const LeastSquaresFit*>& fits) {
   const int d = static_cast<int>(state.settings().size());
-  const int p = state.num_columns();
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> m(d, p);
+  RowMatrix m(d, state.num_columns());
   for (int i = 0; i < d; ++i) {
     const SettingStats& st = state.settings()[i];
-    const std::vector<double> row = state.Row(st.coded, st.block);
-    for (int j = 0; j < p; ++j) m(i, j) = row[j];
+    state.RowInto(st.coded, st.block, m.row(i).data());
   }
   std::vector<SettingValues> out;
   for (const LeastSquaresFit* fit : fits) {
-    const int r = fit->rank();
-    Eigen::MatrixXd xs = m(Eigen::all, fit->columns);
-    Eigen::Map<const Eigen::VectorXd> beta(fit->beta.data(), r);
-    Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> rinv(
-        fit->r_inverse.data(), r, r);
-    Eigen::VectorXd yhat = xs * beta;
-    // h = |R^-T x|^2: the rows of X R^-1.
-    Eigen::MatrixXd u = xs * rinv.triangularView<Eigen::Upper>();
-    Eigen::VectorXd h = u.rowwise().squaredNorm();
-    SettingValues v;
-    v.predicted.assign(yhat.data(), yhat.data() + d);
-    v.leverage.assign(h.data(), h.data() + d);
+    SettingValues v = EvaluateRows(m, *fit);
     for (int i = 0; i < d; ++i) {
       if (state.settings()[i].count == 0) v.predicted[i] = v.leverage[i] = 0.0;
     }
@@ -105,18 +114,21 @@ void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool 
                             "the design space.");
   }
 
-  // Design points and their largest leverage under the block-averaged model (the quantity Predict reports).
-  std::set<std::vector<double>> points;
+  // Design points and their largest leverage under the block-averaged model (block columns 0, as Predict does);
+  // without blocks that is the runs' own leverage.
+  out->fitted.design_points = state.DistinctPoints();
   double max_leverage = 0;
-  const int nbc = state.num_block_columns();
-  for (const SettingStats& st : state.settings()) {
-    if (st.count == 0) continue;
-    if (!points.insert(st.coded).second) continue;
-    std::vector<double> row = state.Row(st.coded, 0);
-    for (int j = 1; j <= nbc; ++j) row[j] = 0.0;
-    max_leverage = std::max(max_leverage, Leverage(eval.full, row));
+  if (state.num_block_columns() == 0) {
+    for (size_t i = 0; i < sv.leverage.size(); ++i) max_leverage = std::max(max_leverage, sv.leverage[i]);
+  } else {
+    const std::vector<std::vector<double>>& points = out->fitted.design_points;
+    RowMatrix m(static_cast<Eigen::Index>(points.size()), state.num_columns());
+    for (size_t i = 0; i < points.size(); ++i) {
+      state.RowInto(points[i], 0, m.row(static_cast<Eigen::Index>(i)).data());
+      for (int j = 1; j <= state.num_block_columns(); ++j) m(static_cast<Eigen::Index>(i), j) = 0.0;
+    }
+    for (double h : EvaluateRows(m, eval.full).leverage) max_leverage = std::max(max_leverage, h);
   }
-  out->fitted.design_points.assign(points.begin(), points.end());
   out->fitted.max_design_leverage = max_leverage;
 
   out->diagnostics.clear();

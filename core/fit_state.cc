@@ -42,18 +42,46 @@ StatusOr<FitState> FitState::Create(int k, std::vector<Term> terms, int num_bloc
   s.k_ = k;
   s.num_blocks_ = num_blocks < 1 ? 1 : num_blocks;
   s.terms_ = std::move(terms);
+  for (const Term& t : s.terms_) {
+    std::vector<int> factors;
+    for (int f = 0; f < k; ++f)
+      for (int e = 0; e < t.powers[f]; ++e) factors.push_back(f);
+    s.term_factors_.push_back(std::move(factors));
+  }
   s.p_ = 1 + s.num_block_columns() + static_cast<int>(s.terms_.size()) - 1;
   s.factor_.assign(static_cast<size_t>(s.p_ + 1) * (s.p_ + 1), 0.0);
   return s;
 }
 
 std::vector<double> FitState::Row(const std::vector<double>& coded, int block) const {
-  std::vector<double> row(p_, 0.0);
+  std::vector<double> row(p_);
+  RowInto(coded, block, row.data());
+  return row;
+}
+
+void FitState::RowInto(const std::vector<double>& coded, int block, double* row) const {
   row[0] = 1.0;
   const int nbc = num_block_columns();
   for (int j = 0; j < nbc; ++j) row[1 + j] = block == j ? 1.0 : (block == num_blocks_ - 1 ? -1.0 : 0.0);
-  for (size_t t = 1; t < terms_.size(); ++t) row[nbc + t] = terms_[t].Evaluate(coded);
-  return row;
+  for (size_t t = 1; t < terms_.size(); ++t) {
+    double v = 1.0;
+    for (int f : term_factors_[t]) v *= coded[f];
+    row[nbc + t] = v;
+  }
+}
+
+std::vector<std::vector<double>> FitState::DistinctPoints() const {
+  std::vector<std::vector<double>> out;
+  if (num_blocks_ <= 1) {
+    for (const SettingStats& st : settings_)
+      if (st.count > 0) out.push_back(st.coded);
+    return out;
+  }
+  std::unordered_map<std::string, int> seen;
+  for (const SettingStats& st : settings_) {
+    if (st.count > 0 && seen.try_emplace(SettingKey(st.coded, 0), 0).second) out.push_back(st.coded);
+  }
+  return out;
 }
 
 Status FitState::Validate(const std::vector<double>& coded, int block, double y) const {
@@ -114,6 +142,7 @@ void FitState::RebuildFactor() {
   Mat top = Mat::Zero(q, q);
   double within = 0;
   Mat stack(q + kRebuildChunkRows, q);
+  std::vector<double> row(p_);
   size_t next = 0;
   while (next < settings_.size()) {
     int rows = 0;
@@ -122,7 +151,7 @@ void FitState::RebuildFactor() {
       const SettingStats& st = settings_[next++];
       if (st.count == 0) continue;
       const double w = std::sqrt(static_cast<double>(st.count));
-      std::vector<double> row = Row(st.coded, st.block);
+      RowInto(st.coded, st.block, row.data());
       for (int j = 0; j < p_; ++j) stack(q + rows, j) = w * row[j];
       stack(q + rows, p_) = w * st.mean;
       within += st.m2;

@@ -54,6 +54,10 @@ class FitState {
   int TermColumn(int term_index) const { return term_index == 0 ? 0 : num_block_columns() + term_index; }
   // Model-matrix row (all columns) for coded settings and a block.
   std::vector<double> Row(const std::vector<double>& coded, int block) const;
+  // The same row written to out[0 .. num_columns()).
+  void RowInto(const std::vector<double>& coded, int block, double* out) const;
+  // The distinct coded settings that have runs (settings in different blocks count once), in first-seen order.
+  std::vector<std::vector<double>> DistinctPoints() const;
 
   const std::vector<SettingStats>& settings() const { return settings_; }
   const std::vector<TrialRecord>& trials() const { return trials_; }
@@ -78,6 +82,7 @@ class FitState {
   int num_blocks_ = 0;
   int p_ = 0;
   std::vector<Term> terms_;
+  std::vector<std::vector<int>> term_factors_;  // per term, each factor index repeated by its power (A^2B: 0, 0, 1)
   std::vector<SettingStats> settings_;
   std::vector<TrialRecord> trials_;
   std::vector<double> factor_;

@@ -2,3 +2,5 @@
 find_package(benchmark REQUIRED)
 add_executable(optimize_bench optimize_bench.cc)
 target_link_libraries(optimize_bench PRIVATE fieldtune_core fieldtune_warnings Eigen3::Eigen benchmark::benchmark_main)
+add_executable(analysis_bench analysis_bench.cc)
+target_link_libraries(analysis_bench PRIVATE fieldtune_core fieldtune_warnings benchmark::benchmark_main)

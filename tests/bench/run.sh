@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Runs the analysis benchmark and the statsmodels baseline on the same data and prints ours / statsmodels.
+# Usage: tests/bench/run.sh BUILD_DIR   (e.g. build/release). Other *_bench programs in the folder run too.
+set -euo pipefail
+build_dir="${1:-build/release}"
+here="$(cd "$(dirname "$0")" && pwd)"
+bench_dir="$build_dir/tests/bench"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
+
+for program in "$bench_dir"/*_bench; do
+  [ -x "$program" ] || continue
+  [ "$(basename "$program")" = analysis_bench ] && continue
+  echo "== $(basename "$program")"
+  "$program"
+done
+
+echo "== analysis_bench"
+"$bench_dir/analysis_bench" --benchmark_out="$out/ours.json" --benchmark_out_format=json
+echo "== statsmodels baseline (plain QR fit + Type III ANOVA, same matrix)"
+/usr/bin/python3 "$here/statsmodels_baseline.py" | tee "$out/statsmodels.txt"
+
+/usr/bin/python3 - "$out/ours.json" "$out/statsmodels.txt" <<'PY'
+import json, sys
+ours = {b["name"]: b for b in json.load(open(sys.argv[1]))["benchmarks"]}
+sm = dict(line.split() for line in open(sys.argv[2]) if line.startswith("statsmodels_") and len(line.split()) == 2)
+scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
+def seconds(name, key):
+    b = ours[name]
+    return b[key] * scale[b["time_unit"]]
+refit = seconds("BM_IncrementalRefit", "real_time")
+print(f"incremental refit (n=100k, k=8, 45 terms): {refit * 1e3:.3f} ms  (budget < 1 ms: {'ok' if refit < 1e-3 else 'OVER'})")
+for name, what in (("BM_AnalyzeFromScratch/0", "fit + ANOVA + fit statistics"),
+                   ("BM_AnalyzeFromScratch/1", "everything (diagnostics, fit summary)")):
+    for kind, key, smkey in (("cpu", "cpu_time", "statsmodels_cpu_seconds"), ("wall", "real_time", "statsmodels_wall_seconds")):
+        t = seconds(name, key)
+        ratio = t / float(sm[smkey])
+        print(f"full analysis n=100k k=8, {what}, {kind}: ours {t:.3f} s / statsmodels {float(sm[smkey]):.3f} s"
+              f" = {ratio:.3f}  (budget < 0.2: {'ok' if ratio < 0.2 else 'OVER'})")
+PY
