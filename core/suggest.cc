@@ -26,6 +26,8 @@ constexpr double kDOptimalRidge = 1e-6;     // lambda in det(X'X + lambda I)
 constexpr int kRefineStarts = 3;            // best candidates refined by pattern search
 constexpr double kRefineStep = 0.125;       // initial pattern-search step (coded)
 constexpr double kRefineMinStep = 1e-3;
+// Length-scales the local model may choose (coded units): it is local by construction, so no global smoothness.
+constexpr double kLengthScales[] = {0.2, 0.3, 0.45};
 
 using Point = std::vector<double>;
 
@@ -157,7 +159,7 @@ class LocalGp {
       : trend_(trend), x_(std::move(x)), noise_(noise) {
     for (size_t i = 0; i < x_.size(); ++i) r_.push_back(y_signed[i] - trend_.Mean(x_[i]));
     double best = kNegInf;
-    for (double ell : {0.2, 0.3, 0.45, 0.7, 1.0}) {
+    for (double ell : kLengthScales) {
       for (double ratio : {0.25, 1.0, 4.0, 16.0}) {
         ell_ = ell;
         tau2_ = ratio * noise_;
@@ -170,10 +172,15 @@ class LocalGp {
         }
       }
     }
+    tau2_ = 0.0;
+    Factorise();
+    evidence_ = best - LogMarginal();
     ell_ = best_ell_;
     tau2_ = best_tau2_;
     Factorise();
   }
+  // Log marginal likelihood of the chosen GP minus that of noise alone: evidence of structure the trend misses.
+  double evidence() const { return evidence_; }
 
   double Mean(const Point& x) const { return trend_.Mean(x) + Kvec(x).dot(alpha_); }
   double Sd(const Point& x) const {
@@ -229,6 +236,7 @@ class LocalGp {
   Eigen::LLT<Eigen::MatrixXd> llt_;
   Eigen::VectorXd alpha_;
   double log_det_ = 0.0;
+  double evidence_ = 0.0;
 };
 
 std::string Format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
@@ -288,6 +296,13 @@ struct Context {
   bool Free(const Point& x) const {
     for (const Point& b : blocked) {
       if (Distance(x, b) < options.min_distance) return false;
+    }
+    return true;
+  }
+  // Explore picks new settings: replicating an observed one is the job of confirm.
+  bool Unobserved(const Point& x) const {
+    for (const StudyTrial& t : state.trials) {
+      if (Distance(x, t.coded) < options.min_distance) return false;
     }
     return true;
   }
@@ -414,7 +429,7 @@ void AddExplore(Context* ctx, Model* model, const std::function<bool(const Point
   const double f_star = Incumbent(ctx->state, [&](const Point& x) { return model->Mean(x); }, &incumbent_at);
   for (int i = 0; i < slots; ++i) {
     auto ei = [&](const Point& x) {
-      if (!allowed(x) || !ctx->Free(x)) return kNegInf;
+      if (!allowed(x) || !ctx->Free(x) || !ctx->Unobserved(x)) return kNegInf;
       return ExpectedImprovement(model->Mean(x), model->Sd(x), f_star);
     };
     std::optional<Point> best = Maximise(ei, ctx->candidates, ctx->region.Half());
@@ -608,12 +623,26 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
   const double pred_r2 = fit->fit.pred_r2;
   const bool lof_significant = std::isfinite(lof_p) && lof_p < options.lof_alpha;
   const bool pred_negative = std::isfinite(pred_r2) && pred_r2 < 0.0;
-  ctx.result.quadratic_adequate = !lof_significant && !pred_negative;
-  ctx.result.adequacy_note = Format("Lack of fit p = %.3g, predicted R² = %.3g: ", lof_p, pred_r2) +
+
+  // The GP on the quadratic's residuals: strong evidence for it over noise alone is lack of fit too (a narrow bump or
+  // a bent ridge the classical test, with its few pure-error df, does not see).
+  QuadraticPosterior posterior(model, ctx.sign);
+  const AnovaRow* pure = FindRow(*fit, "pure_error");
+  const double noise = pure != nullptr && pure->df >= 2 && pure->ms > 0 ? pure->ms : model.sigma2;
+  std::vector<Point> xs;
+  std::vector<double> ys;
+  for (const StudyTrial& t : state.trials) {
+    xs.push_back(t.coded);
+    ys.push_back(ctx.sign * t.y);
+  }
+  LocalGp gp(posterior, xs, ys, noise);
+  const bool residual_structure = gp.evidence() > options.residual_evidence;
+  ctx.result.quadratic_adequate = !lof_significant && !pred_negative && !residual_structure;
+  ctx.result.adequacy_note = Format("Lack of fit p = %.3g, predicted R² = %.3g, ", lof_p, pred_r2) +
+                             Format("residual-structure evidence %.2f: ", gp.evidence()) +
                              (ctx.result.quadratic_adequate ? "the quadratic is adequate."
                                                             : "the quadratic is inadequate; a local model is used.");
 
-  QuadraticPosterior posterior(model, ctx.sign);
   auto inside = [&](const Point& x) { return ctx.region.Inside(x); };
 
   if (ctx.result.quadratic_adequate) {
@@ -659,15 +688,6 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
 
   // 3 + 4. Inadequate quadratic: a local GP model in a trust region around the best observed setting.
   ctx.result.model = SuggestModel::kLocal;
-  const AnovaRow* pure = FindRow(*fit, "pure_error");
-  const double noise = pure != nullptr && pure->df >= 2 && pure->ms > 0 ? pure->ms : model.sigma2;
-  std::vector<Point> xs;
-  std::vector<double> ys;
-  for (const StudyTrial& t : state.trials) {
-    xs.push_back(t.coded);
-    ys.push_back(ctx.sign * t.y);
-  }
-  LocalGp gp(posterior, xs, ys, noise);
   Point centre;
   Incumbent(state, [&](const Point& x) { return gp.Mean(x); }, &centre);
   auto in_trust = [&](const Point& x) { return inside(x) && Distance(x, centre) <= options.trust_radius + 1e-12; };

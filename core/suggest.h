@@ -79,6 +79,9 @@ struct SuggestOptions {
   double min_distance = 0.15;        // coded distance: no suggestion closer than this to a pending or chosen point
   double confirm_ei_fraction = 0.05; // confirm instead of explore when the best EI < this * sigma
   double trust_radius = 0.6;         // coded radius of the local model's trust region
+  // Log marginal-likelihood gain of a GP on the quadratic's residuals over noise alone above which the quadratic
+  // counts as inadequate (about a likelihood-ratio test at 5 % for this many parameters).
+  double residual_evidence = 1.0;
   int halton_candidates = 256;       // space-filling candidates added to the 5^k grid (3^k for k > 4)
   double confidence = 0.95;
 };
@@ -90,7 +93,7 @@ const char* SuggestModelName(SuggestModel model);  // "none", "quadratic", "loca
 struct SuggestResult {
   std::vector<Suggestion> suggestions;  // at most `count`, in the order to run them
   SuggestModel model = SuggestModel::kNone;
-  bool quadratic_adequate = false;      // estimable, lack of fit not significant, predicted R² >= 0
+  bool quadratic_adequate = false;      // estimable, no significant lack of fit, predicted R² >= 0, no residual GP
   std::string adequacy_note;            // why the quadratic is (not) trusted
   // The recommended setting (the quadratic's optimum over the region, or the local model's best predicted setting
   // in its trust region); empty when no model is estimable.
