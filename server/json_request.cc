@@ -88,9 +88,24 @@ std::optional<Problem> ParseJsonBody(std::string_view content_type, std::string_
                    "the body must be application/json, not '" + std::string(content_type) + "'", "", nullptr};
   }
   if (auto p = Prescan(body)) return p;
-  nlohmann::json parsed = nlohmann::json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (parsed.is_discarded()) {
-    return Problem{ProblemKind::kMalformedJson, "the body is not valid JSON (or not valid UTF-8)", "", nullptr};
+  nlohmann::json parsed;
+  try {
+    parsed = nlohmann::json::parse(body);
+  } catch (const nlohmann::json::parse_error& e) {
+    // nlohmann's message names the byte and the token; "number overflow" is a number too large for a double.
+    std::string what = e.what();
+    std::size_t overflow = what.find("number overflow");
+    if (overflow != std::string::npos) {
+      return Problem{ProblemKind::kOutOfRange, what.substr(overflow), "", nullptr};
+    }
+    return Problem{ProblemKind::kMalformedJson,
+                   "the body is not valid JSON or not valid UTF-8 (at byte " + std::to_string(e.byte) + ")", "",
+                   nullptr};
+  } catch (const nlohmann::json::out_of_range& e) {  // 406: "number overflow parsing '1e999'"
+    std::string what = e.what();
+    std::size_t at = what.find("number overflow");
+    return Problem{ProblemKind::kOutOfRange, at == std::string::npos ? "a number is out of range" : what.substr(at),
+                   "", nullptr};
   }
   if (auto p = FindNonFinite(parsed, "")) {
     return Problem{ProblemKind::kOutOfRange, "a number is too large for a double", *p, nullptr};

@@ -165,7 +165,7 @@ Outcome HandleImportCsv(Context& ctx) {
           }
           request.trial.data.settings.push_back(x);
         }
-      } else if (!request.trial.data.run_id) {
+      } else if (!request.trial.data.run_id && errors.size() == before) {
         error(n, line, "std", "no settings and no planned run");
       }
       for (const ResponseDef& def : study.responses) {

@@ -14,6 +14,7 @@ foreach(test_source ${FIELDTUNE_UNIT_TESTS})
 endforeach()
 
 add_subdirectory(cli)
+add_subdirectory(api)
 add_subdirectory(browser)
 add_subdirectory(sim)
 if(FIELDTUNE_BENCH)

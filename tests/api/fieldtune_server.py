@@ -1,0 +1,94 @@
+"""Starts and stops the real `fieldtune serve` binary for API tests, and a tiny HTTP client (stdlib only)."""
+import http.client
+import json
+import os
+import re
+import signal
+import subprocess
+import tempfile
+import time
+
+STARTUP_TIMEOUT_S = 20
+SHUTDOWN_TIMEOUT_S = 20
+
+TOKENS = {
+    "admin": "admin-secret-0123456789abcdef",
+    "field": "field-secret-0123456789abcdef",
+    "read": "read-secret-0123456789abcdef",
+}
+
+
+class Server:
+    """One `fieldtune serve` process on a free port with the given database (a temp folder by default)."""
+
+    def __init__(self, binary, db=None, extra_args=()):
+        self.binary = binary
+        self.tmp = tempfile.mkdtemp(prefix="fieldtune_api_")
+        self.db = db or os.path.join(self.tmp, "data", "fieldtune.db")
+        self.tokens_file = os.path.join(self.tmp, "tokens.txt")
+        with open(self.tokens_file, "w") as f:
+            f.write("# role name secret\n")
+            for role, secret in TOKENS.items():
+                f.write(f"{role} {role}-user {secret}\n")
+        self.extra_args = list(extra_args)
+        self.proc = None
+        self.port = None
+        self.stdout_lines = []
+
+    def start(self):
+        args = [self.binary, "serve", "--db", self.db, "--port", "0", "--tokens", self.tokens_file,
+                "--threads", "16"] + self.extra_args
+        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + STARTUP_TIMEOUT_S
+        while time.time() < deadline:
+            line = self.proc.stdout.readline()
+            if not line:
+                raise RuntimeError("server exited: " + self.proc.stderr.read())
+            self.stdout_lines.append(line)
+            m = re.search(r"http://[0-9.]+:(\d+)/", line)
+            if m:
+                self.port = int(m.group(1))
+                return self
+        raise RuntimeError("server did not print its URL")
+
+    def stop(self):
+        """SIGTERM and wait: a graceful shutdown must end with exit code 0."""
+        if self.proc is None:
+            return 0
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            code = self.proc.wait(timeout=SHUTDOWN_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            code = self.proc.wait()
+        self.proc.stdout.close()
+        self.proc.stderr.close()
+        self.proc = None
+        return code
+
+    def request(self, method, path, body=None, role="admin", headers=None, content_type="application/json",
+                raw=None):
+        """Returns (status, headers dict (lower-case keys), body bytes). body: JSON-able; raw: bytes/str as is."""
+        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=30)
+        h = dict(headers or {})
+        if role and role in TOKENS:
+            h["Authorization"] = "Bearer " + TOKENS[role]
+        data = None
+        if raw is not None:
+            data = raw.encode() if isinstance(raw, str) else raw
+        elif body is not None:
+            data = json.dumps(body).encode()
+        if data is not None and content_type:
+            h["Content-Type"] = content_type
+        conn.request(method, "/api/v1" + path, body=data, headers=h)
+        resp = conn.getresponse()
+        out = resp.read()
+        result = (resp.status, {k.lower(): v for k, v in resp.getheaders()}, out)
+        conn.close()
+        return result
+
+    def json(self, method, path, body=None, role="admin", expect=None, **kw):
+        status, headers, out = self.request(method, path, body, role, **kw)
+        if expect is not None and status != expect:
+            raise AssertionError(f"{method} {path}: expected {expect}, got {status}: {out[:500]!r}")
+        return status, headers, (json.loads(out) if out else None)
