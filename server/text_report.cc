@@ -2,6 +2,7 @@
 #include "server/text_report.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -27,6 +28,22 @@ std::string Fixed(double v, int decimals) {
     std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   }
   return buf;
+}
+
+// Decimals that show `significant` digits of the smallest non-zero |value| in `values` (at least kMinDecimals,
+// at most kMaxDecimals), so a column of sums of squares reads the same whatever the response's scale.
+constexpr int kMinDecimals = 2;
+constexpr int kMaxDecimals = 6;
+constexpr int kColumnSignificant = 4;
+
+int ColumnDecimals(const std::vector<double>& values, int significant = kColumnSignificant) {
+  double smallest = 0;
+  for (double v : values) {
+    if (std::isfinite(v) && v != 0 && (smallest == 0 || std::abs(v) < smallest)) smallest = std::abs(v);
+  }
+  if (smallest == 0) return kMinDecimals;
+  const int magnitude = static_cast<int>(std::floor(std::log10(smallest)));
+  return std::clamp(significant - 1 - magnitude, kMinDecimals, kMaxDecimals);
 }
 
 std::string PValue(double p) {
@@ -150,12 +167,19 @@ void Header(const Analysis& a, std::ostream& out) {
 void Anova(const Analysis& a, std::ostream& out) {
   out << "\nANOVA for the " << a.model << " model (Type III partial sums of squares)\n";
   TextTable t("LRRRRRL", {"Source", "Sum of Squares", "df", "Mean Square", "F-value", "p-value", ""});
+  std::vector<double> ss, ms;
+  for (const AnovaRow& r : a.anova) {
+    ss.push_back(r.ss);
+    ms.push_back(r.ms);
+  }
+  const int ss_decimals = ColumnDecimals(ss), ms_decimals = ColumnDecimals(ms);
   for (const AnovaRow& r : a.anova) {
     std::string mark = Stars(r.p);
     if ((r.source == "model" || r.source == "lack_of_fit") && !std::isnan(r.p)) {
       mark = r.p < kSignificant ? "significant" : "not significant";
     }
-    t.Add({SourceLabel(a, r.source), Fixed(r.ss, 2), std::to_string(r.df), Fixed(r.ms, 2), Fixed(r.f, 2),
+    t.Add({SourceLabel(a, r.source), Fixed(r.ss, ss_decimals), std::to_string(r.df), Fixed(r.ms, ms_decimals),
+           Fixed(r.f, 2),
            PValue(r.p), mark});
   }
   t.Render(out);
@@ -166,10 +190,11 @@ void FitBlock(const Analysis& a, std::ostream& out) {
   out << "\nFit statistics\n";
   const FitStatistics& s = a.fit;
   TextTable t("LRLR");
-  t.Add({"Std. Dev.", Fixed(s.std_dev, 2), "R\u00B2", Fixed(s.r2, 4)});
-  t.Add({"Mean", Fixed(s.mean, 2), "Adjusted R\u00B2", Fixed(s.adj_r2, 4)});
+  const int d = ColumnDecimals({s.std_dev, s.mean, s.press});
+  t.Add({"Std. Dev.", Fixed(s.std_dev, d), "R\u00B2", Fixed(s.r2, 4)});
+  t.Add({"Mean", Fixed(s.mean, d), "Adjusted R\u00B2", Fixed(s.adj_r2, 4)});
   t.Add({"C.V. %", Fixed(s.cv_pct, 2), "Predicted R\u00B2", std::isnan(s.pred_r2) ? "undefined" : Fixed(s.pred_r2, 4)});
-  t.Add({"PRESS", std::isnan(s.press) ? "undefined" : Fixed(s.press, 2), "Adeq Precision", Fixed(s.adeq_precision, 4)});
+  t.Add({"PRESS", std::isnan(s.press) ? "undefined" : Fixed(s.press, d), "Adeq Precision", Fixed(s.adeq_precision, 4)});
   t.Render(out);
 }
 
@@ -252,12 +277,24 @@ void Diagnostics(const Analysis& a, std::ostream& out) {
   out << "\nDiagnostics\n";
   TextTable t("R", {"Run", "Actual", "Predicted", "Residual", "Leverage", "Int. Stud. Resid.", "Ext. Stud. Resid.",
                "Cook's Distance", "DFFITS"});
+  std::vector<double> ys;
+  for (const RunDiagnostic& d : a.diagnostics) ys.push_back(d.actual);
+  const int y_decimals = ColumnDecimals(ys);
   for (const RunDiagnostic& d : a.diagnostics) {
-    t.Add({std::to_string(d.run), Fixed(d.actual, 2), Fixed(d.predicted, 2), Fixed(d.residual, 2),
+    t.Add({std::to_string(d.run), Fixed(d.actual, y_decimals), Fixed(d.predicted, y_decimals),
+           Fixed(d.residual, y_decimals),
            Fixed(d.leverage, 3), Fixed(d.student_internal, 3), Fixed(d.student_external, 3),
            Fixed(d.cooks_distance, 3), Fixed(d.dffits, 3)});
   }
   t.Render(out);
+}
+
+// Design-Expert's names of the model orders in the fit summary: "Mean", "Linear", "2FI", "Quadratic", "Cubic".
+std::string OrderLabel(const std::string& order) {
+  if (order == "2fi") return "2FI";
+  std::string label = order;
+  if (!label.empty()) label[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(label[0])));
+  return label;
 }
 
 void FitSummary(const Analysis& a, std::ostream& out) {
@@ -265,9 +302,14 @@ void FitSummary(const Analysis& a, std::ostream& out) {
   out << "\nFit summary (sequential sums of squares, lack of fit, R\u00B2 per model order)\n";
   TextTable t("LRRRRRRRRL", {"Source", "Sequential SS", "df", "F-value", "p-value", "Lack of Fit p", "R\u00B2", "Adjusted R\u00B2",
                "Predicted R\u00B2", ""});
-  for (const FitSummaryRow& r : a.fit_summary) {
+  std::vector<double> seq;
+  for (const FitSummaryRow& r : a.fit_summary) seq.push_back(r.seq_ss);
+  const int seq_decimals = ColumnDecimals(seq);
+  for (size_t i = 0; i < a.fit_summary.size(); ++i) {
+    const FitSummaryRow& r = a.fit_summary[i];
+    const std::string source = OrderLabel(r.model) + " vs " + (i == 0 ? "Total" : OrderLabel(a.fit_summary[i - 1].model));
     std::string flag = r.aliased ? "Aliased" : (r.suggested ? "Suggested" : "");
-    t.Add({r.model, Fixed(r.seq_ss, 2), std::to_string(r.seq_df), Fixed(r.seq_f, 2), PValue(r.seq_p),
+    t.Add({source, Fixed(r.seq_ss, seq_decimals), std::to_string(r.seq_df), Fixed(r.seq_f, 2), PValue(r.seq_p),
            PValue(r.lof_p), Fixed(r.r2, 4), Fixed(r.adj_r2, 4), Fixed(r.pred_r2, 4), flag});
   }
   t.Render(out);

@@ -83,7 +83,21 @@ TEST(TextReportTest, SmallPValuesAndMissingCanonical) {
   a.canonical = CanonicalAnalysis{};
   a.aliased = {"A^3"};
   a.removed = {"B^2"};
+  // Fit summary rows from the paper's ANOVA (orthogonal BBD, so sequential = partial for the first two orders):
+  // 2FI adds AB + AC + BC = 342.25 + 144.00 + 729.00 = 1215.25; quadratic adds model - linear - 2FI
+  // = 2698.45 - (351.12 + 78.13 + 312.50) - 1215.25 = 741.45.
+  FitSummaryRow twofi, quadratic;
+  twofi.model = "2fi";
+  twofi.seq_ss = 1215.25;
+  twofi.seq_df = 3;
+  quadratic.model = "quadratic";
+  quadratic.seq_ss = 741.45;
+  quadratic.seq_df = 3;
+  quadratic.suggested = true;
+  a.fit_summary = {twofi, quadratic};
   const std::string report = TextReport(a);
+  EXPECT_NE(FindLine(report, R"(^\s+2FI vs Total\s+1215\.25\s+3)"), "") << report;
+  EXPECT_NE(FindLine(report, R"(^\s+Quadratic vs 2FI\s+741\.45\s+3\s.*Suggested$)"), "") << report;
   EXPECT_NE(FindLine(report, R"(^\s*Model\s+2698\.45\s+9\s+299\.83\s+5\.87\s+< 0\.0001\s+significant$)"), "")
       << report;
   EXPECT_NE(report.find("Not available: the model has no full quadratic part."), std::string::npos);
