@@ -2,4 +2,853 @@ openapi: 3.1.0
 info:
   title: fieldtune
   version: 0.1.0
-paths: {}
+  summary: Live response-surface experiments - studies, designs, trials and the refitted model.
+  description: |
+    Every path is under /api/v1. Requests and responses are JSON (CSV for import/export, text for metrics).
+    Errors are RFC 9457 problem details (application/problem+json) with the offending field as a JSON pointer.
+    Authentication is a bearer token with a role: admin (studies, tokens) > field (submit and correct trials) > read.
+    Reads can be opened to anyone with `fieldtune serve --open-reads`; writes never are.
+  license:
+    name: Proprietary
+    identifier: LicenseRef-fieldtune
+servers:
+  - url: /api/v1
+security:
+  - bearer: []
+tags:
+  - name: system
+  - name: studies
+  - name: trials
+  - name: model
+paths:
+  /health:
+    get:
+      tags: [system]
+      operationId: getHealth
+      summary: Liveness (no token needed).
+      security: []
+      responses:
+        '200':
+          description: The server is up.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status, version]
+                properties:
+                  status: {type: string, const: ok}
+                  version: {type: string}
+  /metrics:
+    get:
+      tags: [system]
+      operationId: getMetrics
+      summary: Prometheus metrics (requests, latency histogram, trials stored, commits, refits and refit time). Role read.
+      responses:
+        '200':
+          description: Prometheus text exposition format 0.0.4.
+          content:
+            text/plain:
+              schema: {type: string}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+  /openapi.yaml:
+    get:
+      tags: [system]
+      operationId: getOpenApi
+      summary: This document (no token needed).
+      security: []
+      responses:
+        '200':
+          description: OpenAPI 3.1 YAML.
+          content:
+            application/yaml:
+              schema: {type: string}
+  /tokens:
+    post:
+      tags: [system]
+      operationId: createToken
+      summary: Create a bearer token. Role admin. The secret is returned once and stored only as a SHA-256 hash.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [name, role]
+              properties:
+                name: {type: string, minLength: 1, maxLength: 100}
+                role: {$ref: '#/components/schemas/Role'}
+      responses:
+        '201':
+          description: The new token, with its secret.
+          content:
+            application/json:
+              schema:
+                allOf:
+                  - $ref: '#/components/schemas/Token'
+                  - type: object
+                    required: [token]
+                    properties:
+                      token: {type: string, description: The bearer secret. Shown only here.}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+    get:
+      tags: [system]
+      operationId: listTokens
+      summary: List tokens (never their secrets). Role admin.
+      responses:
+        '200':
+          description: The tokens.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [tokens]
+                properties:
+                  tokens:
+                    type: array
+                    items: {$ref: '#/components/schemas/Token'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+  /studies:
+    post:
+      tags: [studies]
+      operationId: createStudy
+      summary: Create a study with factors, responses and a design; the design's runs are generated and stored. Role admin.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/NewStudy'}
+      responses:
+        '201':
+          description: The study with its planned runs.
+          headers:
+            Location: {schema: {type: string}}
+          content:
+            application/json:
+              schema:
+                allOf:
+                  - $ref: '#/components/schemas/Study'
+                  - type: object
+                    properties:
+                      runs:
+                        type: array
+                        items: {$ref: '#/components/schemas/Run'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+    get:
+      tags: [studies]
+      operationId: listStudies
+      summary: List studies (archived ones with ?archived=true). Role read.
+      parameters:
+        - name: archived
+          in: query
+          schema: {type: boolean}
+      responses:
+        '200':
+          description: The studies.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [studies]
+                properties:
+                  studies:
+                    type: array
+                    items: {$ref: '#/components/schemas/Study'}
+        '401': {$ref: '#/components/responses/Problem'}
+  /studies/{id}:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    get:
+      tags: [studies]
+      operationId: getStudy
+      summary: One study, with its current model version and number of active trials. Role read.
+      responses:
+        '200':
+          description: The study.
+          content:
+            application/json:
+              schema:
+                allOf:
+                  - $ref: '#/components/schemas/Study'
+                  - type: object
+                    properties:
+                      model_version: {type: integer}
+                      active_trials: {type: integer}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+    patch:
+      tags: [studies]
+      operationId: patchStudy
+      summary: Rename, change notes, archive or unarchive. Studies are never deleted. Role admin.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                name: {type: string, minLength: 1, maxLength: 200}
+                notes: {type: string}
+                archived: {type: boolean}
+      responses:
+        '200':
+          description: The updated study.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Study'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/runs:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    get:
+      tags: [studies]
+      operationId: listRuns
+      summary: The run sheet in run order, each run with its status (pending, done, excluded). Role read.
+      responses:
+        '200':
+          description: The runs.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [study_id, runs]
+                properties:
+                  study_id: {type: integer}
+                  runs:
+                    type: array
+                    items: {$ref: '#/components/schemas/Run'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/trials:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    post:
+      tags: [trials]
+      operationId: addTrial
+      summary: Submit a result. Durable when answered; the model is refitted before the answer. Role field.
+      description: |
+        The same client_id (or Idempotency-Key header) again stores nothing and returns the first trial (200, header
+        Idempotent-Replayed: true). Settings outside the design region need allow_outside: true and are flagged.
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          schema: {type: string, maxLength: 200}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/TrialRequest'}
+      responses:
+        '201':
+          description: The stored trial.
+          headers:
+            ETag: {description: The trial's version, schema: {type: string}}
+            Location: {schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Trial'}
+        '200':
+          description: A retry; the trial stored the first time.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Trial'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+    get:
+      tags: [trials]
+      operationId: listTrials
+      summary: Trials changed after a cursor (all with after=0), in id order, with the new cursor. Role read.
+      parameters:
+        - name: after
+          in: query
+          schema: {type: integer, minimum: 0}
+      responses:
+        '200':
+          description: The trials.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [study_id, after, cursor, trials]
+                properties:
+                  study_id: {type: integer}
+                  after: {type: integer}
+                  cursor: {type: integer, description: 'Pass as ?after= to get only later changes.'}
+                  trials:
+                    type: array
+                    items: {$ref: '#/components/schemas/Trial'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/trials/{tid}:exclude:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+      - $ref: '#/components/parameters/TrialId'
+    post:
+      tags: [trials]
+      operationId: excludeTrial
+      summary: Exclude a trial from the model, with a reason (appended; nothing is deleted). Role field.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/Reason'}
+      responses:
+        '200':
+          description: The trial's new state.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Trial'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/trials/{tid}:include:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+      - $ref: '#/components/parameters/TrialId'
+    post:
+      tags: [trials]
+      operationId: includeTrial
+      summary: Include an excluded trial again, with a reason. Role field.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/Reason'}
+      responses:
+        '200':
+          description: The trial's new state.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Trial'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/trials/{tid}:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+      - $ref: '#/components/parameters/TrialId'
+    put:
+      tags: [trials]
+      operationId: correctTrial
+      summary: Correct a trial (a new version pointing at the original). Needs If-Match with its version. Role field.
+      parameters:
+        - name: If-Match
+          in: header
+          required: true
+          schema: {type: string, examples: ['"1"']}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              allOf:
+                - $ref: '#/components/schemas/TrialRequest'
+                - type: object
+                  required: [reason]
+                  properties:
+                    reason: {type: string, minLength: 1}
+      responses:
+        '200':
+          description: The corrected trial.
+          headers:
+            ETag: {schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Trial'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '428': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/model:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    get:
+      tags: [model]
+      operationId: getModel
+      summary: The live analysis of one response (the keys of `fieldtune analyze --format json`, plus version). Role read.
+      parameters:
+        - name: response
+          in: query
+          description: Response key; optional when the study has one response.
+          schema: {type: string}
+        - name: If-None-Match
+          in: header
+          schema: {type: string}
+      responses:
+        '200':
+          description: The analysis, or estimable false with what is missing.
+          headers:
+            ETag: {schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/Model'}
+        '304':
+          description: Not modified since the given ETag.
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/optimum:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    get:
+      tags: [model]
+      operationId: getOptimum
+      summary: Each response model's own optimum over the coded cube, with SE, CI, PI and flags. Role read.
+      description: First version (grid over the cube plus the design points); the optimisation issue refines it.
+      responses:
+        '200':
+          description: The optima.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [study_id, version, model_optima, not_estimable]
+                properties:
+                  study_id: {type: integer}
+                  version: {type: integer}
+                  method: {type: string}
+                  model_optima:
+                    type: array
+                    items: {$ref: '#/components/schemas/Prediction'}
+                  not_estimable:
+                    type: array
+                    items: {type: string}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/suggestions:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    get:
+      tags: [model]
+      operationId: getSuggestions
+      summary: What to run next - pending planned runs in run order, then confirmation runs at the optimum. Role read.
+      parameters:
+        - name: count
+          in: query
+          schema: {type: integer, minimum: 1, maximum: 100, default: 5}
+      responses:
+        '200':
+          description: The suggestions.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [study_id, version, suggestions]
+                properties:
+                  study_id: {type: integer}
+                  version: {type: integer}
+                  suggestions:
+                    type: array
+                    items:
+                      type: object
+                      required: [reason, settings, explanation]
+                      properties:
+                        reason: {type: string, enum: [planned, confirm, augment, explore, relocate]}
+                        run_id: {type: integer}
+                        settings: {$ref: '#/components/schemas/Settings'}
+                        predicted: {type: [number, 'null']}
+                        pi:
+                          type: array
+                          items: {type: [number, 'null']}
+                        explanation: {type: string}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/predict:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    post:
+      tags: [model]
+      operationId: predict
+      summary: Predict every estimable response at natural settings (mean, SE, CI, PI for the mean of m runs). Role read.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [settings]
+              properties:
+                settings: {$ref: '#/components/schemas/Settings'}
+                m: {type: integer, minimum: 1, maximum: 1000, default: 1}
+                confidence: {type: number, minimum: 0.5, maximum: 0.999, default: 0.95}
+      responses:
+        '200':
+          description: The predictions.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [study_id, version, predictions, not_estimable]
+                properties:
+                  study_id: {type: integer}
+                  version: {type: integer}
+                  predictions:
+                    type: array
+                    items: {$ref: '#/components/schemas/Prediction'}
+                  not_estimable:
+                    type: array
+                    items: {type: string}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/events:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    get:
+      tags: [model]
+      operationId: streamEvents
+      summary: Server-sent events - the current model version at once, then one `model` event per new version. Role read.
+      responses:
+        '200':
+          description: 'An event stream: "id: VERSION", "event: model", "data: {study_id, version, active_trials}".'
+          content:
+            text/event-stream:
+              schema: {type: string}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/export.csv:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    get:
+      tags: [trials]
+      operationId: exportCsv
+      summary: 'All trials as CSV: trial_id, run_id, std, one column per factor and response, excluded, outside_region, operator, notes, client_id, created_at. Role read.'
+      responses:
+        '200':
+          description: CSV with a header row; a proportion is written successes/attempts.
+          content:
+            text/csv:
+              schema: {type: string}
+        '401': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/import:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    post:
+      tags: [trials]
+      operationId: importCsv
+      summary: Import trials from CSV - all rows or none, with a per-row error report. Role field.
+      description: |
+        Columns: std (standard order of a planned run; optional when factor columns are given), one per factor key,
+        one per response key (a number or successes/attempts), optional operator, notes, client_id. The export's extra
+        columns are accepted and ignored. ?allow_outside=true accepts settings outside the region (flagged).
+      parameters:
+        - name: allow_outside
+          in: query
+          schema: {type: boolean}
+      requestBody:
+        required: true
+        content:
+          text/csv:
+            schema: {type: string}
+      responses:
+        '201':
+          description: What was imported.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [study_id, imported, replayed, trial_ids]
+                properties:
+                  study_id: {type: integer}
+                  imported: {type: integer}
+                  replayed: {type: integer}
+                  trial_ids:
+                    type: array
+                    items: {type: integer}
+                  model_version: {type: integer}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422':
+          description: Rows rejected; nothing imported.
+          content:
+            application/problem+json:
+              schema:
+                allOf:
+                  - $ref: '#/components/schemas/Problem'
+                  - type: object
+                    properties:
+                      errors:
+                        type: array
+                        items:
+                          type: object
+                          properties:
+                            row: {type: integer, description: 1-based data row (0 for the header)}
+                            line: {type: integer}
+                            column: {type: string}
+                            detail: {type: string}
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+  parameters:
+    StudyId:
+      name: id
+      in: path
+      required: true
+      schema: {type: integer, minimum: 1}
+    TrialId:
+      name: tid
+      in: path
+      required: true
+      schema: {type: integer, minimum: 1}
+  responses:
+    Problem:
+      description: An RFC 9457 problem.
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+  schemas:
+    Problem:
+      type: object
+      required: [type, title, status, detail]
+      properties:
+        type: {type: string, description: 'urn:fieldtune:problem:<slug>, e.g. unknown-field, outside-region'}
+        title: {type: string}
+        status: {type: integer}
+        detail: {type: string}
+        pointer: {type: string, description: JSON pointer (RFC 6901) of the offending field}
+    Role:
+      type: string
+      enum: [admin, field, read]
+    Token:
+      type: object
+      required: [id, name, role, created_at]
+      properties:
+        id: {type: integer}
+        name: {type: string}
+        role: {$ref: '#/components/schemas/Role'}
+        created_at: {type: string, format: date-time}
+    Settings:
+      type: object
+      description: Natural value per factor key.
+      additionalProperties: {type: number}
+    Factor:
+      type: object
+      additionalProperties: false
+      required: [key, low, high]
+      properties:
+        key: {type: string, pattern: '^[A-Za-z_][A-Za-z0-9_]{0,63}$'}
+        label: {type: string, maxLength: 200}
+        unit: {type: string, maxLength: 50}
+        low: {type: number}
+        high: {type: number, description: Must be greater than low.}
+        letter: {type: string, readOnly: true}
+    ResponseDef:
+      type: object
+      additionalProperties: false
+      required: [key]
+      properties:
+        key: {type: string, pattern: '^[A-Za-z_][A-Za-z0-9_]{0,63}$'}
+        label: {type: string}
+        unit: {type: string}
+        goal: {type: string, enum: [maximize, minimize, target, in_range, none], default: none}
+        lower: {type: [number, 'null']}
+        upper: {type: [number, 'null']}
+        target: {type: [number, 'null']}
+        weight: {type: number, minimum: 0.1, maximum: 10, default: 1}
+        importance: {type: integer, minimum: 1, maximum: 5, default: 3}
+        min_value: {type: [number, 'null'], description: Physical lower bound (e.g. 0 for a success rate)}
+        max_value: {type: [number, 'null'], description: Physical upper bound (e.g. 100 for a percentage)}
+    Design:
+      type: object
+      additionalProperties: false
+      required: [type]
+      properties:
+        type: {type: string, enum: [box_behnken, central_composite, factorial_2level, factorial_3level, custom]}
+        centre_points: {type: integer, minimum: 0}
+        axial_centre_points: {type: integer, minimum: 0}
+        replicates: {type: integer, minimum: 1}
+        blocks: {type: integer, minimum: 1}
+        randomize: {type: boolean}
+        seed: {type: integer, minimum: 0}
+        alpha: {type: string, enum: [rotatable, orthogonal, spherical, face_centred, custom]}
+        alpha_value: {type: number}
+        inscribed: {type: boolean}
+        fraction: {type: string, enum: [full, half]}
+        runs:
+          type: array
+          description: custom designs only - natural settings of each run
+          items: {$ref: '#/components/schemas/Settings'}
+    NewStudy:
+      type: object
+      additionalProperties: false
+      required: [name, factors, responses, design]
+      properties:
+        name: {type: string, minLength: 1, maxLength: 200}
+        notes: {type: string}
+        model: {type: string, enum: [mean, linear, 2fi, quadratic, cubic], default: quadratic}
+        factors:
+          type: array
+          minItems: 1
+          maxItems: 12
+          items: {$ref: '#/components/schemas/Factor'}
+        responses:
+          type: array
+          minItems: 1
+          maxItems: 20
+          items: {$ref: '#/components/schemas/ResponseDef'}
+        design: {$ref: '#/components/schemas/Design'}
+    Study:
+      type: object
+      required: [id, name, notes, archived, model, factors, responses, design, created_at, updated_at]
+      properties:
+        id: {type: integer}
+        name: {type: string}
+        notes: {type: string}
+        archived: {type: boolean}
+        model: {type: string}
+        factors:
+          type: array
+          items: {$ref: '#/components/schemas/Factor'}
+        responses:
+          type: array
+          items: {$ref: '#/components/schemas/ResponseDef'}
+        design: {$ref: '#/components/schemas/Design'}
+        created_at: {type: string, format: date-time}
+        updated_at: {type: string, format: date-time}
+    Run:
+      type: object
+      required: [id, std_order, run_order, block, settings, coded]
+      properties:
+        id: {type: integer}
+        std_order: {type: integer}
+        run_order: {type: integer}
+        block: {type: integer}
+        settings: {$ref: '#/components/schemas/Settings'}
+        coded: {$ref: '#/components/schemas/Settings'}
+        status: {type: string, enum: [pending, done, excluded]}
+        trial_ids:
+          type: array
+          items: {type: integer}
+    ResponseValue:
+      description: A number, or successes out of attempts (value = 100 * successes / attempts).
+      oneOf:
+        - type: number
+        - type: object
+          additionalProperties: false
+          required: [successes, attempts]
+          properties:
+            successes: {type: integer, minimum: 0}
+            attempts: {type: integer, minimum: 1}
+    TrialRequest:
+      type: object
+      additionalProperties: false
+      required: [responses]
+      description: Exactly one of run_id or settings.
+      properties:
+        run_id: {type: integer, minimum: 1}
+        settings: {$ref: '#/components/schemas/Settings'}
+        responses:
+          type: object
+          minProperties: 1
+          additionalProperties: {$ref: '#/components/schemas/ResponseValue'}
+        operator: {type: string, maxLength: 200}
+        notes: {type: string}
+        client_id: {type: string, maxLength: 200}
+        allow_outside: {type: boolean, default: false}
+    Reason:
+      type: object
+      additionalProperties: false
+      required: [reason]
+      properties:
+        reason: {type: string, minLength: 1, maxLength: 2000}
+    Trial:
+      type: object
+      required: [id, study_id, version, cursor, settings, responses, excluded, created_at]
+      properties:
+        id: {type: integer}
+        study_id: {type: integer}
+        version: {type: integer, description: 1 + the number of corrections, exclusions and inclusions}
+        cursor: {type: integer}
+        run_id: {type: [integer, 'null']}
+        settings: {$ref: '#/components/schemas/Settings'}
+        responses: {type: object}
+        outside_region: {type: boolean}
+        operator: {type: string}
+        notes: {type: string}
+        client_id: {type: [string, 'null']}
+        excluded: {type: boolean}
+        exclusion_reason: {type: string}
+        correction_reason: {type: string}
+        created_by: {type: string}
+        created_at: {type: string, format: date-time}
+        updated_at: {type: string, format: date-time}
+        model_version: {type: integer, description: The model version after this write (write responses only)}
+    Model:
+      type: object
+      required: [response, estimable, study_id, version]
+      description: |
+        When estimable, the analysis object of `fieldtune analyze --format json` (response, model, n, factors, terms,
+        coefficients, anova, fit, equation, contribution, canonical, diagnostics, fit_summary, aliased, removed,
+        warnings); otherwise n and a detail saying what is missing.
+      properties:
+        response: {type: string}
+        estimable: {type: boolean}
+        study_id: {type: integer}
+        version: {type: integer}
+        n: {type: integer}
+        detail: {type: string}
+        coefficients: {type: array, items: {type: object}}
+        anova: {type: array, items: {type: object}}
+        fit: {type: object}
+    Prediction:
+      type: object
+      required: [response, settings, predicted, se, ci, pi, flags]
+      properties:
+        response: {type: string}
+        goal: {type: string}
+        settings:
+          type: object
+          properties:
+            coded: {$ref: '#/components/schemas/Settings'}
+            actual: {$ref: '#/components/schemas/Settings'}
+        predicted: {type: [number, 'null']}
+        se: {type: [number, 'null']}
+        ci: {type: array, items: {type: [number, 'null']}}
+        pi: {type: array, items: {type: [number, 'null']}}
+        m: {type: integer}
+        leverage: {type: [number, 'null']}
+        flags:
+          type: object
+          properties:
+            on_boundary: {type: boolean}
+            outside_design_hull: {type: boolean}

@@ -10,7 +10,7 @@ build_packages=(
   libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
 )
 test_packages=(
-  libgtest-dev libgmock-dev libbenchmark-dev python3 curl
+  libgtest-dev libgmock-dev libbenchmark-dev python3 python3-yaml curl
   chromium nodejs npm  # dashboard browser tests (playwright-core drives /usr/bin/chromium); npm ci in scripts/install-web.sh
 )
 bench_packages=(
