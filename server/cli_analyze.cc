@@ -36,7 +36,7 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
   }
   StatusOr<CsvTable> table = ReadCsvFile(args->csv_path);
   if (!table.ok()) return Fail(err, kExitDataError, table.status().message());
-  StatusOr<Dataset> data = BuildDataset(*table, *args, args->csv_path);
+  StatusOr<Dataset> data = BuildDataset(*table, *args);
   if (!data.ok()) return Fail(err, kExitDataError, args->csv_path + ": " + data.status().message());
 
   const int k = static_cast<int>(data->factors.size());

@@ -21,12 +21,10 @@ std::string ColumnList(const CsvTable& table) {
   return out;
 }
 
-StatusOr<int> FindColumn(const CsvTable& table, const std::string& column, const std::string& role,
-                         const std::string& file_name) {
+StatusOr<int> FindColumn(const CsvTable& table, const std::string& column, const std::string& role) {
   int index = table.ColumnIndex(column);
   if (index < 0) {
-    return InvalidArgumentError(role + "column '" + column + "' not found in " + file_name + " (columns: " +
-                                ColumnList(table) + ")");
+    return InvalidArgumentError(role + "column '" + column + "' not found (columns: " + ColumnList(table) + ")");
   }
   return index;
 }
@@ -43,12 +41,12 @@ int RunColumn(const CsvTable& table) {
 
 }  // namespace
 
-StatusOr<Dataset> BuildDataset(const CsvTable& table, const AnalyzeArgs& args, const std::string& file_name) {
+StatusOr<Dataset> BuildDataset(const CsvTable& table, const AnalyzeArgs& args) {
   Dataset data;
   data.response = args.response.key;
   std::vector<std::vector<double>> natural;
   for (const FactorSpec& f : args.factors) {
-    StatusOr<int> col = FindColumn(table, f.column, "factor '" + f.factor.key + "': ", file_name);
+    StatusOr<int> col = FindColumn(table, f.column, "factor '" + f.factor.key + "': ");
     if (!col.ok()) return col.status();
     StatusOr<std::vector<double>> values = NumericColumn(table, *col);
     if (!values.ok()) return values.status();
@@ -60,14 +58,14 @@ StatusOr<Dataset> BuildDataset(const CsvTable& table, const AnalyzeArgs& args, c
     natural.push_back(std::move(values).value());
     data.factors.push_back(f.factor);
   }
-  StatusOr<int> y_col = FindColumn(table, args.response.column, "response '" + args.response.key + "': ", file_name);
+  StatusOr<int> y_col = FindColumn(table, args.response.column, "response '" + args.response.key + "': ");
   if (!y_col.ok()) return y_col.status();
   StatusOr<std::vector<double>> y = NumericColumn(table, *y_col);
   if (!y.ok()) return y.status();
 
   std::vector<int> block_of_row(table.rows.size(), 0);
   if (!args.block_column.empty()) {
-    StatusOr<int> b_col = FindColumn(table, args.block_column, "block ", file_name);
+    StatusOr<int> b_col = FindColumn(table, args.block_column, "block ");
     if (!b_col.ok()) return b_col.status();
     for (size_t r = 0; r < table.rows.size(); ++r) {
       const std::string& name = table.rows[r][*b_col];

@@ -25,7 +25,7 @@ CsvTable Table(const std::string& text) {
 
 TEST(CsvDatasetTest, CodesFactorsAboutTheirMidpoints) {
   // Seed factor omega 2.62..3.39: the printed centre 3.00 codes to -0.005/0.385 (seed README).
-  Dataset d = *BuildDataset(Table("theta,omega,y\n140,2.62,58\n170,3.00,44\n155,3.39,45\n"), Args(), "x.csv");
+  Dataset d = *BuildDataset(Table("theta,omega,y\n140,2.62,58\n170,3.00,44\n155,3.39,45\n"), Args());
   ASSERT_EQ(d.runs.size(), 3u);
   EXPECT_EQ(d.response, "y");
   EXPECT_EQ(d.factors[0].key, "omega") << "factor order follows --factor, not the columns";
@@ -41,7 +41,7 @@ TEST(CsvDatasetTest, CodesFactorsAboutTheirMidpoints) {
 
 TEST(CsvDatasetTest, RunNumbersFromStdOrRunAndBlocksInOrderOfAppearance) {
   Dataset d = *BuildDataset(Table("Run,Std,omega,theta,day,y\n5,3,2.62,140,mon,1\n6,1,3.39,170,tue,2\n7,2,3,150,mon,3\n"),
-                            Args({"--block", "day"}), "x.csv");
+                            Args({"--block", "day"}));
   EXPECT_EQ(d.runs[0].run, 3) << "std is preferred to run";
   EXPECT_EQ(d.runs[1].run, 1);
   EXPECT_EQ(d.block_names, (std::vector<std::string>{"mon", "tue"}));
@@ -51,20 +51,20 @@ TEST(CsvDatasetTest, RunNumbersFromStdOrRunAndBlocksInOrderOfAppearance) {
 }
 
 TEST(CsvDatasetTest, ErrorsNameColumnAndRow) {
-  StatusOr<Dataset> missing = BuildDataset(Table("omega,y\n1,2\n3,4\n"), Args(), "x.csv");
+  StatusOr<Dataset> missing = BuildDataset(Table("omega,y\n1,2\n3,4\n"), Args());
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.status().message(), "factor 'theta': column 'theta' not found in x.csv (columns: omega, y)");
+  EXPECT_EQ(missing.status().message(), "factor 'theta': column 'theta' not found (columns: omega, y)");
 
-  StatusOr<Dataset> no_y = BuildDataset(Table("omega,theta\n2.7,150\n3,160\n"), Args(), "x.csv");
+  StatusOr<Dataset> no_y = BuildDataset(Table("omega,theta\n2.7,150\n3,160\n"), Args());
   ASSERT_FALSE(no_y.ok());
-  EXPECT_EQ(no_y.status().message(), "response 'y': column 'y' not found in x.csv (columns: omega, theta)");
+  EXPECT_EQ(no_y.status().message(), "response 'y': column 'y' not found (columns: omega, theta)");
 
-  StatusOr<Dataset> bad_run = BuildDataset(Table("std,omega,theta,y\n1,2.7,150,1\n2.5,3,160,2\n"), Args(), "x.csv");
+  StatusOr<Dataset> bad_run = BuildDataset(Table("std,omega,theta,y\n1,2.7,150,1\n2.5,3,160,2\n"), Args());
   ASSERT_FALSE(bad_run.ok());
   EXPECT_EQ(bad_run.status().message(),
             "row 2 (line 3), column 'std': '2.5' is not a run number (a positive integer)");
 
-  StatusOr<Dataset> constant = BuildDataset(Table("omega,theta,y\n2.7,150,1\n3,150,2\n"), Args(), "x.csv");
+  StatusOr<Dataset> constant = BuildDataset(Table("omega,theta,y\n2.7,150,1\n3,150,2\n"), Args());
   ASSERT_FALSE(constant.ok());
   EXPECT_NE(constant.status().message().find("factor 'theta': column 'theta' has the same value 150 in every run"),
             std::string::npos)
