@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 
+#include "core/optimize.h"
 #include "core/quadratic_surface.h"
 #include "core/terms.h"
 
@@ -457,6 +458,22 @@ void AddExplore(Context* ctx, Model* model, const std::function<bool(const Point
   }
 }
 
+// The quadratic's own optimum over the region, by core/optimize.h (NLopt multi-start); the candidate search when the
+// optimiser fails.
+std::optional<Point> QuadraticOptimum(const Context& ctx, const FittedModel& model, const QuadraticPosterior& posterior) {
+  ResponseGoal goal;
+  goal.name = ctx.state.response;
+  goal.model = model;
+  goal.desirability.goal = ctx.sign > 0 ? Goal::kMaximize : Goal::kMinimize;
+  OptimizeOptions options;
+  options.region = ctx.state.region;
+  options.confidence = ctx.options.confidence;
+  StatusOr<std::vector<Solution>> solutions = OptimizeModel({goal}, 0, ctx.sign > 0, options);
+  if (solutions.ok() && !solutions->empty()) return solutions->front().coded;
+  auto mean = [&](const Point& x) { return ctx.region.Inside(x) ? posterior.Mean(x) : kNegInf; };
+  return Maximise(mean, ctx.candidates, ctx.region.Half());
+}
+
 void SetRecommendation(Context* ctx, const Point& x, double predicted_signed) {
   ctx->result.recommended_coded = x;
   ctx->result.recommended_actual = ToNatural(ctx->state.factors, x);
@@ -647,8 +664,7 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
 
   if (ctx.result.quadratic_adequate) {
     ctx.result.model = SuggestModel::kQuadratic;
-    auto mean = [&](const Point& x) { return inside(x) ? posterior.Mean(x) : kNegInf; };
-    const std::optional<Point> opt = Maximise(mean, ctx.candidates, ctx.region.Half());
+    const std::optional<Point> opt = QuadraticOptimum(ctx, model, posterior);
     if (!opt) return InternalError("suggest: no candidate inside the region");
     SetRecommendation(&ctx, *opt, posterior.Mean(*opt));
     if (slots <= 0) return ctx.result;

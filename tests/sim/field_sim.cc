@@ -10,8 +10,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <functional>
-#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -21,6 +19,7 @@
 #include "core/designs/run_order.h"
 #include "core/fitted_model.h"
 #include "core/ground_truth.h"
+#include "core/optimize.h"
 #include "core/suggest.h"
 
 namespace fieldtune::sim {
@@ -33,7 +32,6 @@ constexpr int kCentrePoints = 5;
 constexpr int kConfirmRuns = 3;
 constexpr int kBudgets[] = {17, 20, 25, 30};
 constexpr int kMaxBudget = 30;
-constexpr double kGridStep = 0.1;       // coded grid of the simulator's own model optimum search
 constexpr int kNumBudgets = sizeof(kBudgets) / sizeof(kBudgets[0]);
 
 using Point = std::vector<double>;
@@ -92,71 +90,26 @@ StatusOr<Analysis> FitQuadratic(const std::vector<Point>& x, const std::vector<d
   return Analyze(data, options);
 }
 
-// Coordinate ascent of `f` on the coded cube from `x` with steps step0, step0 / 2, ... down to 1e-4; stops as soon as
-// f reaches `stop`.
-Point Climb(const std::function<double(const Point&)>& f, Point x, double step0, double stop) {
-  double fx = f(x);
-  for (double step = step0; step > 1e-4 && fx < stop; step /= 2) {
-    bool improved = true;
-    while (improved && fx < stop) {
-      improved = false;
-      for (int d = 0; d < 3 && fx < stop; ++d) {
-        for (double s : {-1.0, 1.0}) {
-          Point z = x;
-          z[d] = std::clamp(z[d] + s * step, -1.0, 1.0);
-          const double fz = f(z);
-          if (fz > fx + 1e-12) {
-            x = std::move(z);
-            fx = fz;
-            improved = true;
-            if (fx >= stop) break;
-          }
-        }
-      }
-    }
+// The paper's answer from its 17 runs, by core/optimize.h: the model's own maximum over the cube (paper), or the best
+// overall desirability with Design-Expert's default limits, the observed range (paper_capped: every point predicting
+// above the best observed run scores 1, and the least extrapolated of those wins).
+Point PaperOptimum(const FittedModel& model, const std::vector<double>& y, bool capped) {
+  ResponseGoal goal;
+  goal.name = "success";
+  goal.model = model;
+  goal.desirability.goal = Goal::kMaximize;
+  goal.observed_min = *std::min_element(y.begin(), y.end());
+  goal.observed_max = *std::max_element(y.begin(), y.end());
+  const OptimizeOptions options;
+  if (capped) {
+    StatusOr<OptimizationResult> r = Optimize({goal}, options);
+    if (r.ok() && !r->solutions.empty()) return r->solutions.front().coded;
+  } else {
+    StatusOr<std::vector<Solution>> r = OptimizeModel({goal}, 0, true, options);
+    if (r.ok() && !r->empty()) return r->front().coded;
   }
-  return x;
-}
-
-// Maximises `f` over the coded cube: a grid with step kGridStep, then coordinate ascent from the best grid point.
-// (The simulator's own search; core/optimize.h's OptimizeModel can replace it.)
-Point MaximiseOnCube(const std::function<double(const Point&)>& f) {
-  Point best;
-  double best_f = -1e300;
-  const int n = static_cast<int>(std::lround(2.0 / kGridStep)) + 1;
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      for (int l = 0; l < n; ++l) {
-        const Point x = {-1 + i * kGridStep, -1 + j * kGridStep, -1 + l * kGridStep};
-        const double v = f(x);
-        if (v > best_f) {
-          best_f = v;
-          best = x;
-        }
-      }
-    }
-  }
-  return Climb(f, best, kGridStep / 2, std::numeric_limits<double>::infinity());
-}
-
-// Design-Expert's default desirability: d = ((y - L) / (U - L)) clipped to [0, 1], L and U the observed range. Its
-// local search from the design points stops at the first point whose prediction reaches U (d = 1 is flat there).
-Point CappedOptimum(const FittedModel& model, const std::vector<DesignRun>& design, const std::vector<double>& y) {
-  const double lo = *std::min_element(y.begin(), y.end());
-  const double hi = *std::max_element(y.begin(), y.end());
-  auto d = [&](const Point& x) { return std::clamp((Predict(model, x).mean - lo) / (hi - lo), 0.0, 1.0); };
-  Point best;
-  double best_d = -1.0;
-  for (const DesignRun& run : design) {
-    const Point x = Climb(d, run.coded, 0.05, 1.0);
-    const double fx = d(x);
-    if (fx >= 1.0) return x;  // the first start that reaches d = 1 ends the search
-    if (fx > best_d) {
-      best_d = fx;
-      best = x;
-    }
-  }
-  return best;
+  std::fprintf(stderr, "field_sim: the optimiser failed\n");
+  std::exit(2);
 }
 
 enum class Strategy { kPaper, kPaperCapped, kFieldtune, kRandom };
@@ -185,9 +138,7 @@ Recommendations PlayPaper(GroundTruthKind truth, uint64_t seed, bool capped) {
   Point rec = {0, 0, 0};
   StatusOr<Analysis> fit = FitQuadratic(x, y);
   if (fit.ok()) {
-    const FittedModel& model = fit->fitted;
-    rec = capped ? CappedOptimum(model, design, y)
-                 : MaximiseOnCube([&](const Point& p) { return Predict(model, p).mean; });
+    rec = PaperOptimum(fit->fitted, y, capped);
   }
   // Trials 18.. are confirmation runs at the reported optimum: the report does not change.
   Recommendations out;
