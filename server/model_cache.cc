@@ -15,6 +15,22 @@ const ResponseModel* ModelSnapshot::Find(const std::string& key) const {
   return nullptr;
 }
 
+const std::string& ResponseModel::Body() const {
+  std::call_once(rendered_->once, [this] {
+    nlohmann::json body;
+    if (estimable) {
+      body = AnalysisToJson(*analysis);
+    } else {
+      body = {{"response", key}, {"n", n}, {"detail", detail}};
+    }
+    body["estimable"] = estimable;
+    body["study_id"] = study_id;
+    body["version"] = version;
+    rendered_->text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  });
+  return rendered_->text;
+}
+
 Dataset BuildDataset(const Study& study, const std::map<std::int64_t, Trial>& trials, const std::string& response) {
   Dataset data;
   data.factors = study.factors;
@@ -72,19 +88,15 @@ void ModelCache::Publish(Live& live) {
     Dataset data = BuildDataset(live.study, live.trials, r.key);
     StatusOr<Analysis> analysis = data.runs.empty() ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
                                                     : Analyze(data, options);
-    nlohmann::json body;
+    m.study_id = live.study.id;
+    m.version = live.version;
+    m.n = static_cast<int>(data.runs.size());
     if (analysis.ok()) {
       m.estimable = true;
       m.analysis = std::make_shared<const Analysis>(std::move(analysis).value());
-      body = AnalysisToJson(*m.analysis);
     } else {
-      body = {{"response", r.key}, {"n", static_cast<int>(data.runs.size())},
-              {"detail", "the model cannot be fitted yet: " + analysis.status().message()}};
+      m.detail = "the model cannot be fitted yet: " + analysis.status().message();
     }
-    body["estimable"] = m.estimable;
-    body["study_id"] = live.study.id;
-    body["version"] = live.version;
-    m.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     m.etag = "\"m" + std::to_string(live.study.id) + "-" + std::to_string(live.version) + "-" + r.key + "\"";
     snapshot->responses.push_back(std::move(m));
   }

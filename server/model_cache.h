@@ -21,9 +21,21 @@ namespace fieldtune {
 struct ResponseModel {
   std::string key;
   bool estimable = false;
-  std::string body;  // the JSON document served by GET /model (analysis + version), pre-rendered
-  std::string etag;  // quoted strong ETag of this body
+  std::string etag;  // quoted strong ETag of Body()
   std::shared_ptr<const Analysis> analysis;  // null when not estimable
+  std::int64_t study_id = 0, version = 0;
+  int n = 0;
+  std::string detail;  // what is missing when not estimable
+
+  // The JSON document served by GET /model (analysis + version), rendered once on first use (off the write path).
+  const std::string& Body() const;
+
+ private:
+  struct Rendered {
+    std::once_flag once;
+    std::string text;
+  };
+  std::shared_ptr<Rendered> rendered_ = std::make_shared<Rendered>();
 };
 
 struct ModelSnapshot {

@@ -57,8 +57,7 @@ Outcome HandleExportCsv(Context& ctx) {
   std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
   if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
   const Study& study = *snapshot->study;
-  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListPlannedRuns(study.id);
-  if (!runs.ok()) return ProblemFromStatus(runs.status());
+  const std::vector<PlannedRun>* runs = &study.runs;
   std::int64_t cursor = 0;
   StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(study.id, 0, &cursor);
   if (!trials.ok()) return ProblemFromStatus(trials.status());
@@ -132,8 +131,7 @@ Outcome HandleImportCsv(Context& ctx) {
     error(0, 0, "", "give a column for every factor, or none (settings from the std column)");
   }
   if (present == 0 && std_col < 0) error(0, 0, "std", "without factor columns a std column is needed");
-  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListPlannedRuns(study.id);
-  if (!runs.ok()) return ProblemFromStatus(runs.status());
+  const std::vector<PlannedRun>* runs = &study.runs;
   std::vector<NewTrial> trials;
   if (errors.empty()) {
     for (std::size_t i = 0; i < table->rows.size(); ++i) {

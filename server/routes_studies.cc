@@ -13,10 +13,8 @@ Outcome HandleCreateStudy(Context& ctx) {
   StatusOr<Study> created = ctx.app.store->CreateStudy(study, ctx.who.name);
   if (!created.ok()) return ProblemFromStatus(created.status());
   nlohmann::json out = StudyJson(*created);
-  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListPlannedRuns(created->id);
-  if (!runs.ok()) return ProblemFromStatus(runs.status());
   out["runs"] = nlohmann::json::array();
-  for (const PlannedRun& r : *runs) out["runs"].push_back(RunJson(*created, r));
+  for (const PlannedRun& r : created->runs) out["runs"].push_back(RunJson(*created, r));
   ctx.res.set_header("Location", std::string(kApiPrefix) + "/studies/" + std::to_string(created->id));
   return ReplyJson(ctx, 201, out);
 }

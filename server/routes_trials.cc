@@ -64,9 +64,7 @@ Outcome HandleAddTrial(Context& ctx) {
   if (auto p = DecodeTrialRequest(body, *study, "", &request)) return p;
   std::string key = ctx.req.get_header_value("Idempotency-Key");
   if (request.trial.client_id.empty()) request.trial.client_id = key.substr(0, 200);
-  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListPlannedRuns(study->id);
-  if (!runs.ok()) return ProblemFromStatus(runs.status());
-  if (auto p = ResolveTrial(*study, *runs, "", &request)) return p;
+  if (auto p = ResolveTrial(*study, study->runs, "", &request)) return p;
   StatusOr<std::vector<TrialWrite>> written = ctx.app.store->AddTrials(study->id, {request.trial}, ctx.who.name);
   if (!written.ok()) return ProblemFromStatus(written.status());
   const TrialWrite& w = written->front();
@@ -126,9 +124,7 @@ Outcome HandleCorrectTrial(Context& ctx) {
   if (reason.empty()) return Problem{ProblemKind::kMissingField, "a correction needs a reason", "/reason", nullptr};
   TrialRequest request;
   if (auto p = DecodeTrialRequest(body, *study, "", &request)) return p;
-  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListPlannedRuns(study->id);
-  if (!runs.ok()) return ProblemFromStatus(runs.status());
-  if (auto p = ResolveTrial(*study, *runs, "", &request)) return p;
+  if (auto p = ResolveTrial(*study, study->runs, "", &request)) return p;
   StatusOr<Trial> trial =
       ctx.app.store->CorrectTrial(study->id, *tid, *version, request.trial.data, reason, ctx.who.name);
   if (!trial.ok()) return ProblemFromStatus(trial.status());

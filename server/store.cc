@@ -180,6 +180,23 @@ StatusOr<Trial> LoadTrial(sqlite3* db, std::int64_t study_id, std::int64_t trial
   return (*folded)[0];
 }
 
+StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id) {
+  std::vector<PlannedRun> runs;
+  Stmt q(db, "SELECT id, std_order, run_order, block, settings FROM runs WHERE study_id = ?1 ORDER BY run_order, id");
+  q.Bind(1, study_id);
+  while (q.Step()) {
+    PlannedRun r;
+    r.id = q.Int(0);
+    r.std_order = static_cast<int>(q.Int(1));
+    r.run_order = static_cast<int>(q.Int(2));
+    r.block = static_cast<int>(q.Int(3));
+    r.settings = ParseSettings(q.Text(4));
+    runs.push_back(std::move(r));
+  }
+  FIELDTUNE_RETURN_IF_ERROR(q.status());
+  return runs;
+}
+
 StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
   Study s;
   {
@@ -237,6 +254,9 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
     }
     FIELDTUNE_RETURN_IF_ERROR(q.status());
   }
+  StatusOr<std::vector<PlannedRun>> runs = ReadRunRows(db, study_id);
+  if (!runs.ok()) return runs.status();
+  s.runs = std::move(runs).value();
   return s;
 }
 
@@ -286,6 +306,10 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
   store->writer_db_ = *writer;
   FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA journal_mode = WAL"));
   FIELDTUNE_RETURN_IF_ERROR(ApplyMigrations(store->writer_db_));
+  FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA wal_autocheckpoint = 0"));
+  StatusOr<sqlite3*> checkpoint = OpenConnection(path, true, options.busy_timeout_ms);
+  if (!checkpoint.ok()) return checkpoint.status();
+  store->checkpoint_db_ = *checkpoint;
   for (int i = 0; i < options.read_connections; ++i) {
     StatusOr<sqlite3*> reader = OpenConnection(path, false, options.busy_timeout_ms);
     if (!reader.ok()) return reader.status();
@@ -293,6 +317,7 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
     store->idle_readers_.push_back(*reader);
   }
   store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
+  store->checkpointer_ = std::thread([s = store.get()] { s->CheckpointLoop(); });
   return store;
 }
 
@@ -302,7 +327,10 @@ Store::~Store() {
     stopping_ = true;
   }
   queue_cv_.notify_all();
+  checkpoint_cv_.notify_all();
+  if (checkpointer_.joinable()) checkpointer_.join();
   if (writer_.joinable()) writer_.join();
+  if (checkpoint_db_) sqlite3_close(checkpoint_db_);
   for (sqlite3* db : all_readers_) sqlite3_close(db);
   if (writer_db_) sqlite3_close(writer_db_);
 }
@@ -315,6 +343,19 @@ void Store::SetCommitListener(CommitListener listener) {
 StoreStats Store::Stats() {
   std::lock_guard<std::mutex> lock(queue_mu_);
   return stats_;
+}
+
+void Store::CheckpointLoop() {
+  constexpr auto kCheckpointInterval = std::chrono::milliseconds(500);
+  std::unique_lock<std::mutex> lock(queue_mu_);
+  while (!stopping_) {
+    checkpoint_cv_.wait_for(lock, kCheckpointInterval, [&] { return stopping_; });
+    if (stopping_) break;
+    lock.unlock();
+    int wal_frames = 0, checkpointed = 0;
+    sqlite3_wal_checkpoint_v2(checkpoint_db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &wal_frames, &checkpointed);
+    lock.lock();
+  }
 }
 
 // ---- the writer ------------------------------------------------------------------------------------------------------
@@ -444,28 +485,9 @@ StatusOr<Study> Store::GetStudy(std::int64_t study_id) {
 namespace {
 
 StatusOr<std::vector<PlannedRun>> LoadRuns(sqlite3* db, std::int64_t study_id) {
-  {
-    Stmt q(db, "SELECT 1 FROM studies WHERE id = ?1");
-    q.Bind(1, study_id);
-    if (!q.Step()) {
-      FIELDTUNE_RETURN_IF_ERROR(q.status());
-      return NotFoundError("study " + std::to_string(study_id) + " does not exist");
-    }
-  }
-  std::vector<PlannedRun> runs;
-  Stmt q(db, "SELECT id, std_order, run_order, block, settings FROM runs WHERE study_id = ?1 ORDER BY run_order, id");
-  q.Bind(1, study_id);
-  while (q.Step()) {
-    PlannedRun r;
-    r.id = q.Int(0);
-    r.std_order = static_cast<int>(q.Int(1));
-    r.run_order = static_cast<int>(q.Int(2));
-    r.block = static_cast<int>(q.Int(3));
-    r.settings = ParseSettings(q.Text(4));
-    runs.push_back(std::move(r));
-  }
-  FIELDTUNE_RETURN_IF_ERROR(q.status());
-  return runs;
+  StatusOr<Study> study = LoadStudy(db, study_id);
+  if (!study.ok()) return study.status();
+  return study->runs;
 }
 
 }  // namespace

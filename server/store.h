@@ -32,6 +32,14 @@ struct ResponseDef {
   std::optional<double> min_value, max_value;  // physical bounds
 };
 
+struct PlannedRun {
+  std::int64_t id = 0;
+  int std_order = 0, run_order = 0, block = 1;
+  std::vector<double> settings;  // natural values in factor order
+  std::string status;            // "pending", "done", "excluded" (filled by ListRuns)
+  std::vector<std::int64_t> trial_ids;
+};
+
 struct Study {
   std::int64_t id = 0;
   std::string name, notes;
@@ -42,14 +50,7 @@ struct Study {
   std::string design_type;  // "box_behnken", "custom", ...
   std::string design_spec;  // the design request as JSON text
   std::string created_at, updated_at;
-};
-
-struct PlannedRun {
-  std::int64_t id = 0;
-  int std_order = 0, run_order = 0, block = 1;
-  std::vector<double> settings;  // natural values in factor order
-  std::string status;            // "pending", "done", "excluded" (filled by ListRuns)
-  std::vector<std::int64_t> trial_ids;
+  std::vector<PlannedRun> runs;  // the design's planned runs in run order (status not filled)
 };
 
 struct NewStudy {
@@ -185,6 +186,7 @@ class Store {
   Store() = default;
   Status Submit(std::function<Status(Tx&)> fn);
   void WriterLoop();
+  void CheckpointLoop();
   sqlite3* AcquireReader();
   void ReleaseReader(sqlite3* db);
 
@@ -200,6 +202,11 @@ class Store {
   StoreStats stats_;
   CommitListener listener_;
   std::thread writer_;
+  // WAL checkpoints run here (PASSIVE, every kCheckpointInterval), not inside a writer's COMMIT, so a checkpoint's
+  // fsyncs never stall a group commit.
+  sqlite3* checkpoint_db_ = nullptr;
+  std::thread checkpointer_;
+  std::condition_variable checkpoint_cv_;
 
   std::mutex readers_mu_;
   std::condition_variable readers_cv_;
