@@ -62,8 +62,14 @@ HttpServer::HttpServer(App* app, HttpOptions options)
   });
   if (!options_.web_dir.empty()) {
     httplib::Headers headers = {{"X-Content-Type-Options", "nosniff"},
-                                {"Content-Security-Policy", "default-src 'self'; frame-ancestors 'none'"}};
+                                {"Content-Security-Policy",
+                                 // Plotly (the dashboard's charts) positions its layers with inline styles.
+                                 "default-src 'self'; style-src 'self' 'unsafe-inline'; frame-ancestors 'none'"}};
     s.set_mount_point("/", options_.web_dir, headers);
+    // httplib compresses every text/* or application/javascript file with brotli at quality 11 when the browser
+    // accepts br: about 30 s of CPU for the dashboard's 4.8 MB plotly.min.js. application/x-javascript is a
+    // JavaScript MIME type (WHATWG) that httplib does not compress, so scripts are sent as they are.
+    s.set_file_extension_and_mimetype_mapping("js", "application/x-javascript");
   }
 }
 
