@@ -17,9 +17,8 @@ build: deps
 	@cmake --build --preset $(PRESET)
 
 run: build
-	$(FIELDTUNE) analyze tests/data/tea_bbd.csv \
-	  --factor omega:2.62:3.39 --factor theta:140:170 --factor lM:40:58 \
-	  --response success --format text
+	$(FIELDTUNE) serve --db data/fieldtune.db --tokens data/tokens.txt --demo tests/data/tea_bbd_midpoint.csv \
+	  $(if $(wildcard web/index.html),--web web,)
 
 test: build
 	ctest --preset $(PRESET)

@@ -20,6 +20,7 @@
 #include "server/metrics.h"
 #include "server/model_cache.h"
 #include "server/routes.h"
+#include "server/serve_demo.h"
 #include "server/store.h"
 
 namespace fieldtune {
@@ -28,6 +29,7 @@ namespace {
 struct ServeOptions {
   std::string db = "./data/fieldtune.db";
   std::string tokens_file;
+  std::string demo_csv;
   bool open_reads = false;
   bool print_routes = false;
   HttpOptions http;
@@ -68,6 +70,7 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
     else if (a == "--web") ok = value(&o->http.web_dir);
     else if (a == "--tokens") ok = value(&o->tokens_file);
     else if (a == "--threads") ok = value(&threads);
+    else if (a == "--demo") ok = value(&o->demo_csv);
     else if (a == "--open-reads") o->open_reads = true;
     else if (a == "--print-routes") o->print_routes = true;
     else return "unknown option '" + a + "'";
@@ -136,6 +139,13 @@ int ServeCommand(const std::vector<std::string>& args) {
     return 1;
   }
   Store& store = **opened;
+  if (!options.demo_csv.empty()) {
+    Status demo = LoadDemoStudy(store, options.demo_csv);
+    if (!demo.ok()) {
+      std::fprintf(stderr, "fieldtune serve: --demo: %s\n", demo.message().c_str());
+      return 1;
+    }
+  }
   // Load every study and its trials into the live models, then refit on every commit.
   StatusOr<std::vector<Study>> studies = store.ListStudies();
   if (!studies.ok()) {
@@ -184,6 +194,9 @@ int ServeCommand(const std::vector<std::string>& args) {
     auth.Add("admin", Role::kAdmin, hash);
     new_admin_token = *secret;
     if (!options.tokens_file.empty() && !std::filesystem::exists(options.tokens_file)) {
+      std::error_code ec;
+      std::filesystem::path parent = std::filesystem::path(options.tokens_file).parent_path();
+      if (!parent.empty()) std::filesystem::create_directories(parent, ec);
       std::ofstream out(options.tokens_file);
       out << "# fieldtune tokens: role name secret\nadmin admin " << new_admin_token << "\n";
       out.close();

@@ -186,6 +186,34 @@ class SeedStudyTest(unittest.TestCase):
         finally:
             server.stop()
 
+    def test_demo_study_and_archive(self):
+        csv_path = os.path.join(ARGS.data, "tea_bbd_midpoint.csv")
+        server = Server(ARGS.binary, extra_args=["--demo", csv_path]).start()
+        try:
+            _, _, studies = server.json("GET", "/studies", role="read", expect=200)
+            self.assertEqual(len(studies["studies"]), 1)
+            sid = studies["studies"][0]["id"]
+            _, _, m = server.json("GET", f"/studies/{sid}/model", role="read", expect=200)
+            check_paper_model(self, m)
+            # Archived: hidden from the list, still readable, and closed to new trials (409).
+            _, _, s = server.json("PATCH", f"/studies/{sid}", {"archived": True}, expect=200)
+            self.assertTrue(s["archived"])
+            _, _, studies = server.json("GET", "/studies", role="read", expect=200)
+            self.assertEqual(studies["studies"], [])
+            _, _, studies = server.json("GET", "/studies?archived=true", role="read", expect=200)
+            self.assertEqual(len(studies["studies"]), 1)
+            status, _, problem = server.json("POST", f"/studies/{sid}/trials",
+                                             {"settings": {"omega": 3, "theta": 150, "lM": 45},
+                                              "responses": {"success": 50}}, role="field")
+            self.assertEqual((status, problem["type"]), (409, "urn:fieldtune:problem:conflict"))
+            # A restart with --demo again adds nothing.
+            self.assertEqual(server.stop(), 0)
+            server.start()
+            _, _, studies = server.json("GET", "/studies?archived=true", role="read", expect=200)
+            self.assertEqual(len(studies["studies"]), 1)
+        finally:
+            server.stop()
+
     def test_exclude_include_and_correct(self):
         server = Server(ARGS.binary).start()
         try:
