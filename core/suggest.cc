@@ -664,9 +664,15 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
 
   if (ctx.result.quadratic_adequate) {
     ctx.result.model = SuggestModel::kQuadratic;
-    const std::optional<Point> opt = QuadraticOptimum(ctx, model, posterior);
-    if (!opt) return InternalError("suggest: no candidate inside the region");
-    SetRecommendation(&ctx, *opt, posterior.Mean(*opt));
+    const std::optional<Point> quadratic_opt = QuadraticOptimum(ctx, model, posterior);
+    if (!quadratic_opt) return InternalError("suggest: no candidate inside the region");
+    // The recommendation: the quadratic corrected by the residual GP (it stays at the quadratic's optimum unless the
+    // residuals near it say otherwise), searched from the candidates and the quadratic's own optimum.
+    std::vector<Point> starts = ctx.candidates;
+    starts.push_back(*quadratic_opt);
+    auto corrected = [&](const Point& x) { return inside(x) ? gp.Mean(x) : kNegInf; };
+    const std::optional<Point> opt = Maximise(corrected, starts, ctx.region.Half());
+    SetRecommendation(&ctx, *opt, gp.Mean(*opt));
     if (slots <= 0) return ctx.result;
 
     // 5. Relocate when the optimum is on the boundary and the engineering limits reach further.
@@ -679,13 +685,18 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
                options.confirm_ei_fraction * sigma);
     slots -= static_cast<int>(ctx.result.suggestions.size() - before);
     if (slots > 0) {
+      // Replicates stay on the setting of earlier confirmations when the recommendation has not moved away from it.
+      Point at = *opt;
+      for (const StudyTrial& t : state.trials) {
+        if (t.confirmation && Distance(t.coded, *opt) < options.min_distance) at = t.coded;
+      }
       int already = 0;
-      for (const StudyTrial& t : state.trials) already += t.confirmation && Distance(t.coded, *opt) < kSameSetting;
-      for (const Point& p : state.pending) already += Distance(p, *opt) < kSameSetting;
+      for (const StudyTrial& t : state.trials) already += t.confirmation && Distance(t.coded, at) < kSameSetting;
+      for (const Point& p : state.pending) already += Distance(p, at) < kSameSetting;
       const int want = std::min(slots, std::max(0, options.confirm_replicates - already));
       for (int i = 0; i < want; ++i) {
-        Suggestion s = ctx.Make(SuggestionReason::kConfirm, *opt);
-        const Prediction p = Predict(model, *opt, want, options.confidence);
+        Suggestion s = ctx.Make(SuggestionReason::kConfirm, at);
+        const Prediction p = Predict(model, at, want, options.confidence);
         FillPrediction(model, options.confidence, &s);
         s.pi_low = p.pi_low;
         s.pi_high = p.pi_high;

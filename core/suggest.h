@@ -95,8 +95,10 @@ struct SuggestResult {
   SuggestModel model = SuggestModel::kNone;
   bool quadratic_adequate = false;      // estimable, no significant lack of fit, predicted R² >= 0, no residual GP
   std::string adequacy_note;            // why the quadratic is (not) trusted
-  // The recommended setting (the quadratic's optimum over the region, or the local model's best predicted setting
-  // in its trust region); empty when no model is estimable.
+  // The recommended setting; empty when no model is estimable. Adequate quadratic: the maximum over the region of the
+  // quadratic corrected by a GP on its residuals, searched from the quadratic's own optimum (core/optimize.h), so it
+  // stays there unless the residuals near it say otherwise. Inadequate: the local model's best predicted setting in
+  // its trust region.
   std::vector<double> recommended_coded;
   std::vector<double> recommended_actual;
   double recommended_predicted = 0.0;
