@@ -12,6 +12,7 @@ build_packages=(
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-yaml curl
   chromium nodejs npm  # dashboard browser tests (playwright-core drives /usr/bin/chromium); npm ci in scripts/install-web.sh
+  fonts-wqy-microhei   # a CJK font, so the 中文 screenshots of the browser tests show glyphs
 )
 bench_packages=(
   python3-statsmodels python3-numpy wrk

@@ -1,6 +1,6 @@
 // Dashboard entry: hash router, session token, language switch, network state, live events. Browser only.
 import * as api from './api.js';
-import { h, clear } from './dom.js';
+import { h, clear, put } from './dom.js';
 import { subscribe } from './events.js';
 import { applyStatic, getLang, setLang, t } from './i18n.js';
 import { SubmissionQueue } from './queue.js';
@@ -34,9 +34,9 @@ function parseRoute() {
 function renderNav(route) {
   const nav = clear(document.getElementById('nav'));
   const link = (href, key, active) => h('a', { href, class: active ? 'active' : '', dataset: { nav: key } }, t(`nav.${key}`));
-  nav.append(link('#/studies', 'studies', route.page === 'studies'));
+  put(nav, link('#/studies', 'studies', route.page === 'studies'));
   if (route.studyId) {
-    for (const key of Object.keys(kStudyPages)) nav.append(link(`#/s/${route.studyId}/${key}`, key, route.page === key));
+    for (const key of Object.keys(kStudyPages)) put(nav, link(`#/s/${route.studyId}/${key}`, key, route.page === key));
   }
 }
 
@@ -82,7 +82,7 @@ async function route() {
   try {
     state.cleanup = (await page.render(ctx)) || null;
   } catch (error) {
-    root.append(errorBox(error));
+    put(root, errorBox(error));
   }
 }
 

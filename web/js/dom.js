@@ -34,3 +34,9 @@ export function clear(el) {
   while (el.firstChild) el.removeChild(el.firstChild);
   return el;
 }
+
+// el.append(...children) without null/undefined/false children (the native append would print "null").
+export function put(el, ...children) {
+  append(el, children);
+  return el;
+}

@@ -22,6 +22,7 @@ export class SubmissionQueue {
     this.send = send;
     this.flushing = null;
     this.listeners = new Set();
+    this.sentListeners = new Set();
   }
 
   items() {
@@ -40,6 +41,12 @@ export class SubmissionQueue {
   onChange(listener) {
     this.listeners.add(listener);
     return () => this.listeners.delete(listener);
+  }
+
+  // listener({client_id, study_id, stored}) after the server acknowledged a queued submission.
+  onSent(listener) {
+    this.sentListeners.add(listener);
+    return () => this.sentListeners.delete(listener);
   }
 
   pending(studyId) {
@@ -77,6 +84,7 @@ export class SubmissionQueue {
         results.push({ client_id: item.body.client_id, stored });
         sent += 1;
         this.save(this.items().filter((other) => other.body.client_id !== item.body.client_id));
+        for (const listener of this.sentListeners) listener({ client_id: item.body.client_id, study_id: item.study_id, stored });
       } catch (error) {
         const status = error && error.status;
         if (status && status >= 400 && status < 500 && ![401, 403, 408, 429].includes(status)) {

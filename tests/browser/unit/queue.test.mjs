@@ -49,12 +49,15 @@ test('offline submissions are kept in storage and sent exactly once when back on
   const reloaded = new SubmissionQueue(storage, server.send);
   assert.deepEqual(reloaded.items().map((i) => i.body.client_id), [a.client_id, b.client_id]);
   assert.match(reloaded.items()[0].error, /Failed to fetch/);
+  const sent = [];
+  reloaded.onSent((event) => sent.push(event.client_id));
   server.online = true;
   const [first, second] = await Promise.all([reloaded.flush(), reloaded.flush()]); // concurrent flushes do not double-send
   assert.equal(first.sent + second.sent, 2);
   assert.equal(server.stored.size, 2);
   assert.equal(reloaded.items().length, 0);
   assert.equal(server.stored.get(a.client_id).run_id, 1);
+  assert.deepEqual(sent, [a.client_id, b.client_id], 'each acknowledged submission is reported once, in order');
 });
 
 test('a refused submission stays visible as rejected and does not block the others', async () => {

@@ -2,7 +2,7 @@
 // contribution ranking, canonical analysis, diagnostics plots and the response surface (contour and 3D) for any
 // pair of factors with the others on sliders. Updates live on model events. Browser only.
 import * as api from '../api.js';
-import { h, clear } from '../dom.js';
+import { h, clear, put } from '../dom.js';
 import { fixed, modelWarnings, num, pValue, significance, termCount } from '../format.js';
 import { t } from '../i18n.js';
 import * as plots from '../plots.js';
@@ -32,7 +32,7 @@ export async function render(ctx) {
   const view = { study: null, response: null, analysis: null, trials: [], optimum: null, surface: null, etag: '' };
   const head = h('div');
   const body = h('div.analysis');
-  root.append(head, body);
+  put(root, head, body);
 
   async function load() {
     try {
@@ -48,7 +48,7 @@ export async function render(ctx) {
       view.trials = api.listOf(trials, 'trials');
       view.optimum = optimum;
     } catch (error) {
-      clear(body).append(errorBox(error));
+      put(clear(body), errorBox(error));
       return;
     }
     drawHead();
@@ -65,7 +65,7 @@ export async function render(ctx) {
       view.response = select.value;
       load();
     });
-    clear(head).append(
+    put(clear(head), 
       h(
         'div.row.between',
         h('h1', t('analysis.title'), ' · ', view.study.name),
@@ -91,11 +91,11 @@ export async function render(ctx) {
     const a = view.analysis;
     clear(body);
     if (!a.estimable) {
-      body.append(missingState());
+      put(body, missingState());
       return;
     }
     const factors = a.factors && a.factors.length ? a.factors : view.study.factors;
-    body.append(
+    put(body, 
       warningsCard(a),
       anovaCard(a, factors),
       fitCard(a),
@@ -113,8 +113,8 @@ export async function render(ctx) {
     const own = modelWarnings(a);
     const server = a.warnings || [];
     const card = h('section.card.warnings', { dataset: { section: 'warnings' } }, h('h2', t('analysis.warnings')));
-    if (!own.length && !server.length) card.append(h('p.ok', t('analysis.no_warnings')));
-    card.append(
+    if (!own.length && !server.length) put(card, h('p.ok', t('analysis.no_warnings')));
+    put(card, 
       h('ul', own.map((w) => h('li.warn', { dataset: { warning: w.key } }, t(w.key, w.params)))),
       server.length ? h('details', h('summary', t('analysis.server_notes', { n: server.length })), h('ul', server.map((w) => h('li', w)))) : null,
     );
@@ -242,8 +242,8 @@ export async function render(ctx) {
   function canonicalCard(a, factors) {
     const c = a.canonical;
     const card = h('section.card', { dataset: { section: 'canonical' } }, h('h2', t('analysis.canonical')));
-    if (!c) return card.append(h('p.muted', t('analysis.no_canonical'))), card;
-    card.append(
+    if (!c) return put(card, h('p.muted', t('analysis.no_canonical'))), card;
+    put(card, 
       h('p', { dataset: { nature: c.nature } }, t('canonical.nature_line', { nature: t(`nature.${c.nature}`) }), ' ', c.inside_region ? t('canonical.inside') : t('canonical.outside')),
       h(
         'table.data.compact',
@@ -271,7 +271,7 @@ export async function render(ctx) {
   function surfaceCard(a, factors) {
     const k = factors.length;
     const card = h('section.card.plots', { dataset: { section: 'surface' } }, h('h2', t('analysis.surface')));
-    if (k < 2) return card.append(h('p.muted', t('analysis.surface_one_factor'))), card;
+    if (k < 2) return put(card, h('p.muted', t('analysis.surface_one_factor'))), card;
     const s = view.surface && view.surface.k === k ? view.surface : { k, i: 0, j: 1, held: new Array(k).fill(0) };
     view.surface = s;
     const pick = (name, value) =>
@@ -290,9 +290,9 @@ export async function render(ctx) {
           out.textContent = `${num(toActual(f, s.held[m]), 5)} ${f.unit || ''}`;
           drawSurface(a, factors);
         });
-        sliders.append(h('label.slider', h('span', t('analysis.hold', { factor: factorName(f) })), slider, out));
+        put(sliders, h('label.slider', h('span', t('analysis.hold', { factor: factorName(f) })), slider, out));
       });
-      if (!sliders.childNodes.length) sliders.append(h('p.muted', t('analysis.no_held')));
+      if (!sliders.childNodes.length) put(sliders, h('p.muted', t('analysis.no_held')));
     };
     const change = () => {
       let i = Number(xs.value);
@@ -317,7 +317,7 @@ export async function render(ctx) {
       drawSurface(a, factors);
     });
     drawSliders();
-    card.append(
+    put(card, 
       h('div.row', field('analysis.x_factor', xs), field('analysis.y_factor', ys), optimumPoint(factors) ? atOptimum : null),
       sliders,
       h('div.plot-grid.two', h('div.plot.tall', { id: 'plot-contour' }), h('div.plot.tall', { id: 'plot-surface' })),

@@ -1,7 +1,7 @@
 // Optimum and next runs: the model's own optimum per response with CI/PI and flags, the desirability answer when
 // the server offers one, a prediction form, and the suggestion list; one click puts a suggestion on the run sheet.
 import * as api from '../api.js';
-import { h, clear } from '../dom.js';
+import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
 import { addExtraRun, loadStudy, selectRunOnSheet } from '../study_data.js';
@@ -30,33 +30,33 @@ export async function render(ctx) {
   const optimumBox = h('section.card', { dataset: { section: 'optimum' } });
   const predictBox = h('section.card', { dataset: { section: 'predict' } });
   const suggestBox = h('section.card', { dataset: { section: 'suggestions' } });
-  root.append(head, optimumBox, suggestBox, predictBox);
+  put(root, head, optimumBox, suggestBox, predictBox);
   let study = null;
 
   async function load() {
     try {
       study = (await loadStudy(studyId)).data;
-      clear(head).append(h('h1', t('optimum.title'), ' · ', study.name));
+      put(clear(head), h('h1', t('optimum.title'), ' · ', study.name));
       const [optimum, suggestions] = await Promise.all([api.get(`/studies/${studyId}/optimum`), api.get(`/studies/${studyId}/suggestions?count=5`)]);
       drawOptimum(optimum);
       drawSuggestions(api.listOf(suggestions, 'suggestions'));
       if (!predictBox.childNodes.length) drawPredict();
     } catch (error) {
-      clear(optimumBox).append(errorBox(error));
+      put(clear(optimumBox), errorBox(error));
     }
   }
 
   function drawOptimum(optimum) {
-    clear(optimumBox).append(h('h2', t('optimum.model_optimum')));
+    put(clear(optimumBox), h('h2', t('optimum.model_optimum')));
     const optima = optimum.model_optima || [];
     if (!optima.length) {
-      optimumBox.append(emptyState('optimum.none', 'optimum.none_detail', { responses: (optimum.not_estimable || []).join(', ') }));
+      put(optimumBox, emptyState('optimum.none', 'optimum.none_detail', { responses: (optimum.not_estimable || []).join(', ') }));
       return;
     }
     const columns = h('div.columns');
     for (const o of optima) {
       const def = study.responses.find((r) => r.key === o.response) || { key: o.response };
-      columns.append(
+      put(columns, 
         h(
           'div.optimum',
           { dataset: { response: o.response } },
@@ -74,7 +74,7 @@ export async function render(ctx) {
       );
     }
     const desirability = optimum.desirability;
-    columns.append(
+    put(columns, 
       h(
         'div.optimum.desirability',
         h('h3', t('optimum.desirability')),
@@ -87,16 +87,16 @@ export async function render(ctx) {
           : h('p.muted', t('optimum.no_desirability')),
       ),
     );
-    optimumBox.append(columns, optimum.method ? h('p.muted', t('optimum.method', { method: optimum.method })) : null);
+    put(optimumBox, columns, optimum.method ? h('p.muted', t('optimum.method', { method: optimum.method })) : null);
   }
 
   function drawSuggestions(list) {
-    clear(suggestBox).append(h('h2', t('optimum.suggestions')));
+    put(clear(suggestBox), h('h2', t('optimum.suggestions')));
     if (!list.length) {
-      suggestBox.append(emptyState('optimum.no_suggestions', 'optimum.no_suggestions_detail'));
+      put(suggestBox, emptyState('optimum.no_suggestions', 'optimum.no_suggestions_detail'));
       return;
     }
-    suggestBox.append(
+    put(suggestBox, 
       h(
         'ol.suggestions',
         list.map((s, index) =>
@@ -142,15 +142,15 @@ export async function render(ctx) {
         const settings = Object.fromEntries(study.factors.map((f, i) => [f.key, Number(inputs[i].value)]));
         const result = await api.post(`/studies/${studyId}/predict`, { settings });
         const rows = result.predictions || [];
-        if (!rows.length) out.append(h('p.muted', t('optimum.none')));
+        if (!rows.length) put(out, h('p.muted', t('optimum.none')));
         for (const p of rows) {
-          out.append(h('p', { dataset: { response: p.response } }, `${p.response}: ${num(p.predicted, 5)} · ${t('optimum.ci')} ${interval(p.ci)} · ${t('optimum.pi')} ${interval(p.pi)}`, flagList(p.flags)));
+          put(out, h('p', { dataset: { response: p.response } }, `${p.response}: ${num(p.predicted, 5)} · ${t('optimum.ci')} ${interval(p.ci)} · ${t('optimum.pi')} ${interval(p.pi)}`, flagList(p.flags)));
         }
       } catch (error) {
-        out.append(errorBox(error));
+        put(out, errorBox(error));
       }
     });
-    clear(predictBox).append(form);
+    put(clear(predictBox), form);
   }
 
   let reloadTimer = null;

@@ -1,7 +1,7 @@
 // Results: the trial table (sort, filter, exclude/include with a reason, correct a value with If-Match), CSV export
 // and import with the server's per-row report. Browser only.
 import * as api from '../api.js';
-import { h, clear } from '../dom.js';
+import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
 import { loadRuns, loadStudy } from '../study_data.js';
@@ -16,7 +16,7 @@ export async function render(ctx) {
   const head = h('div');
   const tools = h('section.card.tools');
   const table = h('section.card.trials');
-  root.append(head, tools, table);
+  put(root, head, tools, table);
 
   async function load() {
     try {
@@ -25,11 +25,11 @@ export async function render(ctx) {
       view.runs = runs.runs;
       view.trials = api.listOf(trials, 'trials');
     } catch (error) {
-      clear(head).append(errorBox(error));
+      put(clear(head), errorBox(error));
       return;
     }
-    clear(head).append(h('h1', t('results.title'), ' · ', view.study.name));
-    drawTools();
+    put(clear(head), h('h1', t('results.title'), ' · ', view.study.name));
+    if (!tools.childNodes.length) drawTools(); // once: a live reload must not wipe an import report or a typed filter
     drawTable();
   }
 
@@ -89,7 +89,7 @@ export async function render(ctx) {
     });
     const file = h('input', { type: 'file', name: 'import-file', accept: '.csv,text/csv' });
     const report = h('div.import-report', { 'aria-live': 'polite' });
-    clear(tools).append(
+    put(clear(tools), 
       h('div.row', field('results.filter', filter), field('results.state', state)),
       h(
         'div.row',
@@ -108,29 +108,29 @@ export async function render(ctx) {
       if (!response.ok) throw new api.ApiError(response.status, await response.json().catch(() => null));
       const blob = await response.blob();
       const link = h('a', { href: URL.createObjectURL(blob), download: `study-${studyId}.csv` }, t('results.download'));
-      report.append(link);
+      put(report, link);
       link.click();
     } catch (error) {
-      report.append(errorBox(error));
+      put(report, errorBox(error));
     }
   }
 
   async function importCsv(file, report) {
     clear(report);
     if (!file.files.length) {
-      report.append(h('p.notice.error', t('results.choose_file')));
+      put(report, h('p.notice.error', t('results.choose_file')));
       return;
     }
     try {
       const text = await file.files[0].text();
       const out = await api.post(`/studies/${studyId}/import`, text, { contentType: 'text/csv' });
-      report.append(h('p.notice.ok', { dataset: { imported: out.imported } }, t('results.imported', { n: out.imported, replayed: out.replayed || 0 })));
+      put(report, h('p.notice.ok', { dataset: { imported: out.imported } }, t('results.imported', { n: out.imported, replayed: out.replayed || 0 })));
       await load();
     } catch (error) {
-      report.append(errorBox(error));
+      put(report, errorBox(error));
       const errors = (error.problem && error.problem.errors) || [];
       if (errors.length) {
-        report.append(
+        put(report, 
           h(
             'table.data.compact.import-errors',
             h('thead', h('tr', h('th', t('results.row')), h('th', t('results.column')), h('th', t('results.problem')))),
@@ -144,14 +144,14 @@ export async function render(ctx) {
   function drawTable() {
     clear(table);
     if (!view.trials.length) {
-      table.append(emptyState('results.empty', 'results.empty_detail'));
+      put(table, emptyState('results.empty', 'results.empty_detail'));
       return;
     }
     const cols = columns();
     const rows = visible();
     const excluded = view.trials.filter((tr) => tr.excluded).length;
-    table.append(h('p', t('results.count', { n: view.trials.length, excluded, shown: rows.length })));
-    if (excluded === view.trials.length) table.append(h('p.notice.warn', t('results.all_excluded')));
+    put(table, h('p', t('results.count', { n: view.trials.length, excluded, shown: rows.length })));
+    if (excluded === view.trials.length) put(table, h('p.notice.warn', t('results.all_excluded')));
     const sortHead = (c) =>
       h(
         'th',
@@ -166,7 +166,7 @@ export async function render(ctx) {
         c.label,
         view.sort.key === c.key ? (view.sort.dir > 0 ? ' ▲' : ' ▼') : '',
       );
-    table.append(
+    put(table, 
       h(
         'div.scroll',
         h(
@@ -179,7 +179,7 @@ export async function render(ctx) {
                 'tr',
                 { dataset: { trialId: tr.id, excluded: tr.excluded ? 'true' : 'false' }, class: tr.excluded ? 'excluded' : '' },
                 cols.map((c) =>
-                  h('td', c.key === 'state' ? stateCell(tr) : c.show ? c.show(c.value(tr), tr) : c.value(tr)),
+                  h('td', { dataset: { col: c.key } }, c.key === 'state' ? stateCell(tr) : c.show ? c.show(c.value(tr), tr) : c.value(tr)),
                 ),
                 h(
                   'td.actions',
@@ -228,7 +228,7 @@ export async function render(ctx) {
       event.preventDefault();
       clear(status);
       if (!reason.value.trim()) {
-        status.append(h('p.notice.error', t('results.need_reason')));
+        put(status, h('p.notice.error', t('results.need_reason')));
         return;
       }
       try {
@@ -253,8 +253,8 @@ export async function render(ctx) {
         view.open = null;
         await load();
       } catch (error) {
-        status.append(errorBox(error));
-        if (error.status === 409 || error.status === 412) status.append(h('p', t('results.stale')));
+        put(status, errorBox(error));
+        if (error.status === 409 || error.status === 412) put(status, h('p', t('results.stale')));
       }
     });
     return form;

@@ -1,6 +1,6 @@
 // Run sheet (phone first): the next planned or adopted run in big type, the result form, the offline queue, and
 // the state of every run. Submissions go through the SubmissionQueue, so nothing entered is lost offline.
-import { h, clear } from '../dom.js';
+import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
 import { newClientId } from '../queue.js';
@@ -16,7 +16,8 @@ export async function render(ctx) {
   const card = h('section.card.next-run');
   const queueBox = h('section.card.queue', { dataset: { section: 'queue' } });
   const runsBox = h('section.card.runs');
-  root.append(top, card, queueBox, runsBox);
+  const messageSlot = h('div.message', { 'aria-live': 'polite' });
+  put(root, top, card, queueBox, runsBox);
 
   async function load() {
     try {
@@ -25,7 +26,7 @@ export async function render(ctx) {
       view.runs = runs.runs;
       view.cached = study.cached || runs.cached;
     } catch (error) {
-      clear(top).append(errorBox(error));
+      put(clear(top), errorBox(error));
       return;
     }
     draw();
@@ -60,7 +61,7 @@ export async function render(ctx) {
   function draw() {
     const study = view.study;
     const done = view.runs.filter((r) => r.status === 'done').length;
-    clear(top).append(
+    put(clear(top), 
       h('h1', study.name, study.archived ? h('span.tag', t('studies.archived')) : null),
       h('p.progress', { dataset: { done, total: view.runs.length } }, t('run.progress', { done, total: view.runs.length })),
       view.cached ? h('p.notice', t('run.cached')) : null,
@@ -70,31 +71,44 @@ export async function render(ctx) {
     drawRuns();
   }
 
-  function drawCard() {
-    clear(card);
+  // Rebuilds the card only when the run to show changes (or `force`): a live refresh must never wipe a result
+  // that is being typed. The message slot is updated every time.
+  function drawCard(force = false) {
     const run = current();
-    if (!run) {
-      card.append(emptyState('run.all_done', 'run.all_done_detail'));
-      return;
-    }
-    const factors = view.study.factors;
-    const settings = settingsOf(run, factors);
-    card.dataset.runId = run.extra_id || run.id;
-    const title =
-      run.kind === 'suggested'
-        ? t('run.suggested_title', { reason: t(`reason.${run.reason}`) })
-        : t('run.planned_title', { run: run.run_order, std: run.std_order });
-    card.append(
-      h('h2', title, run.status === 'done' ? h('span.tag.done', t('status.done')) : null),
-      h(
-        'dl.settings',
-        factors.map((f, i) =>
-          h('div.setting', { dataset: { factor: f.key, value: settings[i] } }, h('dt', factorName(f)), h('dd', num(settings[i], 6), h('small', f.unit || ''))),
+    const id = run ? String(run.extra_id || run.id) : '';
+    const sameRun = card.dataset.runId === id && card.dataset.kind === (run ? run.kind : '') && card.querySelector('form.result');
+    if (force || !sameRun) {
+      clear(card);
+      card.dataset.runId = id;
+      card.dataset.kind = run ? run.kind : '';
+      if (!run) {
+        put(card, emptyState('run.all_done', 'run.all_done_detail'), messageSlot);
+        return showMessage();
+      }
+      const factors = view.study.factors;
+      const settings = settingsOf(run, factors);
+      const title =
+        run.kind === 'suggested'
+          ? t('run.suggested_title', { reason: t(`reason.${run.reason}`) })
+          : t('run.planned_title', { run: run.run_order, std: run.std_order });
+      put(
+        card,
+        h('h2', title, run.status === 'done' ? h('span.tag.done', t('status.done')) : null),
+        h(
+          'dl.settings',
+          factors.map((f, i) =>
+            h('div.setting', { dataset: { factor: f.key, value: settings[i] } }, h('dt', factorName(f)), h('dd', num(settings[i], 6), h('small', f.unit || ''))),
+          ),
         ),
-      ),
-      resultForm(run),
-    );
-    if (view.message) card.append(view.message);
+        resultForm(run),
+        messageSlot,
+      );
+    }
+    showMessage();
+  }
+
+  function showMessage() {
+    put(clear(messageSlot), view.message);
   }
 
   function responseInput(resp) {
@@ -151,11 +165,12 @@ export async function render(ctx) {
       const responses = readResponses(form);
       if (!Object.keys(responses).length) {
         view.message = h('p.notice.error', { dataset: { state: 'invalid' } }, t('run.need_value'));
-        drawCard();
+        showMessage();
         return;
       }
       localStorage.setItem(kOperatorKey, operator.value.trim());
       const body = { responses, operator: operator.value.trim(), notes: notes.value.trim(), client_id: newClientId() };
+      view.lastClientId = body.client_id;
       if (run.kind === 'suggested') {
         body.settings = Object.fromEntries(view.study.factors.map((f, i) => [f.key, settingsOf(run, view.study.factors)[i]]));
         if (run.outside) body.allow_outside = true;
@@ -167,7 +182,8 @@ export async function render(ctx) {
       view.message = h('p.notice', { dataset: { state: 'sending' } }, t('run.sending', { label }));
       // The queue keeps the client_id and the body; an adopted suggestion is remembered by its local id while queued.
       const queued = run.kind === 'suggested' ? { ...body, extra_id: run.extra_id } : body;
-      drawCard();
+      form.querySelector('button[type=submit]').disabled = true;
+      showMessage();
       const result = await queue.add(studyId, queued);
       const mine = result.results.find((r) => r.client_id === body.client_id);
       if (mine && mine.stored) {
@@ -181,6 +197,7 @@ export async function render(ctx) {
         view.message = h('p.notice.warn', { dataset: { state: 'queued' } }, t('run.queued', { label }));
         draw();
       }
+      form.querySelector('button[type=submit]').disabled = false; // when the same form stays on screen
     });
     return form;
   }
@@ -189,12 +206,12 @@ export async function render(ctx) {
     clear(queueBox);
     const items = queue.pending(studyId);
     queueBox.dataset.count = items.length;
-    queueBox.append(h('h2', t('queue.title', { n: items.length })));
+    put(queueBox, h('h2', t('queue.title', { n: items.length })));
     if (!items.length) {
-      queueBox.append(h('p.muted', t('queue.empty')));
+      put(queueBox, h('p.muted', t('queue.empty')));
       return;
     }
-    queueBox.append(
+    put(queueBox, 
       h('p', t('queue.explain')),
       h(
         'ul.queue-list',
@@ -211,7 +228,7 @@ export async function render(ctx) {
               .join(', '),
             ' · ',
             item.state === 'rejected' ? t('queue.rejected') : t('queue.waiting'),
-            item.error ? h('small.error', ` ${item.error}`) : null,
+            item.state === 'rejected' ? h('small.error', ` ${item.error}`) : item.error ? h('small.muted', ` · ${t('queue.no_network')}`) : null,
             item.state === 'rejected'
               ? h('button.secondary', { type: 'button', onclick: () => queue.discard(item.body.client_id) }, t('queue.discard'))
               : null,
@@ -229,9 +246,9 @@ export async function render(ctx) {
     const factors = view.study.factors;
     const queued = queuedIds();
     const extras = extraRuns(studyId);
-    runsBox.append(h('h2', t('run.all_runs')));
+    put(runsBox, h('h2', t('run.all_runs')));
     if (!view.runs.length && !extras.length) {
-      runsBox.append(emptyState('run.no_runs', 'run.no_runs_detail'));
+      put(runsBox, emptyState('run.no_runs', 'run.no_runs_detail'));
       return;
     }
     const row = (r, kind) => {
@@ -246,7 +263,7 @@ export async function render(ctx) {
         h('td', h(`span.status.${status}`, t(`status.${status}`))),
       );
     };
-    runsBox.append(
+    put(runsBox, 
       h(
         'div.scroll',
         h(
@@ -261,7 +278,7 @@ export async function render(ctx) {
   function select(id) {
     view.selected = id;
     view.message = null;
-    drawCard();
+    drawCard(true);
     drawRuns();
     card.scrollIntoView({ behavior: 'smooth', block: 'start' });
   }
@@ -276,11 +293,21 @@ export async function render(ctx) {
     clearTimeout(reloadTimer);
     reloadTimer = setTimeout(load, 200);
   };
-  const onOnline = () => queue.flush().then(load);
+  // A result queued offline and sent later (on 'online', the periodic retry, or "Send now") is confirmed here.
+  const stopSent = queue.onSent(({ client_id: clientId, study_id: sid, stored }) => {
+    if (sid !== studyId) return;
+    if (clientId === view.lastClientId) {
+      view.message = h('p.notice.ok', { dataset: { state: 'saved', trialId: stored.id } }, t('run.sent_later', { id: stored.id }));
+    }
+    clearTimeout(reloadTimer);
+    reloadTimer = setTimeout(load, 100);
+  });
+  const onOnline = () => queue.flush();
   window.addEventListener('online', onOnline);
   await load();
   return () => {
     stopQueue();
+    stopSent();
     clearTimeout(reloadTimer);
     window.removeEventListener('online', onOnline);
   };

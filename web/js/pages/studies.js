@@ -2,7 +2,7 @@
 // the run sheet. Browser only.
 import * as api from '../api.js';
 import { previewDesign } from '../design_preview.js';
-import { h, clear } from '../dom.js';
+import { h, clear, put } from '../dom.js';
 import { t } from '../i18n.js';
 import { num } from '../format.js';
 import { toActual } from '../surface.js';
@@ -17,7 +17,7 @@ export async function render(ctx) {
   const { root } = ctx;
   const showArchived = h('input', { type: 'checkbox', name: 'show-archived' });
   const list = h('div.study-list');
-  root.append(
+  put(root, 
     h('section.card', h('div.row.between', h('h1', t('studies.title')), field('studies.show_archived', showArchived, 'inline')), list),
     createForm(),
   );
@@ -25,10 +25,10 @@ export async function render(ctx) {
     clear(list);
     try {
       const studies = api.listOf(await api.get(`/studies${showArchived.checked ? '?archived=true' : ''}`), 'studies');
-      if (!studies.length) list.append(emptyState('studies.empty', 'studies.empty_detail'));
-      else list.append(studyTable(studies, load));
+      if (!studies.length) put(list, emptyState('studies.empty', 'studies.empty_detail'));
+      else put(list, studyTable(studies, load));
     } catch (error) {
-      list.append(errorBox(error));
+      put(list, errorBox(error));
     }
   }
   showArchived.addEventListener('change', load);
@@ -124,7 +124,7 @@ function responseRow(remove) {
 function rowsOf(container, build) {
   const add = () => {
     const row = build(() => row.remove());
-    container.append(row);
+    put(container, row);
     return row;
   };
   return add;
@@ -229,7 +229,7 @@ function createForm() {
     ccdOnly,
     h(
       'div.row',
-      h('button.secondary', { type: 'button', name: 'preview', onclick: () => clear(preview).append(previewTable(readForm(form))) }, t('create.preview')),
+      h('button.secondary', { type: 'button', name: 'preview', onclick: () => put(clear(preview), previewTable(readForm(form))) }, t('create.preview')),
       h('button', { type: 'submit', name: 'create' }, t('create.submit')),
     ),
     status,
@@ -243,8 +243,8 @@ function createForm() {
       const study = await api.post('/studies', body);
       location.hash = `#/s/${study.id}/run`;
     } catch (error) {
-      status.append(errorBox(error));
-      if (error.problem && error.problem.pointer) status.append(h('p.pointer', t('error.field', { pointer: error.problem.pointer })));
+      put(status, errorBox(error));
+      if (error.problem && error.problem.pointer) put(status, h('p.pointer', t('error.field', { pointer: error.problem.pointer })));
     }
   });
   return form;

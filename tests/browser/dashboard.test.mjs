@@ -1,0 +1,361 @@
+// Browser tests of the dashboard against the real `fieldtune serve`: create the seed study in the UI, enter its 17
+// results through the run-sheet form on a phone-sized page, read the paper's ANOVA and R² on the analysis page,
+// see a new result arrive live, enter a result offline and find it stored exactly once, switch to 中文, and open
+// every page in the empty states. Screenshots go to FIELDTUNE_ARTIFACTS.
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { after, afterEach, before, test } from 'node:test';
+import { apiClient, launchBrowser, readCsv, requiredEnv, startServer } from './harness.mjs';
+
+const kBinary = requiredEnv('FIELDTUNE_BINARY');
+const kWeb = requiredEnv('FIELDTUNE_WEB');
+const kArtifacts = requiredEnv('FIELDTUNE_ARTIFACTS');
+const kData = requiredEnv('FIELDTUNE_TEST_DATA');
+const kPhone = { width: 390, height: 844 };
+const kDesktop = { width: 1280, height: 900 };
+const kUiTimeoutMs = 15000;
+
+// Seed paper (JIA et al. 2022, Trans. CSAM 53(5) 86-92), Table 3 as restated in the seed notes: printed F and p.
+const kPaperAnova = {
+  model: { ss: '2698.45', df: '9', f: '5.87', p: '0.0146' },
+  A: { f: '6.87', p: '0.0343' },
+  B: { f: '1.53', p: '0.2561' },
+  C: { f: '6.12', p: '0.0426' },
+  AB: { f: '6.70', p: '0.0360' },
+  AC: { f: '2.82', p: '0.1370' },
+  BC: { f: '14.27', p: '0.0069' },
+  'A^2': { f: '5.24', p: '0.0558' },
+  'B^2': { f: '3.46', p: '0.1054' },
+  'C^2': { f: '4.30', p: '0.0767' },
+  residual: { ss: '357.55', df: '7' },
+  lack_of_fit: { ss: '216.75', df: '3', f: '2.05', p: '0.2492' },
+  pure_error: { ss: '140.80', df: '4' },
+  total: { ss: '3056.00', df: '16' },
+};
+const kPaperR2 = 0.883; // printed to 3 decimals
+
+// |shown - printed| within half a unit of the printed figure's last digit.
+function assertPrinted(shown, printed, what) {
+  const decimals = (printed.split('.')[1] || '').length;
+  const tolerance = 0.5 * 10 ** -decimals + 1e-9;
+  const value = Number(String(shown).trim());
+  assert.ok(Math.abs(value - Number(printed)) <= tolerance, `${what}: paper ${printed}, dashboard shows '${shown}' (tolerance ${tolerance})`);
+}
+
+const kFactors = [
+  { key: 'omega', label: 'ω 主动手指角速度', unit: 'rad/s', low: '2.62', high: '3.39' },
+  { key: 'theta', label: 'θ 转动角度', unit: '°', low: '140', high: '170' },
+  { key: 'lM', label: 'l_M 磁铁距离', unit: 'mm', low: '40', high: '58' },
+];
+const coded = (f, x) => (x - (Number(f.low) + Number(f.high)) / 2) / ((Number(f.high) - Number(f.low)) / 2);
+const settingKey = (values) => values.map((v, i) => Math.round(coded(kFactors[i], v))).join(',');
+
+let server;
+let browser;
+let page;
+let api;
+let studyId;
+const pageErrors = [];
+
+before(async () => {
+  fs.mkdirSync(kArtifacts, { recursive: true });
+  server = await startServer({ binary: kBinary, web: kWeb });
+  api = apiClient(server.url, server.token);
+  browser = await launchBrowser();
+  page = await browser.context.newPage();
+  page.setDefaultTimeout(kUiTimeoutMs);
+  page.on('pageerror', (error) => pageErrors.push(error.message));
+  if (process.env.FIELDTUNE_BROWSER_DEBUG) page.on('console', (m) => console.error(`console ${m.type()}: ${m.text()}`));
+  await page.goto(`${server.url}/`);
+  await page.fill('#token', server.token);
+  await page.click('#login-button');
+});
+
+afterEach(() => {
+  assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors in the page');
+});
+
+after(async () => {
+  if (browser) await browser.close();
+  if (server) await server.stop();
+});
+
+test('the dashboard and its pinned Plotly build are served by fieldtune serve', async () => {
+  const plotly = await fetch(`${server.url}/node_modules/plotly.js-dist-min/plotly.min.js`);
+  assert.equal(plotly.status, 200, 'plotly.min.js is reachable (npm ci in web/)');
+  assert.equal(await page.evaluate(() => typeof window.Plotly), 'object');
+  await page.waitForSelector('[data-empty="studies.empty"]');
+});
+
+test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken with 5 centre points', async () => {
+  const form = page.locator('form[name=create-study]');
+  await form.locator('input[name=name]').fill('Tea picker BBD');
+  await form.locator('button[name=add-factor]').click();
+  await form.locator('button[name=add-factor]').click();
+  const rows = form.locator('[data-row=factor]');
+  for (let i = 0; i < kFactors.length; i += 1) {
+    for (const name of ['key', 'label', 'unit', 'low', 'high']) await rows.nth(i).locator(`[name=${name}]`).fill(kFactors[i][name]);
+  }
+  const response = form.locator('[data-row=response]').first();
+  await response.locator('[name=key]').fill('success');
+  await response.locator('[name=label]').fill('success rate');
+  await response.locator('[name=unit]').fill('%');
+  await response.locator('[name=goal]').selectOption('maximize');
+  await response.locator('[name=min_value]').fill('0');
+  await response.locator('[name=max_value]').fill('100');
+  await form.locator('[name=design-type]').selectOption('box_behnken');
+  await form.locator('[name=centre-points]').fill('5');
+  await form.locator('button[name=preview]').click();
+  assert.equal(await form.locator('.preview tbody tr').count(), 17, 'preview: 12 edge runs + 5 centre points');
+  await form.locator('button[name=create]').click();
+  await page.waitForURL(/#\/s\/\d+\/run$/);
+  studyId = Number(/#\/s\/(\d+)\//.exec(page.url())[1]);
+  const study = await api('GET', `/studies/${studyId}`);
+  assert.deepEqual(study.factors.map((f) => [f.key, f.label, f.unit, f.low, f.high]), kFactors.map((f) => [f.key, f.label, f.unit, Number(f.low), Number(f.high)]));
+  assert.equal(study.design.type, 'box_behnken');
+  assert.equal(study.design.centre_points, 5);
+  const runs = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  assert.equal(runs.length, 17);
+});
+
+test('enter the 17 results through the run-sheet form on a phone-sized page', async () => {
+  await page.setViewportSize(kPhone);
+  const rows = readCsv(path.join(kData, 'tea_bbd_midpoint.csv'));
+  const byKey = new Map();
+  for (const row of rows) {
+    const key = settingKey([row.omega, row.theta, row.lM]);
+    if (!byKey.has(key)) byKey.set(key, []);
+    byKey.get(key).push(row.success);
+  }
+  for (let i = 0; i < 17; i += 1) {
+    await page.waitForSelector(`p.progress[data-done="${i}"]`);
+    const card = page.locator('.next-run');
+    const values = [];
+    for (const f of kFactors) values.push(Number(await card.locator(`[data-factor="${f.key}"]`).getAttribute('data-value')));
+    const queue = byKey.get(settingKey(values));
+    assert.ok(queue && queue.length, `run ${i + 1}: settings ${values} are a design point of Table 2`);
+    const value = queue.shift();
+    if (i === 16) {
+      await page.evaluate(() => window.scrollTo(0, 0));
+      await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-phone.png') });
+    }
+    await card.locator('[name=value-success]').fill(String(value));
+    await card.locator('[name=operator]').fill('Li Hua');
+    await card.locator('button[name=submit-result]').click();
+    await page.waitForSelector(`p.progress[data-done="${i + 1}"]`).catch(async (error) => {
+      throw new Error(`${error.message}\npage shows:\n${await page.locator('main').innerText()}`);
+    });
+  }
+  await page.waitForSelector('[data-empty="run.all_done"]');
+  assert.equal(await page.locator('.runs-table tr[data-status=done]').count(), 17);
+  const trials = (await api('GET', `/studies/${studyId}/trials`)).trials;
+  assert.equal(trials.length, 17);
+  assert.ok(trials.every((t) => t.operator === 'Li Hua' && t.client_id), 'operator and client_id stored');
+});
+
+test("the analysis page shows the paper's ANOVA (model F 5.87, p 0.0146) and R² 0.883", async () => {
+  await page.setViewportSize(kDesktop);
+  await page.goto(`${server.url}/#/s/${studyId}/analysis`);
+  await page.waitForSelector('[data-section=anova] tr[data-source=model]');
+  for (const [source, expected] of Object.entries(kPaperAnova)) {
+    const row = page.locator(`[data-section=anova] tr[data-source="${source}"]`);
+    for (const [col, printed] of Object.entries(expected)) {
+      assertPrinted(await row.locator(`td[data-col=${col}]`).textContent(), printed, `${source} ${col}`);
+    }
+  }
+  assertPrinted(await page.locator('[data-stat=r2] dd').textContent(), String(kPaperR2), 'R²');
+  assert.ok(Number(await page.locator('[data-stat=pred_r2] dd').textContent()) < 0, 'predicted R² is negative (seed notes: about -0.21)');
+  await page.waitForSelector('[data-warning="warn.pred_r2_negative"]');
+  assert.equal(await page.locator('[data-section=canonical] [data-nature]').getAttribute('data-nature'), 'saddle');
+  await page.waitForSelector('#plot-contour .main-svg');
+  await page.waitForSelector('#plot-surface .main-svg');
+  await page.waitForSelector('#plot-normal .main-svg');
+  await page.screenshot({ path: path.join(kArtifacts, 'analysis-desktop.png'), fullPage: true });
+});
+
+test('a result posted elsewhere reaches the open analysis page through server-sent events, without reload', async () => {
+  const before = Number(await page.locator('[data-model-version]').getAttribute('data-model-version'));
+  await page.evaluate(() => {
+    window.__sameDocument = true;
+  });
+  const runs = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  const centre = runs.find((r) => Object.values(r.coded).every((c) => Math.abs(c) < 1e-9));
+  await api('POST', `/studies/${studyId}/trials`, { run_id: centre.id, responses: { success: 41 }, operator: 'API', client_id: 'live-update-check' });
+  await page.waitForFunction((v) => Number(document.querySelector('[data-model-version]').dataset.modelVersion) > v, before);
+  assert.equal(await page.evaluate(() => window.__sameDocument), true, 'the page was not reloaded');
+  assert.equal(await page.locator('[data-section=anova] tr[data-source=total] td[data-col=df]').textContent(), '17');
+});
+
+test('offline: a result entered without network is queued with its client_id and stored exactly once', async () => {
+  await page.setViewportSize(kPhone);
+  await page.goto(`${server.url}/#/s/${studyId}/run`);
+  await page.waitForSelector('[data-empty="run.all_done"]');
+  await page.locator('.runs-table tr[data-status=done]').first().click(); // repeat run 1
+  await page.waitForSelector('.next-run [name=value-success]');
+  await browser.context.setOffline(true);
+  await page.waitForSelector('#net-state.offline');
+  await page.locator('.next-run [name=value-success]').fill('57');
+  await page.locator('.next-run button[name=submit-result]').click();
+  await page.waitForSelector('[data-state=queued]');
+  await page.waitForSelector('[data-section=queue][data-count="1"]');
+  const clientId = await page.locator('[data-section=queue] li[data-client-id]').getAttribute('data-client-id');
+  assert.match(clientId, /^[0-9a-f-]{36}$/);
+  assert.equal(JSON.parse(await page.evaluate(() => localStorage.getItem('fieldtune.queue.v1'))).length, 1, 'kept in localStorage');
+  await page.locator('[data-section=queue]').scrollIntoViewIfNeeded();
+  await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-offline-phone.png') });
+  await browser.context.setOffline(false);
+  await page.waitForSelector('[data-section=queue][data-count="0"]');
+  await page.waitForSelector('[data-state=saved]');
+  const trials = (await api('GET', `/studies/${studyId}/trials`)).trials;
+  assert.equal(trials.filter((t) => t.client_id === clientId).length, 1, 'stored exactly once');
+  assert.equal(trials.length, 19);
+  assert.equal(trials.find((t) => t.client_id === clientId).responses.success, 57);
+});
+
+test('中文: labels and messages switch, factor labels stay as typed', async () => {
+  await page.setViewportSize(kDesktop);
+  await page.goto(`${server.url}/#/s/${studyId}/analysis`);
+  await page.selectOption('#lang', 'zh');
+  await page.waitForSelector('[data-section=anova] tr[data-source=model]');
+  assert.equal((await page.locator('#nav a[data-nav=run]').textContent()).trim(), '试验记录表');
+  assert.equal((await page.locator('[data-section=anova] h2').textContent()).trim(), '方差分析（III 型偏平方和）');
+  assert.equal((await page.locator('[data-section=anova] tr[data-source=model] td').first().textContent()).trim(), '模型');
+  assert.equal((await page.locator('[data-section=anova] tr[data-source=lack_of_fit] td').first().textContent()).trim(), '失拟项');
+  assert.match(await page.locator('[data-warning="warn.pred_r2_negative"]').textContent(), /预测 R² 为负/);
+  assert.match(await page.locator('[data-section=canonical]').textContent(), /鞍点/);
+  assert.match(await page.locator('[data-section=canonical]').textContent(), /ω 主动手指角速度 \(rad\/s\)/);
+  assert.equal(await page.evaluate(() => document.documentElement.lang), 'zh-CN');
+  await page.screenshot({ path: path.join(kArtifacts, 'analysis-desktop-zh.png') });
+  await page.selectOption('#lang', 'en');
+  await page.waitForSelector('#nav a[data-nav=run]:text("Run sheet")');
+});
+
+test('results: sort, filter, correct a value (If-Match), CSV export and import', async () => {
+  await page.setViewportSize(kDesktop);
+  await page.goto(`${server.url}/#/s/${studyId}/results`);
+  await page.waitForSelector('tr[data-trial-id]');
+  assert.equal(await page.locator('tbody tr[data-trial-id]').count(), 19);
+  await page.locator('th[data-sort="r:success"]').click();
+  const firstSuccess = () => page.locator('tbody tr[data-trial-id] td[data-col="r:success"]').first().textContent();
+  assert.equal(await firstSuccess(), '30', 'ascending: the lowest result (30 %) first');
+  await page.locator('th[data-sort="r:success"]').click();
+  assert.equal(await firstSuccess(), '74', 'descending: the best result (74 %) first');
+  await page.fill('input[name=filter]', 'API');
+  assert.equal(await page.locator('tbody tr[data-trial-id]').count(), 1, 'filter by operator');
+  await page.fill('input[name=filter]', '');
+
+  const liveTrial = (await api('GET', `/studies/${studyId}/trials`)).trials.find((t) => t.client_id === 'live-update-check');
+  const row = page.locator(`tr[data-trial-id="${liveTrial.id}"]`);
+  await row.locator('button[name=correct]').click();
+  await page.fill('form[name=correct-form] [name=correct-success]', '42');
+  await page.fill('form[name=correct-form] [name=reason]', 'typo: 42 not 41');
+  await page.locator('form[name=correct-form] button[name=confirm-correct]').click();
+  await page.waitForSelector('form[name=correct-form]', { state: 'detached' });
+  const corrected = (await api('GET', `/studies/${studyId}/trials`)).trials.find((t) => t.id === liveTrial.id || t.client_id === 'live-update-check');
+  assert.equal(corrected.responses.success, 42);
+  assert.equal(corrected.version, liveTrial.version + 1);
+  assert.equal(corrected.correction_reason, 'typo: 42 not 41');
+
+  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('button[name=export]').click()]);
+  const csv = fs.readFileSync(await download.path(), 'utf8');
+  assert.match(csv.split('\n')[0], /omega/);
+  assert.equal(csv.trim().split('\n').filter((l) => !l.startsWith('#')).length, 1 + 19, 'header + 19 trials');
+
+  const file = path.join(kArtifacts, 'import-one-row.csv');
+  fs.writeFileSync(file, 'omega,theta,lM,success,operator\n3.005,155,49,44,import\n');
+  await page.setInputFiles('input[name=import-file]', file);
+  await page.locator('button[name=import]').click();
+  await page.waitForSelector('[data-imported="1"]');
+  assert.equal((await api('GET', `/studies/${studyId}/trials`)).trials.length, 20);
+  fs.writeFileSync(file, 'omega,theta,lM,success\n3.005,155,49,not-a-number\n');
+  await page.setInputFiles('input[name=import-file]', file);
+  await page.locator('button[name=import]').click();
+  await page.waitForSelector('table.import-errors tbody tr');
+  assert.equal((await api('GET', `/studies/${studyId}/trials`)).trials.length, 20, 'a bad CSV imports nothing');
+});
+
+test('optimum and next runs: the model optimum with CI/PI and flags; one click puts a suggestion on the run sheet', async () => {
+  await page.goto(`${server.url}/#/s/${studyId}/optimum`);
+  const optimum = page.locator('[data-section=optimum] .optimum[data-response=success]');
+  await optimum.waitFor();
+  const predicted = Number(await optimum.locator('[data-predicted]').getAttribute('data-predicted'));
+  const served = (await api('GET', `/studies/${studyId}/optimum`)).model_optima[0];
+  assert.equal(predicted, served.predicted, 'the page shows what the server computed');
+  assert.match(await optimum.textContent(), /95 % PI/);
+  for (const [flag, on] of Object.entries(served.flags)) {
+    assert.equal(await optimum.locator(`[data-flag="${flag}"]`).count(), on ? 1 : 0, `flag ${flag}`);
+  }
+  await page.waitForSelector('[data-section=suggestions] li[data-reason]');
+  const suggestion = page.locator('[data-section=suggestions] li[data-reason]').first();
+  const reason = await suggestion.getAttribute('data-reason');
+  await suggestion.locator('button[name=use-suggestion]').click();
+  await page.waitForURL(/#\/s\/\d+\/run$/);
+  await page.waitForSelector('.next-run [name=value-success]');
+  if (reason !== 'planned') assert.equal(await page.locator('.next-run').getAttribute('data-kind'), 'suggested');
+  const before = (await api('GET', `/studies/${studyId}/trials`)).trials.length;
+  await page.fill('.next-run [name=value-success]', '70');
+  await page.locator('.next-run button[name=submit-result]').click();
+  await page.waitForSelector('[data-state=saved]');
+  const trials = (await api('GET', `/studies/${studyId}/trials`)).trials;
+  assert.equal(trials.length, before + 1);
+  assert.equal(trials[trials.length - 1].responses.success, 70);
+});
+
+test('empty states: zero trials, one trial, all trials excluded — every page says what is missing', async () => {
+  const created = await api('POST', '/studies', {
+    name: 'Empty states',
+    factors: kFactors.map((f) => ({ key: f.key, label: f.label, unit: f.unit, low: Number(f.low), high: Number(f.high) })),
+    responses: [{ key: 'success', goal: 'maximize', min_value: 0, max_value: 100 }],
+    design: { type: 'box_behnken', centre_points: 3 },
+  });
+  const id = created.id;
+  const visit = async (pageName) => {
+    await page.goto(`${server.url}/#/s/${id}/${pageName}`);
+    await page.waitForSelector('main > *');
+    await page.waitForLoadState('networkidle').catch(() => {});
+  };
+  const noErrorBox = async (what) => assert.equal(await page.locator('main .notice.error').count(), 0, `${what}: no error box`);
+
+  await visit('analysis');
+  await page.waitForSelector('[data-empty="analysis.no_trials"]');
+  assert.match(await page.locator('[data-empty="analysis.no_trials"]').textContent(), /at least 10 trials/);
+  await visit('results');
+  await page.waitForSelector('[data-empty="results.empty"]');
+  await visit('optimum');
+  await page.waitForSelector('[data-empty="optimum.none"]');
+  await noErrorBox('optimum, zero trials');
+  await visit('run');
+  await page.waitForSelector('p.progress[data-done="0"]');
+
+  const runs = created.runs;
+  const first = await api('POST', `/studies/${id}/trials`, { run_id: runs[0].id, responses: { success: 50 }, client_id: 'empty-1' });
+  await visit('analysis');
+  await page.waitForSelector('[data-empty="analysis.not_estimable"]');
+  assert.match(await page.locator('[data-empty="analysis.not_estimable"]').textContent(), /1 trials in the model; the quadratic model has 10 terms/);
+  await visit('optimum');
+  await page.waitForSelector('[data-empty="optimum.none"]');
+  await noErrorBox('optimum, one trial');
+  await visit('results');
+  await page.waitForSelector(`tr[data-trial-id="${first.id}"]`);
+
+  // Exclude the only trial through the Results page.
+  await page.locator(`tr[data-trial-id="${first.id}"] button[name=exclude]`).click();
+  await page.locator('form[name=exclude-form] [name=reason]').fill('shoots were wet');
+  await page.locator('form[name=exclude-form] button[name=confirm-exclude]').click();
+  await page.waitForSelector(`tr[data-trial-id="${first.id}"][data-excluded=true]`);
+  await page.waitForSelector('text=Every trial is excluded');
+  await visit('analysis');
+  await page.waitForSelector('[data-empty="analysis.all_excluded"]');
+  await visit('run');
+  await page.waitForSelector(`.runs-table tr[data-status=excluded]`);
+  await noErrorBox('run sheet, all excluded');
+
+  // Archive it from the Studies page: it leaves the list, and "show archived" brings it back.
+  await page.goto(`${server.url}/#/studies`);
+  await page.locator(`tr[data-study-id="${id}"] button[name=archive]`).click();
+  await page.waitForSelector(`tr[data-study-id="${id}"]`, { state: 'detached' });
+  await page.check('input[name=show-archived]');
+  await page.waitForSelector(`tr[data-study-id="${id}"] button[name=restore]`);
+  assert.equal((await api('GET', `/studies/${id}`)).archived, true);
+});

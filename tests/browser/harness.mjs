@@ -1,0 +1,128 @@
+// Browser-test harness: starts the real `fieldtune serve` on a free port with a temporary database and the
+// dashboard's files, reads the admin token it prints, and launches Debian's Chromium through playwright-core
+// (never a downloaded browser) with a fresh profile. Paths come from CMake through the environment.
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import net from 'node:net';
+import os from 'node:os';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+export const kChromium = process.env.FIELDTUNE_CHROMIUM || '/usr/bin/chromium';
+const kStartTimeoutMs = 20000;
+
+export function requiredEnv(name) {
+  const value = process.env[name];
+  if (!value) throw new Error(`${name} is not set (the test is run by ctest, which passes it)`);
+  return value;
+}
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const server = net.createServer();
+    server.unref();
+    server.on('error', reject);
+    server.listen(0, '127.0.0.1', () => {
+      const { port } = server.address();
+      server.close(() => resolve(port));
+    });
+  });
+}
+
+// Starts fieldtune serve; resolves to {url, token, stop(), dir}.
+export async function startServer({ binary, web }) {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'fieldtune-browser-'));
+  const port = await freePort();
+  const child = spawn(binary, ['serve', '--db', path.join(dir, 'test.db'), '--port', String(port), '--web', web], {
+    stdio: ['ignore', 'pipe', 'pipe'],
+  });
+  let output = '';
+  child.stdout.on('data', (chunk) => {
+    output += chunk;
+  });
+  child.stderr.on('data', (chunk) => {
+    output += chunk;
+  });
+  const url = `http://127.0.0.1:${port}`;
+  const deadline = Date.now() + kStartTimeoutMs;
+  let token = '';
+  for (;;) {
+    if (child.exitCode !== null) throw new Error(`fieldtune serve exited with ${child.exitCode}:\n${output}`);
+    const match = /admin token[^:]*:\s*(\S+)/.exec(output);
+    if (match) token = match[1];
+    if (token) {
+      try {
+        const health = await fetch(`${url}/api/v1/health`);
+        if (health.ok) break;
+      } catch {
+        // not listening yet
+      }
+    }
+    if (Date.now() > deadline) throw new Error(`fieldtune serve did not start in ${kStartTimeoutMs} ms:\n${output}`);
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  async function stop() {
+    if (child.exitCode === null) {
+      child.kill('SIGTERM');
+      await new Promise((resolve) => {
+        const timer = setTimeout(() => {
+          child.kill('SIGKILL');
+          resolve();
+        }, 5000);
+        child.on('exit', () => {
+          clearTimeout(timer);
+          resolve();
+        });
+      });
+    }
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+  return { url, token, stop, output: () => output };
+}
+
+// A fresh Chromium profile; returns the persistent context (one per test file).
+export async function launchBrowser() {
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'fieldtune-chromium-'));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath: kChromium,
+    headless: true,
+    viewport: { width: 1280, height: 900 },
+    args: [
+      '--headless',
+      '--no-sandbox',
+      '--disable-gpu',
+      '--disable-quic',
+      '--no-first-run',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+    ],
+  });
+  const close = async () => {
+    await context.close();
+    fs.rmSync(profile, { recursive: true, force: true });
+  };
+  return { context, close };
+}
+
+// A small API client for checks from the test itself (not through the page).
+export function apiClient(url, token) {
+  return async function call(method, route, body) {
+    const response = await fetch(`${url}/api/v1${route}`, {
+      method,
+      headers: { Authorization: `Bearer ${token}`, ...(body ? { 'Content-Type': 'application/json' } : {}) },
+      body: body ? JSON.stringify(body) : undefined,
+    });
+    const text = await response.text();
+    const data = text && (response.headers.get('content-type') || '').includes('json') ? JSON.parse(text) : text;
+    if (!response.ok) throw new Error(`${method} ${route}: ${response.status} ${text}`);
+    return data;
+  };
+}
+
+// Rows of a CSV fixture (comment lines start with '#'), numbers parsed.
+export function readCsv(file) {
+  const lines = fs.readFileSync(file, 'utf8').split('\n').filter((l) => l.trim() && !l.startsWith('#'));
+  const header = lines[0].split(',');
+  return lines.slice(1).map((l) => Object.fromEntries(l.split(',').map((v, i) => [header[i], Number(v)])));
+}
