@@ -29,6 +29,7 @@ constexpr double kRefineStep = 0.125;       // initial pattern-search step (code
 constexpr double kRefineMinStep = 1e-3;
 // Length-scales the local model may choose (coded units): it is local by construction, so no global smoothness.
 constexpr double kLengthScales[] = {0.2, 0.3, 0.45};
+constexpr size_t kMaxGpTrials = 64;
 
 using Point = std::vector<double>;
 
@@ -646,11 +647,22 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
   QuadraticPosterior posterior(model, ctx.sign);
   const AnovaRow* pure = FindRow(*fit, "pure_error");
   const double noise = pure != nullptr && pure->df >= 2 && pure->ms > 0 ? pure->ms : model.sigma2;
+  // The GP sees at most kMaxGpTrials trials, the nearest to the best observed setting under the quadratic (ties by
+  // trial order), so a large study costs O(kMaxGpTrials^3) here and not O(n^3).
+  Point best_seen;
+  Incumbent(state, [&](const Point& x) { return posterior.Mean(x); }, &best_seen);
+  std::vector<std::pair<double, int>> order;
+  for (int i = 0; i < static_cast<int>(state.trials.size()); ++i) {
+    order.emplace_back(Distance(state.trials[i].coded, best_seen), i);
+  }
+  std::stable_sort(order.begin(), order.end());
+  if (order.size() > kMaxGpTrials) order.resize(kMaxGpTrials);
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
   std::vector<Point> xs;
   std::vector<double> ys;
-  for (const StudyTrial& t : state.trials) {
-    xs.push_back(t.coded);
-    ys.push_back(ctx.sign * t.y);
+  for (const auto& [dist, i] : order) {
+    xs.push_back(state.trials[i].coded);
+    ys.push_back(ctx.sign * state.trials[i].y);
   }
   LocalGp gp(posterior, xs, ys, noise);
   const bool residual_structure = gp.evidence() > options.residual_evidence;
