@@ -3,7 +3,7 @@ PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 FIELDTUNE := $(BUILD_DIR)/server/fieldtune
 
-.PHONY: deps deps-bench build run test bench clean
+.PHONY: deps deps-bench build run test bench sim clean
 
 deps:
 	@bash scripts/install-deps.sh test
@@ -25,6 +25,10 @@ test: build
 
 bench: deps-bench build
 	bash tests/bench/run.sh $(BUILD_DIR)
+
+# The field simulator's full table (100 seeds per ground truth and strategy; tests/sim/).
+sim: build
+	cmake --build --preset $(PRESET) --target sim
 
 clean:
 	rm -rf build

@@ -163,7 +163,10 @@ Recommendations PlayRandom(GroundTruthKind truth, uint64_t seed) {
   return out;
 }
 
-Recommendations PlayFieldtune(GroundTruthKind truth, uint64_t seed, std::map<std::string, int>* reasons) {
+// `reasons` counts fieldtune's trials by reason; `local_after_design` counts seasons whose quadratic was judged
+// inadequate (local model) once the design was done.
+Recommendations PlayFieldtune(GroundTruthKind truth, uint64_t seed, std::map<std::string, int>* reasons,
+                              int* local_after_design) {
   const std::vector<DesignRun> design = BoxBehnken();
   StudyState state;
   state.factors = SeedFactors();
@@ -178,6 +181,7 @@ Recommendations PlayFieldtune(GroundTruthKind truth, uint64_t seed, std::map<std
       std::fprintf(stderr, "field_sim: Suggest failed: %s\n", s.status().ToString().c_str());
       std::exit(2);
     }
+    if (i == kDesignRuns && s->model == SuggestModel::kLocal) ++*local_after_design;
     if (b < kNumBudgets && i == kBudgets[b]) {
       Point rec = s->recommended_coded;
       if (rec.empty()) {  // no model: the best observed setting
@@ -210,7 +214,7 @@ Recommendations PlayFieldtune(GroundTruthKind truth, uint64_t seed, std::map<std
                    s->recommended_coded.empty() ? 0 : TrueSuccessRate(truth, s->recommended_coded),
                    s->adequacy_note.c_str());
     }
-    if (reasons != nullptr) ++(*reasons)[SuggestionReasonName(next.reason)];
+    ++(*reasons)[SuggestionReasonName(next.reason)];
     for (StudyRun& r : state.design) {
       if (next.reason == SuggestionReason::kPlanned && r.run_order == next.run_order) r.done = true;
     }
@@ -268,6 +272,7 @@ int Main(int argc, char** argv) {
 
   std::map<std::pair<GroundTruthKind, Strategy>, std::array<Cell, kNumBudgets>> table;
   std::map<std::string, int> reasons;
+  std::map<GroundTruthKind, int> local_after_design;
   for (GroundTruthKind truth : AllGroundTruths()) {
     const TrueOptimum opt = FindTrueOptimum(truth);
     for (Strategy strategy : kStrategies) {
@@ -278,7 +283,7 @@ int Main(int argc, char** argv) {
         switch (strategy) {
           case Strategy::kPaper: rec = PlayPaper(truth, seed, false); break;
           case Strategy::kPaperCapped: rec = PlayPaper(truth, seed, true); break;
-          case Strategy::kFieldtune: rec = PlayFieldtune(truth, seed, &reasons); break;
+          case Strategy::kFieldtune: rec = PlayFieldtune(truth, seed, &reasons, &local_after_design[truth]); break;
           case Strategy::kRandom: rec = PlayRandom(truth, seed); break;
         }
         for (int b = 0; b < kNumBudgets; ++b) regrets[b].push_back(opt.value - TrueSuccessRate(truth, rec[b]));
@@ -296,6 +301,8 @@ int Main(int argc, char** argv) {
   }
   std::printf("\nfieldtune's trials by reason:");
   for (const auto& [name, n] : reasons) std::printf(" %s %d", name.c_str(), n);
+  std::printf("\nSeasons whose quadratic Suggest judged inadequate after the %d design runs (local model):", kDesignRuns);
+  for (const auto& [truth, n] : local_after_design) std::printf(" %s %d/%d", GroundTruthName(truth), n, seeds);
   std::printf("\n");
   if (!check) return 0;
 
