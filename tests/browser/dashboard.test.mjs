@@ -108,6 +108,7 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await form.locator('[name=centre-points]').fill('5');
   await form.locator('button[name=preview]').click();
   assert.equal(await form.locator('.preview tbody tr').count(), 17, 'preview: 12 edge runs + 5 centre points');
+  await page.screenshot({ path: path.join(kArtifacts, 'studies-create-desktop.png'), fullPage: true });
   await form.locator('button[name=create]').click();
   await page.waitForURL(/#\/s\/\d+\/run$/);
   studyId = Number(/#\/s\/(\d+)\//.exec(page.url())[1]);
@@ -168,6 +169,15 @@ test("the analysis page shows the paper's ANOVA (model F 5.87, p 0.0146) and R²
   assert.ok(Number(await page.locator('[data-stat=pred_r2] dd').textContent()) < 0, 'predicted R² is negative (seed notes: about -0.21)');
   await page.waitForSelector('[data-warning="warn.pred_r2_negative"]');
   assert.equal(await page.locator('[data-section=canonical] [data-nature]').getAttribute('data-nature'), 'saddle');
+  // Contribution rates: paper A 2.41, B 1.94, C 2.39 (printed truncated, so one unit of the last digit), ω > l_M > θ.
+  const contribution = page.locator('[data-section=contribution] tbody tr');
+  assert.deepEqual(await contribution.evaluateAll((rows) => rows.map((r) => r.dataset.factor)), ['omega', 'lM', 'theta']);
+  const kTruncatedPrintTolerance = 0.01 + 1e-9; // one unit of the last printed digit (and float slack)
+  for (const [factor, printed] of [['omega', 2.41], ['theta', 1.94], ['lM', 2.39]]) {
+    const shown = Number(await page.locator(`[data-section=contribution] tr[data-factor="${factor}"] td.num`).textContent());
+    assert.ok(Math.abs(shown - printed) <= kTruncatedPrintTolerance, `contribution ${factor}: paper ${printed}, shown ${shown}`);
+  }
+  assert.match(await page.locator('[data-section=contribution]').textContent(), /ω 主动手指角速度 > l_M 磁铁距离 > θ 转动角度/);
   await page.waitForSelector('#plot-contour .main-svg');
   await page.waitForSelector('#plot-surface .main-svg');
   await page.waitForSelector('#plot-normal .main-svg');
@@ -195,7 +205,9 @@ test('offline: a result entered without network is queued with its client_id and
   await page.waitForSelector('.next-run [name=value-success]');
   await browser.context.setOffline(true);
   await page.waitForSelector('#net-state.offline');
-  await page.locator('.next-run [name=value-success]').fill('57');
+  await page.locator('.next-run [name=mode-success]').selectOption('count'); // successes out of attempts
+  await page.locator('.next-run [name=successes-success]').fill('57');
+  await page.locator('.next-run [name=attempts-success]').fill('100');
   await page.locator('.next-run button[name=submit-result]').click();
   await page.waitForSelector('[data-state=queued]');
   await page.waitForSelector('[data-section=queue][data-count="1"]');
@@ -210,7 +222,7 @@ test('offline: a result entered without network is queued with its client_id and
   const trials = (await api('GET', `/studies/${studyId}/trials`)).trials;
   assert.equal(trials.filter((t) => t.client_id === clientId).length, 1, 'stored exactly once');
   assert.equal(trials.length, 19);
-  assert.equal(trials.find((t) => t.client_id === clientId).responses.success, 57);
+  assert.deepEqual(trials.find((t) => t.client_id === clientId).responses.success, { successes: 57, attempts: 100, value: 57 });
 });
 
 test('中文: labels and messages switch, factor labels stay as typed', async () => {
@@ -287,6 +299,7 @@ test('optimum and next runs: the model optimum with CI/PI and flags; one click p
     assert.equal(await optimum.locator(`[data-flag="${flag}"]`).count(), on ? 1 : 0, `flag ${flag}`);
   }
   await page.waitForSelector('[data-section=suggestions] li[data-reason]');
+  await page.screenshot({ path: path.join(kArtifacts, 'optimum-desktop.png'), fullPage: true });
   const suggestion = page.locator('[data-section=suggestions] li[data-reason]').first();
   const reason = await suggestion.getAttribute('data-reason');
   await suggestion.locator('button[name=use-suggestion]').click();

@@ -221,6 +221,12 @@ export async function render(ctx) {
     );
   }
 
+  // A contribution row names its factor by key (or letter): show the label as the user typed it.
+  function nameOf(factor) {
+    const f = view.study.factors.find((x) => x.key === factor || x.letter === factor);
+    return f ? f.label || f.key : factor;
+  }
+
   function contributionCard(a) {
     const rows = [...(a.contribution || [])].sort((x, y) => x.rank - y.rank);
     return h(
@@ -231,10 +237,10 @@ export async function render(ctx) {
         ? h(
             'table.data.compact',
             h('thead', h('tr', h('th', t('contribution.rank')), h('th', t('contribution.factor')), h('th', 'K'))),
-            h('tbody', rows.map((c) => h('tr', { dataset: { factor: c.factor } }, h('td', c.rank), h('td', c.factor), h('td.num', fixed(c.k, 2))))),
+            h('tbody', rows.map((c) => h('tr', { dataset: { factor: c.factor } }, h('td', c.rank), h('td', nameOf(c.factor)), h('td.num', fixed(c.k, 2))))),
           )
         : h('p.muted', t('analysis.no_contribution')),
-      rows.length ? h('p', t('analysis.ranking', { order: rows.map((c) => c.factor).join(' > ') })) : null,
+      rows.length ? h('p', t('analysis.ranking', { order: rows.map((c) => nameOf(c.factor)).join(' > ') })) : null,
       h('p.muted', t('analysis.contribution_note')),
     );
   }
