@@ -22,41 +22,49 @@ constexpr double kMaxPredAdjGap = 0.2;
 
 namespace {
 
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+// Rows evaluated per block, so that the block of the model matrix stays in cache.
+constexpr int kRowsPerBlock = 1024;
 
-// Fitted values and leverages of `fit` for every row of the full model matrix `m`.
-SettingValues EvaluateRows(const RowMatrix& m, const LeastSquaresFit& fit) {
-  const int r = fit.rank();
-  const Eigen::Index d = m.rows();
-  Eigen::MatrixXd xs = m(Eigen::all, fit.columns);
-  Eigen::Map<const Eigen::VectorXd> beta(fit.beta.data(), r);
-  Eigen::Map<const RowMatrix> rinv(fit.r_inverse.data(), r, r);
-  Eigen::VectorXd yhat = xs * beta;
-  // h = |R^-T x|^2: the squared row norms of X R^-1.
-  Eigen::MatrixXd u = xs * rinv.triangularView<Eigen::Upper>();
-  Eigen::VectorXd h = u.rowwise().squaredNorm();
-  SettingValues v;
-  v.predicted.assign(yhat.data(), yhat.data() + d);
-  v.leverage.assign(h.data(), h.data() + d);
-  return v;
+// Fitted values and leverages of each of `fits` for rows 0..count-1 written by fill_row(i, out).
+template <typename FillRow>
+std::vector<SettingValues> EvaluateRows(int count, int num_columns, const std::vector<const LeastSquaresFit*>& fits,
+                                        FillRow fill_row) {
+  std::vector<SettingValues> out(fits.size());
+  for (SettingValues& v : out) {
+    v.predicted.resize(count);
+    v.leverage.resize(count);
+  }
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(kRowsPerBlock, num_columns);
+  for (int start = 0; start < count; start += kRowsPerBlock) {
+    const int rows = std::min(kRowsPerBlock, count - start);
+    for (int i = 0; i < rows; ++i) fill_row(start + i, block.row(i).data());
+    for (size_t f = 0; f < fits.size(); ++f) {
+      const LeastSquaresFit& fit = *fits[f];
+      const int r = fit.rank();
+      const Eigen::MatrixXd xs = block.topRows(rows)(Eigen::all, fit.columns);
+      Eigen::Map<const Eigen::VectorXd> beta(fit.beta.data(), r);
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> rinv(
+          fit.r_inverse.data(), r, r);
+      Eigen::Map<Eigen::VectorXd>(out[f].predicted.data() + start, rows) = xs * beta;
+      // h = |R^-T x|^2: the squared row norms of X R^-1.
+      const Eigen::MatrixXd u = xs * rinv.triangularView<Eigen::Upper>();
+      Eigen::Map<Eigen::VectorXd>(out[f].leverage.data() + start, rows) = u.rowwise().squaredNorm();
+    }
+  }
+  return out;
 }
 
 }  // namespace
 
 std::vector<SettingValues> EvaluateAtSettings(const FitState& state, const std::vector<const LeastSquaresFit*>& fits) {
-  const int d = static_cast<int>(state.settings().size());
-  RowMatrix m(d, state.num_columns());
-  for (int i = 0; i < d; ++i) {
-    const SettingStats& st = state.settings()[i];
-    state.RowInto(st.coded, st.block, m.row(i).data());
-  }
-  std::vector<SettingValues> out;
-  for (const LeastSquaresFit* fit : fits) {
-    SettingValues v = EvaluateRows(m, *fit);
-    for (int i = 0; i < d; ++i) {
-      if (state.settings()[i].count == 0) v.predicted[i] = v.leverage[i] = 0.0;
+  const std::vector<SettingStats>& settings = state.settings();
+  std::vector<SettingValues> out =
+      EvaluateRows(static_cast<int>(settings.size()), state.num_columns(), fits,
+                   [&](int i, double* row) { state.RowInto(settings[i].coded, settings[i].block, row); });
+  for (SettingValues& v : out) {
+    for (size_t i = 0; i < settings.size(); ++i) {
+      if (settings[i].count == 0) v.predicted[i] = v.leverage[i] = 0.0;
     }
-    out.push_back(std::move(v));
   }
   return out;
 }
@@ -122,12 +130,13 @@ void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool 
     for (size_t i = 0; i < sv.leverage.size(); ++i) max_leverage = std::max(max_leverage, sv.leverage[i]);
   } else {
     const std::vector<std::vector<double>>& points = out->fitted.design_points;
-    RowMatrix m(static_cast<Eigen::Index>(points.size()), state.num_columns());
-    for (size_t i = 0; i < points.size(); ++i) {
-      state.RowInto(points[i], 0, m.row(static_cast<Eigen::Index>(i)).data());
-      for (int j = 1; j <= state.num_block_columns(); ++j) m(static_cast<Eigen::Index>(i), j) = 0.0;
-    }
-    for (double h : EvaluateRows(m, eval.full).leverage) max_leverage = std::max(max_leverage, h);
+    const int nbc = state.num_block_columns();
+    const SettingValues at_points =
+        EvaluateRows(static_cast<int>(points.size()), state.num_columns(), {&eval.full}, [&](int i, double* row) {
+          state.RowInto(points[i], 0, row);
+          for (int j = 1; j <= nbc; ++j) row[j] = 0.0;
+        }).front();
+    for (double h : at_points.leverage) max_leverage = std::max(max_leverage, h);
   }
   out->fitted.max_design_leverage = max_leverage;
 

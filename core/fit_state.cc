@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <algorithm>
 #include <string>
 
 #include <Eigen/Dense>
@@ -15,16 +16,26 @@ namespace {
 // Rows per Householder chunk when the factor is rebuilt from many settings.
 constexpr int kRebuildChunkRows = 1024;
 
-std::string SettingKey(const std::vector<double>& coded, int block) {
-  std::string key(sizeof(double) * coded.size() + sizeof(int), '\0');
-  char* out = key.data();
+// Hash of a setting (coded values bit for bit, -0.0 as 0.0, and the block): splitmix-style mixing.
+uint64_t SettingHash(const std::vector<double>& coded, int block) {
+  uint64_t h = 0x9E3779B97F4A7C15ULL ^ static_cast<uint64_t>(block);
   for (double c : coded) {
-    double v = c + 0.0;  // -0.0 and 0.0 are the same setting
-    std::memcpy(out, &v, sizeof(double));
-    out += sizeof(double);
+    double v = c + 0.0;
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    h ^= bits + 0x9E3779B97F4A7C15ULL + (h << 6) + (h >> 2);
+    h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    h = (h ^ (h >> 27)) * 0x94D049BB133111EBULL;
+    h ^= h >> 31;
   }
-  std::memcpy(out, &block, sizeof(int));
-  return key;
+  return h;
+}
+
+bool SameSetting(const std::vector<double>& a, const std::vector<double>& b) {
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i] != b[i]) return false;  // -0.0 == 0.0, as in the hash
+  }
+  return true;
 }
 
 }  // namespace
@@ -77,9 +88,17 @@ std::vector<std::vector<double>> FitState::DistinctPoints() const {
       if (st.count > 0) out.push_back(st.coded);
     return out;
   }
-  std::unordered_map<std::string, int> seen;
+  // The same setting in several blocks: keep the first (a small quadratic scan per hash bucket would do too;
+  // blocked designs are small, so compare against the points kept so far with the same block-free hash).
+  std::vector<uint64_t> kept_hash;
   for (const SettingStats& st : settings_) {
-    if (st.count > 0 && seen.try_emplace(SettingKey(st.coded, 0), 0).second) out.push_back(st.coded);
+    if (st.count == 0) continue;
+    const uint64_t h = SettingHash(st.coded, 0);
+    bool seen = false;
+    for (size_t i = 0; i < out.size() && !seen; ++i) seen = kept_hash[i] == h && SameSetting(out[i], st.coded);
+    if (seen) continue;
+    out.push_back(st.coded);
+    kept_hash.push_back(h);
   }
   return out;
 }
@@ -100,16 +119,40 @@ Status FitState::Validate(const std::vector<double>& coded, int block, double y)
   return Status::Ok();
 }
 
+void FitState::InsertSlot(int setting) {
+  const size_t mask = slots_.size() - 1;
+  size_t i = setting_hash_[setting] & mask;
+  while (slots_[i] >= 0) i = (i + 1) & mask;
+  slots_[i] = setting;
+}
+
 int FitState::FindOrAddSetting(const std::vector<double>& coded, int block) {
-  auto [it, inserted] = setting_index_.try_emplace(SettingKey(coded, block), static_cast<int>(settings_.size()));
-  if (inserted) {
-    SettingStats st;
-    st.coded = coded;
-    for (double& c : st.coded) c += 0.0;
-    st.block = block;
-    settings_.push_back(std::move(st));
+  const uint64_t h = SettingHash(coded, block);
+  if (!slots_.empty()) {
+    const size_t mask = slots_.size() - 1;
+    for (size_t i = h & mask; slots_[i] >= 0; i = (i + 1) & mask) {
+      const int idx = slots_[i];
+      if (setting_hash_[idx] == h && settings_[idx].block == block && SameSetting(settings_[idx].coded, coded)) {
+        return idx;
+      }
+    }
   }
-  return it->second;
+  const int idx = static_cast<int>(settings_.size());
+  SettingStats st;
+  st.coded = coded;
+  for (double& c : st.coded) c += 0.0;
+  st.block = block;
+  settings_.push_back(std::move(st));
+  setting_hash_.push_back(h);
+  if (2 * settings_.size() > slots_.size()) {
+    size_t size = 64;  // a power of two, so that `& (size - 1)` wraps
+    while (size < 4 * settings_.size()) size *= 2;
+    slots_.assign(size, -1);
+    for (int i = 0; i < static_cast<int>(settings_.size()); ++i) InsertSlot(i);
+  } else {
+    InsertSlot(idx);
+  }
+  return idx;
 }
 
 void FitState::AddRowToFactor(const std::vector<double>& row, double y, double weight) {
@@ -138,7 +181,7 @@ void FitState::RebuildFactor() {
   // Householder QR of the stacked [factor; chunk of settings], chunk by chunk. Each setting contributes the row
   // sqrt(count) * [x, mean]; the within-setting sums of squares are added to the last diagonal entry.
   const int q = p_ + 1;
-  using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using Mat = Eigen::MatrixXd;  // column-major: Householder works on columns
   Mat top = Mat::Zero(q, q);
   double within = 0;
   Mat stack(q + kRebuildChunkRows, q);
@@ -166,7 +209,8 @@ void FitState::RebuildFactor() {
     if (top(i, i) < 0) top.row(i) *= -1.0;
   }
   top(p_, p_) = std::sqrt(top(p_, p_) * top(p_, p_) + within);
-  factor_.assign(top.data(), top.data() + static_cast<size_t>(q) * q);
+  factor_.resize(static_cast<size_t>(q) * q);
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(factor_.data(), q, q) = top;
 }
 
 Status FitState::AddTrial(const std::vector<double>& coded, int block, double y, int run) {

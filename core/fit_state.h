@@ -4,8 +4,7 @@
 // Thread-compatible: const methods may run concurrently; mutation needs external synchronisation.
 #pragma once
 
-#include <string>
-#include <unordered_map>
+#include <cstdint>
 #include <vector>
 
 #include "core/status.h"
@@ -74,6 +73,7 @@ class FitState {
   FitState() = default;
   Status Validate(const std::vector<double>& coded, int block, double y) const;
   int FindOrAddSetting(const std::vector<double>& coded, int block);
+  void InsertSlot(int setting);
   void AddRowToFactor(const std::vector<double>& row, double y, double weight);
   void RebuildFactor();
   void AddToSetting(int idx, double y);
@@ -89,7 +89,9 @@ class FitState {
   double sum_y_ = 0;
   double pure_error_ss_ = 0;  // running sum of the settings' m2
   int occupied_ = 0;          // settings with count > 0
-  std::unordered_map<std::string, int> setting_index_;  // key: bytes of the coded settings and the block
+  // Open-addressing hash index of settings_: slots hold a setting index or -1; load factor <= 1/2.
+  std::vector<int> slots_;
+  std::vector<uint64_t> setting_hash_;  // hash of each setting's coded values and block
 };
 
 }  // namespace fieldtune
