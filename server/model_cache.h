@@ -1,6 +1,6 @@
-// The live model of every study: refitted on the writer thread after each commit (before the writers' callers
+// The live model of every study: refitted on the store's publisher thread after each commit (before the writers' callers
 // return) and published as an immutable, versioned snapshot that readers take without waiting (shared_ptr swap).
-// Thread-safe: Apply/Load from one thread (the store's writer, or start-up); Get/WaitNewer from any thread.
+// Thread-safe: Apply/Load from one thread (the store's publisher, or start-up); Get/WaitNewer from any thread.
 #pragma once
 
 #include <chrono>

@@ -318,6 +318,7 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
   }
   store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
   store->checkpointer_ = std::thread([s = store.get()] { s->CheckpointLoop(); });
+  store->publisher_ = std::thread([s = store.get()] { s->PublishLoop(); });
   return store;
 }
 
@@ -330,6 +331,12 @@ Store::~Store() {
   checkpoint_cv_.notify_all();
   if (checkpointer_.joinable()) checkpointer_.join();
   if (writer_.joinable()) writer_.join();
+  {
+    std::lock_guard<std::mutex> lock(publish_mu_);
+    publish_stopping_ = true;
+  }
+  publish_cv_.notify_all();
+  if (publisher_.joinable()) publisher_.join();
   if (checkpoint_db_) sqlite3_close(checkpoint_db_);
   for (sqlite3* db : all_readers_) sqlite3_close(db);
   if (writer_db_) sqlite3_close(writer_db_);
@@ -374,7 +381,6 @@ Status Store::Submit(std::function<Status(Tx&)> fn) {
 void Store::WriterLoop() {
   for (;;) {
     std::vector<WriteOp*> batch;
-    CommitListener listener;
     {
       std::unique_lock<std::mutex> lock(queue_mu_);
       queue_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
@@ -383,7 +389,6 @@ void Store::WriterLoop() {
         batch.push_back(queue_.front());
         queue_.pop_front();
       }
-      listener = listener_;
     }
     Tx tx{writer_db_, {}};
     Status begin = Exec(writer_db_, "BEGIN IMMEDIATE");
@@ -417,15 +422,40 @@ void Store::WriterLoop() {
         ok_ops = 0;
       }
     }
-    if (listener && !tx.changes.empty()) listener(tx.changes);
-    std::uint64_t trials = 0;
-    for (const Change& c : tx.changes) trials += c.trials.size();
+    // Hand the committed batch to the publisher (refit, then acknowledge) and start on the next batch at once,
+    // so the next commit's fsync overlaps this batch's refit.
+    {
+      std::lock_guard<std::mutex> lock(publish_mu_);
+      published_.push_back(Committed{std::move(batch), std::move(tx.changes), begin.ok(), ok_ops});
+    }
+    publish_cv_.notify_one();
+  }
+}
+
+void Store::PublishLoop() {
+  for (;;) {
+    Committed c;
+    {
+      std::unique_lock<std::mutex> lock(publish_mu_);
+      publish_cv_.wait(lock, [&] { return publish_stopping_ || !published_.empty(); });
+      if (published_.empty()) return;  // stopping and drained
+      c = std::move(published_.front());
+      published_.pop_front();
+    }
+    CommitListener listener;
     {
       std::lock_guard<std::mutex> lock(queue_mu_);
-      stats_.commits += begin.ok() ? 1 : 0;
-      stats_.writes += ok_ops;
+      listener = listener_;
+    }
+    if (listener && !c.changes.empty()) listener(c.changes);
+    std::uint64_t trials = 0;
+    for (const Change& change : c.changes) trials += change.trials.size();
+    {
+      std::lock_guard<std::mutex> lock(queue_mu_);
+      stats_.commits += c.committed ? 1 : 0;
+      stats_.writes += c.ok_ops;
       stats_.trials_written += trials;
-      for (WriteOp* op : batch) op->done = true;
+      for (WriteOp* op : c.batch) op->done = true;
     }
     done_cv_.notify_all();
   }

@@ -1,6 +1,7 @@
 // The SQLite store: the only code with SQL. Reads use a pool of read connections (WAL: they never wait for the
-// writer); every write is queued to one writer thread that commits concurrent submissions together (group commit)
-// and returns to each caller only after its commit. Thread-safe.
+// writer); every write is queued to one writer thread that commits concurrent submissions together (group commit);
+// a publisher thread then runs the commit listener (the live refit) and only then returns to each caller of the
+// batch, while the writer already commits the next batch. Thread-safe.
 #pragma once
 
 #include <condition_variable>
@@ -114,7 +115,7 @@ struct AuditEntry {
   std::optional<std::int64_t> study_id;
 };
 
-// What one committed write changed; given to the commit listener on the writer thread, before the callers return.
+// What one committed write changed; given to the commit listener (publisher thread) before the callers return.
 struct Change {
   std::int64_t study_id = 0;
   std::optional<Study> study;  // set when the study itself was created or changed
@@ -141,7 +142,8 @@ class Store {
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
-  // Called on the writer thread after each commit, before any caller of that batch returns. Set before writing.
+  // Called on the publisher thread after each commit, in commit order, before any caller of that batch returns.
+  // Set before writing.
   void SetCommitListener(CommitListener listener);
 
   // Reads. NotFound when the study does not exist.
@@ -187,6 +189,7 @@ class Store {
   Status Submit(std::function<Status(Tx&)> fn);
   void WriterLoop();
   void CheckpointLoop();
+  void PublishLoop();
   sqlite3* AcquireReader();
   void ReleaseReader(sqlite3* db);
 
@@ -205,6 +208,19 @@ class Store {
   // WAL checkpoints run here (PASSIVE, every kCheckpointInterval), not inside a writer's COMMIT, so a checkpoint's
   // fsyncs never stall a group commit.
   sqlite3* checkpoint_db_ = nullptr;
+  // Committed batches wait here for the publisher thread, which runs the commit listener (in commit order) and then
+  // wakes the batch's callers.
+  struct Committed {
+    std::vector<WriteOp*> batch;
+    std::vector<Change> changes;
+    bool committed = false;
+    std::size_t ok_ops = 0;
+  };
+  std::mutex publish_mu_;
+  std::condition_variable publish_cv_;
+  std::deque<Committed> published_;
+  bool publish_stopping_ = false;
+  std::thread publisher_;
   std::thread checkpointer_;
   std::condition_variable checkpoint_cv_;
 
