@@ -84,8 +84,8 @@ after(async () => {
 test('the dashboard and its pinned Plotly build are served by fieldtune serve', async () => {
   const plotly = await fetch(`${server.url}/node_modules/plotly.js-dist-min/plotly.min.js`);
   assert.equal(plotly.status, 200, 'plotly.min.js is reachable (npm ci in web/)');
-  assert.equal(await page.evaluate(() => typeof window.Plotly), 'object');
   await page.waitForSelector('[data-empty="studies.empty"]');
+  assert.equal(await page.evaluate(() => typeof window.Plotly), 'undefined', 'Plotly is loaded by the analysis page only');
 });
 
 test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken with 5 centre points', async () => {
@@ -129,6 +129,11 @@ test('enter the 17 results through the run-sheet form on a phone-sized page', as
     if (!byKey.has(key)) byKey.set(key, []);
     byKey.get(key).push(row.success);
   }
+  const plotlyRequests = [];
+  const onRequest = (request) => {
+    if (request.url().includes('plotly')) plotlyRequests.push(request.url());
+  };
+  page.on('request', onRequest);
   for (let i = 0; i < 17; i += 1) {
     await page.waitForSelector(`p.progress[data-done="${i}"]`);
     const card = page.locator('.next-run');
@@ -149,6 +154,8 @@ test('enter the 17 results through the run-sheet form on a phone-sized page', as
     });
   }
   await page.waitForSelector('[data-empty="run.all_done"]');
+  page.off('request', onRequest);
+  assert.deepEqual(plotlyRequests, [], 'the phone run sheet does not download the 4.8 MB Plotly build');
   assert.equal(await page.locator('.runs-table tr[data-status=done]').count(), 17);
   const trials = (await api('GET', `/studies/${studyId}/trials`)).trials;
   assert.equal(trials.length, 17);
@@ -178,6 +185,7 @@ test("the analysis page shows the paper's ANOVA (model F 5.87, p 0.0146) and R²
     assert.ok(Math.abs(shown - printed) <= kTruncatedPrintTolerance, `contribution ${factor}: paper ${printed}, shown ${shown}`);
   }
   assert.match(await page.locator('[data-section=contribution]').textContent(), /ω 主动手指角速度 > l_M 磁铁距离 > θ 转动角度/);
+  assert.equal(await page.evaluate(() => typeof window.Plotly), 'object');
   await page.waitForSelector('#plot-contour .main-svg');
   await page.waitForSelector('#plot-surface .main-svg');
   await page.waitForSelector('#plot-normal .main-svg');
@@ -216,6 +224,12 @@ test('offline: a result entered without network is queued with its client_id and
   assert.equal(JSON.parse(await page.evaluate(() => localStorage.getItem('fieldtune.queue.v1'))).length, 1, 'kept in localStorage');
   await page.locator('[data-section=queue]').scrollIntoViewIfNeeded();
   await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-offline-phone.png') });
+  // Reload without network: the service worker serves the page, the run sheet comes from this phone's copy,
+  // and the queued result is still there.
+  await page.reload();
+  await page.waitForSelector('[data-section=queue][data-count="1"]');
+  await page.waitForSelector('text=Offline: showing the run sheet saved on this phone.');
+  assert.equal(await page.locator(`[data-section=queue] li[data-client-id="${clientId}"]`).count(), 1);
   await browser.context.setOffline(false);
   await page.waitForSelector('[data-section=queue][data-count="0"]');
   await page.waitForSelector('[data-state=saved]');

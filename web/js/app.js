@@ -115,6 +115,8 @@ function boot() {
   }, 10000);
   applyStatic(document);
   renderNetState();
+  // Offline reloads of the run sheet (service workers need a secure context: https or localhost).
+  if ('serviceWorker' in navigator && window.isSecureContext) navigator.serviceWorker.register('sw.js').catch(() => {});
   if (!location.hash) location.hash = '#/studies';
   route();
   queue.flush();

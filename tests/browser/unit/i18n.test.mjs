@@ -82,3 +82,15 @@ test('t() fills placeholders in the chosen language', () => {
   assert.equal(t('run.progress', { done: 3, total: 17 }), '3 of 17 planned runs done');
   assert.equal(t('no.such_key'), 'no.such_key');
 });
+
+test('the service worker keeps every file of the dashboard for offline use', () => {
+  const sw = fs.readFileSync(path.join(kWeb, 'sw.js'), 'utf8');
+  const shell = JSON.parse(`[${/const kShell = \[([^\]]*)\]/.exec(sw)[1].replace(/'/g, '"').replace(/,\s*$/, '')}]`);
+  const files = [
+    'index.html',
+    ...fs.readdirSync(path.join(kWeb, 'css')).map((f) => `css/${f}`),
+    ...sources(path.join(kWeb, 'js')).map((f) => path.relative(kWeb, f).split(path.sep).join('/')),
+  ];
+  assert.deepEqual(files.filter((f) => !shell.includes(f)), [], 'files missing from kShell in sw.js');
+  assert.deepEqual(shell.filter((f) => f !== './' && !files.includes(f)), [], 'kShell names files that do not exist');
+});

@@ -11,6 +11,26 @@ import { loadStudy } from '../study_data.js';
 import { emptyState, errorBox, factorName, field } from '../ui.js';
 
 const kPlotConfig = { responsive: true, displaylogo: false };
+const kPlotlySrc = 'node_modules/plotly.js-dist-min/plotly.min.js'; // installed by npm ci in web/ (pinned)
+
+// Plotly (4.8 MB) is loaded only for this page, so the phone's run sheet never downloads it.
+let plotlyLoading = null;
+function loadPlotly() {
+  if (window.Plotly) return Promise.resolve(window.Plotly);
+  if (!plotlyLoading) {
+    plotlyLoading = new Promise((resolve, reject) => {
+      const script = document.createElement('script');
+      script.src = kPlotlySrc;
+      script.onload = () => resolve(window.Plotly);
+      script.onerror = () => {
+        plotlyLoading = null;
+        reject(new Error(`cannot load ${kPlotlySrc}`));
+      };
+      document.head.append(script);
+    });
+  }
+  return plotlyLoading;
+}
 
 // "A^2" -> "A²"; with factors, "A" -> "A-omega" (Design-Expert's source names).
 export function termLabel(term, factors) {
@@ -401,7 +421,7 @@ export async function render(ctx) {
     clearTimeout(reloadTimer);
     reloadTimer = setTimeout(() => load(), 150);
   };
-  if (!window.Plotly && document.readyState !== 'complete') await new Promise((resolve) => window.addEventListener('load', resolve, { once: true }));
+  await loadPlotly().catch(() => null); // without it the tables still show, and the plots say what is missing
   await load();
   return () => clearTimeout(reloadTimer);
 }

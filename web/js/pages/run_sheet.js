@@ -296,7 +296,8 @@ export async function render(ctx) {
   // A result queued offline and sent later (on 'online', the periodic retry, or "Send now") is confirmed here.
   const stopSent = queue.onSent(({ client_id: clientId, study_id: sid, stored }) => {
     if (sid !== studyId) return;
-    if (clientId === view.lastClientId) {
+    // Also after a reload (the page that typed it is gone): any queued result of this study that reaches the server.
+    if (clientId === view.lastClientId || !view.message || view.message.dataset.state !== 'sending') {
       view.message = h('p.notice.ok', { dataset: { state: 'saved', trialId: stored.id } }, t('run.sent_later', { id: stored.id }));
     }
     clearTimeout(reloadTimer);
