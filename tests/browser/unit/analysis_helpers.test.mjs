@@ -8,6 +8,7 @@ import { fileURLToPath } from 'node:url';
 import { previewDesign } from '../../../web/js/design_preview.js';
 import { parseSse } from '../../../web/js/events.js';
 import { fixed, modelWarnings, pValue, significance, termCount } from '../../../web/js/format.js';
+import { normalPlot, predictedVsActual, responseSurface } from '../../../web/js/plots.js';
 import { normalPlotPoints, normalQuantile } from '../../../web/js/stats.js';
 import { toCoded } from '../../../web/js/surface.js';
 
@@ -104,4 +105,31 @@ test('server-sent events parse into id, event and data; comments and partial blo
     { event: 'message', data: 'a\nb', id: '' },
   ]);
   assert.equal(rest, 'id: 4\nevent: mo');
+});
+
+test('surface figures: the design points on the slice and the optimum marked; diagnostics traces', () => {
+  const factors = [
+    { key: 'omega', label: 'ω', unit: 'rad/s', low: 2.62, high: 3.39 },
+    { key: 'theta', label: 'θ', unit: '°', low: 140, high: 170 },
+    { key: 'lM', label: 'l_M', unit: 'mm', low: 40, high: 58 },
+  ];
+  const rows = readCsv('tea_bbd_midpoint.csv');
+  const points = rows.map((r) => ({ settings: [r.omega, r.theta, r.lM], value: r.success }));
+  const analysis = { coefficients: [{ term: 'Intercept', estimate: 40.8 }, { term: 'A', estimate: 6.625 }] };
+  const labels = { response: 'success', designPoints: 'design points', optimum: 'optimum', title: 't' };
+  const optimum = { settings: [3.39, 140, 40], predicted: 88.7 };
+  const common = { analysis, factors, i: 0, j: 1, heldCoded: [0, 0, 0], points, optimum, labels, steps: 5 };
+  const surface = responseSurface({ ...common, kind: 'surface' });
+  // Box-Behnken: on the l_M = 49 slice lie the 4 runs of the (ω, θ) pair and the 5 centre points.
+  assert.equal(surface.slice.length, 9);
+  assert.deepEqual(surface.data.map((d) => d.type), ['surface', 'scatter3d', 'scatter3d']);
+  assert.deepEqual(surface.data[2].z, [88.7]);
+  const contour = responseSurface({ ...common, kind: 'contour', heldCoded: [0, 0, -1] });
+  assert.equal(contour.slice.length, 4, 'l_M = 40: the 4 runs of the pairs with l_M at its low level');
+  assert.deepEqual(contour.data.map((d) => d.type), ['contour', 'scatter', 'scatter']);
+  assert.equal(contour.data[1].x.length, 17, 'every design point is drawn on the contour');
+  assert.ok(Math.abs(contour.data[0].z[2][2] - 40.8) < kTolerance, 'centre of the grid = intercept (A = 0)');
+  const diagnostics = rows.map((r, n) => ({ run: n + 1, actual: r.success, predicted: r.success - 1, residual: 1, student_external: (n - 8) / 4 }));
+  assert.equal(predictedVsActual(diagnostics, {}).data[0].x.length, 17);
+  assert.deepEqual(normalPlot(diagnostics, {}).data[0].x, diagnostics.map((d) => d.student_external).sort((a, b) => a - b));
 });
