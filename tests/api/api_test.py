@@ -335,6 +335,81 @@ class SeedStudyTest(unittest.TestCase):
             server.stop()
 
 
+class ConcurrencyTest(unittest.TestCase):
+    """Concurrent submissions and retries: every acknowledged trial stored exactly once; the model sees them all."""
+
+    WRITERS = 16
+    PER_WRITER = 10
+
+    def test_concurrent_writers_with_retries(self):
+        server = Server(ARGS.binary).start()
+        try:
+            study = create_seed(server)
+            sid = study["id"]
+            runs = study["runs"]
+            failures = []
+
+            def writer(w):
+                for j in range(self.PER_WRITER):
+                    body = {"run_id": runs[(w + j) % len(runs)]["id"], "responses": {"success": 40 + (w + j) % 20},
+                            "client_id": f"w{w}-{j}"}
+                    for attempt in range(2):  # the second send is a retry of the first
+                        status, _, _ = server.request("POST", f"/studies/{sid}/trials", body, role="field")
+                        if status != (201 if attempt == 0 else 200):
+                            failures.append((w, j, attempt, status))
+
+            threads = [threading.Thread(target=writer, args=(w,)) for w in range(self.WRITERS)]
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join()
+            self.assertEqual(failures, [])
+            _, _, trials = server.json("GET", f"/studies/{sid}/trials", role="read", expect=200)
+            expected = self.WRITERS * self.PER_WRITER
+            print(f"  trials stored: expected {expected} actual {len(trials['trials'])}")
+            self.assertEqual(len(trials["trials"]), expected)
+            self.assertEqual(len({t["client_id"] for t in trials["trials"]}), expected)
+            _, _, model = server.json("GET", f"/studies/{sid}/model", role="read", expect=200)
+            self.assertEqual(model["n"], expected)
+            self.assertEqual(model["version"], trials["cursor"])
+        finally:
+            server.stop()
+
+
+class StaticFilesTest(unittest.TestCase):
+    """--web DIR is served at / with security headers; the API stays under /api/v1; no path escapes the folder."""
+
+    def test_web_folder(self):
+        server = Server(ARGS.binary)
+        web = os.path.join(server.tmp, "web")
+        os.makedirs(web)
+        with open(os.path.join(web, "index.html"), "w") as f:
+            f.write("<!doctype html><title>fieldtune</title>")
+        with open(os.path.join(server.tmp, "secret.txt"), "w") as f:
+            f.write("outside the web folder")
+        server.extra_args = ["--web", web]
+        server.start()
+        try:
+            conn = http.client.HTTPConnection("127.0.0.1", server.port, timeout=10)
+            conn.request("GET", "/")
+            resp = conn.getresponse()
+            body = resp.read().decode()
+            self.assertEqual(resp.status, 200)
+            self.assertIn("<title>fieldtune</title>", body)
+            self.assertEqual(resp.getheader("X-Content-Type-Options"), "nosniff")
+            self.assertIn("frame-ancestors", resp.getheader("Content-Security-Policy"))
+            for path in ("/../secret.txt", "/%2e%2e/secret.txt", "/..%2fsecret.txt"):
+                conn.request("GET", path)
+                resp = conn.getresponse()
+                self.assertNotIn("outside the web folder", resp.read().decode(errors="replace"), path)
+                self.assertNotEqual(resp.status, 200, path)
+            conn.close()
+            status, _, body = server.request("GET", "/health", role=None)
+            self.assertEqual((status, json.loads(body)["status"]), (200, "ok"))
+        finally:
+            server.stop()
+
+
 class ErrorTest(unittest.TestCase):
     """Every error case: its own status and problem type, a JSON pointer where a field is at fault, and nothing
     changed (trial list and model version the same afterwards)."""
