@@ -56,6 +56,42 @@ std::vector<SettingValues> EvaluateRows(int count, int num_columns, const std::v
 
 }  // namespace
 
+std::vector<SettingValues> EvaluateLeadingFitsAtSettings(const FitState& state, const LeastSquaresFit& top,
+                                                         const std::vector<int>& ranks) {
+  const std::vector<SettingStats>& settings = state.settings();
+  const int count = static_cast<int>(settings.size());
+  std::vector<SettingValues> out(ranks.size());
+  for (SettingValues& v : out) {
+    v.predicted.assign(count, 0.0);
+    v.leverage.assign(count, 0.0);
+  }
+  const int r = top.rank();
+  Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> rinv(top.r_inverse.data(),
+                                                                                              r, r);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(kRowsPerBlock, state.num_columns());
+  for (int start = 0; start < count; start += kRowsPerBlock) {
+    const int rows = std::min(kRowsPerBlock, count - start);
+    for (int i = 0; i < rows; ++i) state.RowInto(settings[start + i].coded, settings[start + i].block, block.row(i).data());
+    const Eigen::MatrixXd xs = block.topRows(rows)(Eigen::all, top.columns);
+    const Eigen::MatrixXd u = xs * rinv.triangularView<Eigen::Upper>();
+    for (int i = 0; i < rows; ++i) {
+      if (settings[start + i].count == 0) continue;
+      // Running sums over the leading columns give every nested fit at once.
+      double h = 0, yhat = 0;
+      int j = 0;
+      for (size_t f = 0; f < ranks.size(); ++f) {
+        for (; j < ranks[f]; ++j) {
+          h += u(i, j) * u(i, j);
+          yhat += u(i, j) * top.qty[j];
+        }
+        out[f].leverage[start + i] = h;
+        out[f].predicted[start + i] = yhat;
+      }
+    }
+  }
+  return out;
+}
+
 std::vector<SettingValues> EvaluateAtSettings(const FitState& state, const std::vector<const LeastSquaresFit*>& fits) {
   const std::vector<SettingStats>& settings = state.settings();
   std::vector<SettingValues> out =

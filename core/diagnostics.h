@@ -21,6 +21,11 @@ struct SettingValues {
 // Evaluates each of `fits` at every setting, from one model matrix of the distinct settings (O(d p r) each).
 std::vector<SettingValues> EvaluateAtSettings(const FitState& state, const std::vector<const LeastSquaresFit*>& fits);
 
+// Fitted values and leverages of nested fits at every setting from one product with `top`'s R^-1: the fit of the
+// leading `ranks[i]` estimable columns of `top` uses the first ranks[i] entries of R^-T x and qty.
+std::vector<SettingValues> EvaluateLeadingFitsAtSettings(const FitState& state, const LeastSquaresFit& top,
+                                                         const std::vector<int>& ranks);
+
 // PRESS = sum over runs of (e_i / (1 - h_i))^2; NaN when some leverage is 1 (to round-off).
 double Press(const FitState& state, const SettingValues& values);
 

@@ -92,9 +92,22 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state) {
     rows.push_back(row);
     evals.push_back(std::move(*eval));
   }
-  std::vector<const LeastSquaresFit*> fits;
-  for (const ModelEvaluation& e : evals) fits.push_back(&e.full);
-  const std::vector<SettingValues> values = EvaluateAtSettings(state, fits);
+  // The orders are nested, so one product with the largest fit's R^-1 gives every order's leverages (checked;
+  // otherwise each order is evaluated on its own).
+  std::vector<SettingValues> values;
+  bool nested = !evals.empty();
+  std::vector<int> ranks;
+  for (const ModelEvaluation& e : evals) {
+    nested = nested && IsLeadingFit(e.full, evals.back().full) && (ranks.empty() || e.full.rank() >= ranks.back());
+    ranks.push_back(e.full.rank());
+  }
+  if (nested) {
+    values = EvaluateLeadingFitsAtSettings(state, evals.back().full, ranks);
+  } else {
+    std::vector<const LeastSquaresFit*> fits;
+    for (const ModelEvaluation& e : evals) fits.push_back(&e.full);
+    values = EvaluateAtSettings(state, fits);
+  }
   for (size_t i = 0; i < rows.size(); ++i) {
     rows[i].press = Press(state, values[i]);
     const double ss_adjusted = evals[i].base.sse;

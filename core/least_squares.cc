@@ -1,6 +1,7 @@
 // Householder QR with limited pivoting on the columns of a FitState's triangular factor.
 #include "core/least_squares.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -56,6 +57,7 @@ LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& column
   Eigen::VectorXd beta = rinv.triangularView<Eigen::Upper>() * b.head(r);
   Eigen::MatrixXd cov = rinv * rinv.transpose();
   out.beta.assign(beta.data(), beta.data() + r);
+  out.qty.assign(b.data(), b.data() + r);
   out.cov.resize(static_cast<size_t>(r) * r);
   out.r_inverse.resize(static_cast<size_t>(r) * r);
   for (int i = 0; i < r; ++i)
@@ -65,6 +67,12 @@ LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& column
     }
   out.sse = rss_outside + (r < p ? b.tail(p - r).squaredNorm() : 0.0);
   return out;
+}
+
+bool IsLeadingFit(const LeastSquaresFit& prefix, const LeastSquaresFit& fit) {
+  const int r = prefix.rank();
+  if (r > fit.rank()) return false;
+  return std::equal(prefix.columns.begin(), prefix.columns.end(), fit.columns.begin());
 }
 
 double FittedValue(const LeastSquaresFit& fit, const std::vector<double>& row) {

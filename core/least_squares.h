@@ -19,6 +19,7 @@ struct LeastSquaresFit {
   std::vector<double> beta;          // one per estimable column
   std::vector<double> cov;           // unscaled covariance (X'X)^-1 of the estimable columns, r x r row-major
   std::vector<double> r_inverse;     // R^-1 (r x r, row-major, upper triangular): leverage h = |R^-T x|^2
+  std::vector<double> qty;           // the first r entries of Q'y: beta = R^-1 qty, fitted value = (R^-T x)'qty
   double sse = 0;                    // residual sum of squares
   int rank() const { return static_cast<int>(columns.size()); }
   double Cov(int i, int j) const { return cov[static_cast<size_t>(i) * columns.size() + j]; }
@@ -26,6 +27,10 @@ struct LeastSquaresFit {
 
 // Fits y on the model-matrix columns `columns` (indices < state.num_columns()) of `state`. Cost O(p r^2).
 LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& columns);
+
+// Nested fits: because columns are processed in order, the fit of the first r estimable columns of `fit` has R and
+// qty equal to the leading parts of fit's. True when `prefix` is such a fit of `fit`'s state.
+bool IsLeadingFit(const LeastSquaresFit& prefix, const LeastSquaresFit& fit);
 
 // Fitted value and leverage of a full model-matrix row under `fit`.
 double FittedValue(const LeastSquaresFit& fit, const std::vector<double>& row);

@@ -161,6 +161,8 @@ TEST(AnalyzeReferenceTest, ChemReactBlockedAgreesWithRsm) {
   EXPECT_EQ(a.fit_summary[1].seq_df, 2);
   EXPECT_EQ(a.fit_summary[3].seq_df, 2);
   ExpectClose("PQ F", a.fit_summary[3].seq_f, 334.05394, 5e-5);
+  ExpectClose("fit summary quadratic PRESS = model PRESS", a.fit_summary[3].press, 0.760261, 5e-7);
+  ExpectClose("fit summary quadratic pred R2", a.fit_summary[3].pred_r2, 0.972520, 5e-7);
   // rsm's R² counts the block SS as explained: 1 - SSE / corrected total = 0.9980822.
   ExpectClose("rsm R2", 1.0 - FindRow(a, "residual")->ss / FindRow(a, "total")->ss, 0.9980822, 5e-8);
 }
@@ -258,6 +260,9 @@ TEST(AnalyzeReferenceTest, HeliBlockedAgreesWithRsm) {
     ExpectRsmClose("stationary x" + std::to_string(i + 1), a.canonical.stationary_coded[i], xs[i]);
     ExpectRsmClose("eigenvalue " + std::to_string(i + 1), a.canonical.eigenvalues[i], eig[i]);
   }
+  // Identity: the fit summary's quadratic row (nested evaluation under the aliased cubic) is the model itself.
+  ExpectClose("fit summary quadratic PRESS", a.fit_summary[3].press, a.fit.press, kIdentityTolerance * a.fit.press);
+  ExpectClose("fit summary quadratic R2", a.fit_summary[3].r2, a.fit.r2, kIdentityTolerance);
   // A 30-run CCD cannot estimate the 35-term cubic.
   ASSERT_EQ(a.fit_summary.size(), 5u);
   EXPECT_TRUE(a.fit_summary[4].aliased);
