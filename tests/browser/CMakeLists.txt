@@ -9,5 +9,5 @@ set_tests_properties(web_unit PROPERTIES LABELS unit TIMEOUT 120)
 add_test(NAME browser_dashboard COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/dashboard.test.mjs)
 set_tests_properties(browser_dashboard PROPERTIES
   LABELS browser
-  TIMEOUT 300
+  TIMEOUT 600
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")

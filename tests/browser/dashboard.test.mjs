@@ -14,7 +14,7 @@ const kArtifacts = requiredEnv('FIELDTUNE_ARTIFACTS');
 const kData = requiredEnv('FIELDTUNE_TEST_DATA');
 const kPhone = { width: 390, height: 844 };
 const kDesktop = { width: 1280, height: 900 };
-const kUiTimeoutMs = 15000;
+const kUiTimeoutMs = 30000; // generous: CI shares two cores with the C++ build and other tests
 
 // Seed paper (JIA et al. 2022, Trans. CSAM 53(5) 86-92), Table 3 as restated in the seed notes: printed F and p.
 const kPaperAnova = {
@@ -283,6 +283,15 @@ test('results: sort, filter, correct a value (If-Match), CSV export and import',
   assert.equal(corrected.version, liveTrial.version + 1);
   assert.equal(corrected.correction_reason, 'typo: 42 not 41');
 
+  const counted = (await api('GET', `/studies/${studyId}/trials`)).trials.find((t) => typeof t.responses.success === 'object');
+  await page.locator(`tr[data-trial-id="${counted.id}"] button[name=correct]`).click();
+  await page.fill('form[name=correct-form] [name=correct-success-successes]', '58');
+  await page.fill('form[name=correct-form] [name=reason]', 'recount');
+  await page.locator('form[name=correct-form] button[name=confirm-correct]').click();
+  await page.waitForSelector('form[name=correct-form]', { state: 'detached' });
+  const recounted = (await api('GET', `/studies/${studyId}/trials`)).trials.find((t) => t.id === counted.id);
+  assert.deepEqual(recounted.responses.success, { successes: 58, attempts: 100, value: 58 }, 'a count is corrected as a count');
+
   const [download] = await Promise.all([page.waitForEvent('download'), page.locator('button[name=export]').click()]);
   const csv = fs.readFileSync(await download.path(), 'utf8');
   assert.match(csv.split('\n')[0], /omega/);
@@ -340,7 +349,6 @@ test('empty states: zero trials, one trial, all trials excluded — every page s
   const visit = async (pageName) => {
     await page.goto(`${server.url}/#/s/${id}/${pageName}`);
     await page.waitForSelector('main > *');
-    await page.waitForLoadState('networkidle').catch(() => {});
   };
   const noErrorBox = async (what) => assert.equal(await page.locator('main .notice.error').count(), 0, `${what}: no error box`);
 

@@ -208,10 +208,18 @@ export async function render(ctx) {
   function editForm(tr, kind) {
     const reason = h('input', { name: 'reason', required: true });
     const status = h('div.status');
+    // A count (successes of attempts) is corrected as a count, a value as a value.
     const inputs = kind === 'correct'
       ? view.study.responses.map((r) => {
           const v = tr.responses[r.key];
-          return field('results.new_value', h('input', { name: `correct-${r.key}`, type: 'number', step: 'any', value: v === undefined ? '' : responseNumber(v) }));
+          if (v && typeof v === 'object') {
+            return h(
+              'span.row',
+              field('run.successes', h('input', { name: `correct-${r.key}-successes`, type: 'number', min: 0, step: 1, value: v.successes })),
+              field('run.attempts', h('input', { name: `correct-${r.key}-attempts`, type: 'number', min: 1, step: 1, value: v.attempts })),
+            );
+          }
+          return field('results.new_value', h('input', { name: `correct-${r.key}`, type: 'number', step: 'any', value: v === undefined ? '' : v }));
         })
       : [];
     const form = h(
@@ -233,14 +241,15 @@ export async function render(ctx) {
       }
       try {
         if (kind === 'correct') {
-          const responses = { ...tr.responses };
+          const responses = {};
           for (const r of view.study.responses) {
+            const count = form.elements[`correct-${r.key}-successes`];
+            if (count) {
+              responses[r.key] = { successes: Number(count.value), attempts: Number(form.elements[`correct-${r.key}-attempts`].value) };
+              continue;
+            }
             const text = form.elements[`correct-${r.key}`].value.trim();
             if (text !== '') responses[r.key] = Number(text);
-            else delete responses[r.key];
-          }
-          for (const [key, v] of Object.entries(responses)) {
-            if (v && typeof v === 'object') responses[key] = { successes: v.successes, attempts: v.attempts };
           }
           const body = { responses, operator: tr.operator || '', notes: tr.notes || '', reason: reason.value.trim() };
           if (tr.run_id) body.run_id = tr.run_id;
