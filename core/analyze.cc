@@ -1,4 +1,6 @@
-// Analyze(): validates the dataset, builds a FitState and derives the full analysis from it.
+// Analyze(): validates the dataset, builds a FitState and derives the full analysis from it (AnalyzeFitState).
+#include "core/analyze.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -14,9 +16,8 @@
 #include "core/reduction.h"
 
 namespace fieldtune {
-namespace {
 
-StatusOr<std::vector<Term>> ModelTerms(const ModelSpec& spec, int k) {
+StatusOr<std::vector<Term>> ResolveModelTerms(const ModelSpec& spec, int k) {
   if (spec.terms.empty()) return BuildTerms(spec.order, k);
   std::vector<Term> terms;
   Term intercept;
@@ -34,6 +35,18 @@ StatusOr<std::vector<Term>> ModelTerms(const ModelSpec& spec, int k) {
   }
   return terms;
 }
+
+std::vector<Term> StateTermsFor(const std::vector<Term>& model_terms, int k, bool fit_summary) {
+  std::vector<Term> out = model_terms;
+  if (fit_summary) {
+    for (const Term& t : FitSummaryTerms(k)) {
+      if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+    }
+  }
+  return out;
+}
+
+namespace {
 
 Status ValidateDataset(const Dataset& data, const AnalysisOptions& options, int num_parameters) {
   FIELDTUNE_RETURN_IF_ERROR(ValidateFactors(data.factors));
@@ -97,54 +110,63 @@ void FillCanonical(const std::vector<Factor>& factors, Analysis* out) {
 
 }  // namespace
 
+StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Factor>& factors,
+                                   const std::string& response, const AnalysisOptions& options) {
+  const int k = state.k();
+  if (static_cast<int>(factors.size()) != k) return InvalidArgumentError("one factor per state dimension expected");
+  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, k);
+  if (!model_terms.ok()) return model_terms.status();
+  std::vector<int> term_indices;
+  for (const Term& t : *model_terms) {
+    auto it = std::find(state.terms().begin(), state.terms().end(), t);
+    if (it == state.terms().end()) {
+      return InvalidArgumentError("term " + t.Name() + " is not kept by this fit state");
+    }
+    term_indices.push_back(static_cast<int>(it - state.terms().begin()));
+  }
+
+  Analysis out;
+  out.response = response;
+  out.model = options.model.terms.empty() ? ModelOrderName(options.model.order) : "custom";
+  if (options.reduce) {
+    StatusOr<Reduction> reduction = BackwardReduce(state, term_indices, options.alpha_out);
+    if (!reduction.ok()) return reduction.status();
+    term_indices = reduction->kept;
+    for (int t : reduction->removed) out.removed.push_back(state.terms()[t].Name());
+    if (!out.removed.empty()) out.model = "reduced " + out.model;
+  }
+  StatusOr<ModelEvaluation> eval = EvaluateModel(state, term_indices);
+  if (!eval.ok()) return eval.status();
+  if (eval->estimable_terms.size() == 1 && term_indices.size() > 1) {
+    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
+  }
+
+  FillModelResults(state, *eval, options.confidence, &out);
+  FillRunStatistics(state, *eval, options.diagnostics, &out);
+  out.fitted.factors = factors;
+  if (options.fit_summary) out.fit_summary = FitSummary(state);
+  std::vector<double> estimates;
+  for (const CoefficientRow& c : out.coefficients) estimates.push_back(c.estimate);
+  out.equation = BuildEquation(response, factors, out.term_list, estimates);
+  out.contribution = ContributionRates(factors, out.term_list, out.anova);
+  FillCanonical(factors, &out);
+  return out;
+}
+
 StatusOr<Analysis> Analyze(const Dataset& data, const AnalysisOptions& options) {
   const int k = static_cast<int>(data.factors.size());
   if (k == 0) return InvalidArgumentError("the dataset has no factors");
-  StatusOr<std::vector<Term>> model_terms = ModelTerms(options.model, k);
+  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, k);
   if (!model_terms.ok()) return model_terms.status();
   const int num_blocks = data.block_names.size() > 1 ? static_cast<int>(data.block_names.size()) : 1;
   const int num_parameters = static_cast<int>(model_terms->size()) + num_blocks - 1;
   FIELDTUNE_RETURN_IF_ERROR(ValidateDataset(data, options, num_parameters));
 
   // One state holds the model's terms and those the fit summary compares; every fit is a column subset of it.
-  std::vector<Term> state_terms = *model_terms;
-  if (options.fit_summary) {
-    for (const Term& t : FitSummaryTerms(k)) {
-      if (std::find(state_terms.begin(), state_terms.end(), t) == state_terms.end()) state_terms.push_back(t);
-    }
-  }
-  StatusOr<FitState> state = FitState::Create(k, state_terms, num_blocks);
+  StatusOr<FitState> state = FitState::Create(k, StateTermsFor(*model_terms, k, options.fit_summary), num_blocks);
   if (!state.ok()) return state.status();
   FIELDTUNE_RETURN_IF_ERROR(state->AddTrials(data.runs));
-
-  std::vector<int> term_indices(model_terms->size());
-  for (size_t i = 0; i < term_indices.size(); ++i) term_indices[i] = static_cast<int>(i);
-  Analysis out;
-  out.response = data.response;
-  out.model = options.model.terms.empty() ? ModelOrderName(options.model.order) : "custom";
-  if (options.reduce) {
-    StatusOr<Reduction> reduction = BackwardReduce(*state, term_indices, options.alpha_out);
-    if (!reduction.ok()) return reduction.status();
-    term_indices = reduction->kept;
-    for (int t : reduction->removed) out.removed.push_back(state->terms()[t].Name());
-    if (!out.removed.empty()) out.model = "reduced " + out.model;
-  }
-  StatusOr<ModelEvaluation> eval = EvaluateModel(*state, term_indices);
-  if (!eval.ok()) return eval.status();
-  if (eval->estimable_terms.size() == 1 && term_indices.size() > 1) {
-    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
-  }
-
-  FillModelResults(*state, *eval, options.confidence, &out);
-  FillRunStatistics(*state, *eval, options.diagnostics, &out);
-  out.fitted.factors = data.factors;
-  if (options.fit_summary) out.fit_summary = FitSummary(*state);
-  std::vector<double> estimates;
-  for (const CoefficientRow& c : out.coefficients) estimates.push_back(c.estimate);
-  out.equation = BuildEquation(data.response, data.factors, out.term_list, estimates);
-  out.contribution = ContributionRates(data.factors, out.term_list, out.anova);
-  FillCanonical(data.factors, &out);
-  return out;
+  return AnalyzeFitState(*state, data.factors, data.response, options);
 }
 
 }  // namespace fieldtune

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/analysis.h"
+#include "core/analyze.h"
 #include "core/anova.h"
 #include "tests/unit/core/analysis_test_util.h"
 
@@ -134,6 +135,32 @@ TEST(FitStateTest, RemovingATrialEqualsAnalyzeWithoutIt) {
   StatusOr<Analysis> back = RefitModel(*s, AllTerms(*s));
   ASSERT_TRUE(back.ok());
   testing_util::ExpectPrintsAs("SSE", testing_util::FindRow(*back, "residual")->ss, 357.55, 2);
+}
+
+TEST(FitStateTest, FullAnalysisOnDemandFromTheLiveState) {
+  const Dataset d = ChemReactBlocked();
+  const AnalysisOptions options;
+  StatusOr<std::vector<Term>> model = ResolveModelTerms(options.model, 2);
+  ASSERT_TRUE(model.ok());
+  StatusOr<FitState> s = BuildIncrementally(d, StateTermsFor(*model, 2, options.fit_summary));
+  ASSERT_TRUE(s.ok());
+  StatusOr<Analysis> live = AnalyzeFitState(*s, d.factors, d.response, options);
+  StatusOr<Analysis> full = Analyze(d, options);
+  ASSERT_TRUE(live.ok() && full.ok());
+  ExpectSameFit(*live, *full);
+  ExpectClose("PRESS", live->fit.press, full->fit.press, kIdentityTolerance);
+  ExpectClose("adequate precision", live->fit.adeq_precision, full->fit.adeq_precision, kIdentityTolerance);
+  ASSERT_EQ(live->diagnostics.size(), full->diagnostics.size());
+  for (size_t i = 0; i < full->diagnostics.size(); ++i) {
+    ExpectClose("Cook's D run " + std::to_string(full->diagnostics[i].run), live->diagnostics[i].cooks_distance,
+                full->diagnostics[i].cooks_distance, kIdentityTolerance);
+  }
+  ASSERT_EQ(live->fit_summary.size(), full->fit_summary.size());
+  for (size_t i = 0; i < full->fit_summary.size(); ++i) {
+    ExpectClose(full->fit_summary[i].model + " sequential SS", live->fit_summary[i].seq_ss,
+                full->fit_summary[i].seq_ss, kIdentityTolerance * (1 + full->fit_summary[i].seq_ss));
+  }
+  EXPECT_EQ(live->canonical.nature, full->canonical.nature);
 }
 
 TEST(FitStateTest, RejectsBadTrialsAndLeavesTheStateUnchanged) {
