@@ -1,6 +1,8 @@
 // cpp-httplib 0.11 setup (see STYLE.md: runtime setters only; the error handler must not overwrite bodies).
 #include "server/http_server.h"
 
+#include <sys/socket.h>
+
 #include <exception>
 
 namespace fieldtune {
@@ -22,8 +24,15 @@ Problem ProblemForStatus(int status, const httplib::Request& req) {
 
 }  // namespace
 
+// The Debian build fixes CPPHTTPLIB_LISTEN_BACKLOG at 5; listen() again on the bound socket raises it (Linux
+// updates the backlog of a listening socket).
+class ListeningServer : public httplib::Server {
+ public:
+  bool RaiseBacklog(int backlog) { return ::listen(svr_sock_, backlog) == 0; }
+};
+
 HttpServer::HttpServer(App* app, HttpOptions options)
-    : app_(app), options_(std::move(options)), server_(std::make_unique<httplib::Server>()) {
+    : app_(app), options_(std::move(options)), server_(std::make_unique<ListeningServer>()) {
   httplib::Server& s = *server_;
   const int threads = options_.threads;
   s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
@@ -76,8 +85,10 @@ HttpServer::HttpServer(App* app, HttpOptions options)
 HttpServer::~HttpServer() = default;
 
 int HttpServer::Bind() {
-  if (options_.port == 0) return server_->bind_to_any_port(options_.bind);
-  return server_->bind_to_port(options_.bind, options_.port) ? options_.port : -1;
+  int port = options_.port == 0 ? server_->bind_to_any_port(options_.bind)
+                                : (server_->bind_to_port(options_.bind, options_.port) ? options_.port : -1);
+  if (port >= 0 && !server_->RaiseBacklog(options_.listen_backlog)) return -1;
+  return port;
 }
 
 bool HttpServer::Listen() { return server_->listen_after_bind(); }

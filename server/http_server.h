@@ -19,8 +19,11 @@ struct HttpOptions {
   int read_timeout_s = 5;
   int write_timeout_s = 5;
   std::size_t payload_max_bytes = 1 << 20;
+  int listen_backlog = 1024;  // cpp-httplib 0.11 listens with a backlog of 5: bursts of connects were reset
   std::string web_dir;  // mounted at / when set
 };
+
+class ListeningServer;  // httplib::Server with a larger listen backlog (http_server.cc)
 
 class HttpServer {
  public:
@@ -36,7 +39,7 @@ class HttpServer {
  private:
   App* app_;
   HttpOptions options_;
-  std::unique_ptr<httplib::Server> server_;
+  std::unique_ptr<ListeningServer> server_;
 };
 
 }  // namespace fieldtune

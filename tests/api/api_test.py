@@ -350,6 +350,12 @@ class ConcurrencyTest(unittest.TestCase):
             failures = []
 
             def writer(w):
+                try:
+                    write_all(w)
+                except Exception as e:  # a reset connection is a failure too, not a silently dead thread
+                    failures.append((w, repr(e)))
+
+            def write_all(w):
                 for j in range(self.PER_WRITER):
                     body = {"run_id": runs[(w + j) % len(runs)]["id"], "responses": {"success": 40 + (w + j) % 20},
                             "client_id": f"w{w}-{j}"}
