@@ -142,9 +142,11 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
   }
 
   FillModelResults(state, *eval, options.confidence, &out);
-  FillRunStatistics(state, *eval, options.diagnostics, &out);
+  // The fit summary's pass over the settings also evaluates the model when it is one of the nested orders.
+  SettingValues model_values;
+  if (options.fit_summary) out.fit_summary = FitSummary(state, &eval->full, &model_values);
+  FillRunStatistics(state, *eval, options.diagnostics, &out, &model_values);
   out.fitted.factors = factors;
-  if (options.fit_summary) out.fit_summary = FitSummary(state);
   std::vector<double> estimates;
   for (const CoefficientRow& c : out.coefficients) estimates.push_back(c.estimate);
   out.equation = BuildEquation(response, factors, out.term_list, estimates);

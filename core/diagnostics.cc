@@ -119,8 +119,10 @@ double Press(const FitState& state, const SettingValues& values) {
   return press;
 }
 
-void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool per_run, Analysis* out) {
-  const SettingValues sv = EvaluateAtSettings(state, {&eval.full}).front();
+void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool per_run, Analysis* out,
+                       const SettingValues* values) {
+  const SettingValues sv =
+      values != nullptr && !values->leverage.empty() ? *values : EvaluateAtSettings(state, {&eval.full}).front();
   const int n = state.n();
   const int p = eval.full.rank();
   const double mse = eval.mse;

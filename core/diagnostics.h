@@ -31,6 +31,8 @@ double Press(const FitState& state, const SettingValues& values);
 
 // Fills out->fit.press, pred_r2, adeq_precision, out->fitted.max_design_leverage and design_points, and
 // out->diagnostics when `per_run`; adds the warnings these raise. `eval` must come from EvaluateModel(state, ...).
-void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool per_run, Analysis* out);
+// `values`, when given, are eval.full's fitted values and leverages at the settings (e.g. from FitSummary's pass).
+void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool per_run, Analysis* out,
+                       const SettingValues* values = nullptr);
 
 }  // namespace fieldtune

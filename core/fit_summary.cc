@@ -36,7 +36,8 @@ std::vector<Term> FitSummaryTerms(int k) {
   return out;
 }
 
-std::vector<FitSummaryRow> FitSummary(const FitState& state) {
+std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresFit* model,
+                                      SettingValues* model_values) {
   std::vector<FitSummaryRow> rows;
   std::vector<ModelEvaluation> evals;
   const std::vector<Term>& terms = state.terms();
@@ -102,7 +103,21 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state) {
     ranks.push_back(e.full.rank());
   }
   if (nested) {
-    values = EvaluateLeadingFitsAtSettings(state, evals.back().full, ranks);
+    const bool with_model = model != nullptr && model_values != nullptr && IsLeadingFit(*model, evals.back().full);
+    std::vector<int> all_ranks = ranks;
+    if (with_model) all_ranks.push_back(model->rank());
+    std::vector<int> order(all_ranks.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all_ranks[a] < all_ranks[b]; });
+    std::vector<int> sorted_ranks;
+    for (int i : order) sorted_ranks.push_back(all_ranks[i]);
+    std::vector<SettingValues> sorted = EvaluateLeadingFitsAtSettings(state, evals.back().full, sorted_ranks);
+    values.resize(all_ranks.size());
+    for (size_t i = 0; i < order.size(); ++i) values[order[i]] = std::move(sorted[i]);
+    if (with_model) {
+      *model_values = std::move(values.back());
+      values.pop_back();
+    }
   } else {
     std::vector<const LeastSquaresFit*> fits;
     for (const ModelEvaluation& e : evals) fits.push_back(&e.full);

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/diagnostics.h"
 #include "core/fit_state.h"
+#include "core/least_squares.h"
 
 namespace fieldtune {
 
@@ -18,6 +20,9 @@ std::vector<Term> FitSummaryTerms(int k);
 
 // One row per order whose terms are all in state.terms() (use a state built with FitSummaryTerms).
 // suggested: the highest order that is not aliased and whose sequential p-value is below 0.05 (mean when none is).
-std::vector<FitSummaryRow> FitSummary(const FitState& state);
+// When `model` is given and is a leading (nested) fit of the largest order, its fitted values and leverages at the
+// settings come out of the same pass into *model_values (left empty otherwise).
+std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresFit* model = nullptr,
+                                      SettingValues* model_values = nullptr);
 
 }  // namespace fieldtune

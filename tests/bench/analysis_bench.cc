@@ -66,10 +66,15 @@ void BM_AnalyzeFromScratch(benchmark::State& state) {
   AnalysisOptions options;
   options.diagnostics = state.range(0) != 0;
   options.fit_summary = state.range(0) != 0;
+  double r2 = 0, intercept = 0;
   for (auto _ : state) {
     StatusOr<Analysis> a = Analyze(d, options);
     benchmark::DoNotOptimize(a);
+    if (a.ok()) r2 = a->fit.r2, intercept = a->coefficients[0].estimate;
   }
+  // Printed beside statsmodels' r2 and intercept on the same data, as a cross-check.
+  state.counters["r2"] = r2;
+  state.counters["intercept"] = intercept;
 }
 // Arg 1: everything (diagnostics, fit summary); arg 0: fit + ANOVA + fit statistics, as statsmodels is timed.
 BENCHMARK(BM_AnalyzeFromScratch)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);

@@ -28,8 +28,14 @@ scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 def seconds(name, key):
     b = ours[name]
     return b[key] * scale[b["time_unit"]]
-refit = seconds("BM_IncrementalRefit", "real_time")
-print(f"incremental refit (n=100k, k=8, 45 terms): {refit * 1e3:.3f} ms  (budget < 1 ms: {'ok' if refit < 1e-3 else 'OVER'})")
+for kind, key in (("cpu", "cpu_time"), ("wall", "real_time")):
+    refit = seconds("BM_IncrementalRefit", key)
+    print(f"incremental refit (n=100k, k=8, 45 terms), {kind}: {refit * 1e3:.3f} ms"
+          f"  (budget < 1 ms: {'ok' if refit < 1e-3 else 'OVER'})")
+full = ours["BM_AnalyzeFromScratch/1"]
+print(f"cross-check on the same data: ours r2={full.get('r2', float('nan')):.9f} intercept={full.get('intercept', float('nan')):.9f}"
+      " (statsmodels' line above)")
+print("(wall times include waiting for the CPU on a shared machine; cpu times compare the work done)")
 for name, what in (("BM_AnalyzeFromScratch/0", "fit + ANOVA + fit statistics"),
                    ("BM_AnalyzeFromScratch/1", "everything (diagnostics, fit summary)")):
     for kind, key, smkey in (("cpu", "cpu_time", "statsmodels_cpu_seconds"), ("wall", "real_time", "statsmodels_wall_seconds")):

@@ -177,9 +177,8 @@ TEST(FitStateTest, RejectsBadTrialsAndLeavesTheStateUnchanged) {
 // without run i gives.
 TEST(FitStateTest, DiagnosticsEqualRefitsWithoutEachRun) {
   const Dataset d = ChemReactBlocked();
-  AnalysisOptions options;
-  options.fit_summary = false;
-  StatusOr<Analysis> a = Analyze(d, options);
+  // Default options: the model's leverages come out of the fit summary's nested pass.
+  StatusOr<Analysis> a = Analyze(d, AnalysisOptions());
   ASSERT_TRUE(a.ok());
   const int p = 7;  // intercept, block, 5 terms
   double leverage_sum = 0;
