@@ -230,6 +230,92 @@ TEST(OptimizeTest, TargetGoalIsHit) {
   EXPECT_FALSE(res->capped);
 }
 
+// Textbook optimum 1 — ChemReact (Myers, Montgomery & Anderson-Cook, RSM 3rd ed., Table 7.6; R rsm 2.10.6 and the
+// Design-Expert-convention coefficients of the reference file chemreact_mmac_table7_6_ccd2_blocked.txt): Block + SO
+// model, block effects averaged out; coded A = (Time - 85) / 5, B = (Temp - 175) / 5. The stationary point is a maximum
+// inside the cube: x = (0.3722954, 0.3343802), Time 86.861477, Temp 176.671901 (rsm: 86.86147699, 176.67190102).
+TEST(OptimizeTest, TextbookChemReactMaximumIsTheStationaryPoint) {
+  const double a = 1.414;  // the axial points 77.93 / 92.07 of the data
+  const std::vector<std::vector<double>> ccd = {{-1, -1}, {-1, 1}, {1, -1}, {1, 1}, {0, 0},  {0, 0}, {0, 0},
+                                                {0, 0},   {0, 0},  {0, 0},  {a, 0}, {-a, 0}, {0, a}, {0, -a}};
+  ResponseGoal r;
+  r.name = "yield";
+  r.model = ModelFromDesign({{"time", "", "min", 80, 90}, {"temp", "", "degC", 170, 180}}, ccd,
+                            BuildTerms(ModelOrder::kQuadratic, 2),
+                            {81.866662, 0.932541, 0.577712, 0.125000, -1.308555, -0.933442}, 0.026629, 7);
+  r.desirability.goal = Goal::kMaximize;
+  r.observed_min = 75.6;  // the data's range
+  r.observed_max = 84.3;
+  StatusOr<OptimizationResult> res = Optimize({r}, OptimizeOptions{});
+  ASSERT_TRUE(res.ok()) << res.status().ToString();
+  const Solution& s = res->model_optima[0].solution;
+  PrintSolution("chemreact maximum", s);
+  constexpr double kSixDecimalCoefficients = 1e-5;  // location error from coefficients printed to 6 decimals
+  EXPECT_NEAR(s.coded[0], 0.3722954, kSixDecimalCoefficients);
+  EXPECT_NEAR(s.coded[1], 0.3343802, kSixDecimalCoefficients);
+  EXPECT_NEAR(s.actual[0], 86.86147699, 5 * kSixDecimalCoefficients);
+  EXPECT_NEAR(s.actual[1], 176.67190102, 5 * kSixDecimalCoefficients);
+  EXPECT_FALSE(s.flags.on_boundary);
+  EXPECT_FALSE(s.flags.outside_design_hull);
+  // The model's maximum 82.14 is below the best observation 84.3 (a block-1 centre run), so nothing is capped.
+  EXPECT_FALSE(res->capped);
+}
+
+// Textbook optimum 2 — the paper helicopter (Box, Hunter & Hunter 2005, Table 12.5; R rsm 2.10.6 output in the
+// reference file heli_bhh2_table12_5_ccd4_blocked.txt): ave ~ block + SO(x1..x4), block 1 coefficients. A saddle, so
+// the maximum over a ball lies on its sphere, where rsm's steepest() (Hoerl ridge analysis) finds it:
+//   radius 1: x = (-0.351, 0.538, 0.312, -0.700), yhat 382.675; radius 2 (the CCD's alpha): (-0.846, 1.007, 0.745,
+//   -1.309), yhat 398.485.
+TEST(OptimizeTest, TextbookHelicopterSphereMaximumIsTheRidgePoint) {
+  std::vector<std::vector<double>> ccd;
+  for (int mask = 0; mask < 16; ++mask) {
+    ccd.push_back({mask & 1 ? 1.0 : -1.0, mask & 2 ? 1.0 : -1.0, mask & 4 ? 1.0 : -1.0, mask & 8 ? 1.0 : -1.0});
+  }
+  for (int i = 0; i < 4; ++i) {
+    for (double a : {-2.0, 2.0}) {
+      std::vector<double> x(4, 0.0);
+      x[i] = a;
+      ccd.push_back(x);
+    }
+  }
+  for (int c = 0; c < 6; ++c) ccd.push_back({0, 0, 0, 0});
+  // Intercept; x1..x4; x1x2, x1x3, x1x4, x2x3, x2x4, x3x4; x1^2..x4^2 (Design-Expert order = rsm's).
+  const std::vector<double> beta = {372.8, -0.083333333, 5.083333333, 0.25,    -6.083333333, -2.875,  -3.75,  4.375,
+                                    4.625, -1.5,         -2.125,      -2.0375, -1.6625,      -2.5375, -0.1625};
+  ResponseGoal r;
+  r.name = "ave";
+  r.model = ModelFromDesign(
+      {{"A", "", "", 11.8, 13.0}, {"R", "", "", 2.26, 2.78}, {"W", "", "", 1.0, 1.5}, {"L", "", "", 1.5, 2.5}}, ccd,
+      BuildTerms(ModelOrder::kQuadratic, 4), beta, 9.725, 14);
+  r.desirability.goal = Goal::kMaximize;
+  r.observed_min = 344;
+  r.observed_max = 397;
+  struct Case {
+    double radius;
+    std::vector<double> x;
+    double yhat;
+  };
+  constexpr double kThreeDecimals = 5e-4 + 1e-9;  // rsm prints the ridge path to 3 decimals
+  constexpr double kRidgeInterpolation = 0.01;    // rsm's radius error (4.5e-4) times the slope (~18 per unit)
+  for (const Case& c :
+       {Case{1.0, {-0.351, 0.538, 0.312, -0.700}, 382.675}, Case{2.0, {-0.846, 1.007, 0.745, -1.309}, 398.485}}) {
+    OptimizeOptions options;
+    options.region.shape = RegionShape::kSphere;
+    options.region.radius = c.radius;
+    StatusOr<OptimizationResult> res = Optimize({r}, options);
+    ASSERT_TRUE(res.ok()) << res.status().ToString();
+    const Solution& s = res->model_optima[0].solution;
+    PrintSolution(c.radius == 1.0 ? "heli ridge r=1" : "heli ridge r=2", s);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(s.coded[i], c.x[i], kThreeDecimals) << "x" << i + 1;
+    // rsm's printed point for "dist 2.0" lies at radius 1.99955 (its path is interpolated), about 18 units of yhat per
+    // unit of radius below the sphere: the exact maximum may exceed rsm's yhat by up to ~0.01, never fall below it.
+    std::printf("radius %.1f: rsm yhat %.3f, exact maximum %.4f\n", c.radius, c.yhat, s.responses[0].prediction.mean);
+    EXPECT_GE(s.responses[0].prediction.mean, c.yhat - kThreeDecimals);
+    EXPECT_NEAR(s.responses[0].prediction.mean, c.yhat, kRidgeInterpolation);
+    EXPECT_TRUE(s.flags.on_boundary);
+  }
+}
+
 bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) {
            return std::memcmp(&x, &y, sizeof(double)) == 0;
