@@ -624,7 +624,10 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
     ctx.result.suggestions.push_back(s);
   }
   int slots = count - static_cast<int>(ctx.result.suggestions.size());
-  if (!planned.empty() && !estimable) return ctx.result;  // finish the design before anything else
+  if (!planned.empty() && !estimable) {  // finish the design before anything else
+    ctx.result.adequacy_note = "Design runs are pending and the quadratic is not estimable yet.";
+    return ctx.result;
+  }
 
   const std::vector<Term> quadratic = BuildTerms(ModelOrder::kQuadratic, static_cast<int>(k));
   if (!estimable) {

@@ -1,6 +1,15 @@
 // The field simulator: plays tea-picking seasons against the ground truths of core/ground_truth.h with binomial trials
 // (100 attempts) plus run-to-run noise, for the strategies paper, paper_capped, fieldtune and random, and prints the
 // median and 90th percentile of the simple regret after 17, 20, 25 and 30 trials as a Markdown table.
+// Strategies (3 factors, the seed's coding; the region and the engineering limits are the coded cube):
+//   paper        the 17-run Box–Behnken (5 centre runs), the full quadratic's own maximum over the cube
+//                (core/optimize.h), then confirmation runs there; the answer stays the 17-run one at every budget.
+//   paper_capped the same with Design-Expert's default desirability limits (the observed range), so the answer is
+//                the best-ranked point predicting above the best observed run.
+//   fieldtune    Suggest(state, 1) one trial at a time from the start (the design's runs come first as `planned`);
+//                the answer at a budget is Suggest's recommended setting for the trials so far.
+//   random       uniform settings in the cube; the answer is the setting of the best observed trial.
+// Trial i of a season draws its noise from (seed, truth, i) only, so the strategies share it (common random numbers).
 // Usage: field_sim [--seeds N] [--first-seed S] [--check]
 //   --check exits 1 unless the criteria hold (fieldtune at 25 vs paper at 20, fieldtune vs random).
 #include <algorithm>

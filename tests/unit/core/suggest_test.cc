@@ -30,6 +30,8 @@ constexpr double kTQuantileTolerance = 1e-8;
 // The seed README's predicted value at the paper's optimum under the design's own coding, printed to 2 decimals.
 constexpr double kPaperOptimumPredicted = 75.08;
 constexpr double kPrintedTwoDecimals = 0.005;
+// Sign flips change rounding in the last bits of the fits and searches.
+constexpr double kSignTolerance = 1e-6;
 
 double Distance(const std::vector<double>& a, const std::vector<double>& b) {
   double s = 0;
@@ -282,6 +284,27 @@ TEST(Suggest, RelocatesAlongTheRidgeWhenTheEngineeringLimitsAllow) {
     EXPECT_GT(g.predicted, r->recommended_predicted) << "the ridge step promises more than the cube's optimum";
   }
   EXPECT_GE(relocations, 1);
+}
+
+TEST(Suggest, MinimisingTheNegatedResponseGivesTheSameSettings) {
+  // Identity: minimising -y is maximising y, so settings, reasons and EI agree and predictions change sign.
+  const StudyState up = RisingState();
+  StudyState down = up;
+  down.goal = Goal::kMinimize;
+  for (StudyTrial& t : down.trials) t.y = -t.y;
+  StatusOr<SuggestResult> a = Suggest(up, 4);
+  StatusOr<SuggestResult> b = Suggest(down, 4);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->suggestions.size(), b->suggestions.size());
+  for (size_t i = 0; i < a->suggestions.size(); ++i) {
+    const Suggestion& u = a->suggestions[i];
+    const Suggestion& d = b->suggestions[i];
+    EXPECT_EQ(u.reason, d.reason);
+    for (size_t j = 0; j < u.coded.size(); ++j) EXPECT_NEAR(u.coded[j], d.coded[j], kSignTolerance);
+    EXPECT_NEAR(u.predicted, -d.predicted, kSignTolerance);
+    EXPECT_NEAR(u.expected_improvement, d.expected_improvement, kSignTolerance);
+  }
+  EXPECT_NEAR(a->recommended_predicted, -b->recommended_predicted, kSignTolerance);
 }
 
 TEST(Suggest, RejectsBadInput) {
