@@ -90,7 +90,7 @@ void WriteProblem(httplib::Response& res, const Problem& problem) {
 
 Outcome ReplyJson(Context& ctx, int status, const nlohmann::json& body) {
   ctx.res.status = status;
-  ctx.res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), "application/json");
+  ctx.res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), kJsonContentType);
   return std::nullopt;
 }
 

@@ -20,6 +20,9 @@
 namespace fieldtune {
 
 inline constexpr const char* kApiPrefix = "/api/v1";
+// With the charset parameter cpp-httplib 0.11 does not compress the body: it would use brotli at quality 11 for
+// any client that accepts br (milliseconds per model document, seconds for a large one).
+inline constexpr const char* kJsonContentType = "application/json; charset=utf-8";
 
 struct App {
   Store* store = nullptr;

@@ -104,7 +104,7 @@ Outcome HandleGetModel(Context& ctx) {
     ctx.res.status = 304;
     return std::nullopt;
   }
-  ctx.res.set_content(m->Body(), "application/json");
+  ctx.res.set_content(m->Body(), kJsonContentType);
   return std::nullopt;
 }
 

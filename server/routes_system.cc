@@ -9,7 +9,7 @@
 namespace fieldtune {
 
 Outcome HandleHealth(Context& ctx) {
-  ctx.res.set_content(std::string("{\"status\":\"ok\",\"version\":\"") + Version() + "\"}", "application/json");
+  ctx.res.set_content(std::string("{\"status\":\"ok\",\"version\":\"") + Version() + "\"}", kJsonContentType);
   return std::nullopt;
 }
 
