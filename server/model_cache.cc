@@ -48,13 +48,34 @@ Dataset BuildDataset(const Study& study, const std::map<std::int64_t, Trial>& tr
   return data;
 }
 
+void ModelCache::ApplyTrial(Live& live, const Trial& t) {
+  auto old = live.trials.find(t.id);
+  if (old != live.trials.end()) live.active_trials -= old->second.excluded ? 0 : 1;
+  live.active_trials += t.excluded ? 0 : 1;
+  auto [it, inserted] = live.trials.insert_or_assign(t.id, t);
+  live.version = std::max(live.version, t.cursor);
+  if (!inserted || t.version != 1 || live.datasets_stale) {
+    live.datasets_stale = true;
+    return;
+  }
+  if (t.excluded || t.data.settings.size() != live.study.factors.size()) return;
+  for (const auto& [key, value] : t.data.responses) {
+    auto d = live.datasets.find(key);
+    if (d == live.datasets.end()) continue;
+    Observation obs;
+    obs.coded = ToCoded(live.study.factors, t.data.settings);
+    obs.y = value.value;
+    obs.run = static_cast<int>(t.id);
+    d->second.runs.push_back(std::move(obs));
+  }
+}
+
 void ModelCache::Load(const Study& study, const std::vector<Trial>& trials) {
   Live& live = live_[study.id];
   live.study = study;
-  for (const Trial& t : trials) {
-    live.trials[t.id] = t;
-    live.version = std::max(live.version, t.cursor);
-  }
+  live.shared_study = std::make_shared<const Study>(study);
+  live.datasets_stale = true;
+  for (const Trial& t : trials) ApplyTrial(live, t);
   Publish(live);
 }
 
@@ -62,11 +83,12 @@ void ModelCache::Apply(const std::vector<Change>& changes) {
   std::map<std::int64_t, bool> touched;
   for (const Change& c : changes) {
     Live& live = live_[c.study_id];
-    if (c.study) live.study = *c.study;
-    for (const Trial& t : c.trials) {
-      live.trials[t.id] = t;
-      live.version = std::max(live.version, t.cursor);
+    if (c.study) {
+      live.study = *c.study;
+      live.shared_study = std::make_shared<const Study>(*c.study);
+      live.datasets_stale = true;
     }
+    for (const Trial& t : c.trials) ApplyTrial(live, t);
     touched[c.study_id] = true;
   }
   for (const auto& [id, unused] : touched) Publish(live_[id]);
@@ -77,15 +99,20 @@ void ModelCache::Publish(Live& live) {
   auto snapshot = std::make_shared<ModelSnapshot>();
   snapshot->study_id = live.study.id;
   snapshot->version = live.version;
-  snapshot->study = std::make_shared<const Study>(live.study);
-  for (const auto& [id, t] : live.trials) snapshot->active_trials += t.excluded ? 0 : 1;
+  snapshot->study = live.shared_study;
+  if (live.datasets_stale) {
+    live.datasets.clear();
+    for (const ResponseDef& r : live.study.responses) live.datasets[r.key] = BuildDataset(live.study, live.trials, r.key);
+    live.datasets_stale = false;
+  }
+  snapshot->active_trials = live.active_trials;
   AnalysisOptions options;
   StatusOr<ModelOrder> order = ParseModelOrder(live.study.model_order);
   if (order.ok()) options.model.order = *order;
   for (const ResponseDef& r : live.study.responses) {
     ResponseModel m;
     m.key = r.key;
-    Dataset data = BuildDataset(live.study, live.trials, r.key);
+    const Dataset& data = live.datasets[r.key];
     StatusOr<Analysis> analysis = data.runs.empty() ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
                                                     : Analyze(data, options);
     m.study_id = live.study.id;

@@ -70,9 +70,17 @@ class ModelCache {
  private:
   struct Live {
     Study study;
+    std::shared_ptr<const Study> shared_study;  // the same, shared by the snapshots until the study changes
     std::map<std::int64_t, Trial> trials;
     std::int64_t version = 0;
+    int active_trials = 0;
+    // Per response key, the dataset of the active trials, kept up to date by appending new trials (O(1) each);
+    // rebuilt (O(n)) only after a correction, exclusion or inclusion, or a study change.
+    std::map<std::string, Dataset> datasets;
+    bool datasets_stale = true;
   };
+  // Applies one trial's new state to `live`, appending it to the datasets when it is a new active trial.
+  static void ApplyTrial(Live& live, const Trial& trial);
   void Publish(Live& live);  // refit and swap in a new snapshot
 
   Metrics* metrics_;

@@ -434,28 +434,34 @@ void Store::WriterLoop() {
 
 void Store::PublishLoop() {
   for (;;) {
-    Committed c;
+    // Every batch committed meanwhile is published together: one refit per study for all of them.
+    std::deque<Committed> ready;
     {
       std::unique_lock<std::mutex> lock(publish_mu_);
       publish_cv_.wait(lock, [&] { return publish_stopping_ || !published_.empty(); });
       if (published_.empty()) return;  // stopping and drained
-      c = std::move(published_.front());
-      published_.pop_front();
+      ready.swap(published_);
     }
     CommitListener listener;
     {
       std::lock_guard<std::mutex> lock(queue_mu_);
       listener = listener_;
     }
-    if (listener && !c.changes.empty()) listener(c.changes);
+    std::vector<Change> changes;
+    for (Committed& c : ready) {
+      for (Change& change : c.changes) changes.push_back(std::move(change));
+    }
+    if (listener && !changes.empty()) listener(changes);
     std::uint64_t trials = 0;
-    for (const Change& change : c.changes) trials += change.trials.size();
+    for (const Change& change : changes) trials += change.trials.size();
     {
       std::lock_guard<std::mutex> lock(queue_mu_);
-      stats_.commits += c.committed ? 1 : 0;
-      stats_.writes += c.ok_ops;
       stats_.trials_written += trials;
-      for (WriteOp* op : c.batch) op->done = true;
+      for (const Committed& c : ready) {
+        stats_.commits += c.committed ? 1 : 0;
+        stats_.writes += c.ok_ops;
+        for (WriteOp* op : c.batch) op->done = true;
+      }
     }
     done_cv_.notify_all();
   }
