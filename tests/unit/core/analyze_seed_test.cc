@@ -139,9 +139,17 @@ TEST(AnalyzeSeedTest, FitSummaryFlagsTheBoxBehnkenCubicAsAliased) {
   double sum = 0;
   for (int i = 1; i <= 3; ++i) sum += a.fit_summary[i].seq_ss;
   ExpectPrintsAs("sum of sequential SS", sum, 2698.45, 2);
+  // The aliased cubic fits every distinct setting of the BBD, so what it adds over the quadratic is exactly the
+  // published lack of fit: 216.75 on 3 df, F 2.05, p 0.2492.
+  ExpectPrintsAs("cubic sequential SS", cubic.seq_ss, 216.75, 2);
+  EXPECT_EQ(cubic.seq_df, 3);
+  ExpectPrintsAs("cubic sequential F", cubic.seq_f, 2.05, 2);
+  ExpectPrintsAs("cubic sequential p", cubic.seq_p, 0.2492, 4);
   int suggested = 0;
   for (const FitSummaryRow& r : a.fit_summary) suggested += r.suggested ? 1 : 0;
   EXPECT_EQ(suggested, 1);
+  // Rule: the highest non-aliased order with sequential p < 0.05 -> the quadratic here.
+  EXPECT_TRUE(quadratic.suggested) << "quadratic sequential p " << quadratic.seq_p;
 }
 
 TEST(AnalyzeSeedTest, FittedModelCarriesTheCodedModel) {
