@@ -163,6 +163,29 @@ TEST(FitStateTest, FullAnalysisOnDemandFromTheLiveState) {
   EXPECT_EQ(live->canonical.nature, full->canonical.nature);
 }
 
+TEST(FitStateTest, ShiftingTheResponseByAMillionChangesOnlyTheIntercept) {
+  // Identity: y + c changes the intercept by c and nothing else. The factor never forms y'y - b'X'y, so the
+  // residual SS keeps its digits (normal equations would lose about 8 of them here).
+  constexpr double kShift = 1e6;
+  constexpr double kShiftTolerance = 1e-7;
+  Dataset shifted = Seed();
+  for (Observation& o : shifted.runs) o.y += kShift;
+  StatusOr<FitState> a = BuildIncrementally(Seed(), BuildTerms(ModelOrder::kQuadratic, 3));
+  StatusOr<FitState> b = BuildIncrementally(shifted, BuildTerms(ModelOrder::kQuadratic, 3));
+  ASSERT_TRUE(a.ok() && b.ok());
+  StatusOr<Analysis> fa = RefitModel(*a, AllTerms(*a));
+  StatusOr<Analysis> fb = RefitModel(*b, AllTerms(*b));
+  ASSERT_TRUE(fa.ok() && fb.ok());
+  ExpectClose("SSE", testing_util::FindRow(*fb, "residual")->ss, testing_util::FindRow(*fa, "residual")->ss,
+              kShiftTolerance);
+  ExpectClose("pure error", b->PureErrorSs(), a->PureErrorSs(), kShiftTolerance);
+  ExpectClose("intercept", fb->coefficients[0].estimate - kShift, fa->coefficients[0].estimate, kShiftTolerance);
+  for (size_t i = 1; i < fa->coefficients.size(); ++i) {
+    ExpectClose(fa->coefficients[i].term, fb->coefficients[i].estimate, fa->coefficients[i].estimate,
+                kShiftTolerance);
+  }
+}
+
 TEST(FitStateTest, RejectsBadTrialsAndLeavesTheStateUnchanged) {
   StatusOr<FitState> s = FitState::Create(2, BuildTerms(ModelOrder::kLinear, 2), 1);
   ASSERT_TRUE(s.ok());
