@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core/analysis.h"
+#include "tests/unit/core/analysis_test_util.h"
 #include "tests/unit/core/seed_bbd_fixture.h"
 
 namespace fieldtune {
@@ -314,6 +316,35 @@ TEST(OptimizeTest, TextbookHelicopterSphereMaximumIsTheRidgePoint) {
     EXPECT_NEAR(s.responses[0].prediction.mean, c.yhat, kRidgeInterpolation);
     EXPECT_TRUE(s.flags.on_boundary);
   }
+}
+
+// End to end: Analyze() on the paper's Table 2 with omega's centre written as the exact midpoint 3.005
+// (tests/data/tea_bbd_midpoint.csv, coded exactly 0) fills Analysis.fitted; its own maximum is the same 88.7 % corner.
+TEST(OptimizeTest, AnalyzedSeedModelMaximumIsTheUnvisitedCorner) {
+  const testing_util::Table table = testing_util::ReadFixture("tea_bbd_midpoint.csv");
+  const Dataset data = testing_util::MakeDataset(table, testing::SeedFactors(), {"omega", "theta", "lM"}, "success");
+  StatusOr<Analysis> analysis = Analyze(data, AnalysisOptions{});
+  ASSERT_TRUE(analysis.ok()) << analysis.status().ToString();
+  ResponseGoal r;
+  r.name = "success";
+  r.model = analysis->fitted;
+  r.desirability.goal = Goal::kMaximize;
+  r.observed_min = 30;
+  r.observed_max = 74;
+  StatusOr<OptimizationResult> res = Optimize({r}, OptimizeOptions{});
+  ASSERT_TRUE(res.ok()) << res.status().ToString();
+  const Solution& s = res->model_optima[0].solution;
+  PrintSolution("analyzed seed maximum", s);
+  EXPECT_NEAR(s.responses[0].prediction.mean, 88.7, kOneDecimal);
+  EXPECT_NEAR(s.coded[0], 1.0, kLocationTolerance);
+  EXPECT_NEAR(s.coded[1], -1.0, kLocationTolerance);
+  EXPECT_NEAR(s.coded[2], -1.0, kLocationTolerance);
+  EXPECT_NEAR(s.responses[0].prediction.leverage, 1.3625, 1e-9);
+  EXPECT_NEAR(analysis->fitted.max_design_leverage, 0.75, 1e-9);
+  EXPECT_TRUE(s.flags.unvisited_corner);
+  EXPECT_TRUE(s.flags.outside_design_hull);
+  EXPECT_TRUE(s.flags.on_boundary);
+  EXPECT_TRUE(res->capped);
 }
 
 bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
