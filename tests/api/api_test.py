@@ -416,6 +416,32 @@ class StaticFilesTest(unittest.TestCase):
             server.stop()
 
 
+class ShutdownTest(unittest.TestCase):
+    """SIGTERM with an open event stream and an idle keep-alive connection: a clean exit (code 0), promptly."""
+
+    SHUTDOWN_BUDGET_S = 10
+
+    def test_graceful_shutdown(self):
+        server = Server(ARGS.binary).start()
+        study = create_seed(server)
+        stream = http.client.HTTPConnection("127.0.0.1", server.port, timeout=20)
+        stream.request("GET", f"/api/v1/studies/{study['id']}/events",
+                       headers={"Authorization": "Bearer " + TOKENS["read"]})
+        resp = stream.getresponse()
+        self.assertEqual(resp.status, 200)
+        idle = http.client.HTTPConnection("127.0.0.1", server.port, timeout=20)
+        idle.request("GET", "/api/v1/health")
+        idle.getresponse().read()
+        start = time.time()
+        code = server.stop()
+        elapsed = time.time() - start
+        print(f"  shutdown: exit code {code}, {elapsed:.2f} s (budget {self.SHUTDOWN_BUDGET_S} s)")
+        self.assertEqual(code, 0)
+        self.assertLess(elapsed, self.SHUTDOWN_BUDGET_S)
+        stream.close()
+        idle.close()
+
+
 class ErrorTest(unittest.TestCase):
     """Every error case: its own status and problem type, a JSON pointer where a field is at fault, and nothing
     changed (trial list and model version the same afterwards)."""
