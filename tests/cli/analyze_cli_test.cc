@@ -212,6 +212,10 @@ TEST_F(AnalyzeCliTest, TextReportIsTheDefault) {
   }
   // The model row as the paper prints it: SS 2698.45, 9 df, MS 299.83, F 5.87, p 0.0146.
   EXPECT_NE(r.out.find("2698.45   9       299.83     5.87   0.0146  significant"), std::string::npos) << r.out;
+  // Lack of fit as the paper prints it: SS 216.75, 3 df, MS 72.25, F 2.05, p 0.2492.
+  EXPECT_NE(r.out.find("Lack of Fit          216.75   3        72.25     2.05   0.2492  not significant"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST_F(AnalyzeCliTest, ColumnMappingBomAndCrlf) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
 
 namespace fieldtune {
@@ -107,6 +108,33 @@ TEST(CsvReaderTest, ParseFiniteNumberRejectsNonFiniteAndTrailingText) {
   for (const char* bad : {"", " ", "nan", "inf", "-Infinity", "1e999", "3.0x", "1,5", "+-2", "0x10"}) {
     EXPECT_FALSE(ParseFiniteNumber(bad, &v)) << "'" << bad << "' must not parse";
   }
+}
+
+TEST(CsvReaderTest, RandomInputEitherParsesConsistentlyOrFailsCleanly) {
+  // Invariants of any successful parse: every row has as many fields as the header, lines strictly increase.
+  constexpr int kInputs = 3000;
+  constexpr int kMaxLength = 40;
+  const std::string alphabet = ",\"\n\r#a1 \xEF";
+  std::mt19937 rng(20261214);  // fixed seed: the same inputs every run
+  int parsed = 0;
+  for (int i = 0; i < kInputs; ++i) {
+    std::string text;
+    const int length = static_cast<int>(rng() % kMaxLength);
+    for (int c = 0; c < length; ++c) text += alphabet[rng() % alphabet.size()];
+    StatusOr<CsvTable> t = ParseCsv(text);
+    if (!t.ok()) {
+      EXPECT_FALSE(t.status().message().empty());
+      EXPECT_EQ(t.status().message().find('\n'), std::string::npos) << "one-line errors";
+      continue;
+    }
+    ++parsed;
+    ASSERT_EQ(t->rows.size(), t->lines.size());
+    for (size_t r = 0; r < t->rows.size(); ++r) {
+      EXPECT_EQ(t->rows[r].size(), t->header.size()) << "input: " << text;
+      if (r > 0) EXPECT_GT(t->lines[r], t->lines[r - 1]) << "input: " << text;
+    }
+  }
+  EXPECT_GT(parsed, 0) << "some random inputs are valid CSV";
 }
 
 }  // namespace
