@@ -374,7 +374,7 @@ Status Store::Submit(std::function<Status(Tx&)> fn) {
   if (stopping_) return UnavailableError("the server is shutting down");
   queue_.push_back(&op);
   queue_cv_.notify_one();
-  done_cv_.wait(lock, [&] { return op.done; });
+  op.done_cv.wait(lock, [&] { return op.done; });
   return op.result;
 }
 
@@ -460,10 +460,12 @@ void Store::PublishLoop() {
       for (const Committed& c : ready) {
         stats_.commits += c.committed ? 1 : 0;
         stats_.writes += c.ok_ops;
-        for (WriteOp* op : c.batch) op->done = true;
+        for (WriteOp* op : c.batch) {
+          op->done = true;
+          op->done_cv.notify_one();  // under the lock: the op lives on its caller's stack until it sees done
+        }
       }
     }
-    done_cv_.notify_all();
   }
 }
 

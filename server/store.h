@@ -182,6 +182,7 @@ class Store {
     std::function<Status(Tx&)> fn;
     Status result;
     bool done = false;
+    std::condition_variable done_cv;  // its caller waits here (only the callers of a finished batch wake)
   };
   class ReadLease;
 
@@ -199,7 +200,6 @@ class Store {
 
   std::mutex queue_mu_;
   std::condition_variable queue_cv_;   // the writer waits for work
-  std::condition_variable done_cv_;    // callers wait for their op
   std::deque<WriteOp*> queue_;
   bool stopping_ = false;
   StoreStats stats_;
