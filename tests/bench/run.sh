@@ -44,3 +44,6 @@ for name, what in (("BM_AnalyzeFromScratch/0", "fit + ANOVA + fit statistics"),
         print(f"full analysis n=100k k=8, {what}, {kind}: ours {t:.3f} s / statsmodels {float(sm[smkey]):.3f} s"
               f" = {ratio:.3f}  (budget < 0.2: {'ok' if ratio < 0.2 else 'OVER'})")
 PY
+
+echo "== load_bench (wrk against the real fieldtune serve; baseline: one-row-per-transaction durable SQLite inserts)"
+bash "$here/load_bench.sh" "$build_dir/server/fieldtune"
