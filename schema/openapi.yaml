@@ -424,8 +424,16 @@ paths:
     get:
       tags: [model]
       operationId: getOptimum
-      summary: Each response model's own optimum over the coded cube, with SE, CI, PI and flags. Role read.
-      description: First version (grid over the cube plus the design points); the optimisation issue refines it.
+      summary: Each response model's own optimum and the overall desirability over the region, with SE, CI, PI and flags. Role read.
+      description: >-
+        NLopt SLSQP multi-start from the design points and a fixed Halton set (deterministic). Goals, limits, weights
+        and importance come from the study's responses; unset limits default to the observed range (Design-Expert),
+        and `desirability.capped` says when such a limit caps a goal below what its model reaches.
+      parameters:
+        - name: region
+          in: query
+          description: The coded cube, or the sphere through the farthest planned run (a CCD's alpha).
+          schema: {type: string, enum: [cube, sphere], default: cube}
       responses:
         '200':
           description: The optima.
@@ -433,17 +441,26 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [study_id, version, model_optima, not_estimable]
+                required: [study_id, version, model_optima, desirability, not_estimable]
                 properties:
                   study_id: {type: integer}
                   version: {type: integer}
                   method: {type: string}
+                  region:
+                    type: object
+                    properties:
+                      shape: {type: string, enum: [cube, sphere]}
+                      radius: {type: number}
                   model_optima:
                     type: array
                     items: {$ref: '#/components/schemas/Prediction'}
+                  desirability: {$ref: '#/components/schemas/Desirability'}
+                  starts: {type: integer}
+                  failed_starts: {type: integer}
                   not_estimable:
                     type: array
                     items: {type: string}
+        '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
   /studies/{id}/suggestions:
@@ -452,7 +469,10 @@ paths:
     get:
       tags: [model]
       operationId: getSuggestions
-      summary: What to run next - pending planned runs in run order, then confirmation runs at the optimum. Role read.
+      summary: What to run next (core Suggest) - planned, confirm, augment, explore or relocate, each with its prediction and a short explanation. Role read.
+      description: >-
+        Deterministic for the same study state; never duplicates a pending run; works on the first response whose
+        goal is maximize or minimize (else the first response).
       parameters:
         - name: count
           in: query
@@ -464,24 +484,31 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [study_id, version, suggestions]
+                required: [study_id, version, response, suggestions, model, quadratic_adequate]
                 properties:
                   study_id: {type: integer}
                   version: {type: integer}
+                  response: {type: string}
+                  model: {type: string, enum: [none, quadratic, local_gp]}
+                  quadratic_adequate: {type: boolean}
+                  adequacy_note: {type: string}
+                  recommended:
+                    type: [object, 'null']
+                    properties:
+                      settings: {$ref: '#/components/schemas/CodedActualSettings'}
+                      predicted: {type: [number, 'null']}
+                      on_boundary: {type: boolean}
+                  confirmation:
+                    type: [object, 'null']
+                    properties:
+                      m: {type: integer}
+                      mean: {type: [number, 'null']}
+                      predicted: {type: [number, 'null']}
+                      pi: {type: array, items: {type: [number, 'null']}}
+                      inside: {type: boolean}
                   suggestions:
                     type: array
-                    items:
-                      type: object
-                      required: [reason, settings, explanation]
-                      properties:
-                        reason: {type: string, enum: [planned, confirm, augment, explore, relocate]}
-                        run_id: {type: integer}
-                        settings: {$ref: '#/components/schemas/Settings'}
-                        predicted: {type: [number, 'null']}
-                        pi:
-                          type: array
-                          items: {type: [number, 'null']}
-                        explanation: {type: string}
+                    items: {$ref: '#/components/schemas/Suggestion'}
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
@@ -847,8 +874,62 @@ components:
         pi: {type: array, items: {type: [number, 'null']}}
         m: {type: integer}
         leverage: {type: [number, 'null']}
-        flags:
-          type: object
-          properties:
-            on_boundary: {type: boolean}
-            outside_design_hull: {type: boolean}
+        desirability: {type: [number, 'null']}
+        flags: {$ref: '#/components/schemas/SolutionFlags'}
+    CodedActualSettings:
+      type: object
+      properties:
+        coded: {$ref: '#/components/schemas/Settings'}
+        actual: {$ref: '#/components/schemas/Settings'}
+    SolutionFlags:
+      type: object
+      properties:
+        on_boundary: {type: boolean}
+        outside_design_hull: {type: boolean}
+        unvisited_corner: {type: boolean}
+        desirability_capped: {type: boolean}
+    Desirability:
+      type: object
+      required: [solutions, capped]
+      properties:
+        solutions:
+          type: array
+          items:
+            type: object
+            properties:
+              settings: {$ref: '#/components/schemas/CodedActualSettings'}
+              desirability: {type: [number, 'null']}
+              leverage: {type: [number, 'null']}
+              responses:
+                type: array
+                items: {$ref: '#/components/schemas/Prediction'}
+              flags: {$ref: '#/components/schemas/SolutionFlags'}
+        capped: {type: boolean}
+        capped_responses: {type: array, items: {type: string}}
+        goals:
+          type: array
+          items:
+            type: object
+            properties:
+              response: {type: string}
+              goal: {type: string, enum: [none, maximize, minimize, target, in_range]}
+              lower: {type: [number, 'null']}
+              upper: {type: [number, 'null']}
+              target: {type: [number, 'null']}
+              weight: {type: [number, 'null']}
+              weight_upper: {type: [number, 'null']}
+              importance: {type: integer}
+    Suggestion:
+      type: object
+      required: [reason, settings, predicted, se, ci, pi, explanation]
+      properties:
+        reason: {type: string, enum: [planned, confirm, augment, explore, relocate]}
+        run_id: {type: integer}
+        run_order: {type: integer}
+        settings: {$ref: '#/components/schemas/CodedActualSettings'}
+        predicted: {type: [number, 'null']}
+        se: {type: [number, 'null']}
+        ci: {type: array, items: {type: [number, 'null']}}
+        pi: {type: array, items: {type: [number, 'null']}}
+        expected_improvement: {type: [number, 'null']}
+        explanation: {type: string}

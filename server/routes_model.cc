@@ -1,19 +1,22 @@
 // GET /studies/{id}/model, /optimum, /suggestions, POST /predict, GET /events (server-sent events).
-// Optimum and suggestions are first versions answered from the live model (the optimisation issue replaces them):
-// the optimum is the best prediction over a grid of the coded region plus the design points; suggestions are the
-// pending planned runs in run order, then confirmation runs at that optimum.
+// Optimum, suggestions and predictions are answered from the live model snapshot by the core (Optimize, Suggest,
+// Predict) and encoded by server/optimum_json (the same fields as `fieldtune analyze`).
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
+#include "core/suggest.h"
 #include "server/analysis_json.h"
 #include "server/json_request.h"
+#include "server/optimum_json.h"
 #include "server/routes.h"
 #include "server/routes_json.h"
+#include "server/study_state.h"
 
 namespace fieldtune {
 namespace {
 
-constexpr double kBoundaryTolerance = 1e-6;
 constexpr auto kSseKeepAlive = std::chrono::seconds(15);
 
 Outcome LoadSnapshot(Context& ctx, std::shared_ptr<const ModelSnapshot>* out) {
@@ -23,64 +26,24 @@ Outcome LoadSnapshot(Context& ctx, std::shared_ptr<const ModelSnapshot>* out) {
   return std::nullopt;
 }
 
-nlohmann::json PredictionJson(const Study& study, const ResponseModel& m, const std::vector<double>& coded, int mruns,
-                              double confidence) {
-  const FittedModel& fm = m.analysis->fitted;
-  Prediction p = Predict(fm, coded, mruns, confidence);
-  nlohmann::json settings = nlohmann::json::object(), coded_json = nlohmann::json::object();
-  bool on_boundary = false;
-  for (std::size_t j = 0; j < study.factors.size(); ++j) {
-    settings[study.factors[j].key] = study.factors[j].ToNatural(coded[j]);
-    coded_json[study.factors[j].key] = coded[j];
-    on_boundary = on_boundary || std::abs(std::abs(coded[j]) - 1.0) < kBoundaryTolerance;
-  }
-  return {{"response", m.key},
-          {"settings", {{"coded", coded_json}, {"actual", settings}}},
-          {"predicted", JsonNumber(p.mean)},
-          {"se", JsonNumber(p.se_mean)},
-          {"ci", {JsonNumber(p.ci_low), JsonNumber(p.ci_high)}},
-          {"pi", {JsonNumber(p.pi_low), JsonNumber(p.pi_high)}},
-          {"m", p.m},
-          {"leverage", JsonNumber(p.leverage)},
-          {"flags",
-           {{"on_boundary", on_boundary}, {"outside_design_hull", p.leverage > fm.max_design_leverage + 1e-9}}}};
-}
-
-// The best coded point for `m` (maximum unless the goal is minimize) over a grid of the cube and the design points.
-std::vector<double> BestPoint(const Study& study, const ResponseModel& m, const std::string& goal) {
-  const int k = static_cast<int>(study.factors.size());
-  const int levels = k <= 3 ? 21 : k == 4 ? 11 : k <= 6 ? 5 : 3;
-  std::vector<std::vector<double>> candidates = m.analysis->fitted.design_points;
-  std::vector<int> index(k, 0);
-  long total = 1;
-  for (int j = 0; j < k; ++j) total *= levels;
-  for (long n = 0; n < total; ++n) {
-    long rest = n;
-    std::vector<double> x(k);
-    for (int j = 0; j < k; ++j) {
-      x[j] = -1.0 + 2.0 * static_cast<double>(rest % levels) / (levels - 1);
-      rest /= levels;
+// The region searched (?region=cube|sphere): the sphere's radius is the largest coded distance of a planned run from
+// the centre (the CCD's alpha; sqrt(2) for a Box-Behnken design).
+std::optional<Problem> ParseRegion(Context& ctx, const Study& study, Region* region) {
+  if (!ctx.req.has_param("region")) return std::nullopt;
+  StatusOr<RegionShape> shape = ParseRegionShape(ctx.req.get_param_value("region"));
+  if (!shape.ok()) return Problem{ProblemKind::kInvalidParameter, "region must be cube or sphere", "", nullptr};
+  region->shape = *shape;
+  if (*shape == RegionShape::kSphere) {
+    double radius = 0;
+    for (const PlannedRun& r : study.runs) {
+      if (r.settings.size() != study.factors.size()) continue;
+      double d2 = 0;
+      for (double c : ToCoded(study.factors, r.settings)) d2 += c * c;
+      radius = std::max(radius, std::sqrt(d2));
     }
-    candidates.push_back(std::move(x));
+    region->radius = radius > 0 ? radius : 1.0;
   }
-  double sign = goal == "minimize" ? -1.0 : 1.0;
-  std::vector<double> best;
-  double best_value = -INFINITY;
-  for (const auto& x : candidates) {
-    double v = sign * Predict(m.analysis->fitted, x).mean;
-    if (v > best_value) {
-      best_value = v;
-      best = x;
-    }
-  }
-  return best;
-}
-
-const ResponseDef* Definition(const Study& study, const std::string& key) {
-  for (const ResponseDef& r : study.responses) {
-    if (r.key == key) return &r;
-  }
-  return nullptr;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -111,24 +74,27 @@ Outcome HandleGetModel(Context& ctx) {
 Outcome HandleOptimum(Context& ctx) {
   std::shared_ptr<const ModelSnapshot> snapshot;
   if (auto p = LoadSnapshot(ctx, &snapshot)) return p;
-  nlohmann::json optima = nlohmann::json::array(), missing = nlohmann::json::array();
-  for (const ResponseModel& m : snapshot->responses) {
-    const ResponseDef* def = Definition(*snapshot->study, m.key);
-    if (!m.estimable) {
-      missing.push_back(m.key);
-      continue;
-    }
-    std::string goal = def ? def->goal : "maximize";
-    nlohmann::json o = PredictionJson(*snapshot->study, m, BestPoint(*snapshot->study, m, goal), 1, 0.95);
-    o["goal"] = goal == "minimize" ? "minimize" : "maximize";
-    optima.push_back(std::move(o));
+  OptimumRequest request;
+  if (auto p = ParseRegion(ctx, *snapshot->study, &request.region)) return p;
+  std::vector<std::string> missing;
+  StatusOr<std::vector<OptimumResponse>> responses = OptimumResponses(*snapshot, &missing);
+  if (!responses.ok()) return ProblemFromStatus(responses.status());
+  nlohmann::json body = {{"model_optima", nlohmann::json::array()},
+                         {"desirability",
+                          {{"solutions", nlohmann::json::array()},
+                           {"capped", false},
+                           {"capped_responses", nlohmann::json::array()},
+                           {"goals", nlohmann::json::array()}}}};
+  if (!responses->empty()) {
+    StatusOr<nlohmann::json> optimum = OptimumJson(*responses, request);
+    if (!optimum.ok()) return ProblemFromStatus(optimum.status());
+    body = std::move(optimum).value();
   }
-  return ReplyJson(ctx, 200,
-                   {{"study_id", snapshot->study_id},
-                    {"version", snapshot->version},
-                    {"method", "grid over the coded cube and the design points"},
-                    {"model_optima", optima},
-                    {"not_estimable", missing}});
+  body["study_id"] = snapshot->study_id;
+  body["version"] = snapshot->version;
+  body["method"] = "NLopt SLSQP multi-start from the design points and a fixed Halton set";
+  body["not_estimable"] = missing;
+  return ReplyJson(ctx, 200, body);
 }
 
 Outcome HandleSuggestions(Context& ctx) {
@@ -143,33 +109,33 @@ Outcome HandleSuggestions(Context& ctx) {
       return Problem{ProblemKind::kInvalidParameter, "count must be an integer from 1 to 100", "", nullptr};
     }
   }
+  const Study& study = *snapshot->study;
+  const ResponseDef* response = SuggestResponse(study);
+  if (!response) return Problem{ProblemKind::kInvalidParameter, "this study has no response", "", nullptr};
   StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListRuns(snapshot->study_id);
   if (!runs.ok()) return ProblemFromStatus(runs.status());
-  const Study& study = *snapshot->study;
+  std::int64_t cursor = 0;
+  StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(snapshot->study_id, 0, &cursor);
+  if (!trials.ok()) return ProblemFromStatus(trials.status());
+  StatusOr<SuggestResult> result =
+      Suggest(SuggestState(*snapshot, *response, *runs, *trials), static_cast<int>(count));
+  if (!result.ok()) return ProblemFromStatus(result.status());
   nlohmann::json out = nlohmann::json::array();
-  for (const PlannedRun& r : *runs) {
-    if (static_cast<std::int64_t>(out.size()) >= count) break;
-    if (r.status != "pending") continue;
-    nlohmann::json s = RunJson(study, r);
-    out.push_back({{"reason", "planned"},
-                   {"run_id", r.id},
-                   {"settings", s["settings"]},
-                   {"explanation", "planned run " + std::to_string(r.run_order) + " of the design is not done yet"}});
-  }
-  if (static_cast<std::int64_t>(out.size()) < count && !snapshot->responses.empty() &&
-      snapshot->responses[0].estimable) {
-    const ResponseModel& m = snapshot->responses[0];
-    const ResponseDef* def = Definition(study, m.key);
-    nlohmann::json p = PredictionJson(study, m, BestPoint(study, m, def ? def->goal : "maximize"), 1, 0.95);
-    while (static_cast<std::int64_t>(out.size()) < count) {
-      out.push_back({{"reason", "confirm"},
-                     {"settings", p["settings"]["actual"]},
-                     {"predicted", p["predicted"]},
-                     {"pi", p["pi"]},
-                     {"explanation", "confirmation run at the model's best point for '" + m.key + "'"}});
+  for (const Suggestion& s : result->suggestions) {
+    nlohmann::json j = SuggestionJson(study.factors, s);
+    if (s.reason == SuggestionReason::kPlanned) {
+      for (const PlannedRun& r : *runs) {
+        if (r.run_order == s.run_order) j["run_id"] = r.id;
+      }
     }
+    out.push_back(std::move(j));
   }
-  return ReplyJson(ctx, 200, {{"study_id", snapshot->study_id}, {"version", snapshot->version}, {"suggestions", out}});
+  nlohmann::json body = SuggestSummaryJson(study.factors, *result);
+  body["study_id"] = snapshot->study_id;
+  body["version"] = snapshot->version;
+  body["response"] = response->key;
+  body["suggestions"] = std::move(out);
+  return ReplyJson(ctx, 200, body);
 }
 
 Outcome HandlePredict(Context& ctx) {
@@ -200,7 +166,7 @@ Outcome HandlePredict(Context& ctx) {
       missing.push_back(rm.key);
       continue;
     }
-    predictions.push_back(PredictionJson(study, rm, coded, static_cast<int>(m), confidence));
+    predictions.push_back(PredictionJson(rm.key, rm.analysis->fitted, coded, static_cast<int>(m), confidence));
   }
   return ReplyJson(ctx, 200,
                    {{"study_id", snapshot->study_id},

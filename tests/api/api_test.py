@@ -27,6 +27,8 @@ P_TOL = 0.0001        # p printed to 4 decimals
 SS_TOL = 0.01         # SS printed to 2 decimals
 R2_TOL = 0.0006       # R² printed to 3 decimals
 SETTING_TOL = 1e-9    # natural settings computed from coded +-1
+OPTIMUM_SETTING_TOL = 1e-4  # the optimiser's corner, within NLopt's tolerance of the cube vertex
+MIN_SUGGESTION_DISTANCE = 0.15  # core SuggestOptions::min_distance (coded units)
 PAPER_COEFFICIENTS = {"Intercept": 40.80, "A": 6.625, "B": -3.125, "C": -6.25, "AB": 9.25, "AC": -6.00,
                       "BC": 13.50, "A^2": 7.975, "B^2": 6.475, "C^2": 7.225}
 PAPER_ANOVA = {  # source: (SS, df, F, p); None where the paper prints nothing
@@ -303,7 +305,24 @@ class SeedStudyTest(unittest.TestCase):
 
             pairs = seed_values(study)
             self.assertEqual(pairs[0][1], 58)  # the first run's result was posted as 58 of 100 attempts
-            for r, y in pairs[1:]:
+            for r, y in pairs[1:14]:
+                server.json("POST", f"/studies/{sid}/trials", {"run_id": r["id"], "responses": {"success": y}},
+                            role="field", expect=201)
+            # 14 of 17 runs done: the quadratic is estimable; the 3 pending runs come first (run order), and no other
+            # suggestion duplicates a pending run (Suggest keeps 0.15 coded units away from them).
+            _, _, sug = server.json("GET", f"/studies/{sid}/suggestions?count=5", role="read", expect=200)
+            got = sug["suggestions"]
+            print("  suggestions with 3 runs pending:", [(s["reason"], s["settings"]["actual"]) for s in got])
+            pending = [r for r, _ in pairs[14:]]
+            self.assertEqual([s.get("run_id") for s in got[:3]], [r["id"] for r in pending])
+            self.assertEqual([s["reason"] for s in got[:3]], ["planned"] * 3)
+            for s in got[3:]:
+                self.assertIn(s["reason"], ["confirm", "augment", "explore", "relocate"])
+                for r in pending:
+                    coded = [(s["settings"]["actual"][f["key"]] - r["settings"][f["key"]]) / ((f["high"] - f["low"]) / 2)
+                             for f in FACTORS]
+                    self.assertGreater(sum(c * c for c in coded) ** 0.5, MIN_SUGGESTION_DISTANCE, "duplicates a pending run")
+            for r, y in pairs[14:]:
                 server.json("POST", f"/studies/{sid}/trials", {"run_id": r["id"], "responses": {"success": y}},
                             role="field", expect=201)
             # Predict at the design centre: the intercept 40.80 of the paper's coded model.
@@ -315,13 +334,57 @@ class SeedStudyTest(unittest.TestCase):
             # the Box-Behnken design never ran.
             _, _, opt = server.json("GET", f"/studies/{sid}/optimum", role="read", expect=200)
             best = opt["model_optima"][0]
-            check(self, "model maximum", 88.7, best["predicted"], 0.05)
+            self.assertEqual((best["response"], best["goal"]), ("success", "maximize"))
+            check(self, "model maximum (1 dp)", 88.7, round(best["predicted"], 1), 0)
             for key, value in {"omega": 3.39, "theta": 140.0, "lM": 40.0}.items():
-                check(self, f"optimum {key}", value, best["settings"]["actual"][key], SETTING_TOL)
+                check(self, f"optimum {key}", value, best["settings"]["actual"][key], OPTIMUM_SETTING_TOL)
+            for key, value in {"omega": 1.0, "theta": -1.0, "lM": -1.0}.items():
+                check(self, f"optimum coded {key}", value, best["settings"]["coded"][key], OPTIMUM_SETTING_TOL)
+            print("  model optimum flags:", best["flags"], "se", best["se"], "ci", best["ci"], "pi", best["pi"])
             self.assertTrue(best["flags"]["on_boundary"])
             self.assertTrue(best["flags"]["outside_design_hull"])
-            _, _, sug = server.json("GET", f"/studies/{sid}/suggestions?count=2", role="read", expect=200)
-            self.assertEqual([s["reason"] for s in sug["suggestions"]], ["confirm", "confirm"])
+            self.assertTrue(best["flags"]["unvisited_corner"])
+            self.assertLess(best["ci"][0], best["predicted"])
+            self.assertLess(best["predicted"], best["ci"][1])
+            self.assertLess(best["pi"][0], best["ci"][0])
+            self.assertGreater(best["pi"][1], best["ci"][1])
+            # Design-Expert's default limits are the observed range 30..74 %: every point above 74 scores d = 1, so
+            # the desirability answer is capped below the model's 88.7 %.
+            des = opt["desirability"]
+            goal = des["goals"][0]
+            check(self, "default lower limit (lowest run)", 30.0, goal["lower"], SETTING_TOL)
+            check(self, "default upper limit (best run)", 74.0, goal["upper"], SETTING_TOL)
+            self.assertTrue(des["capped"])
+            self.assertEqual(des["capped_responses"], ["success"])
+            self.assertGreaterEqual(len(des["solutions"]), 1)
+            check(self, "best overall desirability", 1.0, des["solutions"][0]["desirability"], SETTING_TOL)
+            self.assertGreaterEqual(des["solutions"][0]["responses"][0]["predicted"], 74.0)
+            # The paper's reported optimum under the design's own coding (omega centre 3.005): 75.08 %.
+            _, _, pred = server.json("POST", f"/studies/{sid}/predict",
+                                     {"settings": {"omega": 3.379, "theta": 152.994, "lM": 40.038}, "m": 3},
+                                     role="read", expect=200)
+            p = pred["predictions"][0]
+            print("  paper optimum prediction:", p)
+            check(self, "paper optimum (2 dp)", 75.08, round(p["predicted"], 2), 0)
+            self.assertEqual(p["m"], 3)
+            self.assertLess(p["ci"][0], p["predicted"])
+            self.assertLess(p["predicted"], p["ci"][1])
+            self.assertLess(p["pi"][0], p["ci"][0])
+            self.assertGreater(p["pi"][1], p["ci"][1])
+            self.assertFalse(p["flags"]["unvisited_corner"])
+            # Suggestions with every run done: 5 distinct settings with reason codes, the same on a second call.
+            _, _, sug = server.json("GET", f"/studies/{sid}/suggestions?count=5", role="read", expect=200)
+            _, _, again = server.json("GET", f"/studies/{sid}/suggestions?count=5", role="read", expect=200)
+            got = sug["suggestions"]
+            print("  suggestions:", [(s["reason"], s["settings"]["actual"], s["predicted"]) for s in got])
+            self.assertEqual(sug, again)
+            self.assertEqual(len(got), 5)
+            self.assertEqual(len({tuple(sorted(s["settings"]["actual"].items())) for s in got if s["reason"] != "confirm"}),
+                             len([s for s in got if s["reason"] != "confirm"]))
+            for s in got:
+                self.assertIn(s["reason"], ["confirm", "augment", "explore", "relocate"])
+                self.assertTrue(s["explanation"])
+                self.assertIn("se", s)
 
             status, headers, text = server.request("GET", "/metrics", role="read")
             self.assertEqual(status, 200)
