@@ -85,7 +85,8 @@ struct OptimizationResult {
 StatusOr<OptimizationResult> Optimize(const std::vector<ResponseGoal>& responses, const OptimizeOptions& options);
 
 // The distinct local optima of one response model (responses[index]) alone, best first: its maximum (`maximize`) or
-// minimum over the region. Solutions carry predictions and desirability of every response under the resolved goals.
+// minimum over the region. Solutions carry predictions and desirability of every response under the resolved goals;
+// flags.desirability_capped is not evaluated here (false): Optimize() decides it against every goal.
 StatusOr<std::vector<Solution>> OptimizeModel(const std::vector<ResponseGoal>& responses, int index, bool maximize,
                                               const OptimizeOptions& options);
 
