@@ -32,16 +32,12 @@ std::optional<Problem> ParseRegion(Context& ctx, const Study& study, Region* reg
   if (!ctx.req.has_param("region")) return std::nullopt;
   StatusOr<RegionShape> shape = ParseRegionShape(ctx.req.get_param_value("region"));
   if (!shape.ok()) return Problem{ProblemKind::kInvalidParameter, "region must be cube or sphere", "", nullptr};
-  region->shape = *shape;
   if (*shape == RegionShape::kSphere) {
-    double radius = 0;
+    std::vector<std::vector<double>> coded;
     for (const PlannedRun& r : study.runs) {
-      if (r.settings.size() != study.factors.size()) continue;
-      double d2 = 0;
-      for (double c : ToCoded(study.factors, r.settings)) d2 += c * c;
-      radius = std::max(radius, std::sqrt(d2));
+      if (r.settings.size() == study.factors.size()) coded.push_back(ToCoded(study.factors, r.settings));
     }
-    region->radius = radius > 0 ? radius : 1.0;
+    *region = SphereThrough(coded);
   }
   return std::nullopt;
 }

@@ -359,6 +359,12 @@ class SeedStudyTest(unittest.TestCase):
             self.assertGreaterEqual(len(des["solutions"]), 1)
             check(self, "best overall desirability", 1.0, des["solutions"][0]["desirability"], SETTING_TOL)
             self.assertGreaterEqual(des["solutions"][0]["responses"][0]["predicted"], 74.0)
+            # The sphere through the farthest planned run: radius sqrt(2) for a Box-Behnken design (edge midpoints).
+            _, _, sph = server.json("GET", f"/studies/{sid}/optimum?region=sphere", role="read", expect=200)
+            check(self, "sphere radius", 2 ** 0.5, sph["region"]["radius"], SETTING_TOL)
+            coded = sph["model_optima"][0]["settings"]["coded"]
+            self.assertLessEqual(sum(v * v for v in coded.values()) ** 0.5, 2 ** 0.5 + OPTIMUM_SETTING_TOL)
+            server.json("GET", f"/studies/{sid}/optimum?region=ball", role="read", expect=400)
             # The paper's reported optimum under the design's own coding (omega centre 3.005): 75.08 %.
             _, _, pred = server.json("POST", f"/studies/{sid}/predict",
                                      {"settings": {"omega": 3.379, "theta": 152.994, "lM": 40.038}, "m": 3},

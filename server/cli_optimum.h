@@ -1,0 +1,51 @@
+// The optimum, prediction and suggestion options of `fieldtune analyze` (--goal, --importance, --region, --predict,
+// --suggest) and the JSON keys they add (optimum, predictions, suggestions; encoded by server/optimum_json, the same
+// fields as the HTTP API). Pure functions on value types; thread-safe.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/analysis.h"
+#include "core/desirability.h"
+#include "core/region.h"
+#include "core/status.h"
+
+namespace fieldtune {
+
+struct AnalyzeOptimumArgs {
+  std::vector<std::pair<std::string, DesirabilitySpec>> goals;  // --goal, by response key, in order given
+  std::vector<std::pair<std::string, int>> importance;          // --importance
+  std::optional<RegionShape> region;                            // --region; the cube when not given
+  std::vector<std::vector<std::pair<std::string, double>>> predict;  // --predict: factor key = natural value
+  int suggest = 0;                                              // --suggest N (0: none)
+
+  bool any() const { return !goals.empty() || region.has_value() || !predict.empty() || suggest > 0; }
+};
+
+// Usage lines of these options (ending with a newline).
+const char* AnalyzeOptimumUsage();
+
+// True for the option names this group parses (each takes a value).
+bool IsAnalyzeOptimumOption(const std::string& name);
+
+// Parses one option of the group into `out`. Goals: NAME=maximize[:LOW:HIGH[:WEIGHT]], NAME=minimize[...],
+// NAME=target:LOW:TARGET:HIGH[:WEIGHT[:WEIGHT_UPPER]], NAME=in_range:LOW:HIGH, NAME=none; --importance NAME=N (1-5);
+// --region cube|sphere; --predict KEY=VALUE,KEY=VALUE... (repeatable); --suggest N (1-100). InvalidArgument (one line
+// naming the option) on a bad value or a response given twice.
+Status ParseAnalyzeOptimumOption(const std::string& name, const std::string& value, AnalyzeOptimumArgs* out);
+
+// The keys to add to the analysis JSON: "optimum" (when a goal or --region is given; the model optimum of each
+// maximize/minimize response and the desirability over the region, unset limits = the observed range), "predictions"
+// (one per --predict and response, with m = 1) and "suggestions" plus "suggest" (Suggest on the data's runs for the
+// first maximize/minimize response, else the first). `data[i]` is the dataset `analyses[i]` was fitted on.
+// InvalidArgument for a goal or importance naming no response, or a --predict that does not give every factor once;
+// the core's status when Optimize or Suggest fails.
+StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, const std::vector<Analysis>& analyses,
+                                            const AnalyzeOptimumArgs& args);
+
+}  // namespace fieldtune
