@@ -303,6 +303,13 @@ class SeedStudyTest(unittest.TestCase):
             self.assertEqual([s["reason"] for s in sug["suggestions"]], ["planned"] * 3)
             self.assertEqual(sug["suggestions"][0]["run_id"], study["runs"][1]["id"])
 
+            # No model yet: no optimum, the response listed as not estimable.
+            _, _, opt = server.json("GET", f"/studies/{sid}/optimum", role="read", expect=200)
+            self.assertEqual(opt["model_optima"], [])
+            self.assertEqual(opt["desirability"]["solutions"], [])
+            self.assertFalse(opt["desirability"]["capped"])
+            self.assertEqual(opt["not_estimable"], ["success"])
+
             pairs = seed_values(study)
             self.assertEqual(pairs[0][1], 58)  # the first run's result was posted as 58 of 100 attempts
             for r, y in pairs[1:14]:
