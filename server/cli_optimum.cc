@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "core/suggest.h"
 #include "server/csv_reader.h"
@@ -129,6 +130,39 @@ Region RegionOf(const AnalyzeOptimumArgs& args, const FittedModel& model) {
   return Region{};
 }
 
+std::string Number(const nlohmann::json& v) {
+  if (!v.is_number()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v.get<double>());
+  return buf;
+}
+
+std::string Interval(const nlohmann::json& v) {
+  return v.is_array() && v.size() == 2 ? "[" + Number(v[0]) + ", " + Number(v[1]) + "]" : "-";
+}
+
+std::string Settings(const nlohmann::json& settings, const std::vector<Factor>& factors) {
+  std::string out;
+  for (const Factor& f : factors) {
+    out += (out.empty() ? "" : ", ") + f.key + " " + Number(settings["actual"].value(f.key, nlohmann::json()));
+  }
+  return out;
+}
+
+std::string Flags(const nlohmann::json& flags) {
+  std::string out;
+  for (const auto& [key, value] : flags.items()) {
+    if (value.is_boolean() && value.get<bool>()) out += (out.empty() ? "" : ", ") + key;
+  }
+  return out.empty() ? "" : "  flags: " + out;
+}
+
+// "predicted 75.08  SE 6.05  95 % CI [..]  PI [..]" of a prediction-shaped object.
+std::string PredictionText(const nlohmann::json& p) {
+  return "predicted " + Number(p["predicted"]) + "  SE " + Number(p["se"]) + "  CI " + Interval(p["ci"]) + "  PI " +
+         Interval(p["pi"]);
+}
+
 }  // namespace
 
 const char* AnalyzeOptimumUsage() {
@@ -241,6 +275,43 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
     nlohmann::json summary = SuggestSummaryJson(factors, *result);
     summary["response"] = state.response;
     out["suggest"] = std::move(summary);
+  }
+  return out;
+}
+
+std::string AnalyzeOptimumText(const nlohmann::json& extra, const std::vector<Factor>& factors) {
+  std::string out;
+  if (extra.contains("optimum")) {
+    const nlohmann::json& o = extra["optimum"];
+    out += "\nOptimum over the " + o["region"]["shape"].get<std::string>() + " (95 % CI and PI)\n";
+    for (const auto& m : o["model_optima"]) {
+      out += "  " + m["response"].get<std::string>() + " model " + m["goal"].get<std::string>() + " at " +
+             Settings(m["settings"], factors) + ": " + PredictionText(m) + Flags(m["flags"]) + "\n";
+    }
+    const nlohmann::json& d = o["desirability"];
+    if (!d["solutions"].empty()) {
+      const nlohmann::json& s = d["solutions"][0];
+      out += "  desirability D " + Number(s["desirability"]) + " at " + Settings(s["settings"], factors) + Flags(s["flags"]) + "\n";
+    }
+    if (d["capped"].get<bool>()) {
+      out += "  capped: a desirability limit lies below what the model reaches (" + d["capped_responses"].dump() +
+             "); see the model optimum above\n";
+    }
+  }
+  if (extra.contains("predictions")) {
+    out += "\nPredictions\n";
+    for (const auto& p : extra["predictions"]) {
+      out += "  " + p["response"].get<std::string>() + " at " + Settings(p["settings"], factors) + ": " + PredictionText(p) +
+             Flags(p["flags"]) + "\n";
+    }
+  }
+  if (extra.contains("suggestions")) {
+    out += "\nSuggestions (" + extra["suggest"]["model"].get<std::string>() + " model)\n";
+    int i = 0;
+    for (const auto& s : extra["suggestions"]) {
+      out += "  " + std::to_string(++i) + ". " + s["reason"].get<std::string>() + " at " + Settings(s["settings"], factors) +
+             ": " + PredictionText(s) + "\n     " + s["explanation"].get<std::string>() + "\n";
+    }
   }
   return out;
 }

@@ -12,6 +12,7 @@
 
 #include "core/analysis.h"
 #include "core/desirability.h"
+#include "core/factor.h"
 #include "core/region.h"
 #include "core/status.h"
 
@@ -47,5 +48,9 @@ Status ParseAnalyzeOptimumOption(const std::string& name, const std::string& val
 // the core's status when Optimize or Suggest fails.
 StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, const std::vector<Analysis>& analyses,
                                             const AnalyzeOptimumArgs& args);
+
+// A plain-text rendering of AnalyzeOptimumJson's keys for `--format text`, settings in `factors` order (several lines
+// ending with a newline; empty when `extra` has none of them).
+std::string AnalyzeOptimumText(const nlohmann::json& extra, const std::vector<Factor>& factors);
 
 }  // namespace fieldtune

@@ -146,6 +146,20 @@ TEST_F(SeedOptimumTest, ModelMaximumAtTheUnvisitedCornerAndDefaultLimitsCap) {
                            {"--suggest", "5"}}).dump());
 }
 
+TEST_F(SeedOptimumTest, TextNamesTheCornerTheCapAndEverySuggestion) {
+  const std::string text = AnalyzeOptimumText(Run({{"--goal", "success=maximize"},
+                                                   {"--predict", "omega=3.379,theta=152.994,lM=40.038"},
+                                                   {"--suggest", "3"}}),
+                                               analyses_[0].fitted.factors);
+  std::printf("%s", text.c_str());
+  EXPECT_NE(text.find("success model maximize at omega 3.39, theta 140, lM 40: predicted 88.72"), std::string::npos);
+  EXPECT_NE(text.find("unvisited_corner"), std::string::npos);
+  EXPECT_NE(text.find("capped"), std::string::npos);
+  EXPECT_NE(text.find("predicted 75.08"), std::string::npos);
+  EXPECT_NE(text.find("  3. "), std::string::npos);
+  EXPECT_EQ(AnalyzeOptimumText(nlohmann::json::object(), analyses_[0].fitted.factors), "");
+}
+
 TEST_F(SeedOptimumTest, UpperLimitAboveTheModelMaximumIsNotCapped) {
   const nlohmann::json j = Run({{"--goal", "success=maximize:30:90"}});
   const nlohmann::json& des = j["optimum"]["desirability"];
