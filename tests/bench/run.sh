@@ -16,13 +16,20 @@ for program in "$bench_dir"/*_bench; do
 done
 
 echo "== analysis_bench"
-"$bench_dir/analysis_bench" --benchmark_out="$out/ours.json" --benchmark_out_format=json
+# Five repetitions; the best one is compared, as the statsmodels baseline reports its best of several runs.
+"$bench_dir/analysis_bench" --benchmark_repetitions=5 --benchmark_out="$out/ours.json" --benchmark_out_format=json
 echo "== statsmodels baseline (plain QR fit + Type III ANOVA, same matrix)"
 /usr/bin/python3 "$here/statsmodels_baseline.py" | tee "$out/statsmodels.txt"
 
 /usr/bin/python3 - "$out/ours.json" "$out/statsmodels.txt" <<'PY'
 import json, sys
-ours = {b["name"]: b for b in json.load(open(sys.argv[1]))["benchmarks"]}
+ours = {}
+for b in json.load(open(sys.argv[1]))["benchmarks"]:
+    if b.get("run_type") == "aggregate":
+        continue
+    name = b.get("run_name", b["name"])
+    if name not in ours or b["real_time"] < ours[name]["real_time"]:
+        ours[name] = b  # the best repetition
 sm = dict(line.split() for line in open(sys.argv[2]) if line.startswith("statsmodels_") and len(line.split()) == 2)
 scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 def seconds(name, key):
