@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/analyze.h"
 #include "core/terms.h"
 #include "server/analysis_json.h"
 
@@ -104,6 +105,7 @@ void ModelCache::Publish(Live& live) {
     live.datasets.clear();
     for (const ResponseDef& r : live.study.responses) live.datasets[r.key] = BuildDataset(live.study, live.trials, r.key);
     live.datasets_stale = false;
+    live.fits.clear();
   }
   snapshot->active_trials = live.active_trials;
   AnalysisOptions options;
@@ -114,7 +116,7 @@ void ModelCache::Publish(Live& live) {
     m.key = r.key;
     const Dataset& data = live.datasets[r.key];
     StatusOr<Analysis> analysis = data.runs.empty() ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
-                                                    : Analyze(data, options);
+                                                    : Refit(live, r.key, options);
     m.study_id = live.study.id;
     m.version = live.version;
     m.n = static_cast<int>(data.runs.size());
@@ -135,6 +137,33 @@ void ModelCache::Publish(Live& live) {
     snapshots_[live.study.id] = std::move(snapshot);
   }
   changed_.notify_all();
+}
+
+StatusOr<Analysis> ModelCache::Refit(Live& live, const std::string& key, const AnalysisOptions& options) {
+  const Dataset& data = live.datasets[key];
+  const int k = static_cast<int>(live.study.factors.size());
+  Live::LiveFit& fit = live.fits[key];
+  if (fit.state == nullptr || fit.consumed > data.runs.size()) {
+    StatusOr<std::vector<Term>> terms = ResolveModelTerms(options.model, k);
+    if (!terms.ok()) return terms.status();
+    StatusOr<FitState> state = FitState::Create(k, StateTermsFor(*terms, k, options.fit_summary), 1);
+    if (!state.ok()) return state.status();
+    fit.state = std::make_unique<FitState>(std::move(state).value());
+    fit.consumed = 0;
+  }
+  for (; fit.consumed < data.runs.size(); ++fit.consumed) {
+    const Observation& obs = data.runs[fit.consumed];
+    Status added = fit.state->AddTrial(obs.coded, obs.block, obs.y, obs.run);
+    if (!added.ok()) {
+      fit.state.reset();  // rebuilt on the next refit; Analyze reports the problem with its own message
+      return Analyze(data, options);
+    }
+  }
+  StatusOr<Analysis> analysis = AnalyzeFitState(*fit.state, live.study.factors, key, options);
+  // Too few runs or nothing estimable yet: Analyze validates the dataset and names the problem the same way the
+  // CLI does (cheap at that size).
+  if (!analysis.ok()) return Analyze(data, options);
+  return analysis;
 }
 
 std::shared_ptr<const ModelSnapshot> ModelCache::Get(std::int64_t study_id) const {

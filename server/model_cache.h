@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/fit_state.h"
 #include "server/metrics.h"
 #include "server/store.h"
 
@@ -78,10 +79,19 @@ class ModelCache {
     // rebuilt (O(n)) only after a correction, exclusion or inclusion, or a study change.
     std::map<std::string, Dataset> datasets;
     bool datasets_stale = true;
+    // Per response key, the incremental fit state over the first `consumed` runs of its dataset: a new trial costs
+    // O(p^2) (core/fit_state.h) instead of refitting every run. Rebuilt with the datasets.
+    struct LiveFit {
+      std::unique_ptr<FitState> state;
+      size_t consumed = 0;
+    };
+    std::map<std::string, LiveFit> fits;
   };
   // Applies one trial's new state to `live`, appending it to the datasets when it is a new active trial.
   static void ApplyTrial(Live& live, const Trial& trial);
   void Publish(Live& live);  // refit and swap in a new snapshot
+  // The analysis of one response from its live fit state, brought up to date with the dataset first.
+  static StatusOr<Analysis> Refit(Live& live, const std::string& key, const AnalysisOptions& options);
 
   Metrics* metrics_;
   std::map<std::int64_t, Live> live_;  // touched only by the loading/writer thread
