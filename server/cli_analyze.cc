@@ -8,6 +8,7 @@
 #include "core/analysis.h"
 #include "server/analysis_json.h"
 #include "server/cli_args.h"
+#include "server/cli_optimum.h"
 #include "server/csv_dataset.h"
 #include "server/csv_reader.h"
 #include "server/text_report.h"
@@ -52,10 +53,21 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
   StatusOr<Analysis> analysis = Analyze(*data, args->options);
   if (!analysis.ok()) return Fail(err, kExitDataError, args->csv_path + ": " + analysis.status().message());
 
+  nlohmann::json extra = nlohmann::json::object();
+  if (args->optimum.any()) {
+    StatusOr<nlohmann::json> optimum = AnalyzeOptimumJson({*data}, {*analysis}, args->optimum);
+    if (!optimum.ok()) {
+      const bool usage = optimum.status().code() == StatusCode::kInvalidArgument;
+      return Fail(err, usage ? kExitUsage : kExitDataError, optimum.status().message());
+    }
+    extra = std::move(optimum).value();
+  }
   if (args->format == OutputFormat::kJson) {
-    out << AnalysisToJson(*analysis).dump(2) << "\n";
+    nlohmann::json j = AnalysisToJson(*analysis);
+    j.update(extra);
+    out << j.dump(2) << "\n";
   } else {
-    out << TextReport(*analysis);
+    out << TextReport(*analysis) << AnalyzeOptimumText(extra, data->factors);
   }
   out.flush();
   return kExitOk;

@@ -25,12 +25,15 @@ Status SplitKeyColumn(const std::string& text, const std::string& what, const st
 }  // namespace
 
 const char* AnalyzeUsage() {
-  return "usage: fieldtune analyze FILE.csv --factor KEY[=COLUMN]:LOW:HIGH ... --response KEY[=COLUMN]\n"
+  static const std::string usage = std::string(
+         "usage: fieldtune analyze FILE.csv --factor KEY[=COLUMN]:LOW:HIGH ... --response KEY[=COLUMN]\n"
          "                         [--model mean|linear|2fi|quadratic|cubic] [--terms \"A,B,AB,A^2\"]\n"
          "                         [--reduce] [--alpha-out 0.10] [--block COLUMN] [--format text|json]\n"
          "  Factor letters A, B, C ... follow the order of --factor. Lines starting with '#' before the\n"
          "  header are comments. A 'std' or 'run' column, when present, numbers the runs.\n"
-         "  Exit status: 0 success, 1 bad data or an analysis that cannot be done, 2 bad usage.\n";
+         "  Exit status: 0 success, 1 bad data or an analysis that cannot be done, 2 bad usage.\n") +
+      AnalyzeOptimumUsage();
+  return usage.c_str();
 }
 
 StatusOr<FactorSpec> ParseFactorSpec(const std::string& spec) {
@@ -100,14 +103,16 @@ StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args) {
     }
     static const char* const kValued[] = {"--factor", "--response", "--model", "--terms",
                                           "--alpha-out", "--block", "--format"};
-    bool known = false;
+    bool known = IsAnalyzeOptimumOption(name);
     for (const char* k : kValued) known = known || name == k;
     if (!known) return InvalidArgumentError("unknown option '" + name + "' (see fieldtune analyze --help)");
     if (!has_inline_value) {
       if (i + 1 >= args.size()) return InvalidArgumentError("option " + name + " needs a value");
       value = args[++i];
     }
-    if (name == "--factor") {
+    if (IsAnalyzeOptimumOption(name)) {
+      FIELDTUNE_RETURN_IF_ERROR(ParseAnalyzeOptimumOption(name, value, &out.optimum));
+    } else if (name == "--factor") {
       StatusOr<FactorSpec> f = ParseFactorSpec(value);
       if (!f.ok()) return f.status();
       for (const FactorSpec& g : out.factors) {

@@ -8,6 +8,7 @@
 #include "core/analysis.h"
 #include "core/factor.h"
 #include "core/status.h"
+#include "server/cli_optimum.h"
 
 namespace fieldtune {
 
@@ -32,6 +33,7 @@ struct AnalyzeArgs {
   std::string block_column;            // empty: no blocks
   AnalysisOptions options;             // model order or term list, reduction, alpha-out
   OutputFormat format = OutputFormat::kText;
+  AnalyzeOptimumArgs optimum;          // --goal, --importance, --region, --predict, --suggest
   bool help = false;                   // --help: print the usage and exit 0 (the other fields are unset)
 };
 

@@ -9,10 +9,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/analysis.h"
+#include "server/cli_analyze.h"
 #include "server/cli_args.h"
 #include "server/csv_dataset.h"
 #include "server/csv_reader.h"
@@ -24,7 +26,8 @@ constexpr double kExact = 1e-12;             // values copied from the option te
 constexpr double kCornerTolerance = 1e-4;    // the optimiser's corner, within NLopt's tolerance of the vertex
 constexpr double kOneDecimal = 0.05;         // "88.7 %" printed to one decimal
 constexpr double kTwoDecimals = 0.005;       // "75.08 %" printed to two decimals
-constexpr double kIdentity = 1e-9;           // d = (y - L) / (U - L) recomputed from the JSON's own numbers
+constexpr double kIdentity = 1e-9;
+constexpr double kCornerPrediction = 1e-3;   // the optimiser's corner (1e-4 coded) against the exact vertex           // d = (y - L) / (U - L) recomputed from the JSON's own numbers
 
 void ExpectNear(const char* what, double expected, double actual, double tolerance) {
   std::printf("%s: expected %.6f actual %.6f (tol %g)\n", what, expected, actual, tolerance);
@@ -180,6 +183,45 @@ TEST_F(SeedOptimumTest, PredictMustNameEveryFactorOnce) {
   AnalyzeOptimumArgs b;
   ASSERT_TRUE(ParseAnalyzeOptimumOption("--goal", "yield=maximize", &b).ok());
   EXPECT_FALSE(AnalyzeOptimumJson(data_, analyses_, b).ok());
+}
+
+// The command itself (RunAnalyze, as `fieldtune analyze` runs it) on the seed fixture: the JSON gains optimum,
+// predictions and suggestions; bad option values are usage errors (exit 2).
+TEST(AnalyzeCommandOptimumTest, SeedJsonHasOptimumPredictionsAndSuggestions) {
+  const std::vector<std::string> args = {std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv",
+                                         "--factor", "omega:2.62:3.39", "--factor", "theta:140:170",
+                                         "--factor", "lM:40:58", "--response", "success", "--format", "json",
+                                         "--goal", "success=maximize", "--predict", "omega=3.379,theta=152.994,lM=40.038",
+                                         "--predict=omega=3.39,theta=140,lM=40", "--suggest", "4"};
+  std::ostringstream out, err;
+  ASSERT_EQ(RunAnalyze(args, out, err), kExitOk) << err.str();
+  const nlohmann::json j = nlohmann::json::parse(out.str());
+  ExpectNear("intercept (analysis still there)", 40.80, j["coefficients"][0]["estimate"].get<double>(), kTwoDecimals);
+  const nlohmann::json& best = j["optimum"]["model_optima"][0];
+  ExpectNear("model maximum", 88.7, best["predicted"].get<double>(), kOneDecimal);
+  EXPECT_TRUE(best["flags"]["unvisited_corner"].get<bool>());
+  EXPECT_TRUE(j["optimum"]["desirability"]["capped"].get<bool>());
+  ASSERT_EQ(j["predictions"].size(), 2u);
+  ExpectNear("paper optimum", 75.08, j["predictions"][0]["predicted"].get<double>(), kTwoDecimals);
+  ExpectNear("--predict at the corner = the model maximum", best["predicted"].get<double>(),
+             j["predictions"][1]["predicted"].get<double>(), kCornerPrediction);
+  EXPECT_TRUE(j["predictions"][1]["flags"]["unvisited_corner"].get<bool>());
+  EXPECT_EQ(j["suggestions"].size(), 4u);
+
+  std::ostringstream text, text_err;
+  std::vector<std::string> text_args(args.begin(), args.end());
+  text_args.erase(text_args.begin() + 9, text_args.begin() + 11);  // drop --format json
+  ASSERT_EQ(RunAnalyze(text_args, text, text_err), kExitOk) << text_err.str();
+  EXPECT_NE(text.str().find("success model maximize at omega 3.39, theta 140, lM 40"), std::string::npos);
+
+  for (const char* bad : {"--goal=success=best", "--suggest=0", "--region=ball"}) {
+    std::vector<std::string> bad_args(args.begin(), args.end());
+    bad_args.push_back(bad);
+    std::ostringstream o, e;
+    EXPECT_EQ(RunAnalyze(bad_args, o, e), kExitUsage) << bad;
+    std::printf("%s -> %s", bad, e.str().c_str());
+    EXPECT_TRUE(o.str().empty());
+  }
 }
 
 }  // namespace
