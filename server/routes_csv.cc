@@ -8,6 +8,7 @@
 #include <string>
 
 #include "server/csv_reader.h"
+#include "server/decimal_text.h"
 #include "server/routes.h"
 #include "server/routes_json.h"
 
@@ -44,10 +45,7 @@ std::string Trim(const std::string& s) {
 }
 
 bool ParseInt(const std::string& text, std::int64_t* out) {
-  std::string t = Trim(text);
-  if (t.empty() || t.size() > 15 || t.find_first_not_of("0123456789") != std::string::npos) return false;
-  *out = std::stoll(t);
-  return true;
+  return ParseDecimalDigits(Trim(text), 15, out);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "core/suggest.h"
 #include "server/analysis_json.h"
+#include "server/decimal_text.h"
 #include "server/json_request.h"
 #include "server/optimum_json.h"
 #include "server/routes.h"
@@ -98,9 +99,7 @@ Outcome HandleSuggestions(Context& ctx) {
   if (auto p = LoadSnapshot(ctx, &snapshot)) return p;
   std::int64_t count = 5;
   if (ctx.req.has_param("count")) {
-    const std::string v = ctx.req.get_param_value("count");
-    bool digits = !v.empty() && v.size() <= 3 && v.find_first_not_of("0123456789") == std::string::npos;
-    count = digits ? std::stoll(v) : 0;
+    if (!ParseDecimalDigits(ctx.req.get_param_value("count"), 3, &count)) count = 0;
     if (count < 1 || count > 100) {
       return Problem{ProblemKind::kInvalidParameter, "count must be an integer from 1 to 100", "", nullptr};
     }

@@ -1,6 +1,7 @@
 // POST/GET /studies/{id}/trials, POST …/trials/{tid}:exclude and :include, PUT …/trials/{tid} (If-Match).
 #include <string>
 
+#include "server/decimal_text.h"
 #include "server/json_request.h"
 #include "server/routes.h"
 #include "server/routes_json.h"
@@ -80,12 +81,9 @@ Outcome HandleListTrials(Context& ctx) {
   if (auto p = LoadStudy(ctx, &study)) return p;
   std::int64_t after = 0;
   if (ctx.req.has_param("after")) {
-    const std::string v = ctx.req.get_param_value("after");
-    bool digits = !v.empty() && v.size() <= 18 && v.find_first_not_of("0123456789") == std::string::npos;
-    if (!digits) {
+    if (!ParseDecimalDigits(ctx.req.get_param_value("after"), 18, &after)) {
       return Problem{ProblemKind::kInvalidParameter, "after must be a non-negative integer (a cursor)", "", nullptr};
     }
-    after = std::stoll(v);
   }
   std::int64_t cursor = 0;
   StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(study->id, after, &cursor);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "server/auth.h"
+#include "server/decimal_text.h"
 #include "server/http_server.h"
 #include "server/metrics.h"
 #include "server/model_cache.h"
@@ -41,10 +42,9 @@ std::string Env(const char* name) {
 }
 
 bool ParseInt(const std::string& s, int min, int max, int* out) {
-  if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos) return false;
-  int v = std::stoi(s);
-  if (v < min || v > max) return false;
-  *out = v;
+  std::int64_t v = 0;
+  if (!ParseDecimalDigits(s, 9, &v) || v < min || v > max) return false;
+  *out = static_cast<int>(v);
   return true;
 }
 
