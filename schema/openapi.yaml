@@ -235,6 +235,45 @@ paths:
                     items: {$ref: '#/components/schemas/Run'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+    post:
+      tags: [studies]
+      operationId: addRun
+      summary: Append a run to the plan (an adopted suggestion, or a manual run). Role field.
+      description: |
+        The run gets std_order and run_order one past the largest and the last run's block, and is pending until a
+        trial is posted with its run_id; GET /runs lists it and GET /suggestions treats it as a pending run (it is
+        suggested as the next planned run, and nothing else is suggested within the minimum distance of it).
+        Settings are checked like a trial's: outside the design region (the planned runs' extent) needs
+        allow_outside: true, and the added run then widens that extent. The same client_id (or Idempotency-Key
+        header) again adds nothing and returns the run added the first time (200, Idempotent-Replayed: true).
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          schema: {type: string, maxLength: 200}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/RunRequest'}
+      responses:
+        '201':
+          description: The added run.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/AddedRun'}
+        '200':
+          description: A retry; the run added the first time, with its current status.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/AddedRun'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
   /studies/{id}/trials:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -786,6 +825,25 @@ components:
         trial_ids:
           type: array
           items: {type: integer}
+    RunRequest:
+      type: object
+      additionalProperties: false
+      required: [settings]
+      properties:
+        settings: {$ref: '#/components/schemas/Settings'}
+        reason: {type: string, enum: [manual, explore, confirm, augment, relocate], default: manual}
+        client_id: {type: string, maxLength: 200}
+        allow_outside: {type: boolean, default: false}
+    AddedRun:
+      allOf:
+        - {$ref: '#/components/schemas/Run'}
+        - type: object
+          required: [study_id, reason, outside_region, client_id]
+          properties:
+            study_id: {type: integer}
+            reason: {type: string}
+            outside_region: {type: boolean}
+            client_id: {type: [string, 'null']}
     ResponseValue:
       description: A number, or successes out of attempts (value = 100 * successes / attempts).
       oneOf:

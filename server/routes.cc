@@ -56,6 +56,7 @@ const std::vector<Route>& Routes() {
       {"GET", "/studies/{id}", Role::kRead, HandleGetStudy},
       {"PATCH", "/studies/{id}", Role::kAdmin, HandlePatchStudy},
       {"GET", "/studies/{id}/runs", Role::kRead, HandleListRuns},
+      {"POST", "/studies/{id}/runs", Role::kField, HandleAddRun},
       {"POST", "/studies/{id}/trials", Role::kField, HandleAddTrial},
       {"GET", "/studies/{id}/trials", Role::kRead, HandleListTrials},
       {"POST", "/studies/{id}/trials/{tid}:exclude", Role::kField, HandleExcludeTrial},

@@ -82,6 +82,7 @@ Outcome HandleListStudies(Context& ctx);
 Outcome HandleGetStudy(Context& ctx);
 Outcome HandlePatchStudy(Context& ctx);
 Outcome HandleListRuns(Context& ctx);
+Outcome HandleAddRun(Context& ctx);
 Outcome HandleAddTrial(Context& ctx);
 Outcome HandleListTrials(Context& ctx);
 Outcome HandleExcludeTrial(Context& ctx);

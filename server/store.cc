@@ -12,17 +12,13 @@
 
 #include "server/migrations.h"
 #include "server/store_sql.h"
+#include "server/store_tx.h"
 
 namespace fieldtune {
 
 using nlohmann::json;
 using store_sql::Exec;
 using store_sql::Stmt;
-
-struct Store::Tx {
-  sqlite3* db;
-  std::vector<Change> changes;
-};
 
 namespace {
 
@@ -808,6 +804,15 @@ StatusOr<TokenRecord> Store::CreateToken(const std::string& name, const std::str
   });
   if (!s.ok()) return s;
   return record;
+}
+
+// ---- helpers shared with the other store*.cc files (store_tx.h) -----------------------------------------------------
+
+StatusOr<Study> store_tx::LoadStudy(sqlite3* db, std::int64_t study_id) { return fieldtune::LoadStudy(db, study_id); }
+
+Status store_tx::Audit(sqlite3* db, const std::string& actor, const char* action, std::optional<std::int64_t> study_id,
+                       const std::string& detail) {
+  return fieldtune::Audit(db, actor, action, study_id, detail);
 }
 
 }  // namespace fieldtune

@@ -103,6 +103,18 @@ struct TrialWrite {
   bool replay = false;  // an earlier trial with the same client_id was returned instead
 };
 
+// A run added to a study's plan after the design (e.g. an adopted suggestion).
+struct NewRun {
+  std::vector<double> settings;  // natural values in factor order
+  std::string reason;            // why: a suggestion reason ("explore", ...) or "manual"
+  std::string client_id;         // empty: no idempotency
+};
+
+struct RunWrite {
+  PlannedRun run;       // status "pending" when new
+  bool replay = false;  // an earlier run with the same client_id was returned instead
+};
+
 struct TokenRecord {
   std::int64_t id = 0;
   std::string name, role, created_at;
@@ -170,6 +182,10 @@ class Store {
   // A correction: new settings and responses. Aborted when `expected_version` is not the current version.
   StatusOr<Trial> CorrectTrial(std::int64_t study_id, std::int64_t trial_id, int expected_version,
                                const TrialData& data, const std::string& reason, const std::string& actor);
+  // Appends a run to the plan (store_runs.cc): std_order and run_order one past the largest, the last run's block.
+  // A client_id already used for a run of the study returns that run (replay = true) and writes nothing.
+  // NotFound for a missing study, FailedPrecondition when it is archived.
+  StatusOr<RunWrite> AddRun(std::int64_t study_id, const NewRun& run, const std::string& actor);
   // Stores a token (hash only). AlreadyExists when the same secret is stored.
   StatusOr<TokenRecord> CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
                                     const std::string& actor);

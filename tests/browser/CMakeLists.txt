@@ -11,3 +11,10 @@ set_tests_properties(browser_dashboard PROPERTIES
   LABELS browser
   TIMEOUT 600
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
+
+# Empty states (zero trials, one, all excluded, a model that cannot be fitted) and a server problem in 中文.
+add_test(NAME browser_empty_states COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/empty_states.test.mjs)
+set_tests_properties(browser_empty_states PROPERTIES
+  LABELS browser
+  TIMEOUT 600
+  ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts")

@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { after, afterEach, before, test } from 'node:test';
-import { apiClient, launchBrowser, readCsv, requiredEnv, startServer } from './harness.mjs';
+import { readCsv, requiredEnv, startDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -59,17 +59,16 @@ let studyId;
 const pageErrors = [];
 
 before(async () => {
-  fs.mkdirSync(kArtifacts, { recursive: true });
-  server = await startServer({ binary: kBinary, web: kWeb });
-  api = apiClient(server.url, server.token);
-  browser = await launchBrowser();
-  page = await browser.context.newPage();
-  page.setDefaultTimeout(kUiTimeoutMs);
-  page.on('pageerror', (error) => pageErrors.push(error.message));
-  if (process.env.FIELDTUNE_BROWSER_DEBUG) page.on('console', (m) => console.error(`console ${m.type()}: ${m.text()}`));
-  await page.goto(`${server.url}/`);
-  await page.fill('#token', server.token);
-  await page.click('#login-button');
+  ({ server, api, browser, page } = await startDashboard({
+    binary: kBinary,
+    web: kWeb,
+    artifacts: kArtifacts,
+    timeoutMs: kUiTimeoutMs,
+    watch: (p) => {
+      p.on('pageerror', (error) => pageErrors.push(error.message));
+      if (process.env.FIELDTUNE_BROWSER_DEBUG) p.on('console', (m) => console.error(`console ${m.type()}: ${m.text()}`));
+    },
+  }));
 });
 
 afterEach(() => {
@@ -325,10 +324,25 @@ test('optimum and next runs: the model optimum with CI/PI and flags; one click p
   await page.screenshot({ path: path.join(kArtifacts, 'optimum-desktop.png'), fullPage: true });
   const suggestion = page.locator('[data-section=suggestions] li[data-reason]').first();
   const reason = await suggestion.getAttribute('data-reason');
+  assert.notEqual(reason, 'planned', 'every design run is done, so the first suggestion is a new point');
+  const runsBefore = (await api('GET', `/studies/${studyId}/runs`)).runs;
   await suggestion.locator('button[name=use-suggestion]').click();
   await page.waitForURL(/#\/s\/\d+\/run$/);
   await page.waitForSelector('.next-run [name=value-success]');
-  if (reason !== 'planned') assert.equal(await page.locator('.next-run').getAttribute('data-kind'), 'suggested');
+  // The click added a run to the plan on the server: the next run order, pending, shown on the sheet.
+  const runsAfter = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  assert.equal(runsAfter.length, runsBefore.length + 1, 'one run added by POST /runs');
+  const added = runsAfter[runsAfter.length - 1];
+  assert.equal(added.run_order, Math.max(...runsBefore.map((r) => r.run_order)) + 1);
+  assert.equal(added.status, 'pending');
+  const card = page.locator('.next-run');
+  assert.equal(await card.getAttribute('data-run-id'), String(added.id), 'the added run is the one on the card');
+  assert.equal(await card.getAttribute('data-kind'), 'suggested');
+  for (const f of kFactors) {
+    assert.equal(Number(await card.locator(`[data-factor="${f.key}"]`).getAttribute('data-value')), added.settings[f.key], f.key);
+  }
+  await page.waitForSelector(`.runs-table tr[data-run-id="${added.id}"][data-status=pending][data-kind=suggested]`);
+  await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-adopted-desktop.png'), fullPage: true });
   const before = (await api('GET', `/studies/${studyId}/trials`)).trials.length;
   await page.fill('.next-run [name=value-success]', '70');
   await page.locator('.next-run button[name=submit-result]').click();
@@ -336,6 +350,33 @@ test('optimum and next runs: the model optimum with CI/PI and flags; one click p
   const trials = (await api('GET', `/studies/${studyId}/trials`)).trials;
   assert.equal(trials.length, before + 1);
   assert.equal(trials[trials.length - 1].responses.success, 70);
+  assert.equal(trials[trials.length - 1].run_id, added.id, 'the result is recorded against the added run');
+  await page.waitForSelector(`.runs-table tr[data-run-id="${added.id}"][data-status=done]`);
+});
+
+test('offline: adopting a suggestion without network queues it and adds the run once when the network returns', async () => {
+  await page.goto(`${server.url}/#/s/${studyId}/optimum`);
+  await page.waitForSelector('[data-section=suggestions] li[data-reason]');
+  const suggestion = page.locator('[data-section=suggestions] li[data-reason]').first();
+  const runsBefore = (await api('GET', `/studies/${studyId}/runs`)).runs.length;
+  await browser.context.setOffline(true);
+  await page.waitForSelector('#net-state.offline');
+  await suggestion.locator('button[name=use-suggestion]').click();
+  await page.waitForURL(/#\/s\/\d+\/run$/);
+  await page.waitForSelector('[data-section=queue][data-count="1"]');
+  await page.waitForSelector('.runs-table tr[data-client-id][data-status=queued][data-kind=suggested]');
+  const clientId = await page.locator('.runs-table tr[data-client-id]').getAttribute('data-client-id');
+  await browser.context.setOffline(false);
+  await page.waitForSelector('[data-section=queue][data-count="0"]');
+  await page.waitForSelector('[data-state=run-added]');
+  const runs = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  assert.equal(runs.length, runsBefore + 1, 'added exactly once');
+  const added = runs[runs.length - 1];
+  await page.waitForSelector(`.runs-table tr[data-run-id="${added.id}"][data-status=pending][data-kind=suggested]`);
+  // A retry of the same client_id (the queue sends again after a lost answer) adds nothing.
+  const replay = await api('POST', `/studies/${studyId}/runs`, { settings: added.settings, client_id: clientId });
+  assert.equal(replay.id, added.id);
+  assert.equal((await api('GET', `/studies/${studyId}/runs`)).runs.length, runsBefore + 1);
 });
 
 test('empty states: zero trials, one trial, all trials excluded — every page says what is missing', async () => {

@@ -105,6 +105,22 @@ export async function launchBrowser() {
   return { context, close };
 }
 
+// The server, an API client, a browser and one page signed in with the admin token: what every browser test starts
+// from. `watch(page)` attaches listeners before the first page load. Artifacts (screenshots) go to `artifacts`.
+export async function startDashboard({ binary, web, artifacts, timeoutMs, watch = () => {} }) {
+  fs.mkdirSync(artifacts, { recursive: true });
+  const server = await startServer({ binary, web });
+  const api = apiClient(server.url, server.token);
+  const browser = await launchBrowser();
+  const page = await browser.context.newPage();
+  page.setDefaultTimeout(timeoutMs);
+  watch(page);
+  await page.goto(`${server.url}/`);
+  await page.fill('#token', server.token);
+  await page.click('#login-button');
+  return { server, api, browser, page };
+}
+
 // A small API client for checks from the test itself (not through the page).
 export function apiClient(url, token) {
   return async function call(method, route, body) {

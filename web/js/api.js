@@ -1,11 +1,14 @@
 // HTTP client for /api/v1: bearer token from sessionStorage, RFC 9457 problems turned into ApiError. Browser only.
 
+import { problemText } from './i18n.js';
+
 const kTokenKey = 'fieldtune.token';
 export const kApiBase = '/api/v1';
 
+// message: the problem in the dashboard's language (i18n problemText); problem.detail keeps the server's English.
 export class ApiError extends Error {
   constructor(status, problem) {
-    super((problem && (problem.detail || problem.title)) || `HTTP ${status}`);
+    super((problem && (problem.detail || problem.title) && problemText(problem)) || `HTTP ${status}`);
     this.status = status;
     this.problem = problem || {};
   }

@@ -4,6 +4,7 @@ import { h, clear, put } from './dom.js';
 import { subscribe } from './events.js';
 import { applyStatic, getLang, setLang, t } from './i18n.js';
 import { SubmissionQueue } from './queue.js';
+import { rememberAdopted } from './study_data.js';
 import { errorBox, showBanner } from './ui.js';
 import * as studiesPage from './pages/studies.js';
 import * as runSheetPage from './pages/run_sheet.js';
@@ -18,10 +19,15 @@ const kStudyPages = {
   optimum: optimumPage,
 };
 
-// The run sheet remembers an adopted suggestion by extra_id while its trial is queued; the API never sees it.
-export const queue = new SubmissionQueue(localStorage, (studyId, { extra_id: _local, ...body }) =>
-  api.post(`/studies/${studyId}/trials`, body, { headers: { 'Idempotency-Key': body.client_id } }),
+// Results go to /trials; adopted suggestions (kind 'run', a local marker) to /runs; both idempotent by client_id.
+export const queue = new SubmissionQueue(localStorage, (studyId, { kind, ...body }) =>
+  api.post(`/studies/${studyId}/${kind === 'run' ? 'runs' : 'trials'}`, body, { headers: { 'Idempotency-Key': body.client_id } }),
 );
+
+// A suggestion adopted offline became a run when the network returned: remember why, for its title on the sheet.
+queue.onSent(({ study_id: studyId, stored }) => {
+  if (stored && stored.std_order !== undefined && stored.reason) rememberAdopted(studyId, stored.id, stored.reason);
+});
 
 const state = { cleanup: null, page: null, stopEvents: null, eventsStudy: null, liveState: '' };
 

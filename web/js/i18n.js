@@ -23,6 +23,31 @@ export const kMessages = {
   'error.not_found': { en: 'Not found.', zh: '未找到。' },
   'error.network': { en: 'The server cannot be reached.', zh: '无法连接服务器。' },
   'error.field': { en: 'Field: {pointer}', zh: '字段：{pointer}' },
+  // Server problems by their stable type (urn:fieldtune:problem:<code>); the server's English detail is the fallback.
+  'problem.malformed-json': { en: 'The request is not valid JSON.', zh: '请求不是有效的 JSON。' },
+  'problem.non-finite-number': { en: 'NaN and Infinity are not allowed.', zh: '不允许 NaN 或无穷大。' },
+  'problem.unknown-field': { en: 'A field the server does not know was sent{field}.', zh: '发送了服务器不认识的字段{field}。' },
+  'problem.missing-field': { en: 'A required value is missing{field}.', zh: '缺少必填项{field}。' },
+  'problem.wrong-type': { en: 'A value has the wrong type{field}.', zh: '数值类型不正确{field}。' },
+  'problem.invalid-parameter': { en: 'A parameter of the request is not valid.', zh: '请求参数无效。' },
+  'problem.out-of-range': { en: 'A value is out of its allowed range{field}.', zh: '数值超出允许范围{field}。' },
+  'problem.outside-physical-bounds': { en: 'The result is outside its physical bounds{field}.', zh: '结果超出物理范围{field}。' },
+  'problem.outside-region': { en: 'The settings are outside the design region{field}.', zh: '设置超出设计区域{field}。' },
+  'problem.invalid-value': { en: 'A value is not valid{field}.', zh: '数值无效{field}。' },
+  'problem.invalid-csv': { en: 'Some CSV rows were refused; nothing was imported.', zh: 'CSV 中有行被拒绝，未导入任何数据。' },
+  'problem.unauthorized': { en: 'Please sign in with your token.', zh: '请用令牌登录。' },
+  'problem.forbidden': { en: 'Your token may not do this.', zh: '您的令牌没有此权限。' },
+  'problem.not-found': { en: 'Not found.', zh: '未找到。' },
+  'problem.method-not-allowed': { en: 'This action is not allowed here.', zh: '此处不允许该操作。' },
+  'problem.stale-version': { en: 'Someone changed this in the meantime; reload and try again.', zh: '数据已被他人修改，请刷新后重试。' },
+  'problem.conflict': { en: 'Not possible in the current state (the study may be archived).', zh: '当前状态下无法完成（方案可能已归档）。' },
+  'problem.payload-too-large': { en: 'The request is too large.', zh: '请求数据过大。' },
+  'problem.unsupported-media-type': { en: 'The request has the wrong content type.', zh: '请求的内容类型不正确。' },
+  'problem.precondition-required': { en: 'The current version is needed to change this; reload and try again.', zh: '修改需要当前版本号，请刷新后重试。' },
+  'problem.too-many-requests': { en: 'Too many requests; try again in a moment.', zh: '请求过多，请稍后再试。' },
+  'problem.unavailable': { en: 'The server is busy or unavailable; try again.', zh: '服务器繁忙或不可用，请重试。' },
+  'problem.internal': { en: 'The server could not complete the request.', zh: '服务器无法完成该请求。' },
+  'problem.field': { en: ' (field {name})', zh: '（字段 {name}）' },
   'action.remove': { en: 'Remove', zh: '删除' },
   'action.cancel': { en: 'Cancel', zh: '取消' },
 
@@ -108,7 +133,9 @@ export const kMessages = {
   'run.all_done': { en: 'Every planned run has a result.', zh: '所有计划试验都已有结果。' },
   'run.all_done_detail': { en: 'See Optimum & next runs for what to try next, or pick a run below to repeat it.', zh: '请在“最优与下一步”中查看下一步建议，或在下方选择一次试验重复。' },
   'run.planned_title': { en: 'Run {run} (std {std})', zh: '第 {run} 次试验（标准序 {std}）' },
-  'run.suggested_title': { en: 'Suggested run: {reason}', zh: '建议试验：{reason}' },
+  'run.suggested_title': { en: 'Run {run}, added from a suggestion: {reason}', zh: '第 {run} 次试验（来自建议：{reason}）' },
+  'run.adopted_queued': { en: 'suggestion to add ({reason})', zh: '待添加的建议（{reason}）' },
+  'run.adopted_sent': { en: 'The suggestion kept on this phone is now run {run} on the sheet.', zh: '本机保存的建议已加入试验表，为第 {run} 次试验。' },
   'run.mode_value': { en: 'value', zh: '数值' },
   'run.mode_count': { en: 'successes of attempts', zh: '成功数 / 尝试数' },
   'run.value': { en: 'Result', zh: '结果' },
@@ -349,6 +376,23 @@ export function t(key, params = {}) {
   const entry = kMessages[key];
   const text = entry ? entry[getLang()] || entry.en : key;
   return text.replace(/\{(\w+)\}/g, (match, name) => (name in params ? String(params[name]) : match));
+}
+
+// The stable code of a problem+json body: the last part of its type (urn:fieldtune:problem:<code>), or ''.
+export function problemCode(problem) {
+  const match = /^urn:fieldtune:problem:([a-z0-9-]+)$/.exec((problem && problem.type) || '');
+  return match ? match[1] : '';
+}
+
+// A server problem in the current language: English shows the server's own detail (it names values and limits);
+// 中文 shows the message of the problem's code with the field it names, and the server's detail when the code is
+// unknown. `fieldName(pointer)` may turn a JSON pointer into the label the user typed.
+export function problemText(problem, fieldName = (pointer) => pointer.split('/').pop().replace(/~1/g, '/').replace(/~0/g, '~')) {
+  const detail = (problem && (problem.detail || problem.title)) || '';
+  const key = `problem.${problemCode(problem)}`;
+  if (!(key in kMessages) || (getLang() === 'en' && detail)) return detail || t('error.generic');
+  const field = problem.pointer ? t('problem.field', { name: fieldName(problem.pointer) }) : '';
+  return t(key, { field });
 }
 
 // Translates the static page: [data-i18n] text and [data-i18n-placeholder] placeholders.

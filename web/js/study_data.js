@@ -1,5 +1,5 @@
 // Loading a study's resources with an offline cache in localStorage (the run sheet must open between tea rows
-// without a network), and the locally adopted suggestions that appear on the run sheet. Browser only.
+// without a network), and the suggestions adopted on this phone. Browser only.
 import * as api from './api.js';
 
 const cacheKey = (what, id) => `fieldtune.cache.${what}.${id}`;
@@ -30,23 +30,27 @@ export function settingsOf(item, factors) {
   return factors.map((f, i) => (Array.isArray(s) ? s[i] : s[f.key]));
 }
 
-// Suggestions the engineer turned into runs ("one click"): kept per study until a trial is stored for them.
-const extraKey = (id) => `fieldtune.extra.${id}`;
-export function extraRuns(studyId) {
+// Suggestions the engineer turned into runs ("one click"): the server adds them to the plan (POST /runs); this
+// phone remembers why each was added (run id -> suggestion reason) to title it on the sheet.
+const adoptedKey = (id) => `fieldtune.adopted.${id}`;
+export function adoptedReasons(studyId) {
   try {
-    return JSON.parse(localStorage.getItem(extraKey(studyId)) || '[]');
+    return JSON.parse(localStorage.getItem(adoptedKey(studyId)) || '{}');
   } catch {
-    return [];
+    return {};
   }
 }
-export function addExtraRun(studyId, run) {
-  const runs = extraRuns(studyId);
-  runs.push({ ...run, extra_id: `x${Date.now().toString(36)}${runs.length}` });
-  localStorage.setItem(extraKey(studyId), JSON.stringify(runs));
+export function rememberAdopted(studyId, runId, reason) {
+  try {
+    localStorage.setItem(adoptedKey(studyId), JSON.stringify({ ...adoptedReasons(studyId), [runId]: reason }));
+  } catch {
+    // storage full: the run is on the sheet all the same, titled as a planned run
+  }
 }
-export function removeExtraRun(studyId, extraId) {
-  localStorage.setItem(extraKey(studyId), JSON.stringify(extraRuns(studyId).filter((r) => r.extra_id !== extraId)));
-}
+
+// The queue carries two kinds of submissions: results (POST /trials) and adopted suggestions (POST /runs), the
+// latter marked with kind: 'run' (a local field, never sent).
+export const isRunItem = (item) => item.body.kind === 'run';
 
 // A run chosen elsewhere (a planned suggestion) to open on the run sheet; read once.
 const kSelectRunKey = 'fieldtune.select-run';

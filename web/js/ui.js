@@ -13,7 +13,15 @@ export function errorBox(error) {
   } else if (error instanceof TypeError) {
     key = 'error.network';
   }
-  return h('div.notice.error', { role: 'alert' }, h('strong', t(key)), ' ', error.message || String(error));
+  const detail = error.problem && error.problem.detail;
+  return h(
+    'div.notice.error',
+    { role: 'alert', dataset: { problem: (error.problem && error.problem.type) || '' } },
+    h('strong', t(key)),
+    ' ',
+    error.message || String(error),
+    detail && detail !== error.message ? h('small.server-detail', { lang: 'en' }, ` (${detail})`) : null,
+  );
 }
 
 export function showBanner(message, kind = 'error') {

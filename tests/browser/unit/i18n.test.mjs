@@ -5,7 +5,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 import { fileURLToPath } from 'node:url';
-import { kLanguages, kMessages, setLang, t } from '../../../web/js/i18n.js';
+import { kLanguages, kMessages, problemCode, problemText, setLang, t } from '../../../web/js/i18n.js';
 
 const kWeb = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../../web');
 const kHan = /[\u4e00-\u9fff]/;
@@ -73,6 +73,35 @@ test('key families built at run time are complete', () => {
   };
   const missing = Object.entries(families).flatMap(([ns, names]) => names.map((n) => `${ns}.${n}`)).filter((k) => !(k in kMessages));
   assert.deepEqual(missing, []);
+});
+
+test('every problem code the server can send has a message in both languages', () => {
+  // The slugs of server/problem.cc: {status, "slug", "title"} per kind.
+  const source = fs.readFileSync(path.join(kWeb, '..', 'server', 'problem.cc'), 'utf8');
+  const slugs = [...source.matchAll(/\{\d{3}, "([a-z0-9-]+)",/g)].map((m) => m[1]);
+  assert.ok(slugs.length >= 20, `found ${slugs.length} problem kinds in server/problem.cc`);
+  assert.deepEqual(slugs.filter((slug) => !(`problem.${slug}` in kMessages)), [], 'problem codes without a message');
+});
+
+test('problemText: English keeps the server detail, 中文 translates the code and names the field, unknown codes fall back', () => {
+  const outside = {
+    type: 'urn:fieldtune:problem:outside-region',
+    status: 422,
+    detail: "'omega' = 3.6 is outside the design region [2.62, 3.39]",
+    pointer: '/settings/omega',
+  };
+  assert.equal(problemCode(outside), 'outside-region');
+  setLang('en');
+  assert.equal(problemText(outside), outside.detail);
+  setLang('zh');
+  assert.equal(problemText(outside), '设置超出设计区域（字段 omega）。');
+  assert.equal(problemText(outside, () => 'ω 主动手指角速度'), '设置超出设计区域（字段 ω 主动手指角速度）。');
+  assert.equal(problemText({ type: 'urn:fieldtune:problem:conflict', detail: 'study 3 is archived' }), '当前状态下无法完成（方案可能已归档）。');
+  const unknown = { type: 'urn:fieldtune:problem:brand-new', detail: 'something new' };
+  assert.equal(problemCode(unknown), 'brand-new');
+  assert.equal(problemText(unknown), 'something new', 'an unknown code shows the server English detail');
+  assert.equal(problemText({ type: 'about:blank', detail: 'plain' }), 'plain');
+  setLang('en');
 });
 
 test('t() fills placeholders in the chosen language', () => {

@@ -4,7 +4,8 @@ import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
-import { addExtraRun, loadStudy, selectRunOnSheet } from '../study_data.js';
+import { newClientId } from '../queue.js';
+import { loadStudy, rememberAdopted, selectRunOnSheet } from '../study_data.js';
 import { emptyState, errorBox, factorName } from '../ui.js';
 
 const interval = (pair) => (Array.isArray(pair) ? `${num(pair[0], 4)} … ${num(pair[1], 4)}` : '—');
@@ -25,7 +26,7 @@ function settingsTable(factors, settings) {
 }
 
 export async function render(ctx) {
-  const { root, studyId } = ctx;
+  const { root, studyId, queue } = ctx;
   const head = h('div');
   const optimumBox = h('section.card', { dataset: { section: 'optimum' } });
   const predictBox = h('section.card', { dataset: { section: 'predict' } });
@@ -109,18 +110,38 @@ export async function render(ctx) {
             s.predicted !== undefined ? h('span', ` · ${t('optimum.predicted_short', { value: num(s.predicted, 4) })}`) : null,
             s.pi ? h('span', ` · ${t('optimum.pi')} ${interval(s.pi)}`) : null,
             s.explanation ? h('p.muted', s.explanation) : null,
-            h('button', { type: 'button', name: 'use-suggestion', onclick: () => use(s) }, t('optimum.use')),
+            h('button', { type: 'button', name: 'use-suggestion', onclick: (event) => use(s, event.target.closest('li')) }, t('optimum.use')),
           ),
         ),
       ),
     );
   }
 
-  // A planned run is selected on the sheet; any other suggestion becomes a run on the sheet (kept locally until a
-  // trial is stored for it, since the API has no endpoint that adds planned runs).
-  function use(s) {
-    if (s.run_id) selectRunOnSheet(studyId, s.run_id);
-    else addExtraRun(studyId, { settings: actualOf(s.settings), reason: s.reason, predicted: s.predicted, pi: s.pi, explanation: s.explanation || '' });
+  // A planned run is selected on the sheet; any other suggestion is added to the plan (POST /runs, through the
+  // offline queue with a client_id, so a click without network is sent once when it returns) and opened there.
+  async function use(s, item) {
+    if (s.run_id) {
+      selectRunOnSheet(studyId, s.run_id);
+      location.hash = `#/s/${studyId}/run`;
+      return;
+    }
+    const button = item.querySelector('button[name=use-suggestion]');
+    button.disabled = true;
+    const coded = Object.values((s.settings && s.settings.coded) || {});
+    const body = { kind: 'run', settings: actualOf(s.settings), reason: s.reason, client_id: newClientId() };
+    if (s.reason === 'relocate' || coded.some((c) => Math.abs(c) > 1)) body.allow_outside = true;
+    const result = await queue.add(studyId, body);
+    const mine = result.results.find((r) => r.client_id === body.client_id);
+    if (mine && mine.error) {
+      queue.discard(body.client_id); // refused for good: shown here, not left in the run sheet's queue
+      button.disabled = false;
+      put(item, errorBox(mine.error));
+      return;
+    }
+    if (mine && mine.stored) {
+      rememberAdopted(studyId, mine.stored.id, s.reason);
+      selectRunOnSheet(studyId, mine.stored.id);
+    }
     location.hash = `#/s/${studyId}/run`;
   }
 

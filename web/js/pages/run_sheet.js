@@ -1,10 +1,11 @@
-// Run sheet (phone first): the next planned or adopted run in big type, the result form, the offline queue, and
-// the state of every run. Submissions go through the SubmissionQueue, so nothing entered is lost offline.
+// Run sheet (phone first): the next planned run (design runs, then runs added from suggestions) in big type, the
+// result form, the offline queue (results, and suggestions adopted without network), and the state of every run.
+// Submissions go through the SubmissionQueue, so nothing entered is lost offline.
 import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
 import { newClientId } from '../queue.js';
-import { extraRuns, loadRuns, loadStudy, removeExtraRun, settingsOf, takeSelectedRun } from '../study_data.js';
+import { adoptedReasons, isRunItem, loadRuns, loadStudy, settingsOf, takeSelectedRun } from '../study_data.js';
 import { emptyState, errorBox, factorName, field } from '../ui.js';
 
 const kOperatorKey = 'fieldtune.operator';
@@ -32,28 +33,30 @@ export async function render(ctx) {
     draw();
   }
 
-  const queuedIds = () => new Set(queue.pending(studyId).map((item) => item.body.run_id || item.body.extra_id));
+  const queuedIds = () => new Set(queue.pending(studyId).filter((item) => !isRunItem(item)).map((item) => item.body.run_id));
+  // Suggestions adopted without network, waiting in the queue to be added to the plan.
+  const queuedRuns = () => queue.pending(studyId).filter(isRunItem);
 
-  // Runs to do: adopted suggestions first (they were asked for), then planned runs in run order.
+  // A run of the sheet: 'suggested' when this phone added it from a suggestion (its reason is known), else 'planned'.
+  function withKind(r) {
+    const reason = adoptedReasons(studyId)[r.id];
+    return reason ? { ...r, kind: 'suggested', reason } : { ...r, kind: 'planned' };
+  }
+
+  // Runs to do, in run order (the design's, then those added from suggestions).
   function candidates() {
     const queued = queuedIds();
-    const extras = extraRuns(studyId)
-      .filter((r) => !queued.has(r.extra_id))
-      .map((r) => ({ ...r, kind: 'suggested' }));
-    const planned = [...view.runs]
+    return [...view.runs]
       .sort((a, b) => a.run_order - b.run_order)
       .filter((r) => r.status !== 'done' && !queued.has(r.id))
-      .map((r) => ({ ...r, kind: 'planned' }));
-    return [...extras, ...planned];
+      .map(withKind);
   }
 
   function current() {
     const list = candidates();
     if (view.selected) {
-      const chosen = [...list, ...view.runs.map((r) => ({ ...r, kind: 'planned' }))].find(
-        (r) => (r.extra_id || r.id) === view.selected,
-      );
-      if (chosen) return chosen;
+      const chosen = view.runs.find((r) => r.id === view.selected);
+      if (chosen) return withKind(chosen);
     }
     return list[0] || null;
   }
@@ -75,7 +78,7 @@ export async function render(ctx) {
   // that is being typed. The message slot is updated every time.
   function drawCard(force = false) {
     const run = current();
-    const id = run ? String(run.extra_id || run.id) : '';
+    const id = run ? String(run.id) : '';
     const sameRun = card.dataset.runId === id && card.dataset.kind === (run ? run.kind : '') && card.querySelector('form.result');
     if (force || !sameRun) {
       clear(card);
@@ -89,7 +92,7 @@ export async function render(ctx) {
       const settings = settingsOf(run, factors);
       const title =
         run.kind === 'suggested'
-          ? t('run.suggested_title', { reason: t(`reason.${run.reason}`) })
+          ? t('run.suggested_title', { reason: t(`reason.${run.reason}`), run: run.run_order })
           : t('run.planned_title', { run: run.run_order, std: run.std_order });
       put(
         card,
@@ -171,23 +174,16 @@ export async function render(ctx) {
       localStorage.setItem(kOperatorKey, operator.value.trim());
       const body = { responses, operator: operator.value.trim(), notes: notes.value.trim(), client_id: newClientId() };
       view.lastClientId = body.client_id;
-      if (run.kind === 'suggested') {
-        body.settings = Object.fromEntries(view.study.factors.map((f, i) => [f.key, settingsOf(run, view.study.factors)[i]]));
-        if (run.outside) body.allow_outside = true;
-      } else {
-        body.run_id = run.id;
-      }
+      body.run_id = run.id;
       view.selected = null;
-      const label = run.kind === 'suggested' ? t('run.suggested_short') : t('run.run_short', { run: run.run_order });
+      const label = t('run.run_short', { run: run.run_order });
       view.message = h('p.notice', { dataset: { state: 'sending' } }, t('run.sending', { label }));
-      // The queue keeps the client_id and the body; an adopted suggestion is remembered by its local id while queued.
-      const queued = run.kind === 'suggested' ? { ...body, extra_id: run.extra_id } : body;
+      // The queue keeps the client_id and the body until the server has it.
       form.querySelector('button[type=submit]').disabled = true;
       showMessage();
-      const result = await queue.add(studyId, queued);
+      const result = await queue.add(studyId, body);
       const mine = result.results.find((r) => r.client_id === body.client_id);
       if (mine && mine.stored) {
-        if (run.kind === 'suggested') removeExtraRun(studyId, run.extra_id);
         view.message = h('p.notice.ok', { dataset: { state: 'saved', trialId: mine.stored.id } }, t('run.saved', { label, id: mine.stored.id }));
         await load();
       } else if (mine && mine.error) {
@@ -221,9 +217,9 @@ export async function render(ctx) {
             { dataset: { clientId: item.body.client_id, state: item.state } },
             h('code', item.body.client_id.slice(0, 8)),
             ' ',
-            item.body.run_id ? t('run.run_short', { run: runOrderOf(item.body.run_id) }) : t('run.suggested_short'),
+            isRunItem(item) ? t('run.adopted_queued', { reason: t(`reason.${item.body.reason}`) }) : t('run.run_short', { run: runOrderOf(item.body.run_id) }),
             ' · ',
-            Object.entries(item.body.responses)
+            Object.entries(isRunItem(item) ? item.body.settings : item.body.responses)
               .map(([k, v]) => `${k} = ${typeof v === 'object' ? `${v.successes}/${v.attempts}` : v}`)
               .join(', '),
             ' · ',
@@ -245,31 +241,41 @@ export async function render(ctx) {
     clear(runsBox);
     const factors = view.study.factors;
     const queued = queuedIds();
-    const extras = extraRuns(studyId);
+    const waiting = queuedRuns();
     put(runsBox, h('h2', t('run.all_runs')));
-    if (!view.runs.length && !extras.length) {
+    if (!view.runs.length && !waiting.length) {
       put(runsBox, emptyState('run.no_runs', 'run.no_runs_detail'));
       return;
     }
-    const row = (r, kind) => {
-      const id = r.extra_id || r.id;
-      const status = queued.has(id) ? 'queued' : kind === 'suggested' ? 'suggested' : r.status || 'pending';
+    const row = (plain) => {
+      const r = withKind(plain);
+      const status = queued.has(r.id) ? 'queued' : r.status || 'pending';
       return h(
         'tr',
-        { dataset: { runId: id, status }, class: view.selected === id ? 'selected' : '', onclick: () => select(id) },
-        h('td', kind === 'suggested' ? '★' : r.run_order),
-        h('td', kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
+        { dataset: { runId: r.id, status, kind: r.kind }, class: view.selected === r.id ? 'selected' : '', onclick: () => select(r.id) },
+        h('td', r.kind === 'suggested' ? `★ ${r.run_order}` : r.run_order),
+        h('td', r.kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
         settingsOf(r, factors).map((x) => h('td', num(x, 5))),
         h('td', h(`span.status.${status}`, t(`status.${status}`))),
       );
     };
+    // An adopted suggestion still in the queue: shown, not yet a run (it has no id before the server adds it).
+    const waitingRow = (item) =>
+      h(
+        'tr',
+        { dataset: { clientId: item.body.client_id, status: 'queued', kind: 'suggested' } },
+        h('td', '★'),
+        h('td', t(`reason.${item.body.reason}`)),
+        factors.map((f) => h('td', num(item.body.settings[f.key], 5))),
+        h('td', h('span.status.queued', t('status.queued'))),
+      );
     put(runsBox, 
       h(
         'div.scroll',
         h(
           'table.data.runs-table',
           h('thead', h('tr', h('th', t('runs.run')), h('th', t('runs.std')), factors.map((f) => h('th', factorName(f))), h('th', t('runs.status')))),
-          h('tbody', extras.map((r) => row(r, 'suggested')), [...view.runs].sort((a, b) => a.run_order - b.run_order).map((r) => row(r, 'planned'))),
+          h('tbody', [...view.runs].sort((a, b) => a.run_order - b.run_order).map(row), waiting.map(waitingRow)),
         ),
       ),
     );
@@ -297,7 +303,9 @@ export async function render(ctx) {
   const stopSent = queue.onSent(({ client_id: clientId, study_id: sid, stored }) => {
     if (sid !== studyId) return;
     // Also after a reload (the page that typed it is gone): any queued result of this study that reaches the server.
-    if (clientId === view.lastClientId || !view.message || view.message.dataset.state !== 'sending') {
+    if (stored && stored.std_order !== undefined) {
+      view.message = h('p.notice.ok', { dataset: { state: 'run-added', runId: stored.id } }, t('run.adopted_sent', { run: stored.run_order }));
+    } else if (clientId === view.lastClientId || !view.message || view.message.dataset.state !== 'sending') {
       view.message = h('p.notice.ok', { dataset: { state: 'saved', trialId: stored.id } }, t('run.sent_later', { id: stored.id }));
     }
     clearTimeout(reloadTimer);

@@ -1,0 +1,149 @@
+"""API test of POST /studies/{id}/runs (one click turns a suggestion into a run on the sheet), against the real
+`fieldtune serve` binary: the added run is the next on the sheet (std/run order 18 after the seed's 17), pending
+until a trial names it, replayed once per client_id, fed to the suggestions as pending, and every refused request
+leaves the database as it was.
+
+Usage: runs_test.py --binary PATH/fieldtune --data tests/data
+"""
+import json
+import math
+import unittest
+
+import api_test
+from fieldtune_server import Server
+
+SETTING_TOL = 1e-9  # natural values are stored as sent (JSON doubles)
+
+
+def coded(study, settings):
+    return [(settings[f["key"]] - (f["low"] + f["high"]) / 2) / ((f["high"] - f["low"]) / 2) for f in study["factors"]]
+
+
+def distance(a, b):
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
+
+
+class AddRunTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.server = Server(api_test.ARGS.binary).start()
+        cls.study = api_test.create_seed(cls.server)
+        cls.sid = cls.study["id"]
+        api_test.post_seed_results(unittest.TestCase(), cls.server, cls.study)
+
+    @classmethod
+    def tearDownClass(cls):
+        if cls.server.stop() != 0:
+            raise AssertionError("fieldtune serve did not exit 0 on SIGTERM")
+
+    def runs(self, sid=None):
+        _, _, out = self.server.json("GET", f"/studies/{sid or self.sid}/runs", role="read", expect=200)
+        return out["runs"]
+
+    def state(self, sid=None):
+        sid = sid or self.sid
+        _, _, t = self.server.json("GET", f"/studies/{sid}/trials", role="read", expect=200)
+        _, _, s = self.server.json("GET", f"/studies/{sid}", role="read", expect=200)
+        return json.dumps([self.runs(sid), t, s], sort_keys=True)
+
+    def expect_problem(self, path, body, status, slug, pointer=None, role="field", sid=None):
+        before = self.state(sid)
+        got, headers, out = self.server.request("POST", path, body, role=role)
+        problem = json.loads(out)
+        print(f"  POST {path} {json.dumps(body)[:80]} -> {got} {problem['type']} {problem.get('pointer', '')}")
+        self.assertEqual(got, status, problem)
+        self.assertEqual(headers["content-type"], "application/problem+json")
+        self.assertEqual(problem["type"], "urn:fieldtune:problem:" + slug)
+        if pointer is not None:
+            self.assertEqual(problem.get("pointer"), pointer)
+        self.assertEqual(self.state(sid), before, "a refused request changed the data")
+
+    def test_1_adopted_suggestion_is_the_next_pending_run_and_blocks_nearby_suggestions(self):
+        _, _, sug = self.server.json("GET", f"/studies/{self.sid}/suggestions?count=5", role="read", expect=200)
+        pick = next(s for s in sug["suggestions"] if s["reason"] != "planned")
+        settings = pick["settings"]["actual"]
+        outside = any(abs(c) > 1 + 1e-9 for c in pick["settings"]["coded"].values())
+        print("  adopting", pick["reason"], settings, "outside" if outside else "inside")
+        body = {"settings": settings, "reason": pick["reason"], "client_id": "adopt-1", "allow_outside": outside}
+        _, headers, run = self.server.json("POST", f"/studies/{self.sid}/runs", body, role="field", expect=201)
+        print("  added run:", run)
+        self.assertEqual(run["std_order"], 18, "one past the design's 17")
+        self.assertEqual(run["run_order"], 18)
+        self.assertEqual(run["status"], "pending")
+        self.assertEqual(run["trial_ids"], [])
+        self.assertEqual(run["reason"], pick["reason"])
+        self.assertEqual(run["client_id"], "adopt-1")
+        for key, value in settings.items():
+            self.assertLessEqual(abs(run["settings"][key] - value), SETTING_TOL, key)
+        self.assertNotIn("idempotent-replayed", headers)
+
+        # The same client_id again: the same run, nothing added.
+        _, headers, again = self.server.json("POST", f"/studies/{self.sid}/runs", body, role="field", expect=200)
+        self.assertEqual(headers.get("idempotent-replayed"), "true")
+        self.assertEqual(again["id"], run["id"])
+        runs = self.runs()
+        self.assertEqual(len(runs), 18)
+        self.assertEqual([r["run_order"] for r in runs], list(range(1, 19)), "the sheet in run order, added run last")
+        self.assertEqual(runs[-1]["id"], run["id"])
+        self.assertEqual(runs[-1]["status"], "pending")
+        self.assertEqual(sum(r["status"] == "done" for r in runs), 17)
+
+        # Suggest sees it as pending: it comes first as the planned run, and no other suggestion is near it.
+        _, _, sug = self.server.json("GET", f"/studies/{self.sid}/suggestions?count=5", role="read", expect=200)
+        got = sug["suggestions"]
+        print("  suggestions after adopting:", [(s["reason"], s.get("run_id"), s["settings"]["actual"]) for s in got])
+        self.assertEqual(got[0]["reason"], "planned")
+        self.assertEqual(got[0]["run_id"], run["id"])
+        at = coded(self.study, run["settings"])
+        for s in got[1:]:
+            d = distance(at, coded(self.study, s["settings"]["actual"]))
+            print(f"  {s['reason']} at coded distance {d:.4f} (min {api_test.MIN_SUGGESTION_DISTANCE})")
+            self.assertGreaterEqual(d, api_test.MIN_SUGGESTION_DISTANCE - 1e-9)
+
+        # A trial for it marks it done.
+        _, _, trial = self.server.json("POST", f"/studies/{self.sid}/trials",
+                                       {"run_id": run["id"], "responses": {"success": 70}, "client_id": "adopt-1-result"},
+                                       role="field", expect=201)
+        done = self.runs()[-1]
+        self.assertEqual(done["status"], "done")
+        self.assertEqual(done["trial_ids"], [trial["id"]])
+        # A replay now reports its current status.
+        _, _, replay = self.server.json("POST", f"/studies/{self.sid}/runs", body, role="field", expect=200)
+        self.assertEqual(replay["status"], "done")
+
+    def test_2_refused_requests_change_nothing(self):
+        path = f"/studies/{self.sid}/runs"
+        inside = {"omega": 3.0, "theta": 150.0, "lM": 45.0}
+        self.expect_problem(path, {"settings": {**inside, "omega": 3.6}}, 422, "outside-region", "/settings/omega")
+        self.expect_problem(path, {"reason": "explore"}, 400, "missing-field", "/settings")
+        self.expect_problem(path, {"settings": {"omega": 3.0, "theta": 150.0}}, 400, "missing-field", "/settings/lM")
+        self.expect_problem(path, {"settings": {**inside, "speed": 1}}, 400, "unknown-field", "/settings/speed")
+        self.expect_problem(path, {"settings": inside, "priority": 1}, 400, "unknown-field", "/priority")
+        self.expect_problem(path, {"settings": {**inside, "theta": "150"}}, 400, "wrong-type", "/settings/theta")
+        self.expect_problem(path, {"settings": inside, "reason": "planned"}, 422, "invalid-value", "/reason")
+        self.expect_problem(path, {"settings": inside}, 403, "forbidden", role="read")
+        self.expect_problem(path, {"settings": inside}, 401, "unauthorized", role=None)
+        before = self.state()
+        got, _, out = self.server.request("POST", "/studies/999/runs", {"settings": inside}, role="field")
+        self.assertEqual(got, 404, out)
+        got, _, out = self.server.request("POST", path, raw='{"settings": {"omega": NaN}}', role="field")
+        self.assertEqual(got, 400, out)
+        self.assertEqual(self.state(), before)
+
+    def test_3_outside_with_allow_outside_then_archived_is_409(self):
+        _, _, other = self.server.json("POST", "/studies", {**api_test.SEED_STUDY, "name": "to archive"}, expect=201)
+        sid = other["id"]
+        _, _, run = self.server.json("POST", f"/studies/{sid}/runs",
+                                     {"settings": {"omega": 3.6, "theta": 150, "lM": 45}, "allow_outside": True},
+                                     role="field", expect=201)
+        self.assertTrue(run["outside_region"])
+        self.assertEqual(run["reason"], "manual")
+        self.assertEqual((run["std_order"], run["run_order"]), (18, 18))
+        self.server.json("PATCH", f"/studies/{sid}", {"archived": True}, expect=200)
+        self.expect_problem(f"/studies/{sid}/runs", {"settings": {"omega": 3.0, "theta": 150, "lM": 45}}, 409,
+                            "conflict", sid=sid)
+        self.assertEqual(len(self.runs(sid)), 18)
+
+
+if __name__ == "__main__":
+    api_test.main()  # parses --binary/--data into api_test.ARGS and runs this module's tests
