@@ -26,6 +26,11 @@ test: build
 bench: deps-bench build
 	bash tests/bench/run.sh $(BUILD_DIR)
 
+# The soak benchmark alone (tests/bench/soak.py): SOAK_SECONDS (default 600) at 20 trials/s plus reads.
+.PHONY: soak
+soak: build
+	python3 tests/bench/soak.py --binary $(FIELDTUNE) --seconds $(or $(SOAK_SECONDS),600)
+
 # The field simulator's full table (100 seeds per ground truth and strategy; tests/sim/).
 sim: build
 	cmake --build --preset $(PRESET) --target sim

@@ -54,3 +54,6 @@ PY
 
 echo "== load_bench (wrk against the real fieldtune serve; baseline: one-row-per-transaction durable SQLite inserts)"
 bash "$here/load_bench.sh" "$build_dir/server/fieldtune"
+
+echo "== soak (${SOAK_SECONDS:-600} s at 20 trials/s + reads against the real fieldtune serve: memory and latency, start vs end)"
+python3 "$here/soak.py" --binary "$build_dir/server/fieldtune" --seconds "${SOAK_SECONDS:-600}"
