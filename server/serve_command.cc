@@ -1,6 +1,7 @@
 // fieldtune serve.
 #include "server/serve_command.h"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -129,6 +130,12 @@ int ServeCommand(const std::vector<std::string>& args) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   signal(SIGPIPE, SIG_IGN);
+#ifdef M_ARENA_MAX
+  // glibc gives every allocating thread its own arena (up to 8 per core) and keeps what a request freed in it: with
+  // the worker pool, RSS kept one large answer's peak per thread (+460 MB after 16 listings of 6000 trials;
+  // tests/reliability/memory_test.py). Two arenas keep it to about two.
+  mallopt(M_ARENA_MAX, 2);
+#endif
 
   Metrics metrics;
   ModelCache models(&metrics);

@@ -1,7 +1,8 @@
-# tests/reliability: crash safety (SIGKILL during concurrent submissions) and readers + writers together, python3
-# stdlib against the real `fieldtune serve` binary. Label reliability (not integration: the sanitizer run skips them).
+# tests/reliability: crash safety (SIGKILL during concurrent submissions), readers + writers together, and the memory
+# kept after large answers on many threads; python3 stdlib against the real `fieldtune serve` binary. Label
+# reliability (not integration: the sanitizer run filters unit|integration and these are timing/RSS sensitive).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(test_name crash_safety concurrency)
+foreach(test_name crash_safety concurrency memory)
   add_test(NAME reliability_${test_name}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}_test.py
                    --binary $<TARGET_FILE:fieldtune>
