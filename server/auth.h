@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/status.h"
+#include "server/auth_rate_limit.h"
 #include "server/sha256.h"
 
 namespace fieldtune {
@@ -36,6 +37,9 @@ class Auth {
   // A new random secret (URL-safe, 32 bytes of /dev/urandom as hex with a "ft_" prefix).
   static StatusOr<std::string> NewSecret();
 
+  // The failed-authentication counters per client address (see auth_rate_limit.h).
+  AuthRateLimit& failures() { return failures_; }
+
  private:
   struct Entry {
     std::string name;
@@ -44,6 +48,7 @@ class Auth {
   };
   mutable std::mutex mu_;
   std::vector<Entry> entries_;
+  AuthRateLimit failures_;
 };
 
 }  // namespace fieldtune

@@ -32,6 +32,8 @@ KindInfo Info(ProblemKind kind) {
     case ProblemKind::kPayloadTooLarge: return {413, "payload-too-large", "Request body too large"};
     case ProblemKind::kUnsupportedMediaType: return {415, "unsupported-media-type", "Unsupported media type"};
     case ProblemKind::kPreconditionRequired: return {428, "precondition-required", "If-Match required"};
+    case ProblemKind::kRequestTimeout: return {408, "request-timeout", "Request not received in time"};
+    case ProblemKind::kTooManyRequests: return {429, "too-many-requests", "Too many failed authentications"};
     case ProblemKind::kUnavailable: return {503, "unavailable", "Service unavailable"};
     case ProblemKind::kInternal: return {500, "internal", "Internal error"};
   }

@@ -31,6 +31,8 @@ enum class ProblemKind {
   kPayloadTooLarge,       // 413
   kUnsupportedMediaType,  // 415
   kPreconditionRequired,  // 428: a correction without If-Match
+  kRequestTimeout,        // 408: the request did not arrive within the server's read deadline
+  kTooManyRequests,       // 429: too many failed authentications from one client address (with Retry-After)
   kUnavailable,           // 503
   kInternal,              // 500: says nothing of the internals
 };

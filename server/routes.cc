@@ -131,7 +131,15 @@ void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
                                        ? Principal{}
                                        : app.auth->Authenticate(req.get_header_value("Authorization"));
     if (needed == Role::kRead && app.open_reads) needed = Role::kAnonymous;
-    if (!who) {
+    int retry_after_s = 0;
+    if (!who && app.auth->failures().Blocked(req.remote_addr, start, &retry_after_s)) {
+      res.set_header("Retry-After", std::to_string(retry_after_s));
+      problem = Problem{ProblemKind::kTooManyRequests,
+                        "too many failed authentications from " + req.remote_addr + "; retry in " +
+                            std::to_string(retry_after_s) + " s",
+                        "", nullptr};
+    } else if (!who) {
+      app.auth->failures().RecordFailure(req.remote_addr, start);
       problem = Problem{ProblemKind::kUnauthorized, "the bearer token is not valid", "", nullptr};
     } else if (who->role < needed) {
       if (who->role == Role::kAnonymous) {

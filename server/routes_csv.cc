@@ -9,6 +9,7 @@
 
 #include "server/csv_reader.h"
 #include "server/decimal_text.h"
+#include "server/json_request.h"
 #include "server/routes.h"
 #include "server/routes_json.h"
 
@@ -46,6 +47,32 @@ std::string Trim(const std::string& s) {
 
 bool ParseInt(const std::string& text, std::int64_t* out) {
   return ParseDecimalDigits(Trim(text), 15, out);
+}
+
+// The offset of the first byte that is not well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, at most
+// U+10FFFF), or npos.
+std::size_t FirstInvalidUtf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    unsigned char c = static_cast<unsigned char>(s[i]);
+    int n = -1;  // continuation bytes that follow
+    if (c < 0x80) n = 0;
+    else if (c >= 0xC2 && c <= 0xDF) n = 1;
+    else if (c >= 0xE0 && c <= 0xEF) n = 2;
+    else if (c >= 0xF0 && c <= 0xF4) n = 3;
+    if (n < 0 || i + n >= s.size()) return i;
+    unsigned char lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+    for (int k = 1; k <= n; ++k) {
+      unsigned char b = static_cast<unsigned char>(s[i + k]);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xBF)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string_view::npos;
 }
 
 }  // namespace
@@ -99,6 +126,10 @@ Outcome HandleImportCsv(Context& ctx) {
     return Problem{ProblemKind::kUnsupportedMediaType, "the body must be text/csv, not '" + type + "'", "", nullptr};
   }
   bool allow_outside = ctx.req.get_param_value("allow_outside") == "true";
+  if (std::size_t bad = FirstInvalidUtf8(ctx.req.body); bad != std::string_view::npos) {
+    return Problem{ProblemKind::kInvalidCsv, "the CSV is not valid UTF-8 (at byte " + std::to_string(bad) + ")", "",
+                   {{"errors", nlohmann::json::array()}}};
+  }
   StatusOr<CsvTable> table = ParseCsv(ctx.req.body);
   if (!table.ok()) {
     return Problem{ProblemKind::kInvalidCsv, table.status().message(), "", {{"errors", nlohmann::json::array()}}};
@@ -192,13 +223,19 @@ Outcome HandleImportCsv(Context& ctx) {
       if (request.trial.data.responses.empty() && errors.size() == before) {
         error(n, line, "", "the row has no response value");
       }
-      auto text = [&](const char* name, std::string* out) {
+      // The limits of the JSON fields (DecodeTrialRequest).
+      auto text = [&](const char* name, std::size_t max_length, std::string* out) {
         int col = table->ColumnIndex(name);
-        if (col >= 0) *out = row[col];
+        if (col < 0) return;
+        if (row[col].size() > max_length) {
+          error(n, line, name, std::string(name) + " is longer than " + std::to_string(max_length) + " bytes");
+        } else {
+          *out = row[col];
+        }
       };
-      text("operator", &request.trial.data.operator_name);
-      text("notes", &request.trial.data.notes);
-      text("client_id", &request.trial.client_id);
+      text("operator", 200, &request.trial.data.operator_name);
+      text("notes", kMaxStringLength, &request.trial.data.notes);
+      text("client_id", 200, &request.trial.client_id);
       if (errors.size() == before) {
         if (auto p = ResolveTrial(study, *runs, "", &request)) {
           error(n, line, p->pointer.empty() ? "" : p->pointer.substr(p->pointer.rfind('/') + 1), p->detail);

@@ -9,6 +9,8 @@
 namespace fieldtune {
 namespace {
 
+constexpr std::size_t kMaxReasonLength = 2000;  // the reason of an exclusion, inclusion or correction
+
 // The study from the live snapshot (no database read), or a 404 problem.
 Outcome LoadStudy(Context& ctx, std::shared_ptr<const Study>* out) {
   std::optional<std::int64_t> id = ctx.Id(0);
@@ -32,7 +34,7 @@ Outcome SetExcluded(Context& ctx, bool excluded) {
   if (auto p = ReadJsonBody(ctx, &body)) return p;
   JsonReader r(body, "");
   std::string reason;
-  r.String("reason", &reason, true, 2000);
+  r.String("reason", &reason, true, kMaxReasonLength);
   if (!r.Finish()) return r.problem();
   if (reason.empty()) return Problem{ProblemKind::kInvalidValue, "a reason is required", "/reason", nullptr};
   StatusOr<Trial> trial = ctx.app.store->SetExcluded(study->id, *tid, excluded, reason, ctx.who.name);
@@ -112,12 +114,20 @@ Outcome HandleCorrectTrial(Context& ctx) {
   nlohmann::json body;
   if (auto p = ReadJsonBody(ctx, &body)) return p;
   std::string reason;
-  if (body.is_object() && body.contains("reason")) {
+  if (!body.is_object()) {
+    return Problem{ProblemKind::kWrongType, std::string("expected an object, got ") + JsonTypeName(body), "/",
+                   nullptr};
+  }
+  if (body.contains("reason")) {
     if (!body["reason"].is_string()) {
       return Problem{ProblemKind::kWrongType, "'reason' must be a string", "/reason", nullptr};
     }
     reason = body["reason"].get<std::string>();
     body.erase("reason");
+  }
+  if (reason.size() > kMaxReasonLength) {
+    return Problem{ProblemKind::kOutOfRange, "'reason' is longer than " + std::to_string(kMaxReasonLength) + " bytes",
+                   "/reason", nullptr};
   }
   if (reason.empty()) return Problem{ProblemKind::kMissingField, "a correction needs a reason", "/reason", nullptr};
   TrialRequest request;

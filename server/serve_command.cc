@@ -34,6 +34,9 @@ struct ServeOptions {
   std::string demo_csv;
   bool open_reads = false;
   bool print_routes = false;
+  bool print_route_roles = false;  // a third column: the least role of the route
+  int auth_failure_limit = AuthRateLimit::Options{}.max_failures;
+  int auth_failure_window_s = static_cast<int>(AuthRateLimit::Options{}.window.count());
   HttpOptions http;
 };
 
@@ -57,6 +60,9 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
   if (!Env("FIELDTUNE_TOKENS").empty()) o->tokens_file = Env("FIELDTUNE_TOKENS");
   o->open_reads = Env("FIELDTUNE_OPEN_READS") == "1" || Env("FIELDTUNE_OPEN_READS") == "true";
   std::string port = Env("FIELDTUNE_PORT"), threads = Env("FIELDTUNE_THREADS");
+  if (!Env("FIELDTUNE_CORS_ORIGIN").empty()) o->http.cors_origin = Env("FIELDTUNE_CORS_ORIGIN");
+  std::string read_timeout = Env("FIELDTUNE_READ_TIMEOUT"), request_timeout = Env("FIELDTUNE_REQUEST_TIMEOUT");
+  std::string auth_failures = Env("FIELDTUNE_AUTH_FAILURE_LIMIT"), auth_window = Env("FIELDTUNE_AUTH_FAILURE_WINDOW");
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](std::string* out) {
@@ -72,13 +78,35 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
     else if (a == "--tokens") ok = value(&o->tokens_file);
     else if (a == "--threads") ok = value(&threads);
     else if (a == "--demo") ok = value(&o->demo_csv);
+    else if (a == "--cors-origin") ok = value(&o->http.cors_origin);
+    else if (a == "--read-timeout") ok = value(&read_timeout);
+    else if (a == "--request-timeout") ok = value(&request_timeout);
+    else if (a == "--auth-failure-limit") ok = value(&auth_failures);
+    else if (a == "--auth-failure-window") ok = value(&auth_window);
     else if (a == "--open-reads") o->open_reads = true;
     else if (a == "--print-routes") o->print_routes = true;
+    else if (a == "--print-route-roles") o->print_routes = o->print_route_roles = true;
     else return "unknown option '" + a + "'";
     if (!ok) return "option " + a + " needs a value";
   }
   if (!port.empty() && !ParseInt(port, 0, 65535, &o->http.port)) return "--port must be 0..65535";
   if (!threads.empty() && !ParseInt(threads, 2, 1024, &o->http.threads)) return "--threads must be 2..1024";
+  if (!read_timeout.empty() && !ParseInt(read_timeout, 1, 3600, &o->http.read_timeout_s)) {
+    return "--read-timeout must be 1..3600 (seconds)";
+  }
+  if (!request_timeout.empty() && !ParseInt(request_timeout, 1, 3600, &o->http.request_timeout_s)) {
+    return "--request-timeout must be 1..3600 (seconds)";
+  }
+  if (!auth_failures.empty() && !ParseInt(auth_failures, 0, 1000000, &o->auth_failure_limit)) {
+    return "--auth-failure-limit must be 0..1000000 (0: no limit)";
+  }
+  if (!auth_window.empty() && !ParseInt(auth_window, 1, 86400, &o->auth_failure_window_s)) {
+    return "--auth-failure-window must be 1..86400 (seconds)";
+  }
+  if (!o->http.cors_origin.empty() && (o->http.cors_origin.rfind("http://", 0) != 0 &&
+                                       o->http.cors_origin.rfind("https://", 0) != 0)) {
+    return "--cors-origin must be an origin such as https://example.org";
+  }
   if (!o->http.web_dir.empty() && !std::filesystem::is_directory(o->http.web_dir)) {
     return "--web " + o->http.web_dir + " is not a folder";
   }
@@ -120,7 +148,10 @@ int ServeCommand(const std::vector<std::string>& args) {
     return 2;
   }
   if (options.print_routes) {
-    for (const Route& r : Routes()) std::printf("%s %s%s\n", r.method, kApiPrefix, r.pattern);
+    for (const Route& r : Routes()) {
+      std::printf("%s %s%s%s%s\n", r.method, kApiPrefix, r.pattern, options.print_route_roles ? " " : "",
+                  options.print_route_roles ? RoleName(r.role) : "");
+    }
     return 0;
   }
   // Signals go to one thread (sigwait); block them before any other thread starts.
@@ -140,6 +171,10 @@ int ServeCommand(const std::vector<std::string>& args) {
   Metrics metrics;
   ModelCache models(&metrics);
   Auth auth;
+  AuthRateLimit::Options limit;
+  limit.max_failures = options.auth_failure_limit;
+  limit.window = std::chrono::seconds(options.auth_failure_window_s);
+  auth.failures().SetOptions(limit);
   StatusOr<std::unique_ptr<Store>> opened = Store::Open(options.db, Store::Options{});
   if (!opened.ok()) {
     std::fprintf(stderr, "fieldtune serve: %s\n", opened.status().message().c_str());

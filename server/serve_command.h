@@ -13,7 +13,12 @@ namespace fieldtune {
 //   (FIELDTUNE_TOKENS: lines "role name secret" loaded at start; the first-start admin token is appended when the
 //   file is new), --threads N (FIELDTUNE_THREADS, 64), --open-reads (FIELDTUNE_OPEN_READS=1: reads without a token),
 //   --demo FILE.csv (on an empty database, create the seed study with the results in FILE; see serve_demo.h),
-//   --print-routes (print "METHOD /api/v1/path" per route and exit).
+//   --cors-origin ORIGIN (FIELDTUNE_CORS_ORIGIN: the one origin allowed cross-origin API calls; default none),
+//   --read-timeout S (FIELDTUNE_READ_TIMEOUT, 5: longest pause inside a request), --request-timeout S
+//   (FIELDTUNE_REQUEST_TIMEOUT, 60: longest time to receive a whole request; slow clients get 408),
+//   --auth-failure-limit N and --auth-failure-window S (FIELDTUNE_AUTH_FAILURE_LIMIT / _WINDOW, 20 per 60 s: failed
+//   bearer tokens per client address before 429; 0: no limit),
+//   --print-routes (print "METHOD /api/v1/path" per route and exit; --print-route-roles adds the least role).
 // Prints the URL (and, on first start, the admin token) on stdout. Returns the process exit code.
 int ServeCommand(const std::vector<std::string>& args);
 

@@ -23,3 +23,15 @@ add_test(NAME openapi_check
                  --binary $<TARGET_FILE:fieldtune> --yaml ${PROJECT_SOURCE_DIR}/schema/openapi.yaml
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(openapi_check PROPERTIES LABELS integration TIMEOUT 120)
+
+# Bad input on every write endpoint (4xx problem, database unchanged), ../ paths, slow clients cut by the deadline.
+add_test(NAME api_bad_input
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py --binary $<TARGET_FILE:fieldtune>
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(api_bad_input PROPERTIES LABELS integration TIMEOUT 300)
+
+# Role matrix of every route, token secrecy (responses, database, logs), security headers, CORS, failed-auth limit.
+add_test(NAME api_security
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py --binary $<TARGET_FILE:fieldtune>
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(api_security PROPERTIES LABELS integration TIMEOUT 300)
