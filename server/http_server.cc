@@ -218,7 +218,8 @@ class ListeningServer : public httplib::Server {
   void WriteTimeout(DeadlineStream& stream) const {
     std::string body = ProblemBody(TimeoutProblem(request_timeout_s_));
     std::string head = "HTTP/1.1 408 Request Timeout\r\nContent-Type: application/problem+json\r\nContent-Length: " +
-                       std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n";
+                       std::to_string(body.size()) + "\r\nConnection: close\r\nX-Content-Type-Options: nosniff\r\n" +
+                       "Content-Security-Policy: " + kApiCsp + "\r\n\r\n";
     std::string all = head + body;
     stream.write(all.data(), all.size());
   }

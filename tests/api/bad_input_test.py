@@ -17,13 +17,13 @@ import os
 import re
 import socket
 import sqlite3
-import subprocess
 import sys
 import threading
 import time
 import unittest
 
 from fieldtune_server import Server
+from security_test import route_table
 
 ARGS = None
 
@@ -45,17 +45,6 @@ STUDY = {"name": "bad input", "factors": FACTORS,
 
 INVALID_UTF8 = [b"\xff\xfe", b"\xc0\xaf", b"\xe2\x82", b"\xed\xa0\x80"]  # bad bytes, overlong, cut, surrogate
 RAW = "__RAW_TOKEN__"
-
-
-def route_table():
-    """[(method, pattern, role)] from the binary: pattern after /api/v1, role the least one allowed."""
-    out = subprocess.run([ARGS.binary, "serve", "--print-route-roles"], capture_output=True, text=True, check=True)
-    routes = []
-    for line in out.stdout.splitlines():
-        if line.strip():
-            method, path, role = line.split()
-            routes.append((method, path[len("/api/v1"):], role))
-    return routes
 
 
 def db_digest(path):
@@ -328,7 +317,7 @@ class BadInputTest(unittest.TestCase):
         self.check.case = self
 
     def write_routes(self):
-        return [(m, p) for m, p, _ in route_table() if m != "GET"]
+        return [(m, p) for m, p, _ in route_table(ARGS.binary) if m != "GET"]
 
     def test_every_json_write_endpoint(self):
         specs = self.fx.specs()
@@ -445,6 +434,7 @@ class BadInputTest(unittest.TestCase):
             self.assertEqual(status, 200)
             self.assertTrue(reply.startswith(b"HTTP/1.1 408"), reply[:300])
             self.assertIn(b"application/problem+json", reply)
+            self.assertIn(b"X-Content-Type-Options: nosniff", reply)
             problem = json.loads(reply.split(b"\r\n\r\n", 1)[1])
             self.assertEqual(problem["type"], "urn:fieldtune:problem:request-timeout")
             self.assertIn("not received in time", problem["detail"])

@@ -9,9 +9,7 @@ import argparse
 import http.client
 import json
 import os
-import re
 import signal
-import socket
 import sqlite3
 import subprocess
 import sys
@@ -87,8 +85,9 @@ class CapturedServer(Server):
         return self.request(method, path, body=body, role=None, headers=h, raw=raw)
 
 
-def route_table():
-    out = subprocess.run([ARGS.binary, "serve", "--print-route-roles"], capture_output=True, text=True, check=True)
+def route_table(binary):
+    """[(method, pattern, role)] from `serve --print-route-roles`: pattern after /api/v1, the least role allowed."""
+    out = subprocess.run([binary, "serve", "--print-route-roles"], capture_output=True, text=True, check=True)
     routes = []
     for line in out.stdout.splitlines():
         if line.strip():
@@ -126,7 +125,7 @@ class RoleMatrixTest(unittest.TestCase):
         try:
             secrets = create_tokens(server)
             secrets["anonymous"] = None
-            routes = route_table()
+            routes = route_table(ARGS.binary)
             table = []
             for method, pattern, needed in routes:
                 path = pattern.replace("{id}", str(MISSING_ID)).replace("{tid}", str(MISSING_ID))
