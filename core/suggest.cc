@@ -59,6 +59,18 @@ class RegionTest {
   bool Inside(const Point& x) const { return RegionViolation(region_, constraints_, x) <= kInsideTolerance; }
   bool OnBoundary(const Point& x) const { return OnRegionBoundary(region_, constraints_, x, kBoundaryTolerance); }
   double Half() const { return region_.shape == RegionShape::kSphere ? region_.radius : 1.0; }
+  // The linear constraints alone (engineering limits too: a relocation beyond the cube or sphere still obeys them).
+  bool SatisfiesConstraints(const Point& x) const {
+    for (const CodedConstraint& c : constraints_) {
+      double lhs = 0.0, norm = 0.0;
+      for (size_t i = 0; i < x.size(); ++i) {
+        lhs += c.a[i] * x[i];
+        norm += c.a[i] * c.a[i];
+      }
+      if (lhs - c.b > kInsideTolerance * std::sqrt(norm)) return false;
+    }
+    return true;
+  }
 
  private:
   const Region& region_;
@@ -405,7 +417,7 @@ int AddRelocate(Context* ctx, const FittedModel& model, const Point& optimum, in
   if (!path.ok()) return 0;
   int added = 0;
   for (const PathPoint& pp : *path) {
-    bool allowed = !ctx->region.Inside(pp.coded);
+    bool allowed = !ctx->region.Inside(pp.coded) && ctx->region.SatisfiesConstraints(pp.coded);
     for (int i = 0; i < k; ++i) {
       allowed = allowed && pp.coded[i] >= st.engineering_low[i] - kInsideTolerance &&
                 pp.coded[i] <= st.engineering_high[i] + kInsideTolerance;

@@ -40,8 +40,8 @@ struct StudyState {
   std::vector<StudyTrial> trials;
   std::string response = "y";
   Goal goal = Goal::kMaximize;                // kMaximize or kMinimize (other goals are treated as maximize)
-  // Engineering limits in coded units of the design's coding (a relocation may step outside the region up to these);
-  // empty = the region is the engineering limit.
+  // Engineering limits in coded units of the design's coding (a relocation may step outside the region up to these,
+  // still obeying the region's linear constraints); empty = the region is the engineering limit.
   std::vector<double> engineering_low, engineering_high;
   // The current analysis of `trials` with the study's model; when absent Suggest fits a full quadratic itself.
   std::optional<Analysis> analysis;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <exception>
 #include <iostream>
+#include <vector>
 
 #include "core/analysis.h"
 #include "server/analysis_json.h"
@@ -37,25 +38,37 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
   }
   StatusOr<CsvTable> table = ReadCsvFile(args->csv_path);
   if (!table.ok()) return Fail(err, kExitDataError, table.status().message());
-  StatusOr<Dataset> data = BuildDataset(*table, *args);
-  if (!data.ok()) return Fail(err, kExitDataError, args->csv_path + ": " + data.status().message());
 
-  const int k = static_cast<int>(data->factors.size());
-  const int blocks = std::max<int>(1, static_cast<int>(data->block_names.size()));
-  const int needed = CountModelParameters(args->options, k, blocks);
-  const int n = static_cast<int>(data->runs.size());
-  if (n < needed) {
-    return Fail(err, kExitDataError,
-                args->csv_path + ": " + std::to_string(n) + (n == 1 ? " run" : " runs") + " but " +
-                    ModelDescription(args->options) + " has " + std::to_string(needed) +
-                    " terms: at least as many runs as terms are needed");
+  // One dataset and analysis per response, in --response order.
+  std::vector<Dataset> data;
+  std::vector<Analysis> analyses;
+  for (const ResponseSpec& response : args->responses) {
+    AnalyzeArgs one = *args;
+    one.response = response;
+    StatusOr<Dataset> d = BuildDataset(*table, one);
+    if (!d.ok()) return Fail(err, kExitDataError, args->csv_path + ": " + d.status().message());
+    const int k = static_cast<int>(d->factors.size());
+    const int blocks = std::max<int>(1, static_cast<int>(d->block_names.size()));
+    const int needed = CountModelParameters(args->options, k, blocks);
+    const int n = static_cast<int>(d->runs.size());
+    if (n < needed) {
+      return Fail(err, kExitDataError,
+                  args->csv_path + ": " + std::to_string(n) + (n == 1 ? " run" : " runs") + " but " +
+                      ModelDescription(args->options) + " has " + std::to_string(needed) +
+                      " terms: at least as many runs as terms are needed");
+    }
+    StatusOr<Analysis> analysis = Analyze(*d, args->options);
+    if (!analysis.ok()) {
+      const std::string which = args->responses.size() > 1 ? "response '" + response.key + "': " : "";
+      return Fail(err, kExitDataError, args->csv_path + ": " + which + analysis.status().message());
+    }
+    data.push_back(std::move(d).value());
+    analyses.push_back(std::move(analysis).value());
   }
-  StatusOr<Analysis> analysis = Analyze(*data, args->options);
-  if (!analysis.ok()) return Fail(err, kExitDataError, args->csv_path + ": " + analysis.status().message());
 
   nlohmann::json extra = nlohmann::json::object();
   if (args->optimum.any()) {
-    StatusOr<nlohmann::json> optimum = AnalyzeOptimumJson({*data}, {*analysis}, args->optimum);
+    StatusOr<nlohmann::json> optimum = AnalyzeOptimumJson(data, analyses, args->optimum);
     if (!optimum.ok()) {
       const bool usage = optimum.status().code() == StatusCode::kInvalidArgument;
       return Fail(err, usage ? kExitUsage : kExitDataError, optimum.status().message());
@@ -63,11 +76,25 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
     extra = std::move(optimum).value();
   }
   if (args->format == OutputFormat::kJson) {
-    nlohmann::json j = AnalysisToJson(*analysis);
+    // One response: its analysis at the top level. Several: {"responses": [analysis, ...]} in --response order.
+    nlohmann::json j;
+    if (analyses.size() == 1) {
+      j = AnalysisToJson(analyses.front());
+    } else {
+      j = {{"responses", nlohmann::json::array()}};
+      for (const Analysis& a : analyses) j["responses"].push_back(AnalysisToJson(a));
+    }
     j.update(extra);
     out << j.dump(2) << "\n";
   } else {
-    out << TextReport(*analysis) << AnalyzeOptimumText(extra, data->factors);
+    for (size_t i = 0; i < analyses.size(); ++i) {
+      if (analyses.size() > 1) {
+        out << (i > 0 ? "\n" : "") << "=== Response " << (i + 1) << " of " << analyses.size() << ": "
+            << analyses[i].response << " ===\n";
+      }
+      out << TextReport(analyses[i]);
+    }
+    out << AnalyzeOptimumText(extra, data.front().factors);
   }
   out.flush();
   return kExitOk;

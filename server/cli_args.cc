@@ -26,11 +26,13 @@ Status SplitKeyColumn(const std::string& text, const std::string& what, const st
 
 const char* AnalyzeUsage() {
   static const std::string usage = std::string(
-         "usage: fieldtune analyze FILE.csv --factor KEY[=COLUMN]:LOW:HIGH ... --response KEY[=COLUMN]\n"
+         "usage: fieldtune analyze FILE.csv --factor KEY[=COLUMN]:LOW:HIGH ... --response KEY[=COLUMN][,KEY...] ...\n"
          "                         [--model mean|linear|2fi|quadratic|cubic] [--terms \"A,B,AB,A^2\"]\n"
          "                         [--reduce] [--alpha-out 0.10] [--block COLUMN] [--format text|json]\n"
          "  Factor letters A, B, C ... follow the order of --factor. Lines starting with '#' before the\n"
          "  header are comments. A 'std' or 'run' column, when present, numbers the runs.\n"
+         "  Several responses (repeat --response or separate them by commas) are analysed one by one and\n"
+         "  optimised together (one optimum block; desirability over every response with a goal).\n"
          "  Exit status: 0 success, 1 bad data or an analysis that cannot be done, 2 bad usage.\n") +
       AnalyzeOptimumUsage();
   return usage.c_str();
@@ -71,7 +73,7 @@ StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args) {
   AnalyzeArgs out;
   std::string model_name = "quadratic";
   std::string terms_text;
-  bool have_response = false, have_terms = false;
+  bool have_terms = false;
   for (size_t i = 0; i < args.size(); ++i) {
     std::string arg = args[i];
     if (arg == "--help" || arg == "-h") {
@@ -122,11 +124,18 @@ StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args) {
       }
       out.factors.push_back(std::move(f).value());
     } else if (name == "--response") {
-      if (have_response) return InvalidArgumentError("--response is given twice (one response per analysis)");
-      StatusOr<ResponseSpec> r = ParseResponseSpec(value);
-      if (!r.ok()) return r.status();
-      out.response = std::move(r).value();
-      have_response = true;
+      size_t start = 0;
+      while (true) {
+        const size_t comma = value.find(',', start);
+        StatusOr<ResponseSpec> r = ParseResponseSpec(value.substr(start, comma - start));
+        if (!r.ok()) return r.status();
+        for (const ResponseSpec& g : out.responses) {
+          if (g.key == r->key) return InvalidArgumentError("response '" + g.key + "' is given twice");
+        }
+        out.responses.push_back(std::move(r).value());
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
     } else if (name == "--model") {
       model_name = value;
     } else if (name == "--terms") {
@@ -154,17 +163,22 @@ StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args) {
   if (out.csv_path.empty()) return InvalidArgumentError("no CSV file given (see fieldtune analyze --help)");
   if (out.factors.empty()) return InvalidArgumentError("no --factor given (at least one is needed)");
   if (out.factors.size() > 26) return InvalidArgumentError("at most 26 factors are supported");
-  if (!have_response) return InvalidArgumentError("no --response given");
+  if (out.responses.empty()) return InvalidArgumentError("no --response given");
+  out.response = out.responses.front();
   for (const FactorSpec& f : out.factors) {
-    if (f.column == out.response.column) {
-      return InvalidArgumentError("column '" + f.column + "' is both a factor and the response");
+    for (const ResponseSpec& r : out.responses) {
+      if (f.column == r.column) {
+        return InvalidArgumentError("column '" + f.column + "' is both a factor and the response");
+      }
     }
     if (!out.block_column.empty() && f.column == out.block_column) {
       return InvalidArgumentError("column '" + f.column + "' is both a factor and the block column");
     }
   }
-  if (!out.block_column.empty() && out.block_column == out.response.column) {
-    return InvalidArgumentError("column '" + out.block_column + "' is both the response and the block column");
+  for (const ResponseSpec& r : out.responses) {
+    if (!out.block_column.empty() && out.block_column == r.column) {
+      return InvalidArgumentError("column '" + out.block_column + "' is both the response and the block column");
+    }
   }
   StatusOr<ModelOrder> order = ParseModelOrder(model_name);
   if (!order.ok()) return InvalidArgumentError("bad --model: " + order.status().message());

@@ -29,7 +29,8 @@ enum class OutputFormat { kText, kJson };
 struct AnalyzeArgs {
   std::string csv_path;
   std::vector<FactorSpec> factors;     // in --factor order: letters A, B, C ...
-  ResponseSpec response;
+  ResponseSpec response;                // the first of `responses`
+  std::vector<ResponseSpec> responses; // every --response, in order (repeatable, or comma-separated)
   std::string block_column;            // empty: no blocks
   AnalysisOptions options;             // model order or term list, reduction, alpha-out
   OutputFormat format = OutputFormat::kText;
@@ -47,7 +48,9 @@ StatusOr<ResponseSpec> ParseResponseSpec(const std::string& spec);
 
 // Parses the arguments after `analyze`. Options take their value as the next argument or after '='
 // (`--format json`, `--format=json`). Fails with InvalidArgument (one line naming the problem) on an unknown option,
-// a missing value, a bad spec, a missing file name, --factor or --response, or a term list that does not parse.
+// a missing value, a bad spec, a missing file name, --factor or --response, a response given twice, a column that is
+// both a factor (or the block) and a response, or a term list that does not parse. `--response a,b` is the same as
+// `--response a --response b`.
 // --terms, when given, replaces the term list of --model.
 StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args);
 

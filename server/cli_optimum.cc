@@ -2,6 +2,7 @@
 #include "server/cli_optimum.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -92,6 +93,80 @@ Status ParseImportance(const std::string& text, AnalyzeOptimumArgs* out) {
   return Status::Ok();
 }
 
+// "[COEF*]KEY +|- [COEF*]KEY ... <=|>= RHS".
+Status ParseConstraint(const std::string& text, AnalyzeOptimumArgs* out) {
+  std::string compact;
+  for (char c : text) {
+    if (c != ' ') compact += c;
+  }
+  const size_t le = compact.find("<="), ge = compact.find(">=");
+  if ((le == std::string::npos) == (ge == std::string::npos)) {
+    return BadValue("--constraint", text, "expected one '<=' or '>='");
+  }
+  const size_t op = le != std::string::npos ? le : ge;
+  ConstraintSpec spec;
+  spec.at_least = ge != std::string::npos;
+  if (!ParseFiniteNumber(compact.substr(op + 2), &spec.rhs)) {
+    return BadValue("--constraint", text, "the right-hand side is not a number");
+  }
+  const std::string lhs = compact.substr(0, op);
+  size_t i = 0;
+  while (i < lhs.size()) {
+    double sign = 1.0;
+    if (lhs[i] == '+' || lhs[i] == '-') {
+      sign = lhs[i] == '-' ? -1.0 : 1.0;
+      ++i;
+    } else if (i > 0) {
+      return BadValue("--constraint", text, "expected '+' or '-' between terms");
+    }
+    double coefficient = 1.0;
+    if (i < lhs.size() && (std::isdigit(static_cast<unsigned char>(lhs[i])) || lhs[i] == '.')) {
+      const size_t star = lhs.find('*', i);
+      if (star == std::string::npos || !ParseFiniteNumber(lhs.substr(i, star - i), &coefficient)) {
+        return BadValue("--constraint", text, "expected COEF*KEY");
+      }
+      i = star + 1;
+    }
+    size_t end = i;
+    while (end < lhs.size() && (std::isalnum(static_cast<unsigned char>(lhs[end])) || lhs[end] == '_')) ++end;
+    if (end == i) return BadValue("--constraint", text, "expected a factor key");
+    spec.terms.emplace_back(lhs.substr(i, end - i), sign * coefficient);
+    i = end;
+  }
+  if (spec.terms.empty()) return BadValue("--constraint", text, "no terms");
+  out->constraints.push_back(std::move(spec));
+  return Status::Ok();
+}
+
+// The --constraint half-spaces in factor order as a·x <= b; InvalidArgument for an unknown factor, all-zero
+// coefficients or a constraint the design centre violates.
+StatusOr<std::vector<LinearConstraint>> HalfSpaces(const std::vector<Factor>& factors,
+                                                   const std::vector<ConstraintSpec>& specs) {
+  std::vector<LinearConstraint> out;
+  for (const ConstraintSpec& spec : specs) {
+    const double sign = spec.at_least ? -1.0 : 1.0;
+    LinearConstraint c;
+    c.a.assign(factors.size(), 0.0);
+    c.b = sign * spec.rhs;
+    for (const auto& [key, a] : spec.terms) {
+      auto f = std::find_if(factors.begin(), factors.end(), [&](const Factor& x) { return x.key == key; });
+      if (f == factors.end()) return InvalidArgumentError("--constraint: no factor '" + key + "'");
+      c.a[static_cast<size_t>(f - factors.begin())] += sign * a;
+    }
+    double at_centre = -c.b, scale = std::abs(c.b);
+    bool nonzero = false;
+    for (size_t j = 0; j < factors.size(); ++j) {
+      at_centre += c.a[j] * factors[j].Mid();
+      scale += std::abs(c.a[j] * factors[j].Mid());
+      nonzero = nonzero || c.a[j] != 0.0;
+    }
+    if (!nonzero) return InvalidArgumentError("--constraint: every coefficient is zero");
+    if (at_centre > 1e-9 * scale) return InvalidArgumentError("--constraint: excludes the design centre");
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
 Status ParsePredict(const std::string& text, AnalyzeOptimumArgs* out) {
   std::vector<std::pair<std::string, double>> point;
   for (const std::string& part : Split(text, ',')) {
@@ -169,19 +244,21 @@ const char* AnalyzeOptimumUsage() {
   return "  Optimum: [--goal NAME=maximize|minimize[:LOW:HIGH[:WEIGHT]]] [--goal NAME=target:LOW:TARGET:HIGH]\n"
          "           [--goal NAME=in_range:LOW:HIGH] [--importance NAME=1..5] [--region cube|sphere]\n"
          "           [--predict KEY=VALUE,KEY=VALUE...] (repeatable) [--suggest N]\n"
+         "           [--constraint \"omega+0.01*theta<=4.9\"] (repeatable; natural units)\n"
          "  Unset goal limits default to the observed range (Design-Expert); the JSON gains optimum,\n"
          "  predictions and suggestions.\n";
 }
 
 bool IsAnalyzeOptimumOption(const std::string& name) {
   return name == "--goal" || name == "--importance" || name == "--region" || name == "--predict" ||
-         name == "--suggest";
+         name == "--suggest" || name == "--constraint";
 }
 
 Status ParseAnalyzeOptimumOption(const std::string& name, const std::string& value, AnalyzeOptimumArgs* out) {
   if (name == "--goal") return ParseGoalOption(value, out);
   if (name == "--importance") return ParseImportance(value, out);
   if (name == "--predict") return ParsePredict(value, out);
+  if (name == "--constraint") return ParseConstraint(value, out);
   if (name == "--region") {
     StatusOr<RegionShape> shape = ParseRegionShape(value);
     if (!shape.ok()) return BadValue("--region", value, "expected cube or sphere");
@@ -205,7 +282,10 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
   if (analyses.empty() || data.size() != analyses.size()) return out;
   const FittedModel& first = analyses.front().fitted;
   const std::vector<Factor>& factors = first.factors;
-  const Region region = RegionOf(args, first);
+  Region region = RegionOf(args, first);
+  StatusOr<std::vector<LinearConstraint>> constraints = HalfSpaces(factors, args.constraints);
+  if (!constraints.ok()) return constraints.status();
+  region.constraints = std::move(constraints).value();
 
   std::vector<OptimumResponse> responses;
   for (size_t i = 0; i < analyses.size(); ++i) {
@@ -237,7 +317,7 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
     r->desirability.importance = importance;
   }
 
-  if (!args.goals.empty() || args.region) {
+  if (!args.goals.empty() || args.region || !args.constraints.empty()) {
     OptimumRequest request;
     request.region = region;
     StatusOr<nlohmann::json> optimum = OptimumJson(responses, request);
@@ -292,6 +372,10 @@ std::string AnalyzeOptimumText(const nlohmann::json& extra, const std::vector<Fa
     if (!d["solutions"].empty()) {
       const nlohmann::json& s = d["solutions"][0];
       out += "  desirability D " + Number(s["desirability"]) + " at " + Settings(s["settings"], factors) + Flags(s["flags"]) + "\n";
+      for (const auto& r : s["responses"]) {
+        out += "    " + r["response"].get<std::string>() + " d " + Number(r["desirability"]) + ": " + PredictionText(r) +
+               "\n";
+      }
     }
     if (d["capped"].get<bool>()) {
       out += "  capped: a desirability limit lies below what the model reaches (" + d["capped_responses"].dump() +

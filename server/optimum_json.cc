@@ -114,6 +114,14 @@ StatusOr<json> OptimumJson(const std::vector<OptimumResponse>& responses, const 
   }
   json region = {{"shape", RegionShapeName(request.region.shape)}};
   if (request.region.shape == RegionShape::kSphere) region["radius"] = JsonNumber(request.region.radius);
+  region["constraints"] = json::array();
+  for (const LinearConstraint& c : request.region.constraints) {
+    json terms = json::object();
+    for (std::size_t j = 0; j < factors.size() && j < c.a.size(); ++j) {
+      if (c.a[j] != 0.0) terms[factors[j].key] = JsonNumber(c.a[j]);
+    }
+    region["constraints"].push_back({{"terms", std::move(terms)}, {"op", "<="}, {"rhs", JsonNumber(c.b)}});
+  }
   return json{{"region", std::move(region)},
               {"model_optima", std::move(optima)},
               {"desirability",

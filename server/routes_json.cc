@@ -8,6 +8,7 @@
 #include "core/terms.h"
 #include "server/analysis_json.h"
 #include "server/json_request.h"
+#include "server/study_limits_json.h"
 
 namespace fieldtune {
 
@@ -41,6 +42,8 @@ std::optional<Problem> DecodeFactor(const json& v, const std::string& pointer, F
   r.String("unit", &f->unit, false, 50);
   r.Number("low", &f->low, true, -kMaxMagnitude, kMaxMagnitude);
   r.Number("high", &f->high, true, -kMaxMagnitude, kMaxMagnitude);
+  r.Any("engineering_low", false);  // decoded by DecodeStudyLimits
+  r.Any("engineering_high", false);
   if (!r.Finish()) return r.problem();
   if (!ValidKey(f->key)) return Invalid(r.PointerTo("key"), "a key is letters, digits and '_', not starting with a digit");
   if (!(f->low < f->high)) return Invalid(r.PointerTo("high"), "high must be greater than low");
@@ -176,10 +179,12 @@ json StudyJson(const Study& s) {
   if (design.is_discarded() || !design.is_object()) design = json::object();
   design.erase("runs");
   design["type"] = s.design_type;
-  return {{"id", s.id},           {"name", s.name},       {"notes", s.notes},
-          {"archived", s.archived}, {"model", s.model_order}, {"factors", factors},
-          {"responses", responses}, {"design", design},     {"created_at", s.created_at},
-          {"updated_at", s.updated_at}};
+  json out = {{"id", s.id},           {"name", s.name},       {"notes", s.notes},
+              {"archived", s.archived}, {"model", s.model_order}, {"factors", factors},
+              {"responses", responses}, {"design", design},     {"created_at", s.created_at},
+              {"updated_at", s.updated_at}};
+  AddStudyLimitsJson(s, &out);
+  return out;
 }
 
 json RunJson(const Study& study, const PlannedRun& run) {
@@ -237,6 +242,8 @@ std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
   const json* factors = r.Array("factors", true);
   const json* responses = r.Array("responses", true);
   const json* design = r.Object("design", true);
+  r.Any("constraints", false);  // decoded by DecodeStudyLimits
+  r.Any("region", false);
   if (!r.Finish()) return r.problem();
   if (out->name.empty()) return Invalid("/name", "name must not be empty");
   if (!ParseModelOrder(out->model_order).ok()) {
@@ -259,7 +266,8 @@ std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
     if (!keys.insert(d.key).second) return Invalid(p + "/key", "duplicate key '" + d.key + "'");
     out->responses.push_back(d);
   }
-  return DecodeDesign(*design, out);
+  if (auto problem = DecodeDesign(*design, out)) return problem;
+  return DecodeStudyLimits(body, out);
 }
 
 std::optional<Problem> CheckResponseValue(const ResponseDef& def, const ResponseValue& value,

@@ -8,6 +8,7 @@
 
 #include "core/suggest.h"
 #include "server/analysis_json.h"
+#include "server/csv_reader.h"
 #include "server/decimal_text.h"
 #include "server/json_request.h"
 #include "server/optimum_json.h"
@@ -27,18 +28,38 @@ Outcome LoadSnapshot(Context& ctx, std::shared_ptr<const ModelSnapshot>* out) {
   return std::nullopt;
 }
 
-// The region searched (?region=cube|sphere): the sphere's radius is the largest coded distance of a planned run from
-// the centre (the CCD's alpha; sqrt(2) for a Box-Behnken design).
+constexpr std::int64_t kMaxM = 1000;  // as POST /predict
+constexpr double kMinConfidence = 0.5, kMaxConfidence = 0.999;
+
+// The region searched: the study's own (shape and constraints), or ?region=cube|sphere with the study's constraints.
+// The sphere's radius is the largest coded distance of a planned run from the centre (the CCD's alpha; sqrt(2) for a
+// Box-Behnken design).
 std::optional<Problem> ParseRegion(Context& ctx, const Study& study, Region* region) {
-  if (!ctx.req.has_param("region")) return std::nullopt;
+  if (!ctx.req.has_param("region")) {
+    *region = StudyRegion(study);
+    return std::nullopt;
+  }
   StatusOr<RegionShape> shape = ParseRegionShape(ctx.req.get_param_value("region"));
   if (!shape.ok()) return Problem{ProblemKind::kInvalidParameter, "region must be cube or sphere", "", nullptr};
-  if (*shape == RegionShape::kSphere) {
-    std::vector<std::vector<double>> coded;
-    for (const PlannedRun& r : study.runs) {
-      if (r.settings.size() == study.factors.size()) coded.push_back(ToCoded(study.factors, r.settings));
+  *region = StudyRegion(study, *shape);
+  return std::nullopt;
+}
+
+// ?m= (new runs averaged in the prediction interval, 1..1000) and ?confidence= (0.5..0.999), as POST /predict takes.
+std::optional<Problem> ParseIntervalParams(Context& ctx, OptimumRequest* request) {
+  if (ctx.req.has_param("m")) {
+    std::int64_t m = 0;
+    if (!ParseDecimalDigits(ctx.req.get_param_value("m"), 4, &m) || m < 1 || m > kMaxM) {
+      return Problem{ProblemKind::kInvalidParameter, "m must be an integer from 1 to 1000", "", nullptr};
     }
-    *region = SphereThrough(coded);
+    request->m = static_cast<int>(m);
+  }
+  if (ctx.req.has_param("confidence")) {
+    double c = 0;
+    if (!ParseFiniteNumber(ctx.req.get_param_value("confidence"), &c) || c < kMinConfidence || c > kMaxConfidence) {
+      return Problem{ProblemKind::kInvalidParameter, "confidence must be a number from 0.5 to 0.999", "", nullptr};
+    }
+    request->confidence = c;
   }
   return std::nullopt;
 }
@@ -73,6 +94,7 @@ Outcome HandleOptimum(Context& ctx) {
   if (auto p = LoadSnapshot(ctx, &snapshot)) return p;
   OptimumRequest request;
   if (auto p = ParseRegion(ctx, *snapshot->study, &request.region)) return p;
+  if (auto p = ParseIntervalParams(ctx, &request)) return p;
   std::vector<std::string> missing;
   StatusOr<std::vector<OptimumResponse>> responses = OptimumResponses(*snapshot, &missing);
   if (!responses.ok()) return ProblemFromStatus(responses.status());
@@ -112,8 +134,12 @@ Outcome HandleSuggestions(Context& ctx) {
   std::int64_t cursor = 0;
   StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(snapshot->study_id, 0, &cursor);
   if (!trials.ok()) return ProblemFromStatus(trials.status());
-  StatusOr<SuggestResult> result =
-      Suggest(SuggestState(*snapshot, *response, *runs, *trials), static_cast<int>(count));
+  // Several responses with goals: Suggest works on the trials' overall desirability; else on the one response.
+  const std::vector<const ResponseDef*> goals = GoalResponses(study);
+  StatusOr<StudyState> state = goals.size() >= 2 ? DesirabilitySuggestState(*snapshot, goals, *runs, *trials)
+                                                 : StatusOr<StudyState>(SuggestState(*snapshot, *response, *runs, *trials));
+  if (!state.ok()) return ProblemFromStatus(state.status());
+  StatusOr<SuggestResult> result = Suggest(*state, static_cast<int>(count));
   if (!result.ok()) return ProblemFromStatus(result.status());
   nlohmann::json out = nlohmann::json::array();
   for (const Suggestion& s : result->suggestions) {
@@ -128,7 +154,13 @@ Outcome HandleSuggestions(Context& ctx) {
   nlohmann::json body = SuggestSummaryJson(study.factors, *result);
   body["study_id"] = snapshot->study_id;
   body["version"] = snapshot->version;
-  body["response"] = response->key;
+  body["response"] = state->response;
+  body["responses"] = nlohmann::json::array();
+  if (goals.size() >= 2) {
+    for (const ResponseDef* g : goals) body["responses"].push_back(g->key);
+  } else {
+    body["responses"].push_back(response->key);
+  }
   body["suggestions"] = std::move(out);
   return ReplyJson(ctx, 200, body);
 }

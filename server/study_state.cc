@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+
+#include "server/study_limits_json.h"
 
 namespace fieldtune {
 
@@ -47,6 +50,23 @@ StatusOr<std::vector<OptimumResponse>> OptimumResponses(const ModelSnapshot& sna
   return out;
 }
 
+Region StudyRegion(const Study& study, RegionShape shape) {
+  Region region;
+  if (shape == RegionShape::kSphere) {
+    std::vector<std::vector<double>> coded;
+    for (const PlannedRun& r : study.runs) {
+      if (r.settings.size() == study.factors.size()) coded.push_back(ToCoded(study.factors, r.settings));
+    }
+    region = SphereThrough(coded);
+  }
+  region.constraints = CoreConstraints(study.factors, study.limits.constraints);
+  return region;
+}
+
+Region StudyRegion(const Study& study) {
+  return StudyRegion(study, study.limits.region == "sphere" ? RegionShape::kSphere : RegionShape::kCube);
+}
+
 const ResponseDef* SuggestResponse(const Study& study) {
   for (const ResponseDef& r : study.responses) {
     if (r.goal == "maximize" || r.goal == "minimize") return &r;
@@ -54,25 +74,120 @@ const ResponseDef* SuggestResponse(const Study& study) {
   return study.responses.empty() ? nullptr : &study.responses.front();
 }
 
-StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response,
-                        const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
-  const Study& study = *snapshot.study;
+namespace {
+
+// The parts of Suggest's state every response shares: factors, region, engineering limits and the design's runs.
+StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) {
   StudyState state;
   state.factors = study.factors;
-  state.response = response.key;
-  state.goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
+  state.region = StudyRegion(study);
+  const StudyLimits& limits = study.limits;
+  const std::size_t k = study.factors.size();
+  bool any_limit = false;
+  for (std::size_t j = 0; j < k; ++j) {
+    any_limit = any_limit || (j < limits.engineering_low.size() && limits.engineering_low[j]) ||
+                (j < limits.engineering_high.size() && limits.engineering_high[j]);
+  }
+  if (any_limit) {
+    const double half = state.region.shape == RegionShape::kSphere ? state.region.radius : 1.0;
+    for (std::size_t j = 0; j < k; ++j) {
+      const Factor& f = study.factors[j];
+      const bool has_low = j < limits.engineering_low.size() && limits.engineering_low[j];
+      const bool has_high = j < limits.engineering_high.size() && limits.engineering_high[j];
+      state.engineering_low.push_back(has_low ? f.ToCoded(*limits.engineering_low[j]) : -half);
+      state.engineering_high.push_back(has_high ? f.ToCoded(*limits.engineering_high[j]) : half);
+    }
+  }
   for (const PlannedRun& r : runs) {
     if (r.settings.size() != study.factors.size()) continue;
     state.design.push_back({r.run_order, ToCoded(study.factors, r.settings), r.status != "pending"});
   }
+  return state;
+}
+
+// The trials the snapshot was built from (ids up to its version), by id.
+std::map<std::int64_t, Trial> ActiveTrials(const ModelSnapshot& snapshot, const std::vector<Trial>& trials) {
   std::map<std::int64_t, Trial> active;
   for (const Trial& t : trials) {
     if (t.id <= snapshot.version) active.emplace(t.id, t);
   }
-  const Dataset data = BuildDataset(study, active, response.key);
+  return active;
+}
+
+}  // namespace
+
+StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response,
+                        const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
+  const Study& study = *snapshot.study;
+  StudyState state = CommonState(study, runs);
+  state.response = response.key;
+  state.goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
+  const Dataset data = BuildDataset(study, ActiveTrials(snapshot, trials), response.key);
   for (const Observation& o : data.runs) state.trials.push_back({o.coded, o.y, false});
   const ResponseModel* m = snapshot.Find(response.key);
   if (m && m->estimable && m->n == static_cast<int>(state.trials.size())) state.analysis = *m->analysis;
+  return state;
+}
+
+std::vector<const ResponseDef*> GoalResponses(const Study& study) {
+  std::vector<const ResponseDef*> out;
+  for (const ResponseDef& r : study.responses) {
+    if (r.goal != "none") out.push_back(&r);
+  }
+  return out;
+}
+
+StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, const std::vector<const ResponseDef*>& goals,
+                                              const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
+  const Study& study = *snapshot.study;
+  StudyState state = CommonState(study, runs);
+  state.response = "desirability";
+  state.goal = Goal::kMaximize;
+  const std::map<std::int64_t, Trial> active = ActiveTrials(snapshot, trials);
+  // Each goal resolved against its response's observed range, and every response's value by trial id.
+  std::vector<DesirabilitySpec> specs;
+  std::vector<std::map<int, double>> values;
+  bool ranges = true;
+  for (const ResponseDef* def : goals) {
+    StatusOr<DesirabilitySpec> spec = DesirabilityOf(*def);
+    if (!spec.ok()) return spec.status();
+    const Dataset data = BuildDataset(study, active, def->key);
+    std::map<int, double> by_trial;
+    double low = std::numeric_limits<double>::infinity(), high = -low;
+    for (const Observation& o : data.runs) {
+      by_trial[o.run] = o.y;
+      low = std::min(low, o.y);
+      high = std::max(high, o.y);
+    }
+    values.push_back(std::move(by_trial));
+    if (!(low < high) && !(spec->lower && spec->upper)) {
+      ranges = false;  // a default limit needs a range: wait for more trials
+      specs.push_back(*spec);
+      continue;
+    }
+    StatusOr<DesirabilitySpec> resolved = ResolveDesirability(*spec, low, high);
+    if (!resolved.ok()) return InvalidArgumentError("response '" + def->key + "': " + resolved.status().message());
+    specs.push_back(*resolved);
+  }
+  if (!ranges) return state;
+  std::vector<int> importance;
+  std::vector<Goal> goal_kinds;
+  for (const DesirabilitySpec& s : specs) {
+    importance.push_back(s.importance);
+    goal_kinds.push_back(s.goal);
+  }
+  for (const auto& [id, t] : active) {
+    if (t.excluded || t.data.settings.size() != study.factors.size()) continue;
+    std::vector<double> d;
+    for (size_t i = 0; i < goals.size(); ++i) {
+      auto it = values[i].find(static_cast<int>(id));
+      if (it == values[i].end()) break;
+      d.push_back(IndividualDesirability(specs[i], it->second));
+    }
+    if (d.size() != goals.size()) continue;
+    state.trials.push_back({ToCoded(study.factors, t.data.settings), OverallDesirability(d, importance, goal_kinds),
+                            false});
+  }
   return state;
 }
 

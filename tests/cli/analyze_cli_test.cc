@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -272,6 +274,170 @@ TEST_F(AnalyzeCliTest, BlockedCcdMatchesDesignExpertConventions) {
   EXPECT_NEAR(j["canonical"]["stationary_point"]["actual"][0].get<double>(), 86.861477, kSixDecimals);
   EXPECT_NEAR(j["canonical"]["stationary_point"]["actual"][1].get<double>(), 176.671901, kSixDecimals);
   EXPECT_EQ(j["canonical"]["nature"], "maximum");
+}
+
+// heli (Box, Hunter & Hunter 2005 Table 12.5, as in R rsm; tests/data/heli.csv): a blocked 4-factor CCD with two
+// responses, ave (flight time, to maximise) and logSD (100 log SD of the times, to minimise).
+static std::vector<std::string> HeliArgs(const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {"analyze", std::string(FIELDTUNE_TEST_DATA) + "/heli.csv", "--factor", "x1:-1:1",
+                                   "--factor", "x2:-1:1", "--factor", "x3:-1:1", "--factor", "x4:-1:1",
+                                   "--block", "block"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+// An exact identity: the same computation on the same input (a single-response run and its part of a
+// multi-response run), or a formula evaluated by hand on the printed JSON numbers.
+constexpr double kIdentity = 1e-12;
+// The optimiser's settings of the same problem run twice in one process and once in another (same starts).
+constexpr double kSameOptimum = 1e-9;
+
+TEST_F(AnalyzeCliTest, TwoResponsesAnalysedAndOptimisedTogether) {
+  const std::vector<std::string> goals = {"--goal", "ave=maximize", "--goal", "logSD=minimize", "--importance",
+                                          "ave=5", "--importance", "logSD=2"};
+  std::vector<std::string> multi_args = HeliArgs({"--response", "ave,logSD", "--format", "json"});
+  multi_args.insert(multi_args.end(), goals.begin(), goals.end());
+  Result multi = Run(multi_args);
+  ASSERT_EQ(multi.exit_code, 0) << multi.err;
+  // The same with the responses given as two --response options: the same document.
+  std::vector<std::string> repeated_args = HeliArgs({"--response", "ave", "--response", "logSD", "--format", "json"});
+  repeated_args.insert(repeated_args.end(), goals.begin(), goals.end());
+  Result repeated = Run(repeated_args);
+  ASSERT_EQ(repeated.exit_code, 0) << repeated.err;
+  EXPECT_EQ(multi.out, repeated.out);
+  Result ave = Run(HeliArgs({"--response", "ave", "--goal", "ave=maximize", "--format", "json"}));
+  Result logsd = Run(HeliArgs({"--response", "logSD", "--goal", "logSD=minimize", "--format", "json"}));
+  ASSERT_EQ(ave.exit_code, 0) << ave.err;
+  ASSERT_EQ(logsd.exit_code, 0) << logsd.err;
+  const nlohmann::json j = nlohmann::json::parse(multi.out);
+  const nlohmann::json singles[] = {nlohmann::json::parse(ave.out), nlohmann::json::parse(logsd.out)};
+
+  // Per-response analyses in --response order; each equals its single-response analysis.
+  ASSERT_EQ(j["responses"].size(), 2u);
+  EXPECT_EQ(j["responses"][0]["response"], "ave");
+  EXPECT_EQ(j["responses"][1]["response"], "logSD");
+  for (int i = 0; i < 2; ++i) {
+    const nlohmann::json& coefs = j["responses"][i]["coefficients"];
+    ASSERT_EQ(coefs.size(), singles[i]["coefficients"].size());
+    for (size_t c = 0; c < coefs.size(); ++c) {
+      EXPECT_EQ(coefs[c]["term"], singles[i]["coefficients"][c]["term"]);
+      EXPECT_NEAR(coefs[c]["estimate"].get<double>(), singles[i]["coefficients"][c]["estimate"].get<double>(),
+                  kIdentity);
+    }
+  }
+  // ave's coefficients are R rsm's (shared reference heli_bhh2_table12_5_ccd4_blocked.txt, printed to 9 decimals).
+  const std::vector<std::pair<std::string, double>> rsm_ave = {
+      {"A", -0.083333333}, {"B", 5.083333333}, {"C", 0.25},      {"D", -6.083333333}, {"AB", -2.875},
+      {"AC", -3.75},       {"AD", 4.375},      {"BC", 4.625},    {"BD", -1.5},        {"CD", -2.125},
+      {"A^2", -2.0375},    {"B^2", -1.6625},   {"C^2", -2.5375}, {"D^2", -0.1625}};
+  constexpr double kNineDecimals = 5e-10;
+  for (const auto& [term, estimate] : rsm_ave) {
+    EXPECT_NEAR(Row(j["responses"][0]["coefficients"], "term", term)["estimate"].get<double>(), estimate,
+                kNineDecimals)
+        << term;
+  }
+
+  // One optimum block: a model optimum per response with a max/min goal, each the single-response run's optimum.
+  const nlohmann::json& optimum = j["optimum"];
+  ASSERT_EQ(optimum["model_optima"].size(), 2u);
+  const char* goal_names[] = {"maximize", "minimize"};
+  for (int i = 0; i < 2; ++i) {
+    const nlohmann::json& mo = optimum["model_optima"][i];
+    const nlohmann::json& so = singles[i]["optimum"]["model_optima"][0];
+    EXPECT_EQ(mo["response"], j["responses"][i]["response"]);
+    EXPECT_EQ(mo["goal"], goal_names[i]);
+    std::printf("model optimum %s %s: %.6f at %s\n", mo["response"].get<std::string>().c_str(), goal_names[i],
+                mo["predicted"].get<double>(), mo["settings"]["coded"].dump().c_str());
+    EXPECT_NEAR(mo["predicted"].get<double>(), so["predicted"].get<double>(), kSameOptimum);
+    for (const std::string key : {"x1", "x2", "x3", "x4"}) {
+      EXPECT_NEAR(mo["settings"]["coded"][key].get<double>(), so["settings"]["coded"][key].get<double>(),
+                  kSameOptimum)
+          << key;
+    }
+  }
+
+  // Desirability over both responses. Limits default to the observed ranges (the data table: ave 344..397,
+  // logSD 51..112); each solution's d is computed here by hand from its predicted values, and D is the
+  // importance-weighted geometric mean (d_ave^5 d_logSD^2)^(1/7).
+  const nlohmann::json& des = optimum["desirability"];
+  ASSERT_EQ(des["goals"].size(), 2u);
+  const double lower[] = {344, 51}, upper[] = {397, 112};
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(des["goals"][i]["lower"].get<double>(), lower[i], kIdentity);
+    EXPECT_NEAR(des["goals"][i]["upper"].get<double>(), upper[i], kIdentity);
+  }
+  EXPECT_EQ(des["goals"][0]["importance"], 5);
+  EXPECT_EQ(des["goals"][1]["importance"], 2);
+  ASSERT_GE(des["solutions"].size(), 1u);
+  double previous = 1.0;
+  for (const nlohmann::json& s : des["solutions"]) {
+    ASSERT_EQ(s["responses"].size(), 2u);
+    const double y_ave = s["responses"][0]["predicted"].get<double>();
+    const double y_sd = s["responses"][1]["predicted"].get<double>();
+    const double d_ave = std::clamp((y_ave - lower[0]) / (upper[0] - lower[0]), 0.0, 1.0);
+    const double d_sd = std::clamp((upper[1] - y_sd) / (upper[1] - lower[1]), 0.0, 1.0);
+    const double overall = std::pow(std::pow(d_ave, 5) * std::pow(d_sd, 2), 1.0 / 7.0);
+    std::printf("solution D %.6f (by hand %.6f): ave %.4f d %.6f, logSD %.4f d %.6f\n",
+                s["desirability"].get<double>(), overall, y_ave, d_ave, y_sd, d_sd);
+    EXPECT_NEAR(s["responses"][0]["desirability"].get<double>(), d_ave, kIdentity);
+    EXPECT_NEAR(s["responses"][1]["desirability"].get<double>(), d_sd, kIdentity);
+    EXPECT_NEAR(s["desirability"].get<double>(), overall, kIdentity);
+    EXPECT_LE(s["desirability"].get<double>(), previous + kIdentity) << "best first";
+    previous = s["desirability"].get<double>();
+  }
+  // Neither model optimum alone is the compromise: the best D lies strictly between 0 and 1.
+  EXPECT_GT(des["solutions"][0]["desirability"].get<double>(), 0.0);
+  EXPECT_LT(des["solutions"][0]["desirability"].get<double>(), 1.0);
+
+  // The text report shows both analyses, both model optima and the desirability answer with each response's d.
+  std::vector<std::string> text_args = HeliArgs({"--response", "ave,logSD"});
+  text_args.insert(text_args.end(), goals.begin(), goals.end());
+  Result text = Run(text_args);
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  for (const std::string needle :
+       {"=== Response 1 of 2: ave ===", "=== Response 2 of 2: logSD ===", "Response: ave", "Response: logSD",
+        "ave model maximize at", "logSD model minimize at", "desirability D ", "    ave d ", "    logSD d "}) {
+    EXPECT_NE(text.out.find(needle), std::string::npos) << "'" << needle << "' not in the report";
+  }
+}
+
+TEST_F(AnalyzeCliTest, ConstraintCutsOffTheUnvisitedCorner) {
+  // The seed model's own maximum over the cube is 88.7 % at omega 3.39, theta 140, lM 40 (seed README); the
+  // constraint omega - 0.01 theta - 0.01 lM <= 1.55 cuts that corner (1.59) off, and its ">=" form is the same.
+  constexpr double kPaperMaximum = 88.7;
+  constexpr double kResidual = 1e-6;  // natural units of the constraint: SLSQP's feasibility at convergence
+  const std::string csv = std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv";
+  Result le = Run(With(SeedArgs(csv), {"--goal", "success=maximize", "--constraint",
+                                       "omega - 0.01*theta - 0.01*lM <= 1.55", "--format", "json"}));
+  Result ge = Run(With(SeedArgs(csv), {"--goal", "success=maximize", "--constraint",
+                                       "-omega+1e-2*theta+0.01*lM>=-1.55", "--format", "json"}));
+  ASSERT_EQ(le.exit_code, 0) << le.err;
+  ASSERT_EQ(ge.exit_code, 0) << ge.err;
+  const nlohmann::json a = nlohmann::json::parse(le.out)["optimum"], b = nlohmann::json::parse(ge.out)["optimum"];
+  const nlohmann::json& best = a["model_optima"][0];
+  const nlohmann::json& x = best["settings"]["actual"];
+  const double residual = x["omega"].get<double>() - 0.01 * x["theta"].get<double>() - 0.01 * x["lM"].get<double>() -
+                          1.55;
+  std::printf("constrained optimum %s: %.4f, residual %.3g\n", x.dump().c_str(), best["predicted"].get<double>(),
+              residual);
+  EXPECT_NEAR(residual, 0.0, kResidual);
+  EXPECT_TRUE(best["flags"]["on_boundary"].get<bool>());
+  EXPECT_LT(best["predicted"].get<double>(), kPaperMaximum);
+  EXPECT_EQ(a["region"]["constraints"].size(), 1u);
+  for (const std::string key : {"omega", "theta", "lM"}) {
+    EXPECT_NEAR(b["model_optima"][0]["settings"]["coded"][key].get<double>(), best["settings"]["coded"][key].get<double>(),
+                kSameOptimum)
+        << key;
+  }
+  ExpectOneLineError(Run(With(SeedArgs(csv), {"--constraint", "omega+speed<=4"})), 2, {"no factor 'speed'"});
+  ExpectOneLineError(Run(With(SeedArgs(csv), {"--constraint", "omega<=2"})), 2, {"excludes the design centre"});
+  ExpectOneLineError(Run(With(SeedArgs(csv), {"--constraint", "omega<4<=5"})), 2, {"bad --constraint"});
+  ExpectOneLineError(Run(With(SeedArgs(csv), {"--constraint", "omega=4"})), 2, {"expected one '<=' or '>='"});
+}
+
+TEST_F(AnalyzeCliTest, ResponseGivenTwiceIsAUsageError) {
+  ExpectOneLineError(Run(HeliArgs({"--response", "ave,logSD", "--response", "ave"})), 2,
+                     {"response 'ave' is given twice"});
 }
 
 TEST_F(AnalyzeCliTest, MissingFile) {

@@ -60,6 +60,21 @@ TEST(CliArgsTest, ParsesEveryOptionInBothSpellings) {
   EXPECT_EQ(a->csv_path, "runs.csv");
 }
 
+TEST(CliArgsTest, SeveralResponsesRepeatedOrCommaSeparated) {
+  std::vector<std::string> args = SeedArgs();
+  args.insert(args.end(), {"--response", "speed=picks per min,cost", "--response=mass"});
+  StatusOr<AnalyzeArgs> a = ParseAnalyzeArgs(args);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  ASSERT_EQ(a->responses.size(), 4u);
+  const std::vector<std::pair<std::string, std::string>> expected = {
+      {"success", "success"}, {"speed", "picks per min"}, {"cost", "cost"}, {"mass", "mass"}};
+  for (size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(a->responses[i].key, expected[i].first);
+    EXPECT_EQ(a->responses[i].column, expected[i].second);
+  }
+  EXPECT_EQ(a->response.key, "success") << "the first response";
+}
+
 TEST(CliArgsTest, HelpWins) {
   StatusOr<AnalyzeArgs> a = ParseAnalyzeArgs({"--bogus", "--help"});
   ASSERT_FALSE(a.ok()) << "an unknown option before --help is still an error";
@@ -90,7 +105,10 @@ TEST(CliArgsTest, UsageErrorsAreOneClearLine) {
       {with({"--factor", "speed:1:nan"}), "bad --factor 'speed:1:nan': high 'nan' is not a number"},
       {with({"--factor", ":1:2"}), "bad --factor ':1:2': empty name"},
       {with({"--factor", "omega:1:2"}), "factor 'omega' is given twice"},
-      {with({"--response", "other"}), "--response is given twice (one response per analysis)"},
+      {with({"--response", "success"}), "response 'success' is given twice"},
+      {with({"--response", "speed,success"}), "response 'success' is given twice"},
+      {with({"--response", "speed,"}), "bad --response '': empty name"},
+      {with({"--response", "omega"}), "column 'omega' is both a factor and the response"},
       {with({"--model", "sextic"}), "bad --model: unknown model 'sextic' (mean, linear, 2fi, quadratic, cubic)"},
       {with({"--format", "xml"}), "bad --format 'xml': expected text or json"},
       {with({"--alpha-out", "1.5"}), "bad --alpha-out '1.5': expected a number between 0 and 1"},
