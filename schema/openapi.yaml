@@ -471,8 +471,16 @@ paths:
       parameters:
         - name: region
           in: query
-          description: The coded cube, or the sphere through the farthest planned run (a CCD's alpha).
-          schema: {type: string, enum: [cube, sphere], default: cube}
+          description: Overrides the study's region shape - the coded cube, or the sphere through the farthest planned run (a CCD's alpha); the study's constraints still apply.
+          schema: {type: string, enum: [cube, sphere]}
+        - name: m
+          in: query
+          description: New runs averaged in the prediction intervals (as POST /predict).
+          schema: {type: integer, minimum: 1, maximum: 1000, default: 1}
+        - name: confidence
+          in: query
+          description: Confidence level of the CI and PI (as POST /predict).
+          schema: {type: number, minimum: 0.5, maximum: 0.999, default: 0.95}
       responses:
         '200':
           description: The optima.
@@ -490,6 +498,10 @@ paths:
                     properties:
                       shape: {type: string, enum: [cube, sphere]}
                       radius: {type: number}
+                      constraints:
+                        type: array
+                        description: The study's constraints as searched, each in the "<=" form.
+                        items: {$ref: '#/components/schemas/Constraint'}
                   model_optima:
                     type: array
                     items: {$ref: '#/components/schemas/Prediction'}
@@ -510,8 +522,12 @@ paths:
       operationId: getSuggestions
       summary: What to run next (core Suggest) - planned, confirm, augment, explore or relocate, each with its prediction and a short explanation. Role read.
       description: >-
-        Deterministic for the same study state; never duplicates a pending run; works on the first response whose
-        goal is maximize or minimize (else the first response).
+        Deterministic for the same study state; never duplicates a pending run; stays inside the study's region and
+        constraints (relocations may leave the region up to the engineering limits, never the constraints). With one
+        response goal it works on the first response whose goal is maximize or minimize (else the first response).
+        With two or more responses whose goal is not none it works on the overall desirability: each trial's D
+        (importance-weighted geometric mean of its d, limits defaulting to the observed ranges as in /optimum) is
+        maximised, so `response` is "desirability" and predictions are of D.
       parameters:
         - name: count
           in: query
@@ -527,7 +543,11 @@ paths:
                 properties:
                   study_id: {type: integer}
                   version: {type: integer}
-                  response: {type: string}
+                  response: {type: string, description: The response key, or "desirability".}
+                  responses:
+                    type: array
+                    description: The responses the suggestions serve.
+                    items: {type: string}
                   model: {type: string, enum: [none, quadratic, local_gp]}
                   quadratic_adequate: {type: boolean}
                   adequacy_note: {type: string}
@@ -737,7 +757,34 @@ components:
         unit: {type: string, maxLength: 50}
         low: {type: number}
         high: {type: number, description: Must be greater than low.}
+        engineering_low:
+          type: [number, 'null']
+          description: Engineering limit below the design's low (natural units); suggestions may relocate down to it. At most the lowest planned setting.
+        engineering_high:
+          type: [number, 'null']
+          description: Engineering limit above the design's high; at least the highest planned setting.
         letter: {type: string, readOnly: true}
+    Constraint:
+      type: object
+      additionalProperties: false
+      required: [terms, op, rhs]
+      description: >-
+        A linear constraint over the factors in natural units, sum of terms[key] * x[key] op rhs, e.g.
+        {terms: {omega: 1, theta: -0.01}, op: "<=", rhs: 1.9}. It must hold at the design centre and at every planned
+        run; the optimum and the suggestions stay inside it.
+      properties:
+        terms:
+          type: object
+          minProperties: 1
+          description: Coefficient per factor key (absent keys are 0; not all zero).
+          additionalProperties: {type: number}
+        op: {type: string, enum: ['<=', '>=']}
+        rhs: {type: number}
+    Region:
+      type: string
+      enum: [cube, sphere]
+      default: cube
+      description: Where the optimiser and the suggestions search - the coded cube, or the sphere through the farthest planned run (a CCD's alpha) - intersected with the constraints.
     ResponseDef:
       type: object
       additionalProperties: false
@@ -793,6 +840,11 @@ components:
           maxItems: 20
           items: {$ref: '#/components/schemas/ResponseDef'}
         design: {$ref: '#/components/schemas/Design'}
+        region: {$ref: '#/components/schemas/Region'}
+        constraints:
+          type: array
+          maxItems: 20
+          items: {$ref: '#/components/schemas/Constraint'}
     Study:
       type: object
       required: [id, name, notes, archived, model, factors, responses, design, created_at, updated_at]
@@ -809,6 +861,10 @@ components:
           type: array
           items: {$ref: '#/components/schemas/ResponseDef'}
         design: {$ref: '#/components/schemas/Design'}
+        region: {$ref: '#/components/schemas/Region'}
+        constraints:
+          type: array
+          items: {$ref: '#/components/schemas/Constraint'}
         created_at: {type: string, format: date-time}
         updated_at: {type: string, format: date-time}
     Run:

@@ -197,7 +197,7 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
   Study s;
   {
     Stmt q(db,
-           "SELECT s.id, s.name, s.notes, s.archived, s.model_order, s.created_at, s.updated_at, d.type, d.spec "
+           "SELECT s.id, s.name, s.notes, s.archived, s.model_order, s.created_at, s.updated_at, d.type, d.spec, s.region "
            "FROM studies s LEFT JOIN designs d ON d.study_id = s.id WHERE s.id = ?1");
     q.Bind(1, study_id);
     if (!q.Step()) {
@@ -213,9 +213,10 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
     s.updated_at = q.Text(6);
     s.design_type = q.Text(7);
     s.design_spec = q.Text(8);
+    s.limits.region = q.Text(9);
   }
   {
-    Stmt q(db, "SELECT key, label, unit, low, high FROM factors WHERE study_id = ?1 ORDER BY position");
+    Stmt q(db, "SELECT key, label, unit, low, high, eng_low, eng_high FROM factors WHERE study_id = ?1 ORDER BY position");
     q.Bind(1, study_id);
     while (q.Step()) {
       Factor f;
@@ -225,6 +226,23 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
       f.low = q.Double(3);
       f.high = q.Double(4);
       s.factors.push_back(f);
+      s.limits.engineering_low.push_back(q.OptDouble(5));
+      s.limits.engineering_high.push_back(q.OptDouble(6));
+    }
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+  }
+  {
+    Stmt q(db, "SELECT coefficients, op, rhs FROM study_constraints WHERE study_id = ?1 ORDER BY position");
+    q.Bind(1, study_id);
+    while (q.Step()) {
+      StudyConstraint c;
+      json terms = json::parse(q.Text(0), nullptr, false);
+      if (terms.is_object()) {
+        for (const auto& [key, v] : terms.items()) c.terms[key] = v.is_number() ? v.get<double>() : 0.0;
+      }
+      c.op = q.Text(1);
+      c.rhs = q.Double(2);
+      s.limits.constraints.push_back(std::move(c));
     }
     FIELDTUNE_RETURN_IF_ERROR(q.status());
   }
@@ -611,15 +629,28 @@ StatusOr<Study> Store::CreateStudy(const NewStudy& study, const std::string& act
   Study created;
   Status s = Submit([&](Tx& tx) -> Status {
     std::string now = NowUtc();
-    Stmt ins(tx.db, "INSERT INTO studies (name, notes, model_order, created_at, updated_at) VALUES (?1, ?2, ?3, ?4, ?4)");
-    ins.Bind(1, study.name).Bind(2, study.notes).Bind(3, study.model_order).Bind(4, now);
+    Stmt ins(tx.db,
+             "INSERT INTO studies (name, notes, model_order, created_at, updated_at, region) "
+             "VALUES (?1, ?2, ?3, ?4, ?4, ?5)");
+    ins.Bind(1, study.name).Bind(2, study.notes).Bind(3, study.model_order).Bind(4, now).Bind(5, study.limits.region);
     FIELDTUNE_RETURN_IF_ERROR(ins.Run());
     std::int64_t id = sqlite3_last_insert_rowid(tx.db);
     for (std::size_t i = 0; i < study.factors.size(); ++i) {
       const Factor& f = study.factors[i];
-      Stmt q(tx.db, "INSERT INTO factors (study_id, position, key, label, unit, low, high) VALUES (?1,?2,?3,?4,?5,?6,?7)");
+      const StudyLimits& limits = study.limits;
+      Stmt q(tx.db,
+             "INSERT INTO factors (study_id, position, key, label, unit, low, high, eng_low, eng_high) "
+             "VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9)");
       q.Bind(1, id).Bind(2, static_cast<int>(i)).Bind(3, f.key).Bind(4, f.label).Bind(5, f.unit).Bind(6, f.low)
-          .Bind(7, f.high);
+          .Bind(7, f.high)
+          .Bind(8, i < limits.engineering_low.size() ? limits.engineering_low[i] : std::nullopt)
+          .Bind(9, i < limits.engineering_high.size() ? limits.engineering_high[i] : std::nullopt);
+      FIELDTUNE_RETURN_IF_ERROR(q.Run());
+    }
+    for (std::size_t i = 0; i < study.limits.constraints.size(); ++i) {
+      const StudyConstraint& c = study.limits.constraints[i];
+      Stmt q(tx.db, "INSERT INTO study_constraints (study_id, position, coefficients, op, rhs) VALUES (?1,?2,?3,?4,?5)");
+      q.Bind(1, id).Bind(2, static_cast<int>(i)).Bind(3, json(c.terms).dump()).Bind(4, c.op).Bind(5, c.rhs);
       FIELDTUNE_RETURN_IF_ERROR(q.Run());
     }
     for (std::size_t i = 0; i < study.responses.size(); ++i) {

@@ -41,6 +41,21 @@ struct PlannedRun {
   std::vector<std::int64_t> trial_ids;
 };
 
+// A linear constraint over the factors in natural units: sum of terms[key] * x[key] `op` rhs (op "<=" or ">=").
+struct StudyConstraint {
+  std::map<std::string, double> terms;  // factor key -> coefficient
+  std::string op = "<=";
+  double rhs = 0;
+};
+
+// The optimisation region of a study and the limits beyond it (schema/002_constraints.sql).
+struct StudyLimits {
+  std::string region = "cube";                              // "cube" or "sphere" (through the farthest planned run)
+  std::vector<StudyConstraint> constraints;                 // in the order given
+  std::vector<std::optional<double>> engineering_low;       // per factor (factor order); unset: the design's low
+  std::vector<std::optional<double>> engineering_high;      // per factor; unset: the design's high
+};
+
 struct Study {
   std::int64_t id = 0;
   std::string name, notes;
@@ -52,6 +67,7 @@ struct Study {
   std::string design_spec;  // the design request as JSON text
   std::string created_at, updated_at;
   std::vector<PlannedRun> runs;  // the design's planned runs in run order (status not filled)
+  StudyLimits limits;
 };
 
 struct NewStudy {
@@ -60,6 +76,7 @@ struct NewStudy {
   std::vector<ResponseDef> responses;
   std::string design_type, design_spec;
   std::vector<PlannedRun> runs;  // id and status ignored
+  StudyLimits limits;            // engineering_low/high empty or one per factor
 };
 
 struct StudyPatch {

@@ -35,3 +35,9 @@ add_test(NAME api_security
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py --binary $<TARGET_FILE:fieldtune>
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(api_security PROPERTIES LABELS integration TIMEOUT 300)
+
+add_test(NAME api_constraints
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/constraints_test.py
+                 --binary $<TARGET_FILE:fieldtune> --data ${PROJECT_SOURCE_DIR}/tests/data
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(api_constraints PROPERTIES LABELS integration TIMEOUT 300)
