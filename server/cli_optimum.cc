@@ -9,6 +9,7 @@
 #include "core/suggest.h"
 #include "server/csv_reader.h"
 #include "server/optimum_json.h"
+#include "server/trial_desirability.h"
 
 namespace fieldtune {
 namespace {
@@ -335,18 +336,46 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
     out["predictions"] = std::move(predictions);
   }
   if (args.suggest > 0) {
-    size_t index = 0;
-    for (size_t i = responses.size(); i-- > 0;) {
-      const Goal g = responses[i].desirability.goal;
-      if (g == Goal::kMaximize || g == Goal::kMinimize) index = i;
-    }
     StudyState state;
     state.factors = factors;
     state.region = region;
-    state.response = responses[index].name;
-    state.goal = responses[index].desirability.goal == Goal::kMinimize ? Goal::kMinimize : Goal::kMaximize;
-    for (const Observation& o : data[index].runs) state.trials.push_back({o.coded, o.y, false});
-    state.analysis = analyses[index];
+    nlohmann::json served = nlohmann::json::array();
+    std::vector<size_t> with_goals;
+    for (size_t i = 0; i < responses.size(); ++i) {
+      if (responses[i].desirability.goal != Goal::kNone) with_goals.push_back(i);
+    }
+    if (with_goals.size() >= 2) {
+      // Several goals: Suggest explores the runs' overall desirability D, as GET /suggestions does.
+      std::vector<DesirabilitySpec> specs;
+      std::vector<std::vector<double>> values;
+      for (size_t i : with_goals) {
+        if (data[i].runs.size() != data.front().runs.size()) {
+          return InvalidArgumentError("--suggest: the responses have different runs");
+        }
+        specs.push_back(responses[i].desirability);
+        values.emplace_back();
+        for (const Observation& o : data[i].runs) values.back().push_back(o.y);
+        served.push_back(responses[i].name);
+      }
+      StatusOr<std::optional<std::vector<double>>> d = TrialDesirability(specs, values);
+      if (!d.ok()) return d.status();
+      state.response = "desirability";
+      state.goal = Goal::kMaximize;
+      for (size_t r = 0; d->has_value() && r < data.front().runs.size(); ++r) {
+        state.trials.push_back({data.front().runs[r].coded, (**d)[r], false});
+      }
+    } else {
+      size_t index = 0;
+      for (size_t i = responses.size(); i-- > 0;) {
+        const Goal g = responses[i].desirability.goal;
+        if (g == Goal::kMaximize || g == Goal::kMinimize) index = i;
+      }
+      state.response = responses[index].name;
+      state.goal = responses[index].desirability.goal == Goal::kMinimize ? Goal::kMinimize : Goal::kMaximize;
+      for (const Observation& o : data[index].runs) state.trials.push_back({o.coded, o.y, false});
+      state.analysis = analyses[index];
+      served.push_back(state.response);
+    }
     StatusOr<SuggestResult> result = Suggest(state, args.suggest);
     if (!result.ok()) return result.status();
     nlohmann::json suggestions = nlohmann::json::array();
@@ -354,6 +383,7 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
     out["suggestions"] = std::move(suggestions);
     nlohmann::json summary = SuggestSummaryJson(factors, *result);
     summary["response"] = state.response;
+    summary["responses"] = std::move(served);
     out["suggest"] = std::move(summary);
   }
   return out;

@@ -51,10 +51,12 @@ bool IsAnalyzeOptimumOption(const std::string& name);
 // on a bad value or a response given twice.
 Status ParseAnalyzeOptimumOption(const std::string& name, const std::string& value, AnalyzeOptimumArgs* out);
 
-// The keys to add to the analysis JSON: "optimum" (when a goal, --region or --constraint is given; the model optimum of each
-// maximize/minimize response and the desirability over the region, unset limits = the observed range), "predictions"
-// (one per --predict and response, with m = 1) and "suggestions" plus "suggest" (Suggest on the data's runs for the
-// first maximize/minimize response, else the first). `data[i]` is the dataset `analyses[i]` was fitted on.
+// The keys to add to the analysis JSON: "optimum" (when a goal, --region or --constraint is given; the model optimum
+// of each maximize/minimize response and the desirability over the region, unset limits = the observed range),
+// "predictions" (one per --predict and response, with m = 1) and "suggestions" plus "suggest" (Suggest on the data's
+// runs for the first maximize/minimize response, else the first; with two or more responses with goals, on each
+// run's overall desirability D, response "desirability", as GET /suggestions). `data[i]` is the dataset
+// `analyses[i]` was fitted on (the same CSV rows for every response).
 // The region (optimum and suggestions) is intersected with the --constraint half-spaces.
 // InvalidArgument for a goal or importance naming no response, a --predict that does not give every factor once, or
 // a --constraint naming no factor or excluding the design centre;

@@ -3,10 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <map>
 
 #include "server/study_limits_json.h"
+#include "server/trial_desirability.h"
 
 namespace fieldtune {
 
@@ -143,51 +143,27 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, con
   StudyState state = CommonState(study, runs);
   state.response = "desirability";
   state.goal = Goal::kMaximize;
-  const std::map<std::int64_t, Trial> active = ActiveTrials(snapshot, trials);
-  // Each goal resolved against its response's observed range, and every response's value by trial id.
   std::vector<DesirabilitySpec> specs;
-  std::vector<std::map<int, double>> values;
-  bool ranges = true;
   for (const ResponseDef* def : goals) {
     StatusOr<DesirabilitySpec> spec = DesirabilityOf(*def);
     if (!spec.ok()) return spec.status();
-    const Dataset data = BuildDataset(study, active, def->key);
-    std::map<int, double> by_trial;
-    double low = std::numeric_limits<double>::infinity(), high = -low;
-    for (const Observation& o : data.runs) {
-      by_trial[o.run] = o.y;
-      low = std::min(low, o.y);
-      high = std::max(high, o.y);
-    }
-    values.push_back(std::move(by_trial));
-    if (!(low < high) && !(spec->lower && spec->upper)) {
-      ranges = false;  // a default limit needs a range: wait for more trials
-      specs.push_back(*spec);
-      continue;
-    }
-    StatusOr<DesirabilitySpec> resolved = ResolveDesirability(*spec, low, high);
-    if (!resolved.ok()) return InvalidArgumentError("response '" + def->key + "': " + resolved.status().message());
-    specs.push_back(*resolved);
+    specs.push_back(*spec);
   }
-  if (!ranges) return state;
-  std::vector<int> importance;
-  std::vector<Goal> goal_kinds;
-  for (const DesirabilitySpec& s : specs) {
-    importance.push_back(s.importance);
-    goal_kinds.push_back(s.goal);
-  }
-  for (const auto& [id, t] : active) {
+  // The active trials that have every response with a goal, and their values.
+  std::vector<std::vector<double>> coded;
+  std::vector<std::vector<double>> values(goals.size());
+  for (const auto& [id, t] : ActiveTrials(snapshot, trials)) {
     if (t.excluded || t.data.settings.size() != study.factors.size()) continue;
-    std::vector<double> d;
-    for (size_t i = 0; i < goals.size(); ++i) {
-      auto it = values[i].find(static_cast<int>(id));
-      if (it == values[i].end()) break;
-      d.push_back(IndividualDesirability(specs[i], it->second));
-    }
-    if (d.size() != goals.size()) continue;
-    state.trials.push_back({ToCoded(study.factors, t.data.settings), OverallDesirability(d, importance, goal_kinds),
-                            false});
+    const bool complete = std::all_of(goals.begin(), goals.end(),
+                                      [&](const ResponseDef* def) { return t.data.responses.count(def->key) > 0; });
+    if (!complete) continue;
+    coded.push_back(ToCoded(study.factors, t.data.settings));
+    for (size_t r = 0; r < goals.size(); ++r) values[r].push_back(t.data.responses.at(goals[r]->key).value);
   }
+  StatusOr<std::optional<std::vector<double>>> d = TrialDesirability(specs, values);
+  if (!d.ok()) return d.status();
+  if (!d->has_value()) return state;  // a default limit needs a spread of values: planned runs and augmentation only
+  for (size_t i = 0; i < coded.size(); ++i) state.trials.push_back({coded[i], (**d)[i], false});
   return state;
 }
 

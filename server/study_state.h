@@ -42,10 +42,10 @@ std::vector<const ResponseDef*> GoalResponses(const Study& study);
 
 // Suggest's state on the overall desirability of several responses (GET /suggestions when two or more responses have
 // goals): the region, limits and design runs as SuggestState; response "desirability", maximised; one trial per
-// active trial that has every response of `goals`, its y the overall D (core/desirability.h: the importance-weighted
-// geometric mean of each response's d under its goal, unset limits = the observed range of that response over the
-// same trials, as /optimum). No trials (only planned runs and augmentation) while some response has no range yet.
-// InvalidArgument when a goal is unknown or its limits are inconsistent.
+// active trial that has every response of `goals`, its y the overall D (server/trial_desirability.h: the
+// importance-weighted geometric mean of each response's d under its goal, unset limits = the observed range of the
+// response over these trials, as /optimum). No trials (only planned runs and augmentation) while some response has no
+// range yet. InvalidArgument when a goal is unknown or its limits are inconsistent.
 StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, const std::vector<const ResponseDef*>& goals,
                                               const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials);
 

@@ -435,6 +435,37 @@ TEST_F(AnalyzeCliTest, ConstraintCutsOffTheUnvisitedCorner) {
   ExpectOneLineError(Run(With(SeedArgs(csv), {"--constraint", "omega=4"})), 2, {"expected one '<=' or '>='"});
 }
 
+TEST_F(AnalyzeCliTest, SuggestionsOverTwoGoalsExploreTheDesirability) {
+  // Identity: the seed's success twice (key "copy" reads the same column) under two maximize goals of equal importance
+  // with the default limits 30..74 % (the observed range) gives every run D = d = (y - 30) / 44, an increasing affine
+  // map of y, which leaves Suggest's choices unchanged: the suggestions are the single-response ones.
+  constexpr double kLow = 30, kHigh = 74;  // the seed table's lowest and best runs
+  const std::string csv = std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv";
+  Result single = Run(With(SeedArgs(csv), {"--goal", "success=maximize", "--suggest", "4", "--format", "json"}));
+  Result two = Run(With(SeedArgs(csv), {"--response", "copy=success", "--goal", "success=maximize", "--goal",
+                                        "copy=maximize", "--suggest", "4", "--format", "json"}));
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  const nlohmann::json a = nlohmann::json::parse(single.out), b = nlohmann::json::parse(two.out);
+  EXPECT_EQ(a["suggest"]["response"], "success");
+  EXPECT_EQ(b["suggest"]["response"], "desirability");
+  EXPECT_EQ(b["suggest"]["responses"], nlohmann::json::array({"success", "copy"}));
+  ASSERT_EQ(a["suggestions"].size(), b["suggestions"].size());
+  for (size_t i = 0; i < a["suggestions"].size(); ++i) {
+    const nlohmann::json &s = a["suggestions"][i], &t = b["suggestions"][i];
+    std::printf("%s %s predicted %s | D %s\n", s["reason"].get<std::string>().c_str(),
+                s["settings"]["coded"].dump().c_str(), s["predicted"].dump().c_str(), t["predicted"].dump().c_str());
+    EXPECT_EQ(s["reason"], t["reason"]);
+    for (const std::string key : {"omega", "theta", "lM"}) {
+      EXPECT_NEAR(s["settings"]["coded"][key].get<double>(), t["settings"]["coded"][key].get<double>(), kSameOptimum)
+          << key;
+    }
+    if (s["predicted"].is_number()) {
+      EXPECT_NEAR((s["predicted"].get<double>() - kLow) / (kHigh - kLow), t["predicted"].get<double>(), kSameOptimum);
+    }
+  }
+}
+
 TEST_F(AnalyzeCliTest, ResponseGivenTwiceIsAUsageError) {
   ExpectOneLineError(Run(HeliArgs({"--response", "ave,logSD", "--response", "ave"})), 2,
                      {"response 'ave' is given twice"});
