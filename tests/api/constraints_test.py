@@ -125,6 +125,20 @@ class ConstraintsTest(unittest.TestCase):
             self.assertLessEqual(residual(CONSTRAINT, s["settings"]["actual"]), CONSTRAINT_RESIDUAL_TOL, s)
             self.assertGreaterEqual(s["settings"]["actual"]["lM"], LM_ENGINEERING_LOW - CONSTRAINT_RESIDUAL_TOL)
 
+    def test_study_region_is_the_default(self):
+        # A study stored with region "sphere": /optimum searches the sphere through the farthest planned run (radius
+        # sqrt(2) for a Box-Behnken design, its edge midpoints) unless ?region=cube overrides it.
+        study = copy.deepcopy(SEED_STUDY)
+        study["region"] = "sphere"
+        _, _, study = self.server.json("POST", "/studies", study, expect=201)
+        post_results(self.server, study)
+        _, _, opt = self.server.json("GET", f"/studies/{study['id']}/optimum", role="read", expect=200)
+        self.assertEqual(opt["region"]["shape"], "sphere")
+        check(self, "sphere radius", 2 ** 0.5, opt["region"]["radius"], 1e-12)
+        _, _, cube = self.server.json("GET", f"/studies/{study['id']}/optimum?region=cube", role="read", expect=200)
+        self.assertEqual(cube["region"]["shape"], "cube")
+        check(self, "cube maximum (seed README, 1 dp)", PAPER_MAXIMUM, round(cube["model_optima"][0]["predicted"], 1), 0)
+
     def test_optimum_m_confidence_and_bad_values(self):
         _, _, study = self.server.json("POST", "/studies", SEED_STUDY, expect=201)
         sid = study["id"]
