@@ -140,6 +140,7 @@ test('all trials excluded: results, analysis and run sheet say so', async () => 
   await visit(study.id, 'run');
   await page.waitForSelector('.runs-table tr[data-status=excluded]');
   assert.equal(await page.locator('.runs-table tr[data-status=excluded]').count(), 2);
+  assert.match(await page.locator('[data-excluded-runs="2"]').textContent(), /2 runs have only excluded results/);
   await page.waitForSelector('.next-run [name=value-success]');
   await noErrorBox('run sheet, all excluded');
   await screenshot('empty-all-excluded-run-sheet-phone.png');

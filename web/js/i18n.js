@@ -130,6 +130,7 @@ export const kMessages = {
   'preview.unknown_type': { en: 'Unknown design type {type}.', zh: '未知的设计类型 {type}。' },
 
   'run.progress': { en: '{done} of {total} planned runs done', zh: '已完成 {done} / {total} 次计划试验' },
+  'run.excluded_runs': { en: '{n} runs have only excluded results: the model does not use them, so they are to do again (or include them on Results).', zh: '{n} 次试验的结果都已剔除，模型不使用它们，需要重做（或在“试验结果”中重新纳入）。' },
   'run.cached': { en: 'Offline: showing the run sheet saved on this phone.', zh: '离线：显示本机保存的试验表。' },
   'run.all_done': { en: 'Every planned run has a result.', zh: '所有计划试验都已有结果。' },
   'run.all_done_detail': { en: 'See Optimum & next runs for what to try next, or pick a run below to repeat it.', zh: '请在“最优与下一步”中查看下一步建议，或在下方选择一次试验重复。' },

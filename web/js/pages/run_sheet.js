@@ -64,10 +64,12 @@ export async function render(ctx) {
   function draw() {
     const study = view.study;
     const done = view.runs.filter((r) => r.status === 'done').length;
+    const excluded = view.runs.filter((r) => r.status === 'excluded').length;
     put(clear(top), 
       h('h1', study.name, study.archived ? h('span.tag', t('studies.archived')) : null),
       h('p.progress', { dataset: { done, total: view.runs.length } }, t('run.progress', { done, total: view.runs.length })),
       view.cached ? h('p.notice', t('run.cached')) : null,
+      excluded ? h('p.notice.warn', { dataset: { excludedRuns: excluded } }, t('run.excluded_runs', { n: excluded })) : null,
     );
     drawCard();
     drawQueue();
