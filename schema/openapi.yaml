@@ -965,7 +965,11 @@ components:
         response: {type: string}
         estimable: {type: boolean}
         study_id: {type: integer}
-        version: {type: integer}
+        version:
+          type: integer
+          description: |
+            The id of the latest trial row of the study when this model was built (0: none; the trials listing's
+            cursor). The model is a consistent snapshot: n counts the active trials with that response up to it.
         n: {type: integer}
         detail: {type: string}
         coefficients: {type: array, items: {type: object}}

@@ -20,16 +20,15 @@ import json
 import os
 import random
 import sys
-import tempfile
 import threading
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "reliability"))
-from reliability_support import Client, Server, STUDY, RESPONSE_KEY, once_json, start  # noqa: E402
+from reliability_support import Client, Server, STUDY, RESPONSE_KEY, once_json, remove_files, start  # noqa: E402
 
 MEMORY_GROWTH_FACTOR = 1.5   # end RSS over the baseline beyond which memory grows "beyond noise"...
 MEMORY_NOISE_MB = 10.0       # ...plus this allowance (allocator arenas, SQLite page caches)
-WRITER_THREADS = 2           # the submission schedule is shared by this many threads so one slow write does not stall it
+WRITER_THREADS = 2           # threads sharing the submission schedule, so one slow write does not stall it
 SERVER_THREADS = 16
 SAMPLE_INTERVAL_S = 1.0
 
@@ -52,9 +51,9 @@ def percentile(values, q):
 class Phase:
     """One server under the steady load for `seconds`: latencies and RSS samples, by time since the phase began."""
 
-    def __init__(self, args, port, pid, sid, runs, seconds, first_k):
+    def __init__(self, args, port, pid, sid, runs, seconds, first_k, cursor):
         self.args, self.port, self.pid, self.sid, self.runs = args, port, pid, sid, runs
-        self.seconds, self.first_k = seconds, first_k
+        self.seconds, self.first_k, self.cursor = seconds, first_k, cursor  # cursor: where ?after= listings begin
         self.lock = threading.Lock()
         self.writes, self.reads, self.rss = [], [], []  # (t, latency s) / (t, MB)
         self.errors = []
@@ -94,7 +93,7 @@ class Phase:
 
     def reader(self, t0, stop):
         client = Client(self.port, role="read")
-        cursor, k = 0, 0
+        cursor, k = self.cursor, 0
         try:
             while not stop.is_set() and k < self.seconds * self.args.read_rate:
                 delay = t0 + k / self.args.read_rate - time.monotonic()
@@ -157,25 +156,26 @@ def stored_trials(port, sid):
 
 
 def soak(args):
-    folder = tempfile.mkdtemp(prefix="fieldtune_soak_")
-    db = os.path.join(folder, "soak.db")
-    server = start(Server(args.binary, db=db, extra_args=["--threads", str(SERVER_THREADS)]))
+    server = start(Server(args.binary, extra_args=["--threads", str(SERVER_THREADS)]))
     try:
         status, study = once_json(server.port, "POST", "/studies", dict(STUDY, name="soak"))
         if status != 201:
             raise RuntimeError(f"POST /studies: {status}")
         sid, runs = study["id"], study["runs"]
-        main = Phase(args, server.port, server.proc.pid, sid, runs, args.seconds, 0).run()
+        main = Phase(args, server.port, server.proc.pid, sid, runs, args.seconds, 0, 0).run()
     finally:
         main_exit = server.stop()
-    # The same data in a fresh process, under the same load (its RSS after load: what the data needs).
-    fresh_server = start(Server(args.binary, db=db, extra_args=["--threads", str(SERVER_THREADS)]))
+    # The same data in a fresh process, under the same load (its RSS after load: what the data needs); its incremental
+    # listings go on from the latest trial, as the soak's did.
+    fresh_server = start(Server(args.binary, db=server.db, extra_args=["--threads", str(SERVER_THREADS)]))
     try:
+        _, model = once_json(fresh_server.port, "GET", f"/studies/{sid}/model", role="read")
         fresh = Phase(args, fresh_server.port, fresh_server.proc.pid, sid, runs, args.check,
-                      len(main.writes) + WRITER_THREADS).run()
+                      len(main.writes) + WRITER_THREADS, model["version"]).run()
         stored = stored_trials(fresh_server.port, sid)
     finally:
         fresh_exit = fresh_server.stop()
+        remove_files(server, fresh_server)
     return report(args, main, fresh, stored, (main_exit, fresh_exit))
 
 

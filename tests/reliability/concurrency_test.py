@@ -13,13 +13,12 @@ Asserts, with the numbers printed:
 Usage: concurrency_test.py --binary PATH/fieldtune [--seconds 20]
 """
 import collections
-import os
-import tempfile
 import threading
 import time
 import unittest
 
-from reliability_support import Client, Server, create_study, once_json, run_unittests, start, trial_body
+from reliability_support import (Client, Server, create_study, once_json, remove_files, run_unittests, start,
+                                 trial_body)
 
 ARGS = None
 WRITERS, READERS, STUDIES = 16, 16, 3
@@ -110,9 +109,7 @@ class ConcurrencyTest(unittest.TestCase):
 
     def test_readers_and_writers_together(self):
         t0 = time.time()
-        folder = tempfile.mkdtemp(prefix="fieldtune_concurrency_")
-        server = Server(ARGS.binary, db=os.path.join(folder, "concurrency.db"),
-                        extra_args=["--threads", str(SERVER_THREADS)])
+        server = Server(ARGS.binary, extra_args=["--threads", str(SERVER_THREADS)])
         start(server)
         results = Results()
         try:
@@ -164,6 +161,7 @@ class ConcurrencyTest(unittest.TestCase):
             self.assertGreater(estimable, 0)
         finally:
             self.assertEqual(server.stop(), 0)
+            remove_files(server)
         print(f"  runtime {time.time() - t0:.1f} s")
 
 

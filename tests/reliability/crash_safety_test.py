@@ -12,13 +12,12 @@ import json
 import os
 import random
 import subprocess
-import tempfile
 import threading
 import time
 import unittest
 
-from reliability_support import (Client, Server, create_study, kill, once, once_json, run_unittests, start,
-                                 trial_body, FACTORS, RESPONSE_KEY)
+from reliability_support import (Client, Server, create_study, kill, once, once_json, remove_files, run_unittests,
+                                 start, trial_body, FACTORS, RESPONSE_KEY)
 
 ARGS = None
 MIN_KILLS = 20               # issue 6: at least 20 kills
@@ -141,8 +140,8 @@ class CrashSafetyTest(unittest.TestCase):
     def test_sigkill_during_concurrent_submissions(self):
         t0 = time.time()
         rng = random.Random(ARGS.seed)
-        folder = tempfile.mkdtemp(prefix="fieldtune_crash_")
-        server = Server(ARGS.binary, db=os.path.join(folder, "crash.db"), extra_args=["--threads", "32"])
+        server = Server(ARGS.binary, extra_args=["--threads", "32"])  # database in its temporary folder
+        folder = server.tmp
         ledger = Ledger()
         start(server)
         sid = create_study(server.port, "crash safety")
@@ -220,6 +219,7 @@ class CrashSafetyTest(unittest.TestCase):
         finally:
             if server.proc is not None:
                 self.assertEqual(server.stop(), 0)
+            remove_files(server)
         print(f"  runtime {time.time() - t0:.1f} s")
 
 

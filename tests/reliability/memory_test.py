@@ -2,18 +2,17 @@
 JSON document built in memory) answered once on each of 16 keep-alive connections (16 server worker threads).
 
 glibc gives every thread that allocates its own malloc arena (up to 8 per core) and keeps what a request freed in
-that arena, so without a cap the server's RSS kept about one listing's peak per worker thread (+~500 MB here at
-5000 trials, growing with the data and the thread count). serve caps the arenas (mallopt M_ARENA_MAX).
+that arena, so without a cap the server's RSS kept about one listing's peak per worker thread (+460 MB here, growing
+with the data and the thread count; +72..78 MB with the cap). serve caps the arenas at 2 (mallopt M_ARENA_MAX).
 Asserts: RSS growth after the 16 listings <= RETAINED_LISTINGS_MAX x the growth after the first one + NOISE_MB.
 
 Usage: memory_test.py --binary PATH/fieldtune
 """
-import os
-import tempfile
 import time
 import unittest
 
-from reliability_support import Client, Server, create_study, run_unittests, start, trial_body, FACTORS, RESPONSE_KEY
+from reliability_support import (Client, Server, create_study, remove_files, run_unittests, start,
+                                 trial_body, FACTORS, RESPONSE_KEY)
 
 ARGS = None
 TRIALS = 6000
@@ -31,9 +30,7 @@ class MemoryTest(unittest.TestCase):
 
     def test_listings_on_many_threads_keep_bounded_memory(self):
         t0 = time.time()
-        folder = tempfile.mkdtemp(prefix="fieldtune_memory_")
-        server = start(Server(ARGS.binary, db=os.path.join(folder, "memory.db"),
-                              extra_args=["--threads", str(CONNECTIONS + 8)]))
+        server = start(Server(ARGS.binary, extra_args=["--threads", str(CONNECTIONS + 8)]))
         try:
             sid = create_study(server.port, "memory")
             keys = [f["key"] for f in FACTORS]
@@ -52,11 +49,13 @@ class MemoryTest(unittest.TestCase):
             r0 = rss_mb(pid)
             sizes = []
             rss = []
-            for c in clients:
+            for i, c in enumerate(clients):
                 status, body = c.request("GET", f"/studies/{sid}/trials")
                 self.assertEqual(status, 200)
                 sizes.append(len(body))
                 rss.append(rss_mb(pid))
+                for waiting in clients[i + 1:]:  # within the server's keep-alive timeout, so each keeps its thread
+                    self.assertEqual(waiting.request("GET", "/health")[0], 200)
             for c in clients:
                 c.close()
             one, all_ = rss[0] - r0, rss[-1] - r0
@@ -68,6 +67,7 @@ class MemoryTest(unittest.TestCase):
             self.assertLessEqual(all_, budget)
         finally:
             self.assertEqual(server.stop(), 0)
+            remove_files(server)
         print(f"  runtime {time.time() - t0:.1f} s")
 
 

@@ -5,6 +5,7 @@ import http.client
 import json
 import os
 import random
+import shutil
 import sys
 import threading
 import unittest
@@ -35,6 +36,12 @@ def _drain(stream):
             pass
     except (OSError, ValueError):  # closed by Server.stop()
         pass
+
+
+def remove_files(*servers):
+    """Deletes each server's temporary folder (its tokens file, and its database when none was given)."""
+    for server in servers:
+        shutil.rmtree(server.tmp, ignore_errors=True)
 
 
 def kill(server):
