@@ -8,6 +8,12 @@ info:
     Errors are RFC 9457 problem details (application/problem+json) with the offending field as a JSON pointer.
     Authentication is a bearer token with a role: admin (studies, tokens) > field (submit and correct trials) > read.
     Reads can be opened to anyone with `fieldtune serve --open-reads`; writes never are.
+    Limits: a whole request must arrive within `serve --request-timeout` (60 s, with no pause over `--read-timeout`,
+    5 s), else 408; a body over 1 MiB gets 413. After 20 failed bearer tokens from one address within 60 s
+    (`--auth-failure-limit`, `--auth-failure-window`), further failures get 429 with Retry-After; valid tokens are
+    never limited. Cross-origin calls are allowed only from the origin given to `serve --cors-origin`. Every response
+    carries X-Content-Type-Options: nosniff, a Content-Security-Policy with frame-ancestors 'none',
+    Referrer-Policy: no-referrer and X-Frame-Options: DENY.
   license:
     name: Proprietary
     identifier: LicenseRef-fieldtune
