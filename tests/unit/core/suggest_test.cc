@@ -286,6 +286,36 @@ TEST(Suggest, RelocatesAlongTheRidgeWhenTheEngineeringLimitsAllow) {
   EXPECT_GE(relocations, 1);
 }
 
+TEST(Suggest, RelocationsObeyTheLinearConstraints) {
+  // The rising surface's cube optimum is (A, B, C) = (1, 1, 0) and its ridge path heads for (2.5, 1.25, 0). The
+  // constraint A + B <= 2 (coded; written in natural units) passes through that optimum: the engineering limits +-2
+  // would allow the ridge steps, but every step beyond the optimum has A + B > 2, so none may be suggested.
+  constexpr double kCodedTolerance = 1e-9;  // RegionTest's inside tolerance
+  StudyState s = RisingState();
+  s.engineering_low = {-2, -2, -2};
+  s.engineering_high = {2, 2, 2};
+  auto sum_ab = [](const Suggestion& g) { return g.coded[0] + g.coded[1]; };
+  StatusOr<SuggestResult> free = Suggest(s, 5);
+  ASSERT_TRUE(free.ok());
+  bool free_violates = false;
+  for (const Suggestion& g : free->suggestions) free_violates = free_violates || sum_ab(g) > 2.0 + kCodedTolerance;
+  EXPECT_TRUE(free_violates) << "without the constraint a ridge step crosses A + B = 2 (the test has teeth)";
+
+  const Factor& a = s.factors[0];
+  const Factor& b = s.factors[1];
+  // (x_A - mid_A) / h_A + (x_B - mid_B) / h_B <= 2.
+  s.region.constraints = {LinearConstraint{{1.0 / a.HalfRange(), 1.0 / b.HalfRange(), 0.0},
+                                           2.0 + a.Mid() / a.HalfRange() + b.Mid() / b.HalfRange()}};
+  StatusOr<SuggestResult> r = Suggest(s, 5);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_FALSE(r->suggestions.empty());
+  for (const Suggestion& g : r->suggestions) {
+    std::printf("%s (%.3f, %.3f, %.3f): A + B = %.6f\n", SuggestionReasonName(g.reason), g.coded[0], g.coded[1],
+                g.coded[2], sum_ab(g));
+    EXPECT_LE(sum_ab(g), 2.0 + kCodedTolerance) << SuggestionReasonName(g.reason);
+  }
+}
+
 TEST(Suggest, MinimisingTheNegatedResponseGivesTheSameSettings) {
   // Identity: minimising -y is maximising y, so settings, reasons and EI agree and predictions change sign.
   const StudyState up = RisingState();
