@@ -706,6 +706,45 @@ paths:
                             line: {type: integer}
                             column: {type: string}
                             detail: {type: string}
+  /admin/backup:
+    post:
+      tags: [system]
+      operationId: createBackup
+      summary: Back up the database online into the server's backup folder. Role admin.
+      description: |
+        Copies one consistent snapshot of the database (a read transaction; trials keep being accepted meanwhile)
+        into a new file in the folder set by `fieldtune serve --backup-dir` (FIELDTUNE_BACKUP_DIR, default
+        `<database folder>/backups`), named by the server `fieldtune-<UTC time>.db`; a client never chooses a path.
+        The file is complete (fsynced, then renamed into place) when the response arrives, and is one self-contained
+        SQLite file for `fieldtune restore --from FILE --db TARGET`. The backup is recorded in the audit log.
+      requestBody:
+        required: false
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              description: No options; send no body or {}.
+      responses:
+        '201':
+          description: The backup written.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [file, bytes, sha256, studies, trials, created_at]
+                properties:
+                  file: {type: string, description: The file name inside the backup folder.}
+                  bytes: {type: integer}
+                  sha256: {type: string, pattern: '^[0-9a-f]{64}$'}
+                  studies: {type: integer, description: Studies in the backup.}
+                  trials: {type: integer, description: Trials (original results) in the backup.}
+                  created_at: {type: string, format: date-time, description: Time of the snapshot (UTC).}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Problem'}
 components:
   securitySchemes:
     bearer:

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages fieldtune needs, only when some are missing.
 # Idempotent and quiet when everything is present. Run as root (or with sudo available).
-# Usage: scripts/install-deps.sh [build|test|bench|all]   (default: test)
+# Usage: scripts/install-deps.sh [build|test|bench|all|runtime]   (default: test)
+# runtime: only the shared libraries the built fieldtune binary loads (the Docker image's last stage, docker/Dockerfile).
 set -euo pipefail
 
 build_packages=(
@@ -17,13 +18,17 @@ test_packages=(
 bench_packages=(
   python3-statsmodels python3-numpy wrk
 )
+runtime_packages=(  # every library `ldd fieldtune` lists (tests/deploy/dockerfile_check.py checks with dpkg -S)
+  libc6 libgcc-s1 libstdc++6 libsqlite3-0 libnlopt0 libcpp-httplib0.11 libssl3 zlib1g libbrotli1
+)
 
 want=("${build_packages[@]}")
 case "${1:-test}" in
   build) ;;
   test) want+=("${test_packages[@]}") ;;
   bench|all) want+=("${test_packages[@]}" "${bench_packages[@]}") ;;
-  *) echo "install-deps: unknown set '$1' (build|test|bench|all)" >&2; exit 2 ;;
+  runtime) want=("${runtime_packages[@]}") ;;
+  *) echo "install-deps: unknown set '$1' (build|test|bench|all|runtime)" >&2; exit 2 ;;
 esac
 
 missing=()

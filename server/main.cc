@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "server/cli_analyze.h"
+#include "server/healthcheck_command.h"
+#include "server/restore_command.h"
 #include "server/serve_command.h"
 #include "server/version.h"
 
@@ -21,6 +23,9 @@ struct Command {
 constexpr Command kCommands[] = {
     {"analyze", "FILE.csv ...  offline RSM analysis of a CSV of runs", fieldtune::AnalyzeCommand},
     {"serve", "[--db PATH] [--port N] ...  the HTTP API and dashboard server", fieldtune::ServeCommand},
+    {"restore", "--from BACKUP --db TARGET [--force]  install a backup as a server's database",
+     fieldtune::RestoreCommand},
+    {"healthcheck", "[--url URL]  exit 0 when the server's /api/v1/health answers ok", fieldtune::HealthcheckCommand},
 };
 
 void PrintUsage(std::ostream& out) {

@@ -69,6 +69,7 @@ const std::vector<Route>& Routes() {
       {"GET", "/studies/{id}/events", Role::kRead, HandleEvents},
       {"GET", "/studies/{id}/export.csv", Role::kRead, HandleExportCsv},
       {"POST", "/studies/{id}/import", Role::kField, HandleImportCsv},
+      {"POST", "/admin/backup", Role::kAdmin, HandleCreateBackup},
   };
   return kRoutes;
 }

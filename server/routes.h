@@ -30,6 +30,7 @@ struct App {
   Auth* auth = nullptr;
   Metrics* metrics = nullptr;
   bool open_reads = false;  // reads without a token; writes never
+  std::string backup_dir;   // where POST /admin/backup writes (serve --backup-dir); empty: backups off
 };
 
 // One request being handled.
@@ -95,5 +96,6 @@ Outcome HandlePredict(Context& ctx);
 Outcome HandleEvents(Context& ctx);
 Outcome HandleExportCsv(Context& ctx);
 Outcome HandleImportCsv(Context& ctx);
+Outcome HandleCreateBackup(Context& ctx);
 
 }  // namespace fieldtune

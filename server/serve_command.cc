@@ -32,6 +32,7 @@ struct ServeOptions {
   std::string db = "./data/fieldtune.db";
   std::string tokens_file;
   std::string demo_csv;
+  std::string backup_dir;  // empty: <db folder>/backups
   bool open_reads = false;
   bool print_routes = false;
   bool print_route_roles = false;  // a third column: the least role of the route
@@ -58,6 +59,7 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
   if (!Env("FIELDTUNE_BIND").empty()) o->http.bind = Env("FIELDTUNE_BIND");
   if (!Env("FIELDTUNE_WEB").empty()) o->http.web_dir = Env("FIELDTUNE_WEB");
   if (!Env("FIELDTUNE_TOKENS").empty()) o->tokens_file = Env("FIELDTUNE_TOKENS");
+  if (!Env("FIELDTUNE_BACKUP_DIR").empty()) o->backup_dir = Env("FIELDTUNE_BACKUP_DIR");
   o->open_reads = Env("FIELDTUNE_OPEN_READS") == "1" || Env("FIELDTUNE_OPEN_READS") == "true";
   std::string port = Env("FIELDTUNE_PORT"), threads = Env("FIELDTUNE_THREADS");
   if (!Env("FIELDTUNE_CORS_ORIGIN").empty()) o->http.cors_origin = Env("FIELDTUNE_CORS_ORIGIN");
@@ -78,6 +80,7 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
     else if (a == "--tokens") ok = value(&o->tokens_file);
     else if (a == "--threads") ok = value(&threads);
     else if (a == "--demo") ok = value(&o->demo_csv);
+    else if (a == "--backup-dir") ok = value(&o->backup_dir);
     else if (a == "--cors-origin") ok = value(&o->http.cors_origin);
     else if (a == "--read-timeout") ok = value(&read_timeout);
     else if (a == "--request-timeout") ok = value(&request_timeout);
@@ -246,7 +249,10 @@ int ServeCommand(const std::vector<std::string>& args) {
     }
   }
 
-  App app{&store, &models, &auth, &metrics, options.open_reads};
+  std::string backup_dir = !options.backup_dir.empty()
+                               ? options.backup_dir
+                               : (std::filesystem::path(options.db).parent_path() / "backups").string();
+  App app{&store, &models, &auth, &metrics, options.open_reads, backup_dir};
   HttpServer server(&app, options.http);
   int port = server.Bind();
   if (port < 0) {

@@ -13,6 +13,7 @@ namespace fieldtune {
 //   (FIELDTUNE_TOKENS: lines "role name secret" loaded at start; the first-start admin token is appended when the
 //   file is new), --threads N (FIELDTUNE_THREADS, 64), --open-reads (FIELDTUNE_OPEN_READS=1: reads without a token),
 //   --demo FILE.csv (on an empty database, create the seed study with the results in FILE; see serve_demo.h),
+//   --backup-dir DIR (FIELDTUNE_BACKUP_DIR, default <db folder>/backups: where POST /api/v1/admin/backup writes),
 //   --cors-origin ORIGIN (FIELDTUNE_CORS_ORIGIN: the one origin allowed cross-origin API calls; default none),
 //   --read-timeout S (FIELDTUNE_READ_TIMEOUT, 5: longest pause inside a request), --request-timeout S
 //   (FIELDTUNE_REQUEST_TIMEOUT, 60: longest time to receive a whole request; slow clients get 408),

@@ -155,6 +155,17 @@ struct StoreStats {
   std::uint64_t commits = 0, writes = 0, trials_written = 0;
 };
 
+// What one online backup wrote (Store::Backup).
+struct BackupInfo {
+  std::string file;          // the file name inside the backup folder (chosen by the server)
+  std::string path;          // the folder joined with `file`
+  std::uint64_t bytes = 0;
+  std::string sha256;        // hex SHA-256 of the file
+  std::int64_t studies = 0;  // counted in the backup file itself
+  std::int64_t trials = 0;   // result rows (trials) in the backup file
+  std::string created_at;    // UTC time of the snapshot
+};
+
 class Store {
  public:
   struct Options {
@@ -208,6 +219,12 @@ class Store {
                                     const std::string& actor);
 
   StoreStats Stats();
+
+  // An online backup (store_backup.cc): one consistent snapshot of the database, copied a few pages at a time
+  // under one read transaction (WAL: writers go on committing), into a new file fieldtune-<UTC time>.db in `dir`
+  // (created when missing; the name is the server's, never a caller's), fsynced and renamed into place, in
+  // rollback-journal mode (one self-contained file). Audited as "backup.create". One backup at a time.
+  StatusOr<BackupInfo> Backup(const std::string& dir, const std::string& actor);
 
  private:
   struct Tx;

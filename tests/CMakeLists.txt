@@ -15,6 +15,7 @@ endforeach()
 
 add_subdirectory(cli)
 add_subdirectory(api)
+add_subdirectory(deploy)
 add_subdirectory(reliability)
 add_subdirectory(browser)
 add_subdirectory(sim)

@@ -41,3 +41,8 @@ add_test(NAME api_constraints
                  --binary $<TARGET_FILE:fieldtune> --data ${PROJECT_SOURCE_DIR}/tests/data
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(api_constraints PROPERTIES LABELS integration TIMEOUT 300)
+
+add_test(NAME backup_restore
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/backup_restore_test.py --binary $<TARGET_FILE:fieldtune>
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(backup_restore PROPERTIES LABELS integration TIMEOUT 300)
