@@ -289,7 +289,8 @@ paths:
       summary: Submit a result. Durable when answered; the model is refitted before the answer. Role field.
       description: |
         The same client_id (or Idempotency-Key header) again stores nothing and returns the first trial (200, header
-        Idempotent-Replayed: true). Settings outside the design region need allow_outside: true and are flagged.
+        Idempotent-Replayed: true). Settings outside the design region, or violating one of the study's constraints,
+        need allow_outside: true and are flagged.
       parameters:
         - name: Idempotency-Key
           in: header

@@ -387,6 +387,15 @@ std::optional<Problem> ResolveTrial(const Study& study, const std::vector<Planne
       data.outside = true;
     }
   }
+  if (std::optional<std::size_t> violated = ViolatedConstraint(study, data.settings)) {
+    if (!request->allow_outside) {
+      return Problem{ProblemKind::kOutsideRegion,
+                     "the settings violate constraint " + std::to_string(*violated + 1) +
+                         " of the study; send allow_outside: true to store them (flagged)",
+                     pointer + "/settings", nullptr};
+    }
+    data.outside = true;
+  }
   return std::nullopt;
 }
 

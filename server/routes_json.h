@@ -33,7 +33,8 @@ std::optional<Problem> DecodeTrialRequest(const nlohmann::json& body, const Stud
                                           TrialRequest* out);
 
 // Resolves run_id (settings from the plan) and checks the region: per factor, coded |x| within the planned runs'
-// extent (at least 1). Outside needs allow_outside and sets the trial's `outside` flag.
+// extent (at least 1), and the study's linear constraints. Outside needs allow_outside and sets the trial's `outside`
+// flag.
 std::optional<Problem> ResolveTrial(const Study& study, const std::vector<PlannedRun>& runs,
                                     const std::string& pointer, TrialRequest* request);
 

@@ -168,6 +168,14 @@ void AddStudyLimitsJson(const Study& study, json* out) {
   }
 }
 
+std::optional<std::size_t> ViolatedConstraint(const Study& study, const std::vector<double>& settings) {
+  for (std::size_t i = 0; i < study.limits.constraints.size(); ++i) {
+    double scale = 0.0;
+    if (Residual(study.factors, study.limits.constraints[i], settings, &scale) > kRelativeTolerance * scale) return i;
+  }
+  return std::nullopt;
+}
+
 std::vector<LinearConstraint> CoreConstraints(const std::vector<Factor>& factors,
                                               const std::vector<StudyConstraint>& constraints) {
   std::vector<LinearConstraint> out;

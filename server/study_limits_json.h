@@ -25,6 +25,10 @@ std::optional<Problem> DecodeStudyLimits(const nlohmann::json& body, NewStudy* o
 // (as built by StudyJson, with its "factors" array in factor order).
 void AddStudyLimitsJson(const Study& study, nlohmann::json* out);
 
+// The index of the first of the study's constraints that natural `settings` (factor order) violate beyond a relative
+// rounding tolerance, or nullopt when they satisfy all.
+std::optional<std::size_t> ViolatedConstraint(const Study& study, const std::vector<double>& settings);
+
 // The constraints in the core's form a·x <= b over the factors in order (">=" is negated; absent keys are 0).
 std::vector<LinearConstraint> CoreConstraints(const std::vector<Factor>& factors,
                                               const std::vector<StudyConstraint>& constraints);

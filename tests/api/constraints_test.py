@@ -125,6 +125,27 @@ class ConstraintsTest(unittest.TestCase):
             self.assertLessEqual(residual(CONSTRAINT, s["settings"]["actual"]), CONSTRAINT_RESIDUAL_TOL, s)
             self.assertGreaterEqual(s["settings"]["actual"]["lM"], LM_ENGINEERING_LOW - CONSTRAINT_RESIDUAL_TOL)
 
+    def test_free_trials_and_runs_outside_the_constraint_need_allow_outside(self):
+        _, _, study = self.server.json("POST", "/studies", constrained_study(CONSTRAINT), expect=201)
+        sid = study["id"]
+        corner = {"omega": 3.39, "theta": 140, "lM": 40}  # 1.59 > 1.55: inside the cube, outside the constraint
+        self.assertGreater(residual(CONSTRAINT, corner), 0)
+        for path, body in ((f"/studies/{sid}/trials", {"settings": corner, "responses": {"success": 80}}),
+                           (f"/studies/{sid}/runs", {"settings": corner})):
+            code, _, out = self.server.request("POST", path, body, role="field")
+            print(f"  {path}: {code} {out[:140]!r}")
+            self.assertEqual(code, 422, out)
+            self.assertIn(b"constraint 1", out)
+            self.assertIn(b'"pointer":"/settings"', out.replace(b" ", b""))
+        _, _, trial = self.server.json("POST", f"/studies/{sid}/trials",
+                                       {"settings": corner, "responses": {"success": 80}, "allow_outside": True},
+                                       role="field", expect=201)
+        self.assertTrue(trial["outside_region"])
+        inside = {"omega": 3.30, "theta": 140, "lM": 40}  # 1.50
+        _, _, ok = self.server.json("POST", f"/studies/{sid}/trials",
+                                    {"settings": inside, "responses": {"success": 80}}, role="field", expect=201)
+        self.assertFalse(ok["outside_region"])
+
     def test_study_region_is_the_default(self):
         # A study stored with region "sphere": /optimum searches the sphere through the farthest planned run (radius
         # sqrt(2) for a Box-Behnken design, its edge midpoints) unless ?region=cube overrides it.
