@@ -16,6 +16,7 @@
 #include "server/store.h"
 #include "server/store_backup.h"
 #include "server/store_sql.h"
+#include "server/store_tx.h"
 
 namespace fieldtune {
 
@@ -194,15 +195,11 @@ StatusOr<BackupInfo> Store::Backup(const std::string& dir, const std::string& ac
     return copied;
   }
 
-  // The audit row goes through the writer queue like every write (the op runs on the writer thread, inside its
-  // transaction on writer_db_).
+  // The audit row goes through the writer queue like every write.
   std::string detail = nlohmann::json{{"file", info.file}, {"bytes", info.bytes}, {"sha256", info.sha256},
                                       {"trials", info.trials}}.dump();
-  FIELDTUNE_RETURN_IF_ERROR(Submit([this, &actor, &detail](Tx&) {
-    Stmt q(writer_db_, "INSERT INTO audit_log (at, actor, action, detail) "
-                       "VALUES (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), ?1, 'backup.create', ?2)");
-    q.Bind(1, actor).Bind(2, detail);
-    return q.Run();
+  FIELDTUNE_RETURN_IF_ERROR(Submit([&actor, &detail](Tx& tx) {
+    return store_tx::Audit(tx.db, actor, "backup.create", std::nullopt, detail);
   }));
   return info;
 }
