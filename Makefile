@@ -3,7 +3,11 @@ PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 FIELDTUNE := $(BUILD_DIR)/server/fieldtune
 
-.PHONY: deps deps-bench build run test bench sim clean
+# Seconds per libFuzzer target: `make fuzz`, and the fuzz smoke stage of `make test`.
+FUZZ_SECONDS ?= 60
+FUZZ_SMOKE_SECONDS ?= 10
+
+.PHONY: deps deps-bench build run test sanitize fuzz bench sim clean
 
 deps:
 	@bash scripts/install-deps.sh test
@@ -20,8 +24,26 @@ run: build
 	$(FIELDTUNE) serve --db data/fieldtune.db --tokens data/tokens.txt --demo tests/data/tea_bbd_midpoint.csv \
 	  $(if $(wildcard web/index.html),--web web,)
 
-test: build
+# Two stages: the release tests, then a fuzz smoke run (build/fuzz). `make sanitize` runs the ASan + UBSan stage.
+test:
+	@echo "==== make test [1/2]: $(PRESET) build, ctest --preset $(PRESET) ===="
+	@$(MAKE) --no-print-directory build
 	ctest --preset $(PRESET)
+	@echo "==== make test [2/2]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target ===="
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS)
+	@echo "==== make test: both stages passed ===="
+
+# Unit and API tests (labels unit, integration; not browser or sim) built with ASan + UBSan in build/sanitize.
+sanitize: deps
+	@cmake --preset sanitize >/dev/null
+	@cmake --build --preset sanitize
+	ctest --preset sanitize
+
+# The libFuzzer targets of tests/fuzz (clang, build/fuzz), FUZZ_SECONDS each; findings in build/fuzz/artifacts.
+fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build --preset fuzz
+	bash tests/fuzz/run.sh build/fuzz $(FUZZ_SECONDS)
 
 bench: deps-bench build
 	bash tests/bench/run.sh $(BUILD_DIR)

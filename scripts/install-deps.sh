@@ -14,6 +14,9 @@ test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-yaml curl
   chromium nodejs npm  # dashboard browser tests (playwright-core drives /usr/bin/chromium); npm ci in scripts/install-web.sh
   fonts-wqy-microhei   # a CJK font, so the 中文 screenshots of the browser tests show glyphs
+  # libFuzzer targets (tests/fuzz): clang 16, as clang 14 (Debian's default) cannot capture a structured binding in
+  # a lambda (C++20), and libFuzzer's runtime, which clang only recommends.
+  clang-16 libclang-rt-16-dev
 )
 bench_packages=(
   python3-statsmodels python3-numpy wrk

@@ -3,6 +3,7 @@
 // or "successes/attempts"), and optional operator, notes, client_id. The export's own extra columns
 // (trial_id, run_id, excluded, outside_region, created_at) are accepted and ignored, so an export imports back.
 #include <cctype>
+#include <cmath>
 #include <map>
 #include <set>
 #include <string>
@@ -17,6 +18,8 @@ namespace fieldtune {
 namespace {
 
 constexpr std::size_t kMaxImportRows = 10000;
+// The JSON decoders' limit on settings and response values (routes_json.cc): an import accepts what a POST does.
+constexpr double kMaxMagnitude = 1e15;
 
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
@@ -43,6 +46,11 @@ std::string Num(double v) {
 std::string Trim(const std::string& s) {
   std::size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
   return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+// A finite number within +-kMaxMagnitude (found by tests/fuzz/csv_import_fuzz: 1e20 was stored, and a POST refuses it).
+bool ParseCellNumber(const std::string& text, double* out) {
+  return ParseFiniteNumber(text, out) && std::abs(*out) <= kMaxMagnitude;
 }
 
 bool ParseInt(const std::string& text, std::int64_t* out) {
@@ -187,8 +195,8 @@ Outcome HandleImportCsv(Context& ctx) {
         request.has_settings = true;
         for (std::size_t j = 0; j < study.factors.size(); ++j) {
           double x = 0;
-          if (!ParseFiniteNumber(row[factor_cols[j]], &x)) {
-            error(n, line, study.factors[j].key, "'" + row[factor_cols[j]] + "' is not a finite number");
+          if (!ParseCellNumber(row[factor_cols[j]], &x)) {
+            error(n, line, study.factors[j].key, "'" + row[factor_cols[j]] + "' is not a number within +-1e15");
           }
           request.trial.data.settings.push_back(x);
         }
@@ -210,8 +218,8 @@ Outcome HandleImportCsv(Context& ctx) {
           value.successes = s;
           value.attempts = a;
           value.value = 100.0 * static_cast<double>(s) / static_cast<double>(a);
-        } else if (!ParseFiniteNumber(cell, &value.value)) {
-          error(n, line, def.key, "'" + cell + "' is not a finite number");
+        } else if (!ParseCellNumber(cell, &value.value)) {
+          error(n, line, def.key, "'" + cell + "' is not a number within +-1e15");
           continue;
         }
         if (auto p = CheckResponseValue(def, value, "")) {
