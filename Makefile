@@ -24,14 +24,16 @@ run: build
 	$(FIELDTUNE) serve --db data/fieldtune.db --tokens data/tokens.txt --demo tests/data/tea_bbd_midpoint.csv \
 	  $(if $(wildcard web/index.html),--web web,)
 
-# Two stages: the release tests, then a fuzz smoke run (build/fuzz). `make sanitize` runs the ASan + UBSan stage.
+# Three stages: the release tests, the unit and API tests under ASan + UBSan (build/sanitize), a fuzz smoke run.
 test:
-	@echo "==== make test [1/2]: $(PRESET) build, ctest --preset $(PRESET) ===="
+	@echo "==== make test [1/3]: $(PRESET) build, ctest --preset $(PRESET) ===="
 	@$(MAKE) --no-print-directory build
 	ctest --preset $(PRESET)
-	@echo "==== make test [2/2]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target ===="
+	@echo "==== make test [2/3]: AddressSanitizer + UndefinedBehaviorSanitizer, ctest --preset sanitize ===="
+	@$(MAKE) --no-print-directory sanitize
+	@echo "==== make test [3/3]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target ===="
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS)
-	@echo "==== make test: both stages passed ===="
+	@echo "==== make test: all three stages passed ===="
 
 # Unit and API tests (labels unit, integration; not browser or sim) built with ASan + UBSan in build/sanitize.
 sanitize: deps
