@@ -3,8 +3,12 @@ printing the server's memory (VmRSS from /proc/<pid>/status) and the latency p50
 first and the last window (a minute each by default), and their ratios end/start.
 
 Trials are posted for the study's planned runs in turn (replicates at the design points, as in the field), each with
-a client_id. Reads cycle GET /model, GET /trials?after=<cursor> (incremental) and, every 10th, GET /optimum.
-Latency is the time to the whole answer (the client's JSON parsing is not counted).
+a client_id. A field station runs one study after another: every --trials-per-study trials (default 60, a long season)
+the load moves to the next study, so the database keeps growing (12000 trials over 200 studies in 10 minutes) while each
+study's model document stays the size it has in the field. --trials-per-study 0 keeps everything in one study; its
+/model then carries a diagnostics row per trial and read latency grows with that document (3.3 MB at 12000 trials).
+Reads, on the study being written, cycle GET /model, GET /trials?after=<cursor> (incremental) and, every 10th,
+GET /optimum. Latency is the time to the whole answer (the client's JSON parsing is not counted).
 
 The trials stay in the live model (the store is append-only), so part of the growth is the data itself, not a leak.
 To tell the two apart, a fresh server is then started on the same database and given the same load for a short
@@ -14,6 +18,7 @@ or transport failure, or when a posted trial is not stored; 2 on bad usage. The 
 soak is printed beside it with the same factor (it includes the data).
 
 Usage: soak.py --binary PATH/fieldtune [--seconds 600] [--rate 20] [--read-rate 5] [--window 60] [--check 30]
+              [--trials-per-study 60]
 """
 import argparse
 import json
@@ -51,9 +56,9 @@ def percentile(values, q):
 class Phase:
     """One server under the steady load for `seconds`: latencies and RSS samples, by time since the phase began."""
 
-    def __init__(self, args, port, pid, sid, runs, seconds, first_k, cursor):
-        self.args, self.port, self.pid, self.sid, self.runs = args, port, pid, sid, runs
-        self.seconds, self.first_k, self.cursor = seconds, first_k, cursor  # cursor: where ?after= listings begin
+    def __init__(self, args, port, pid, studies, seconds, first_k):
+        self.args, self.port, self.pid, self.studies = args, port, pid, studies  # studies: [(id, planned runs)]
+        self.seconds, self.first_k = seconds, first_k  # first_k: index of this phase's first submission
         self.lock = threading.Lock()
         self.writes, self.reads, self.rss = [], [], []  # (t, latency s) / (t, MB)
         self.errors = []
@@ -75,11 +80,12 @@ class Phase:
                 elif delay < -1:
                     with self.lock:
                         self.late += 1
-                run = self.runs[k % len(self.runs)]
+                sid, runs = self.study_of(self.first_k + k)
+                run = runs[k % len(runs)]
                 body = {"run_id": run["id"], "responses": {RESPONSE_KEY: round(rng.uniform(30, 70), 2)},
                         "client_id": f"soak-{self.first_k + k}"}
                 a = time.monotonic()
-                status, out = client.request("POST", f"/studies/{self.sid}/trials", body)
+                status, out = client.request("POST", f"/studies/{sid}/trials", body)
                 b = time.monotonic()
                 if status != 201:
                     self.error(("POST trials", status, out[:300]))
@@ -91,17 +97,22 @@ class Phase:
         finally:
             client.close()
 
+    def study_of(self, submission):
+        per_study = self.args.trials_per_study or 10**12
+        return self.studies[min(len(self.studies) - 1, submission // per_study)]
+
     def reader(self, t0, stop):
         client = Client(self.port, role="read")
-        cursor, k = self.cursor, 0
+        cursors, k = {}, 0  # study id -> cursor of its incremental listing
         try:
             while not stop.is_set() and k < self.seconds * self.args.read_rate:
                 delay = t0 + k / self.args.read_rate - time.monotonic()
                 if delay > 0:
                     stop.wait(delay)
-                path = [f"/studies/{self.sid}/model", f"/studies/{self.sid}/trials?after={cursor}"][k % 2]
+                sid, _ = self.study_of(self.first_k + int((time.monotonic() - t0) * self.args.rate))
+                path = [f"/studies/{sid}/model", f"/studies/{sid}/trials?after={cursors.get(sid, 0)}"][k % 2]
                 if k % 10 == 9:
-                    path = f"/studies/{self.sid}/optimum"
+                    path = f"/studies/{sid}/optimum"
                 k += 1
                 a = time.monotonic()
                 status, out = client.request("GET", path)
@@ -109,7 +120,7 @@ class Phase:
                 if status != 200:
                     self.error(("GET " + path, status, out[:300]))
                 elif "trials?" in path:
-                    cursor = json.loads(out)["cursor"]
+                    cursors[sid] = json.loads(out)["cursor"]
                 with self.lock:
                     self.reads.append((a - t0, b - a))
         except Exception as e:  # noqa: BLE001
@@ -148,31 +159,42 @@ class Phase:
                 "writes": len(writes), "reads": len(reads)}
 
 
-def stored_trials(port, sid):
-    status, listed = once_json(port, "GET", f"/studies/{sid}/trials?after=0", role="read")
-    if status != 200:
-        raise RuntimeError(f"GET trials: {status}")
-    return len(listed["trials"])
+def stored_trials(port, studies):
+    total = 0
+    for sid, _ in studies:
+        status, listed = once_json(port, "GET", f"/studies/{sid}/trials?after=0", role="read")
+        if status != 200:
+            raise RuntimeError(f"GET trials: {status}")
+        total += len(listed["trials"])
+    return total
+
+
+def create_studies(port, count):
+    studies = []
+    for i in range(count):
+        status, study = once_json(port, "POST", "/studies", dict(STUDY, name=f"soak {i + 1}"))
+        if status != 201:
+            raise RuntimeError(f"POST /studies: {status}")
+        studies.append((study["id"], study["runs"]))
+    return studies
 
 
 def soak(args):
     server = start(Server(args.binary, extra_args=["--threads", str(SERVER_THREADS)]))
     try:
-        status, study = once_json(server.port, "POST", "/studies", dict(STUDY, name="soak"))
-        if status != 201:
-            raise RuntimeError(f"POST /studies: {status}")
-        sid, runs = study["id"], study["runs"]
-        main = Phase(args, server.port, server.proc.pid, sid, runs, args.seconds, 0, 0).run()
+        submissions = (args.seconds + args.check) * args.rate + 2 * WRITER_THREADS
+        count = 1 if not args.trials_per_study else int(submissions // args.trials_per_study) + 1
+        studies = create_studies(server.port, count)
+        main = Phase(args, server.port, server.proc.pid, studies, args.seconds, 0).run()
     finally:
         main_exit = server.stop()
-    # The same data in a fresh process, under the same load (its RSS after load: what the data needs); its incremental
-    # listings go on from the latest trial, as the soak's did.
+    # The same data in a fresh process, under the same load (its RSS after load: what the data needs), going on
+    # where the soak stopped.
     fresh_server = start(Server(args.binary, db=server.db, extra_args=["--threads", str(SERVER_THREADS)]))
     try:
-        _, model = once_json(fresh_server.port, "GET", f"/studies/{sid}/model", role="read")
-        fresh = Phase(args, fresh_server.port, fresh_server.proc.pid, sid, runs, args.check,
-                      len(main.writes) + WRITER_THREADS, model["version"]).run()
-        stored = stored_trials(fresh_server.port, sid)
+        fresh = Phase(args, fresh_server.port, fresh_server.proc.pid, studies, args.check,
+                      len(main.writes) + WRITER_THREADS).run()
+        stored = stored_trials(fresh_server.port, studies)
     finally:
         fresh_exit = fresh_server.stop()
         remove_files(server, fresh_server)
@@ -185,7 +207,9 @@ def report(args, main, fresh, stored, exit_codes):
             (f"last {args.seconds - w:.0f}-{args.seconds:.0f} s", main.window(args.seconds - w, args.seconds)),
             (f"fresh, same data", fresh.window(args.check / 2, args.check))]
     errors = main.errors + fresh.errors
-    print(f"soak: {args.seconds:.0f} s at {args.rate:g} trials/s + {args.read_rate:g} reads/s; {len(main.writes)} "
+    per_study = f"{args.trials_per_study} trials per study" if args.trials_per_study else "one study"
+    print(f"soak: {args.seconds:.0f} s at {args.rate:g} trials/s + {args.read_rate:g} reads/s ({per_study}); "
+          f"{len(main.writes)} "
           f"trials posted ({len(main.writes) / args.seconds:.2f}/s achieved, {main.late} late by > 1 s), "
           f"{len(main.reads)} reads; then {args.check:g} s of the same load on a fresh server on the same database; "
           f"{stored} trials stored, {len(errors)} errors, server exit codes {exit_codes}")
@@ -219,6 +243,8 @@ def main():
     parser.add_argument("--seconds", type=float, default=600)
     parser.add_argument("--rate", type=float, default=20, help="trial submissions per second")
     parser.add_argument("--read-rate", type=float, default=5, help="reads per second")
+    parser.add_argument("--trials-per-study", type=int, default=60, help="trials before the load moves to the next "
+                        "study (0: one study for the whole soak)")
     parser.add_argument("--window", type=float, default=None, help="seconds of the first/last window (default: "
                         "60, or a third of --seconds when shorter)")
     parser.add_argument("--check", type=float, default=None, help="seconds of the fresh-server check phase "
@@ -228,7 +254,7 @@ def main():
         args.window = min(60.0, args.seconds / 3)
     if args.check is None:
         args.check = min(30.0, args.window)
-    if (args.seconds <= 0 or args.rate <= 0 or args.read_rate <= 0 or args.check <= 0
+    if (args.seconds <= 0 or args.rate <= 0 or args.read_rate <= 0 or args.check <= 0 or args.trials_per_study < 0
             or not 0 < args.window <= args.seconds / 2):
         parser.error("--seconds, --rate, --read-rate, --check must be positive and --window at most half of --seconds")
     return soak(args)
