@@ -273,7 +273,8 @@ export async function render(ctx) {
   ctx.page.onEvent = () => {
     if (view.open) return; // do not redraw under an open form
     clearTimeout(reloadTimer);
-    reloadTimer = setTimeout(load, 200);
+    // Checked again when the timer fires: a form opened in the meantime keeps what the user typed.
+    reloadTimer = setTimeout(() => { if (!view.open) load(); }, 200);
   };
   await load();
   return () => clearTimeout(reloadTimer);
