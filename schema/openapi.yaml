@@ -247,8 +247,9 @@ paths:
       summary: Append a run to the plan (an adopted suggestion, or a manual run). Role field.
       description: |
         The run gets std_order and run_order one past the largest and the last run's block, and is pending until a
-        trial is posted with its run_id; GET /runs lists it and GET /suggestions treats it as a pending run (it is
-        suggested as the next planned run, and nothing else is suggested within the minimum distance of it).
+        trial is posted with its run_id; GET /runs lists it with source "added" and its reason. It is not a design
+        run: GET /suggestions never lists it as planned, and suggests nothing within the minimum distance of it while
+        it is pending (once done it counts through its trials only).
         Settings are checked like a trial's: outside the design region (the planned runs' extent) needs
         allow_outside: true, and the added run then widens that extent. The same client_id (or Idempotency-Key
         header) again adds nothing and returns the run added the first time (200, Idempotent-Replayed: true).
@@ -915,7 +916,7 @@ components:
         updated_at: {type: string, format: date-time}
     Run:
       type: object
-      required: [id, std_order, run_order, block, settings, coded]
+      required: [id, std_order, run_order, block, settings, coded, source, reason]
       properties:
         id: {type: integer}
         std_order: {type: integer}
@@ -923,6 +924,14 @@ components:
         block: {type: integer}
         settings: {$ref: '#/components/schemas/Settings'}
         coded: {$ref: '#/components/schemas/Settings'}
+        source:
+          type: string
+          enum: [design, added]
+          description: design - one of the design's planned runs; added - appended later by POST /studies/{id}/runs.
+        reason:
+          type: string
+          enum: ['', manual, explore, confirm, augment, relocate]
+          description: Why an added run was added (manual, or the adopted suggestion's reason); empty for design runs.
         status: {type: string, enum: [pending, done, excluded]}
         trial_ids:
           type: array
@@ -940,10 +949,9 @@ components:
       allOf:
         - {$ref: '#/components/schemas/Run'}
         - type: object
-          required: [study_id, reason, outside_region, client_id]
+          required: [study_id, outside_region, client_id]
           properties:
             study_id: {type: integer}
-            reason: {type: string}
             outside_region: {type: boolean}
             client_id: {type: [string, 'null']}
     ResponseValue:

@@ -194,7 +194,7 @@ json RunJson(const Study& study, const PlannedRun& run) {
     coded[study.factors[i].key] = study.factors[i].ToCoded(run.settings[i]);
   }
   json out = {{"id", run.id},     {"std_order", run.std_order}, {"run_order", run.run_order}, {"block", run.block},
-              {"settings", settings}, {"coded", coded}};
+              {"settings", settings}, {"coded", coded}, {"source", run.source}, {"reason", run.reason}};
   if (!run.status.empty()) {
     out["status"] = run.status;
     out["trial_ids"] = run.trial_ids;

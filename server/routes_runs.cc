@@ -61,7 +61,6 @@ Outcome HandleAddRun(Context& ctx) {
   }
   nlohmann::json out = RunJson(study, added);
   out["study_id"] = study.id;
-  out["reason"] = run.reason;
   out["outside_region"] = check.trial.data.outside;
   out["client_id"] = run.client_id.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.client_id);
   return ReplyJson(ctx, written->replay ? 200 : 201, out);

@@ -178,7 +178,9 @@ StatusOr<Trial> LoadTrial(sqlite3* db, std::int64_t study_id, std::int64_t trial
 
 StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id) {
   std::vector<PlannedRun> runs;
-  Stmt q(db, "SELECT id, std_order, run_order, block, settings FROM runs WHERE study_id = ?1 ORDER BY run_order, id");
+  Stmt q(db,
+         "SELECT id, std_order, run_order, block, settings, source, reason FROM runs WHERE study_id = ?1 "
+         "ORDER BY run_order, id");
   q.Bind(1, study_id);
   while (q.Step()) {
     PlannedRun r;
@@ -187,6 +189,8 @@ StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id
     r.run_order = static_cast<int>(q.Int(2));
     r.block = static_cast<int>(q.Int(3));
     r.settings = ParseSettings(q.Text(4));
+    r.source = q.Text(5);
+    r.reason = q.Text(6);
     runs.push_back(std::move(r));
   }
   FIELDTUNE_RETURN_IF_ERROR(q.status());

@@ -39,6 +39,8 @@ struct PlannedRun {
   std::vector<double> settings;  // natural values in factor order
   std::string status;            // "pending", "done", "excluded" (filled by ListRuns)
   std::vector<std::int64_t> trial_ids;
+  std::string source = "design";  // "design" (the design's plan) or "added" (AddRun, after the design)
+  std::string reason{};           // added runs: "manual" or the adopted suggestion's reason; "" for design runs
 };
 
 // A linear constraint over the factors in natural units: sum of terms[key] * x[key] `op` rhs (op "<=" or ">=").
@@ -66,7 +68,7 @@ struct Study {
   std::string design_type;  // "box_behnken", "custom", ...
   std::string design_spec;  // the design request as JSON text
   std::string created_at, updated_at;
-  std::vector<PlannedRun> runs;  // the design's planned runs in run order (status not filled)
+  std::vector<PlannedRun> runs;  // the runs on the sheet in run order: design, then added (status not filled)
   StudyLimits limits;
 };
 
@@ -75,7 +77,7 @@ struct NewStudy {
   std::vector<Factor> factors;
   std::vector<ResponseDef> responses;
   std::string design_type, design_spec;
-  std::vector<PlannedRun> runs;  // id and status ignored
+  std::vector<PlannedRun> runs;  // id, status, source and reason ignored (all design runs)
   StudyLimits limits;            // engineering_low/high empty or one per factor
 };
 

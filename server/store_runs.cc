@@ -48,6 +48,8 @@ StatusOr<RunWrite> Store::AddRun(std::int64_t study_id, const NewRun& run, const
     if (study->archived) return FailedPreconditionError("study " + std::to_string(study_id) + " is archived");
     PlannedRun added;
     added.settings = run.settings;
+    added.source = "added";
+    added.reason = run.reason;
     for (const PlannedRun& r : study->runs) {
       added.std_order = std::max(added.std_order, r.std_order);
       added.run_order = std::max(added.run_order, r.run_order);
@@ -55,9 +57,11 @@ StatusOr<RunWrite> Store::AddRun(std::int64_t study_id, const NewRun& run, const
     added.std_order += 1;
     added.run_order += 1;
     added.block = study->runs.empty() ? 1 : study->runs.back().block;  // runs come in run order
-    Stmt ins(tx.db, "INSERT INTO runs (study_id, std_order, run_order, block, settings) VALUES (?1, ?2, ?3, ?4, ?5)");
+    Stmt ins(tx.db,
+             "INSERT INTO runs (study_id, std_order, run_order, block, settings, source, reason) "
+             "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
     ins.Bind(1, study_id).Bind(2, added.std_order).Bind(3, added.run_order).Bind(4, added.block)
-        .Bind(5, json(run.settings).dump());
+        .Bind(5, json(run.settings).dump()).Bind(6, added.source).Bind(7, added.reason);
     FIELDTUNE_RETURN_IF_ERROR(ins.Run());
     added.id = sqlite3_last_insert_rowid(tx.db);
     json detail = {{"run", added.id}, {"run_order", added.run_order}, {"reason", run.reason}};

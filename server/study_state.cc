@@ -76,7 +76,8 @@ const ResponseDef* SuggestResponse(const Study& study) {
 
 namespace {
 
-// The parts of Suggest's state every response shares: factors, region, engineering limits and the design's runs.
+// The parts of Suggest's state every response shares: factors, region, engineering limits, the design's runs and the
+// pending added runs.
 StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) {
   StudyState state;
   state.factors = study.factors;
@@ -98,8 +99,14 @@ StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) 
       state.engineering_high.push_back(has_high ? f.ToCoded(*limits.engineering_high[j]) : half);
     }
   }
+  // Design runs are the plan (planned suggestions come from its pending ones). Added runs are not: a pending one only
+  // keeps suggestions away from it; a done one is just its trials.
   for (const PlannedRun& r : runs) {
     if (r.settings.size() != study.factors.size()) continue;
+    if (r.source == "added") {
+      if (r.status == "pending") state.pending.push_back(ToCoded(study.factors, r.settings));
+      continue;
+    }
     state.design.push_back({r.run_order, ToCoded(study.factors, r.settings), r.status != "pending"});
   }
   return state;

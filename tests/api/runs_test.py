@@ -1,7 +1,8 @@
 """API test of POST /studies/{id}/runs (one click turns a suggestion into a run on the sheet), against the real
 `fieldtune serve` binary: the added run is the next on the sheet (std/run order 18 after the seed's 17), pending
-until a trial names it, replayed once per client_id, fed to the suggestions as pending, and every refused request
-leaves the database as it was.
+until a trial names it, listed with source "added" and its reason (design runs: source "design"), replayed once per
+client_id, fed to the suggestions as a pending point (never as a planned design run), and every refused request leaves
+the database as it was.
 
 Usage: runs_test.py --binary PATH/fieldtune --data tests/data
 """
@@ -87,15 +88,20 @@ class AddRunTest(unittest.TestCase):
         self.assertEqual(runs[-1]["id"], run["id"])
         self.assertEqual(runs[-1]["status"], "pending")
         self.assertEqual(sum(r["status"] == "done" for r in runs), 17)
+        # The sheet says where each run came from: the design's 17, then the added one with why it was added.
+        print("  sources:", [(r["run_order"], r["source"], r["reason"]) for r in runs[-2:]])
+        self.assertEqual([(r["source"], r["reason"]) for r in runs[:-1]], [("design", "")] * 17)
+        self.assertEqual((runs[-1]["source"], runs[-1]["reason"]), ("added", pick["reason"]))
+        self.assertEqual((run["source"], again["source"], again["reason"]), ("added", "added", pick["reason"]))
 
-        # Suggest sees it as pending: it comes first as the planned run, and no other suggestion is near it.
+        # Suggest sees it as a pending point, not a design run: never listed as planned, nothing suggested near it.
         _, _, sug = self.server.json("GET", f"/studies/{self.sid}/suggestions?count=5", role="read", expect=200)
         got = sug["suggestions"]
         print("  suggestions after adopting:", [(s["reason"], s.get("run_id"), s["settings"]["actual"]) for s in got])
-        self.assertEqual(got[0]["reason"], "planned")
-        self.assertEqual(got[0]["run_id"], run["id"])
+        self.assertTrue(got, "suggestions after adopting")
+        self.assertEqual([s for s in got if s["reason"] == "planned" or "run_id" in s], [], "no planned suggestion")
         at = coded(self.study, run["settings"])
-        for s in got[1:]:
+        for s in got:
             d = distance(at, coded(self.study, s["settings"]["actual"]))
             print(f"  {s['reason']} at coded distance {d:.4f} (min {api_test.MIN_SUGGESTION_DISTANCE})")
             self.assertGreaterEqual(d, api_test.MIN_SUGGESTION_DISTANCE - 1e-9)
@@ -137,7 +143,13 @@ class AddRunTest(unittest.TestCase):
                                      {"settings": {"omega": 3.6, "theta": 150, "lM": 45}, "allow_outside": True},
                                      role="field", expect=201)
         self.assertTrue(run["outside_region"])
-        self.assertEqual(run["reason"], "manual")
+        self.assertEqual((run["source"], run["reason"]), ("added", "manual"))
+        # Its design runs are all pending: the planned suggestions are design runs only, never the added run.
+        _, _, sug = self.server.json("GET", f"/studies/{sid}/suggestions?count=20", role="read", expect=200)
+        planned = [s["run_id"] for s in sug["suggestions"] if s["reason"] == "planned"]
+        print(f"  planned suggestions of the fresh study: {len(planned)} run ids {planned}")
+        self.assertEqual(len(planned), 17)
+        self.assertNotIn(run["id"], planned)
         self.assertEqual((run["std_order"], run["run_order"]), (18, 18))
         self.server.json("PATCH", f"/studies/{sid}", {"archived": True}, expect=200)
         self.expect_problem(f"/studies/{sid}/runs", {"settings": {"omega": 3.0, "theta": 150, "lM": 45}}, 409,

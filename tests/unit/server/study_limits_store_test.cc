@@ -2,7 +2,6 @@
 // (schema/002_constraints.sql) round-trip through CreateStudy/GetStudy and survive a reopen, and a database written at
 // schema version 1 is migrated in place (its studies read as cube, no constraints, no engineering limits).
 #include <sqlite3.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -11,31 +10,14 @@
 
 #include "schema/embedded.h"
 #include "server/store.h"
+#include "tests/unit/server/temp_store_fixture.h"
 
 namespace fieldtune {
 namespace {
 
 constexpr double kExact = 0.0;  // values stored as REAL and read back unchanged
 
-class StudyLimitsStoreTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("fieldtune_limits_test_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-    path_ = (dir_ / "t.db").string();
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::unique_ptr<Store> OpenStore() {
-    StatusOr<std::unique_ptr<Store>> s = Store::Open(path_, Store::Options{});
-    EXPECT_TRUE(s.ok()) << s.status().ToString();
-    return s.ok() ? std::move(s).value() : nullptr;
-  }
-
-  std::filesystem::path dir_;
-  std::string path_;
-};
+class StudyLimitsStoreTest : public testing::TempStoreTest {};
 
 NewStudy ConstrainedStudy() {
   NewStudy s;

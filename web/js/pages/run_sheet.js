@@ -37,9 +37,10 @@ export async function render(ctx) {
   // Suggestions adopted without network, waiting in the queue to be added to the plan.
   const queuedRuns = () => queue.pending(studyId).filter(isRunItem);
 
-  // A run of the sheet: 'suggested' when this phone added it from a suggestion (its reason is known), else 'planned'.
+  // A run of the sheet: 'suggested' when it was added after the design (the server's source "added" and reason; from
+  // an older server, this phone's memory of the suggestions it adopted), else 'planned'.
   function withKind(r) {
-    const reason = adoptedReasons(studyId)[r.id];
+    const reason = r.source ? (r.source === 'added' ? r.reason || 'manual' : '') : adoptedReasons(studyId)[r.id];
     return reason ? { ...r, kind: 'suggested', reason } : { ...r, kind: 'planned' };
   }
 
@@ -93,9 +94,11 @@ export async function render(ctx) {
       const factors = view.study.factors;
       const settings = settingsOf(run, factors);
       const title =
-        run.kind === 'suggested'
-          ? t('run.suggested_title', { reason: t(`reason.${run.reason}`), run: run.run_order })
-          : t('run.planned_title', { run: run.run_order, std: run.std_order });
+        run.kind !== 'suggested'
+          ? t('run.planned_title', { run: run.run_order, std: run.std_order })
+          : run.reason === 'manual'
+            ? t('run.manual_title', { run: run.run_order })
+            : t('run.suggested_title', { reason: t(`reason.${run.reason}`), run: run.run_order });
       put(
         card,
         h('h2', title, run.status === 'done' ? h('span.tag.done', t('status.done')) : null),
