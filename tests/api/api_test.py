@@ -4,19 +4,17 @@ Usage: api_test.py --binary PATH/fieldtune --data tests/data
 The seed numbers are those of JIA Jiangming et al., Trans. CSAM 2022, 53(5): 86-92 (Table 2 data, ANOVA Table 3 and
 the coded model), as restated in the project's seed README.
 """
-import argparse
 import csv
 import http.client
 import json
 import os
 import socket
 import subprocess
-import sys
 import threading
 import time
 import unittest
 
-from fieldtune_server import Server, TOKENS
+from fieldtune_server import Server, TOKENS, run_unittests
 
 ARGS = None
 
@@ -738,14 +736,5 @@ class RoleMatrixTest(unittest.TestCase):
             server.stop()
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--binary", required=True)
-    parser.add_argument("--data", required=True)
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    run_unittests(globals(), required=("data",))

@@ -5,7 +5,6 @@ Usage: backup_restore_test.py --binary PATH/fieldtune
 The expected values come from independent sources: the trials each writer saw acknowledged (or sent), the backup
 file itself read with Python's sqlite3 module, and the original server's own answers before it stopped.
 """
-import argparse
 import hashlib
 import json
 import os
@@ -13,13 +12,12 @@ import random
 import shutil
 import sqlite3
 import subprocess
-import sys
 import tempfile
 import threading
 import time
 import unittest
 
-from fieldtune_server import Server
+from fieldtune_server import Server, run_unittests
 
 ARGS = None
 
@@ -365,13 +363,5 @@ class BackupRestoreTest(unittest.TestCase):
             server.stop()
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--binary", required=True)
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    run_unittests(globals())

@@ -9,7 +9,6 @@ clients cut by the request deadline (serve --request-timeout) or the read timeou
 
 Usage: bad_input_test.py --binary PATH/fieldtune
 """
-import argparse
 import copy
 import hashlib
 import json
@@ -17,12 +16,11 @@ import os
 import re
 import socket
 import sqlite3
-import sys
 import threading
 import time
 import unittest
 
-from fieldtune_server import Server
+from fieldtune_server import Server, run_unittests
 from security_test import route_table
 
 ARGS = None
@@ -581,13 +579,5 @@ def slow_send(port, first, rest, pause, timeout):
     return {"reply": reply, "elapsed": time.time() - start}
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--binary", required=True)
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    run_unittests(globals())

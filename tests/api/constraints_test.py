@@ -11,7 +11,7 @@ import unittest
 
 import api_test
 from api_test import FACTORS, PAPER_COEFFICIENTS, SEED_STUDY, check, seed_values
-from fieldtune_server import Server
+from fieldtune_server import Server, run_unittests
 
 # omega - 0.01 theta - 0.01 lM <= 1.55: the corner (3.39, 140, 40) gives 1.59 and is cut off; every Box-Behnken run
 # satisfies it (the largest, 3.39 - 1.40 - 0.49 = 1.50, at omega 3.39, theta 140, lM 49), and so does the centre.
@@ -279,4 +279,4 @@ class MultiResponseSuggestionsTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    api_test.main()  # --binary and --data into api_test.ARGS, then the tests of this file
+    run_unittests(vars(api_test), required=("data",))  # --binary and --data into api_test.ARGS

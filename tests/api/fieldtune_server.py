@@ -1,12 +1,15 @@
 """Starts and stops the real `fieldtune serve` binary for API tests, and a tiny HTTP client (stdlib only)."""
+import argparse
 import http.client
 import json
 import os
 import re
 import signal
 import subprocess
+import sys
 import tempfile
 import time
+import unittest
 
 STARTUP_TIMEOUT_S = 20
 SHUTDOWN_TIMEOUT_S = 20
@@ -92,3 +95,16 @@ class Server:
         if expect is not None and status != expect:
             raise AssertionError(f"{method} {path}: expected {expect}, got {status}: {out[:500]!r}")
         return status, headers, (json.loads(out) if out else None)
+
+
+def run_unittests(module_globals, required=(), **options):
+    """The `main()` of every test script: parses --binary, the `required` options (strings) and the optional ones
+    (name -> (type, default)) into module_globals["ARGS"], and passes the rest of the command line to unittest."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--binary", required=True)
+    for name in required:
+        parser.add_argument("--" + name, required=True)
+    for name, (kind, default) in options.items():
+        parser.add_argument("--" + name, type=kind, default=default)
+    module_globals["ARGS"], rest = parser.parse_known_args()
+    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)

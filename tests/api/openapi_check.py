@@ -3,13 +3,11 @@
 
 Usage: openapi_check.py --binary PATH/fieldtune --yaml schema/openapi.yaml
 """
-import argparse
 import re
 import subprocess
-import sys
 import unittest
 
-from fieldtune_server import Server
+from fieldtune_server import Server, run_unittests
 
 ARGS = None
 METHODS = {"get", "put", "post", "delete", "options", "head", "patch", "trace"}
@@ -129,14 +127,5 @@ class OpenApiTest(unittest.TestCase):
             server.stop()
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--binary", required=True)
-    parser.add_argument("--yaml", required=True)
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    run_unittests(globals(), required=("yaml",))

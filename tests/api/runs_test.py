@@ -11,7 +11,7 @@ import math
 import unittest
 
 import api_test
-from fieldtune_server import Server
+from fieldtune_server import Server, run_unittests
 
 SETTING_TOL = 1e-9  # natural values are stored as sent (JSON doubles)
 
@@ -158,4 +158,4 @@ class AddRunTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    api_test.main()  # parses --binary/--data into api_test.ARGS and runs this module's tests
+    run_unittests(vars(api_test), required=("data",))  # --binary and --data into api_test.ARGS

@@ -5,19 +5,17 @@ Retry-After after --auth-failure-limit failures from one address within --auth-f
 
 Usage: security_test.py --binary PATH/fieldtune
 """
-import argparse
 import http.client
 import json
 import os
 import signal
 import sqlite3
 import subprocess
-import sys
 import threading
 import time
 import unittest
 
-from fieldtune_server import Server, TOKENS
+from fieldtune_server import Server, TOKENS, run_unittests
 
 ARGS = None
 
@@ -449,13 +447,5 @@ def call_from(port, source, method, path, secret):
     return resp.status, {k.lower(): v for k, v in resp.getheaders()}, body
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--binary", required=True)
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    run_unittests(globals())

@@ -6,7 +6,6 @@ binary loads (ldd + dpkg -S), it runs as a non-root user with a /data volume and
 
 Usage: dockerfile_check.py --binary PATH/fieldtune --root REPOSITORY
 """
-import argparse
 import json
 import os
 import re
@@ -17,7 +16,7 @@ import sys
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "api"))
-from fieldtune_server import Server  # noqa: E402
+from fieldtune_server import Server, run_unittests  # noqa: E402
 
 ARGS = None
 HEALTH_PATH = "/api/v1/health"
@@ -258,14 +257,5 @@ class DockerfileTest(unittest.TestCase):
             self.assertFalse(any(copied.startswith(p.rstrip("/")) for p in patterns), copied)
 
 
-def main():
-    global ARGS
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--binary", required=True)
-    parser.add_argument("--root", required=True)
-    ARGS, rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
-
-
 if __name__ == "__main__":
-    main()
+    run_unittests(globals(), required=("root",))

@@ -1,6 +1,5 @@
 """Shared by the reliability tests and the soak benchmark: the real server (tests/api/fieldtune_server.py) with its
 output drained, SIGKILL, a keep-alive HTTP client per thread, and the test study with deterministic trial bodies."""
-import argparse
 import http.client
 import json
 import os
@@ -8,10 +7,9 @@ import random
 import shutil
 import sys
 import threading
-import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "api"))
-from fieldtune_server import Server, TOKENS  # noqa: E402
+from fieldtune_server import Server, TOKENS, run_unittests  # noqa: E402,F401 (run_unittests: for the tests)
 
 FACTORS = [{"key": "omega", "unit": "rad/s", "low": 2.62, "high": 3.39},
            {"key": "theta", "unit": "deg", "low": 140, "high": 170},
@@ -124,14 +122,3 @@ def trial_body(client_id):
     y = 50 + 6 * a - 3 * b - 6 * c + 9 * a * b - 6 * a * c + 13 * b * c + 8 * a * a + 6 * b * b + 7 * c * c
     y = min(100.0, max(0.0, round(y + rng.gauss(0, 5), 3)))
     return {"settings": settings, "responses": {RESPONSE_KEY: y}, "client_id": client_id}
-
-
-def run_unittests(module_globals, **options):
-    """Parses --binary and the given options (name -> (type, default)) into module_globals["ARGS"], passes the rest
-    to unittest."""
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--binary", required=True)
-    for name, (kind, default) in options.items():
-        parser.add_argument("--" + name, type=kind, default=default)
-    module_globals["ARGS"], rest = parser.parse_known_args()
-    unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
