@@ -194,6 +194,9 @@ test('a server problem in 中文: adopting a suggestion on an archived study sho
   const text = await box.textContent();
   assert.match(text, /当前状态下无法完成（方案可能已归档）。/);
   assert.match(text, /is archived/, "the server's English detail stays beside it");
+  const explained = await page.locator('[data-section=suggestions] li[data-reason=augment] p.muted').first();
+  assert.match(await explained.textContent(), /D-最优/, 'the suggestion is explained in Chinese');
+  assert.match(await explained.getAttribute('title'), /D-optimal point/, "the server's sentence is its tooltip");
   await screenshot('problem-zh-archived-optimum-desktop.png');
   assert.equal((await api('GET', `/studies/${study.id}/runs`)).runs.length, 1, 'nothing was added');
   assert.equal(JSON.parse(await page.evaluate(() => localStorage.getItem('fieldtune.queue.v1') || '[]')).length, 0, 'not left in the queue');

@@ -3,7 +3,7 @@
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
-import { t } from '../i18n.js';
+import { getLang, t } from '../i18n.js';
 import { newClientId } from '../queue.js';
 import { loadStudy, rememberAdopted, selectRunOnSheet } from '../study_data.js';
 import { emptyState, errorBox, factorName } from '../ui.js';
@@ -91,6 +91,12 @@ export async function render(ctx) {
     put(optimumBox, columns, optimum.method ? h('p.muted', t('optimum.method', { method: optimum.method })) : null);
   }
 
+  // English shows the server's sentence; other languages a sentence built from the suggestion's own fields.
+  function explanationOf(s) {
+    if (getLang() === 'en') return s.explanation;
+    return t(`explain.${s.reason}`, { run: s.run_order ?? '', ei: num(s.expected_improvement ?? 0, 3) });
+  }
+
   function drawSuggestions(list) {
     put(clear(suggestBox), h('h2', t('optimum.suggestions')));
     if (!list.length) {
@@ -109,7 +115,7 @@ export async function render(ctx) {
             study.factors.map((f) => `${f.label || f.key} ${num(actualOf(s.settings)[f.key], 5)}`).join(', '),
             s.predicted !== undefined ? h('span', ` · ${t('optimum.predicted_short', { value: num(s.predicted, 4) })}`) : null,
             s.pi ? h('span', ` · ${t('optimum.pi')} ${interval(s.pi)}`) : null,
-            s.explanation ? h('p.muted', s.explanation) : null,
+            s.explanation ? h('p.muted', { title: s.explanation }, explanationOf(s)) : null,
             h('button', { type: 'button', name: 'use-suggestion', onclick: (event) => use(s, event.target.closest('li')) }, t('optimum.use')),
           ),
         ),
