@@ -1,48 +1,39 @@
 # tests/api: HTTP integration tests (python3 stdlib) against the real `fieldtune serve` binary, and the OpenAPI check.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-add_test(NAME api_integration
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/api_test.py
-                 --binary $<TARGET_FILE:fieldtune> --data ${PROJECT_SOURCE_DIR}/tests/data
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(api_integration PROPERTIES LABELS integration TIMEOUT 300)
 
+# fieldtune_api_test(NAME SCRIPT [TIMEOUT s] [PYTHON interpreter] [ARGS ...]): runs SCRIPT --binary <fieldtune> ARGS
+# in this folder, labelled integration.
+function(fieldtune_api_test name script)
+  cmake_parse_arguments(API "" "TIMEOUT;PYTHON" "ARGS" ${ARGN})
+  if(NOT API_TIMEOUT)
+    set(API_TIMEOUT 300)
+  endif()
+  if(NOT API_PYTHON)
+    set(API_PYTHON ${Python3_EXECUTABLE})
+  endif()
+  add_test(NAME ${name}
+           COMMAND ${API_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} --binary $<TARGET_FILE:fieldtune> ${API_ARGS}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT ${API_TIMEOUT})
+endfunction()
+
+set(FIELDTUNE_TEST_DATA_ARGS --data ${PROJECT_SOURCE_DIR}/tests/data)
+fieldtune_api_test(api_integration api_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # POST /studies/{id}/runs: an adopted suggestion becomes the next pending run on the sheet.
-add_test(NAME api_runs
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/runs_test.py
-                 --binary $<TARGET_FILE:fieldtune> --data ${PROJECT_SOURCE_DIR}/tests/data
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(api_runs PROPERTIES LABELS integration TIMEOUT 300)
+fieldtune_api_test(api_runs runs_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
+# Study constraints, engineering limits and region: /optimum and /suggestions stay inside them.
+fieldtune_api_test(api_constraints constraints_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
+# Bad input on every write endpoint (4xx problem, database unchanged), ../ paths, slow clients cut by the deadline.
+fieldtune_api_test(api_bad_input bad_input_test.py)
+# Role matrix of every route, token secrecy (responses, database, logs), security headers, CORS, failed-auth limit.
+fieldtune_api_test(api_security security_test.py)
+# Online backup while writers go on, and fieldtune restore (round trip, bad inputs, a held target).
+fieldtune_api_test(backup_restore backup_restore_test.py)
 
 # Prefer the system interpreter for the OpenAPI check (Debian python3-yaml); any python3 works with the fallback.
 find_program(FIELDTUNE_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT FIELDTUNE_SYSTEM_PYTHON3)
   set(FIELDTUNE_SYSTEM_PYTHON3 ${Python3_EXECUTABLE})
 endif()
-add_test(NAME openapi_check
-         COMMAND ${FIELDTUNE_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/openapi_check.py
-                 --binary $<TARGET_FILE:fieldtune> --yaml ${PROJECT_SOURCE_DIR}/schema/openapi.yaml
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(openapi_check PROPERTIES LABELS integration TIMEOUT 120)
-
-# Bad input on every write endpoint (4xx problem, database unchanged), ../ paths, slow clients cut by the deadline.
-add_test(NAME api_bad_input
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.py --binary $<TARGET_FILE:fieldtune>
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(api_bad_input PROPERTIES LABELS integration TIMEOUT 300)
-
-# Role matrix of every route, token secrecy (responses, database, logs), security headers, CORS, failed-auth limit.
-add_test(NAME api_security
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/security_test.py --binary $<TARGET_FILE:fieldtune>
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(api_security PROPERTIES LABELS integration TIMEOUT 300)
-
-add_test(NAME api_constraints
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/constraints_test.py
-                 --binary $<TARGET_FILE:fieldtune> --data ${PROJECT_SOURCE_DIR}/tests/data
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(api_constraints PROPERTIES LABELS integration TIMEOUT 300)
-
-add_test(NAME backup_restore
-         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/backup_restore_test.py --binary $<TARGET_FILE:fieldtune>
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(backup_restore PROPERTIES LABELS integration TIMEOUT 300)
+fieldtune_api_test(openapi_check openapi_check.py TIMEOUT 120 PYTHON ${FIELDTUNE_SYSTEM_PYTHON3}
+                   ARGS --yaml ${PROJECT_SOURCE_DIR}/schema/openapi.yaml)
