@@ -10,6 +10,15 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# ccache where it is installed (scripts/install-deps.sh installs it): the release, sanitize and fuzz trees and every
+# rebuild after a small change reuse objects. Paths below the source folder are hashed relative to it, so two
+# checkouts of the same commit share the cache.
+find_program(FIELDTUNE_CCACHE ccache)
+if(FIELDTUNE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+      ${FIELDTUNE_CCACHE})
+endif()
+
 option(FIELDTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FIELDTUNE_BENCH "Build the benchmarks in tests/bench" ON)
 option(FIELDTUNE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; adds ASan + UBSan)" OFF)
