@@ -14,10 +14,10 @@
 #include <string_view>
 
 #include "core/analysis.h"
-#include "server/analysis_json.h"
-#include "server/csv_dataset.h"
-#include "server/csv_reader.h"
-#include "server/routes.h"
+#include "server/cli/analyze_dataset.h"
+#include "server/codec/analysis_json.h"
+#include "server/codec/csv_reader.h"
+#include "server/http/routes.h"
 #include "tests/fuzz/fuzz_study.h"
 
 namespace fieldtune {

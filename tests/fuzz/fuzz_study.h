@@ -13,10 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/problem.h"
-#include "server/routes.h"
-#include "server/routes_json.h"
-#include "server/store.h"
+#include "server/codec/problem.h"
+#include "server/codec/study_json.h"
+#include "server/http/routes.h"
+#include "server/store/store.h"
 
 namespace fieldtune {
 

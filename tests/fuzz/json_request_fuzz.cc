@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "server/json_request.h"
+#include "server/codec/json_request.h"
 #include "tests/fuzz/fuzz_study.h"
 
 namespace fieldtune {

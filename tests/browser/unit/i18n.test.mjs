@@ -77,10 +77,10 @@ test('key families built at run time are complete', () => {
 });
 
 test('every problem code the server can send has a message in both languages', () => {
-  // The slugs of server/problem.cc: {status, "slug", "title"} per kind.
-  const source = fs.readFileSync(path.join(kWeb, '..', 'server', 'problem.cc'), 'utf8');
+  // The slugs of server/codec/problem.cc: {status, "slug", "title"} per kind.
+  const source = fs.readFileSync(path.join(kWeb, '..', 'server', 'codec', 'problem.cc'), 'utf8');
   const slugs = [...source.matchAll(/\{\d{3}, "([a-z0-9-]+)",/g)].map((m) => m[1]);
-  assert.ok(slugs.length >= 20, `found ${slugs.length} problem kinds in server/problem.cc`);
+  assert.ok(slugs.length >= 20, `found ${slugs.length} problem kinds in server/codec/problem.cc`);
   assert.deepEqual(slugs.filter((slug) => !(`problem.${slug}` in kMessages)), [], 'problem codes without a message');
 });
 

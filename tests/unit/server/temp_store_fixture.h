@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "server/store.h"
+#include "server/store/store.h"
 
 namespace fieldtune::testing {
 

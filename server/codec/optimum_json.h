@@ -1,0 +1,62 @@
+// JSON of the optimum, predictions and suggestions (core/optimize.h, core/fitted_model.h, core/suggest.h), shared by
+// the HTTP API and `fieldtune analyze`, so both emit the same fields. Pure functions; thread-safe.
+// The optimiser is called from here (not from files that include server/store/store.h): core/optimize.h and
+// server/store/store.h each define a fieldtune::ResponseValue, so no translation unit may include both.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/desirability.h"
+#include "core/factor.h"
+#include "core/fitted_model.h"
+#include "core/region.h"
+#include "core/status.h"
+#include "core/suggest.h"
+
+namespace fieldtune {
+
+// One response to optimise, as the caller knows it (the same fields as core's ResponseGoal).
+struct OptimumResponse {
+  std::string name;
+  FittedModel model;
+  DesirabilitySpec desirability;  // unset limits default to the observed range (Design-Expert)
+  double observed_min = std::numeric_limits<double>::quiet_NaN();
+  double observed_max = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct OptimumRequest {
+  Region region;
+  int m = 1;                 // new runs averaged in the prediction interval
+  double confidence = 0.95;  // CI and PI
+};
+
+// Runs Optimize and encodes its result as {region, model_optima[{response, goal, settings{coded, actual}, predicted,
+// se, ci, pi, m, leverage, desirability, flags}], desirability{solutions[{settings, desirability, leverage,
+// responses[...], flags}], capped, capped_responses, goals[...]}, starts, failed_starts}. Optimize's status on error.
+StatusOr<nlohmann::json> OptimumJson(const std::vector<OptimumResponse>& responses, const OptimumRequest& request);
+
+// {response, settings{coded, actual}, predicted, se, ci, pi, m, leverage, flags{on_boundary, outside_design_hull,
+// unvisited_corner}} of `model` at coded settings; on_boundary is a face of the coded cube.
+nlohmann::json PredictionJson(const std::string& response, const FittedModel& model, const std::vector<double>& coded,
+                              int m, double confidence);
+
+// The sphere region through the farthest of `coded_points` from the centre (a CCD's alpha; sqrt(2) for a Box-Behnken
+// design); radius 1 when there are no points.
+Region SphereThrough(const std::vector<std::vector<double>>& coded_points);
+
+// {coded{key: value}, actual{key: value}} in factor order.
+nlohmann::json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>& coded);
+
+// One suggestion: {reason, run_order (planned only), settings{coded, actual}, predicted, se, ci, pi,
+// expected_improvement, explanation}.
+nlohmann::json SuggestionJson(const std::vector<Factor>& factors, const Suggestion& suggestion);
+
+// The rest of a SuggestResult: {model, quadratic_adequate, adequacy_note, recommended (null when none), confirmation
+// (null when none)}.
+nlohmann::json SuggestSummaryJson(const std::vector<Factor>& factors, const SuggestResult& result);
+
+}  // namespace fieldtune

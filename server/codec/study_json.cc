@@ -1,0 +1,402 @@
+// Encoding and strict decoding of API resources.
+#include "server/codec/study_json.h"
+
+#include <cmath>
+#include <set>
+
+#include "core/design.h"
+#include "core/terms.h"
+#include "server/codec/analysis_json.h"
+#include "server/codec/json_request.h"
+#include "server/codec/study_limits_json.h"
+
+namespace fieldtune {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kRegionTolerance = 1e-9;
+constexpr double kMaxMagnitude = 1e15;  // natural values, limits
+constexpr std::size_t kMaxKeyLength = 64;
+
+json Opt(const std::optional<double>& v) { return v ? JsonNumber(*v) : json(nullptr); }
+
+bool ValidKey(const std::string& key) {
+  if (key.empty() || key.size() > kMaxKeyLength) return false;
+  for (char c : key) {
+    bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) return false;
+  }
+  return !(key[0] >= '0' && key[0] <= '9');
+}
+
+Problem Invalid(std::string pointer, std::string detail) {
+  return Problem{ProblemKind::kInvalidValue, std::move(detail), std::move(pointer), nullptr};
+}
+
+std::optional<Problem> DecodeFactor(const json& v, const std::string& pointer, Factor* f) {
+  JsonReader r(v, pointer);
+  r.String("key", &f->key, true, kMaxKeyLength);
+  r.String("label", &f->label, false, 200);
+  r.String("unit", &f->unit, false, 50);
+  r.Number("low", &f->low, true, -kMaxMagnitude, kMaxMagnitude);
+  r.Number("high", &f->high, true, -kMaxMagnitude, kMaxMagnitude);
+  r.Any("engineering_low", false);  // decoded by DecodeStudyLimits
+  r.Any("engineering_high", false);
+  if (!r.Finish()) return r.problem();
+  if (!ValidKey(f->key)) return Invalid(r.PointerTo("key"), "a key is letters, digits and '_', not starting with a digit");
+  if (!(f->low < f->high)) return Invalid(r.PointerTo("high"), "high must be greater than low");
+  if (f->label.empty()) f->label = f->key;
+  return std::nullopt;
+}
+
+std::optional<Problem> DecodeResponse(const json& v, const std::string& pointer, ResponseDef* d) {
+  JsonReader r(v, pointer);
+  r.String("key", &d->key, true, kMaxKeyLength);
+  r.String("label", &d->label, false, 200);
+  r.String("unit", &d->unit, false, 50);
+  r.String("goal", &d->goal, false, 20);
+  r.OptionalNumber("lower", &d->lower, -kMaxMagnitude, kMaxMagnitude);
+  r.OptionalNumber("upper", &d->upper, -kMaxMagnitude, kMaxMagnitude);
+  r.OptionalNumber("target", &d->target, -kMaxMagnitude, kMaxMagnitude);
+  r.Number("weight", &d->weight, false, 0.1, 10);
+  std::int64_t importance = d->importance;
+  r.Integer("importance", &importance, false, 1, 5);
+  d->importance = static_cast<int>(importance);
+  r.OptionalNumber("min_value", &d->min_value, -kMaxMagnitude, kMaxMagnitude);
+  r.OptionalNumber("max_value", &d->max_value, -kMaxMagnitude, kMaxMagnitude);
+  if (!r.Finish()) return r.problem();
+  if (!ValidKey(d->key)) return Invalid(r.PointerTo("key"), "a key is letters, digits and '_', not starting with a digit");
+  static const std::set<std::string> kGoals = {"maximize", "minimize", "target", "in_range", "none"};
+  if (!kGoals.count(d->goal)) {
+    return Invalid(r.PointerTo("goal"), "goal must be maximize, minimize, target, in_range or none");
+  }
+  if (d->min_value && d->max_value && !(*d->min_value < *d->max_value)) {
+    return Invalid(r.PointerTo("max_value"), "max_value must be greater than min_value");
+  }
+  if (d->lower && d->upper && !(*d->lower <= *d->upper)) {
+    return Invalid(r.PointerTo("upper"), "upper must not be below lower");
+  }
+  if (d->label.empty()) d->label = d->key;
+  return std::nullopt;
+}
+
+std::optional<Problem> DecodeDesign(const json& v, NewStudy* study) {
+  const std::string pointer = "/design";
+  JsonReader r(v, pointer);
+  std::string type;
+  r.String("type", &type, true, 40);
+  std::int64_t centre = 0, replicates = 1, blocks = 1, seed = 0, axial_centre = 0;
+  bool randomize = false, inscribed = false;
+  std::string alpha_kind = "rotatable", fraction = "full";
+  double alpha_value = 0;
+  const json* runs = nullptr;
+  if (type == "custom") {
+    runs = r.Array("runs", true);
+  } else {
+    r.Integer("centre_points", &centre, false, 0, 100);
+    r.Integer("axial_centre_points", &axial_centre, false, 0, 100);
+    r.Integer("replicates", &replicates, false, 1, 20);
+    r.Integer("blocks", &blocks, false, 1, 64);
+    r.Bool("randomize", &randomize, false);
+    r.Integer("seed", &seed, false, 0, INT64_MAX);
+    r.String("alpha", &alpha_kind, false, 20);
+    r.Number("alpha_value", &alpha_value, false, 0, 100);
+    r.Bool("inscribed", &inscribed, false);
+    r.String("fraction", &fraction, false, 10);
+  }
+  if (!r.Finish()) return r.problem();
+  study->design_type = type;
+  study->design_spec = v.dump();
+  const int k = static_cast<int>(study->factors.size());
+  if (type == "custom") {
+    if (runs->size() > 10000) return Problem{ProblemKind::kOutOfRange, "at most 10000 runs", pointer + "/runs", nullptr};
+    for (std::size_t i = 0; i < runs->size(); ++i) {
+      std::string p = pointer + "/runs/" + std::to_string(i);
+      JsonReader rr((*runs)[i], p);
+      PlannedRun run;
+      run.std_order = run.run_order = static_cast<int>(i) + 1;
+      for (const Factor& f : study->factors) {
+        double x = 0;
+        rr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
+        run.settings.push_back(x);
+      }
+      if (!rr.Finish()) return rr.problem();
+      study->runs.push_back(std::move(run));
+    }
+    return std::nullopt;
+  }
+  DesignSpec spec;
+  StatusOr<DesignType> parsed = ParseDesignType(type);
+  if (!parsed.ok()) return Invalid(pointer + "/type", parsed.status().message());
+  spec.type = *parsed;
+  spec.k = k;
+  spec.centre_points = static_cast<int>(centre);
+  spec.axial_centre_points = static_cast<int>(axial_centre);
+  spec.replicates = static_cast<int>(replicates);
+  spec.blocks = static_cast<int>(blocks);
+  spec.randomize = randomize;
+  spec.seed = static_cast<std::uint64_t>(seed);
+  spec.inscribed = inscribed;
+  spec.alpha_value = alpha_value;
+  StatusOr<AlphaKind> alpha = ParseAlphaKind(alpha_kind);
+  if (!alpha.ok()) return Invalid(pointer + "/alpha", alpha.status().message());
+  spec.alpha_kind = *alpha;
+  StatusOr<Fraction> frac = ParseFraction(fraction);
+  if (!frac.ok()) return Invalid(pointer + "/fraction", frac.status().message());
+  spec.fraction = *frac;
+  StatusOr<Design> design = GenerateDesign(spec);
+  if (!design.ok()) return Invalid(pointer, design.status().message());
+  for (const DesignRun& d : design->runs) {
+    PlannedRun run;
+    run.std_order = d.std_order;
+    run.run_order = d.run_order;
+    run.block = d.block;
+    run.settings = ToNatural(study->factors, d.coded);
+    study->runs.push_back(std::move(run));
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+json StudyJson(const Study& s) {
+  json factors = json::array();
+  for (std::size_t i = 0; i < s.factors.size(); ++i) {
+    const Factor& f = s.factors[i];
+    factors.push_back({{"key", f.key}, {"label", f.label}, {"unit", f.unit}, {"low", f.low}, {"high", f.high},
+                       {"letter", FactorLetter(static_cast<int>(i))}});
+  }
+  json responses = json::array();
+  for (const ResponseDef& r : s.responses) {
+    responses.push_back({{"key", r.key}, {"label", r.label}, {"unit", r.unit}, {"goal", r.goal},
+                         {"lower", Opt(r.lower)}, {"upper", Opt(r.upper)}, {"target", Opt(r.target)},
+                         {"weight", r.weight}, {"importance", r.importance}, {"min_value", Opt(r.min_value)},
+                         {"max_value", Opt(r.max_value)}});
+  }
+  json design = json::parse(s.design_spec.empty() ? "{}" : s.design_spec, nullptr, false);
+  if (design.is_discarded() || !design.is_object()) design = json::object();
+  design.erase("runs");
+  design["type"] = s.design_type;
+  json out = {{"id", s.id},           {"name", s.name},       {"notes", s.notes},
+              {"archived", s.archived}, {"model", s.model_order}, {"factors", factors},
+              {"responses", responses}, {"design", design},     {"created_at", s.created_at},
+              {"updated_at", s.updated_at}};
+  AddStudyLimitsJson(s, &out);
+  return out;
+}
+
+json RunJson(const Study& study, const PlannedRun& run) {
+  json settings = json::object(), coded = json::object();
+  for (std::size_t i = 0; i < study.factors.size() && i < run.settings.size(); ++i) {
+    settings[study.factors[i].key] = run.settings[i];
+    coded[study.factors[i].key] = study.factors[i].ToCoded(run.settings[i]);
+  }
+  json out = {{"id", run.id},     {"std_order", run.std_order}, {"run_order", run.run_order}, {"block", run.block},
+              {"settings", settings}, {"coded", coded}, {"source", run.source}, {"reason", run.reason}};
+  if (!run.status.empty()) {
+    out["status"] = run.status;
+    out["trial_ids"] = run.trial_ids;
+  }
+  return out;
+}
+
+json TrialJson(const Study& study, const Trial& t) {
+  json settings = json::object();
+  for (std::size_t i = 0; i < study.factors.size() && i < t.data.settings.size(); ++i) {
+    settings[study.factors[i].key] = t.data.settings[i];
+  }
+  json responses = json::object();
+  for (const auto& [key, v] : t.data.responses) {
+    if (v.successes && v.attempts) {
+      responses[key] = {{"successes", *v.successes}, {"attempts", *v.attempts}, {"value", v.value}};
+    } else {
+      responses[key] = v.value;
+    }
+  }
+  return {{"id", t.id},
+          {"study_id", t.study_id},
+          {"version", t.version},
+          {"cursor", t.cursor},
+          {"run_id", t.data.run_id ? json(*t.data.run_id) : json(nullptr)},
+          {"settings", settings},
+          {"responses", responses},
+          {"outside_region", t.data.outside},
+          {"operator", t.data.operator_name},
+          {"notes", t.data.notes},
+          {"client_id", t.client_id.empty() ? json(nullptr) : json(t.client_id)},
+          {"excluded", t.excluded},
+          {"exclusion_reason", t.exclusion_reason},
+          {"correction_reason", t.correction_reason},
+          {"created_by", t.created_by},
+          {"created_at", t.created_at},
+          {"updated_at", t.updated_at}};
+}
+
+std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
+  JsonReader r(body, "");
+  r.String("name", &out->name, true, 200);
+  r.String("notes", &out->notes, false);
+  r.String("model", &out->model_order, false, 20);
+  const json* factors = r.Array("factors", true);
+  const json* responses = r.Array("responses", true);
+  const json* design = r.Object("design", true);
+  r.Any("constraints", false);  // decoded by DecodeStudyLimits
+  r.Any("region", false);
+  if (!r.Finish()) return r.problem();
+  if (out->name.empty()) return Invalid("/name", "name must not be empty");
+  if (!ParseModelOrder(out->model_order).ok()) {
+    return Invalid("/model", "model must be mean, linear, 2fi, quadratic or cubic");
+  }
+  if (factors->empty() || factors->size() > 12) return Invalid("/factors", "a study has 1 to 12 factors");
+  if (responses->empty() || responses->size() > 20) return Invalid("/responses", "a study has 1 to 20 responses");
+  std::set<std::string> keys;
+  for (std::size_t i = 0; i < factors->size(); ++i) {
+    Factor f;
+    std::string p = "/factors/" + std::to_string(i);
+    if (auto problem = DecodeFactor((*factors)[i], p, &f)) return problem;
+    if (!keys.insert(f.key).second) return Invalid(p + "/key", "duplicate key '" + f.key + "'");
+    out->factors.push_back(f);
+  }
+  for (std::size_t i = 0; i < responses->size(); ++i) {
+    ResponseDef d;
+    std::string p = "/responses/" + std::to_string(i);
+    if (auto problem = DecodeResponse((*responses)[i], p, &d)) return problem;
+    if (!keys.insert(d.key).second) return Invalid(p + "/key", "duplicate key '" + d.key + "'");
+    out->responses.push_back(d);
+  }
+  if (auto problem = DecodeDesign(*design, out)) return problem;
+  return DecodeStudyLimits(body, out);
+}
+
+std::optional<Problem> CheckResponseValue(const ResponseDef& def, const ResponseValue& value,
+                                          const std::string& pointer) {
+  bool below = def.min_value && value.value < *def.min_value;
+  bool above = def.max_value && value.value > *def.max_value;
+  if (below || above) {
+    std::string range = "[" + (def.min_value ? std::to_string(*def.min_value) : std::string("-inf")) + ", " +
+                        (def.max_value ? std::to_string(*def.max_value) : std::string("inf")) + "]";
+    return Problem{ProblemKind::kOutsideBounds,
+                   "'" + def.key + "' = " + std::to_string(value.value) + " is outside its physical bounds " + range,
+                   pointer, nullptr};
+  }
+  return std::nullopt;
+}
+
+std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, const std::string& pointer,
+                                          TrialRequest* out) {
+  JsonReader r(body, pointer);
+  std::int64_t run_id = 0;
+  r.Integer("run_id", &run_id, false, 1, INT64_MAX);
+  const json* settings = r.Object("settings", false);
+  const json* responses = r.Object("responses", true);
+  r.String("operator", &out->trial.data.operator_name, false, 200);
+  r.String("notes", &out->trial.data.notes, false);
+  r.String("client_id", &out->trial.client_id, false, 200);
+  r.Bool("allow_outside", &out->allow_outside, false);
+  if (!r.Finish()) return r.problem();
+  if (run_id > 0) out->trial.data.run_id = run_id;
+  if (run_id > 0 && settings) {
+    return Invalid(pointer + "/settings", "give run_id or settings, not both");
+  }
+  if (run_id == 0 && !settings) {
+    return Problem{ProblemKind::kMissingField, "a trial needs run_id or settings", pointer + "/settings", nullptr};
+  }
+  if (settings) {
+    out->has_settings = true;
+    std::string sp = pointer + "/settings";
+    JsonReader sr(*settings, sp);
+    for (const Factor& f : study.factors) {
+      double x = 0;
+      sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
+      out->trial.data.settings.push_back(x);
+    }
+    if (!sr.Finish()) return sr.problem();
+  }
+  std::string rp = pointer + "/responses";
+  if (responses->empty()) return Invalid(rp, "a trial needs at least one response");
+  JsonReader rr(*responses, rp);
+  for (const ResponseDef& def : study.responses) {
+    const json* v = rr.Any(def.key.c_str(), false);
+    if (!v) continue;
+    std::string vp = JsonPointerAppend(rp, def.key);
+    ResponseValue value;
+    if (v->is_number()) {
+      value.value = v->get<double>();
+    } else if (v->is_object()) {
+      JsonReader cr(*v, vp);
+      std::int64_t successes = 0, attempts = 0;
+      cr.Integer("successes", &successes, true, 0, 1000000000);
+      cr.Integer("attempts", &attempts, true, 1, 1000000000);
+      if (!cr.Finish()) return cr.problem();
+      if (successes > attempts) {
+        return Problem{ProblemKind::kOutOfRange, "successes must not exceed attempts", vp + "/successes", nullptr};
+      }
+      value.successes = successes;
+      value.attempts = attempts;
+      value.value = 100.0 * static_cast<double>(successes) / static_cast<double>(attempts);
+    } else {
+      return Problem{ProblemKind::kWrongType,
+                     "'" + def.key + "' must be a number or {successes, attempts}, not " + JsonTypeName(*v), vp,
+                     nullptr};
+    }
+    if (std::abs(value.value) > kMaxMagnitude) {
+      return Problem{ProblemKind::kOutOfRange, "'" + def.key + "' is too large", vp, nullptr};
+    }
+    if (auto p = CheckResponseValue(def, value, vp)) return p;
+    out->trial.data.responses[def.key] = value;
+  }
+  if (!rr.Finish()) return rr.problem();
+  return std::nullopt;
+}
+
+std::optional<Problem> ResolveTrial(const Study& study, const std::vector<PlannedRun>& runs,
+                                    const std::string& pointer, TrialRequest* request) {
+  TrialData& data = request->trial.data;
+  if (data.run_id && !request->has_settings) {
+    const PlannedRun* found = nullptr;
+    for (const PlannedRun& r : runs) {
+      if (r.id == *data.run_id) found = &r;
+    }
+    if (!found) {
+      return Problem{ProblemKind::kNotFound,
+                     "run " + std::to_string(*data.run_id) + " is not a run of study " + std::to_string(study.id),
+                     pointer + "/run_id", nullptr};
+    }
+    data.settings = found->settings;
+    data.outside = false;
+    return std::nullopt;
+  }
+  data.outside = false;
+  for (std::size_t j = 0; j < study.factors.size(); ++j) {
+    double extent = 1.0;
+    for (const PlannedRun& r : runs) {
+      if (j < r.settings.size()) extent = std::max(extent, std::abs(study.factors[j].ToCoded(r.settings[j])));
+    }
+    double coded = study.factors[j].ToCoded(data.settings[j]);
+    if (std::abs(coded) > extent + kRegionTolerance) {
+      if (!request->allow_outside) {
+        const Factor& f = study.factors[j];
+        return Problem{ProblemKind::kOutsideRegion,
+                       "'" + f.key + "' = " + std::to_string(data.settings[j]) + " is outside the design region [" +
+                           std::to_string(f.ToNatural(-extent)) + ", " + std::to_string(f.ToNatural(extent)) +
+                           "]; send allow_outside: true to store it (flagged)",
+                       JsonPointerAppend(pointer + "/settings", f.key), nullptr};
+      }
+      data.outside = true;
+    }
+  }
+  if (std::optional<std::size_t> violated = ViolatedConstraint(study, data.settings)) {
+    if (!request->allow_outside) {
+      return Problem{ProblemKind::kOutsideRegion,
+                     "the settings violate constraint " + std::to_string(*violated + 1) +
+                         " of the study; send allow_outside: true to store them (flagged)",
+                     pointer + "/settings", nullptr};
+    }
+    data.outside = true;
+  }
+  return std::nullopt;
+}
+
+}  // namespace fieldtune

@@ -1,0 +1,70 @@
+// Token lookup by constant-time comparison of hashes against every known token.
+#include "server/http/auth.h"
+
+#include <cstdio>
+
+namespace fieldtune {
+
+const char* RoleName(Role role) {
+  switch (role) {
+    case Role::kAdmin: return "admin";
+    case Role::kField: return "field";
+    case Role::kRead: return "read";
+    case Role::kAnonymous: return "anonymous";
+  }
+  return "anonymous";
+}
+
+std::optional<Role> ParseRole(std::string_view name) {
+  if (name == "admin") return Role::kAdmin;
+  if (name == "field") return Role::kField;
+  if (name == "read") return Role::kRead;
+  return std::nullopt;
+}
+
+void Auth::Add(const std::string& name, Role role, const Sha256Digest& hash) {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const Entry& e : entries_) {
+    if (ConstantTimeEqual(e.hash, hash)) return;
+  }
+  entries_.push_back({name, role, hash});
+}
+
+bool Auth::empty() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return entries_.empty();
+}
+
+std::optional<Principal> Auth::Authenticate(std::string_view authorization) const {
+  if (authorization.empty()) return Principal{};
+  constexpr std::string_view kScheme = "Bearer ";
+  if (authorization.size() <= kScheme.size() || authorization.substr(0, kScheme.size()) != kScheme) {
+    return std::nullopt;
+  }
+  Sha256Digest presented = Sha256(authorization.substr(kScheme.size()));
+  std::lock_guard<std::mutex> lock(mu_);
+  const Entry* found = nullptr;
+  for (const Entry& e : entries_) {  // no early exit: the time does not depend on which token matched
+    if (ConstantTimeEqual(e.hash, presented)) found = &e;
+  }
+  if (!found) return std::nullopt;
+  return Principal{found->role, found->name};
+}
+
+StatusOr<std::string> Auth::NewSecret() {
+  std::FILE* f = std::fopen("/dev/urandom", "rb");
+  if (!f) return UnavailableError("cannot read /dev/urandom");
+  unsigned char bytes[24];
+  std::size_t got = std::fread(bytes, 1, sizeof bytes, f);
+  std::fclose(f);
+  if (got != sizeof bytes) return UnavailableError("short read from /dev/urandom");
+  static const char kHex[] = "0123456789abcdef";
+  std::string secret = "ft_";
+  for (unsigned char b : bytes) {
+    secret.push_back(kHex[b >> 4]);
+    secret.push_back(kHex[b & 15]);
+  }
+  return secret;
+}
+
+}  // namespace fieldtune

@@ -1,0 +1,181 @@
+// The route table and the dispatcher.
+#include "server/http/routes.h"
+
+#include <chrono>
+#include <exception>
+#include <string>
+
+#include "server/codec/json_request.h"
+#include "server/http/http_server.h"
+
+namespace fieldtune {
+namespace {
+
+std::vector<std::string_view> Split(std::string_view path) {
+  std::vector<std::string_view> out;
+  std::size_t start = 1;
+  while (start <= path.size()) {
+    std::size_t end = path.find('/', start);
+    if (end == std::string_view::npos) end = path.size();
+    out.push_back(path.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+// Matches `path` (after the prefix) against `pattern`; fills `params`.
+bool Match(std::string_view pattern, std::string_view path, std::vector<std::string>* params) {
+  std::vector<std::string_view> ps = Split(pattern), xs = Split(path);
+  if (ps.size() != xs.size()) return false;
+  params->clear();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    std::string_view p = ps[i], x = xs[i];
+    std::size_t open = p.find('{');
+    if (open == std::string_view::npos) {
+      if (p != x) return false;
+      continue;
+    }
+    std::string_view suffix = p.substr(p.find('}') + 1);
+    if (x.size() <= suffix.size() || x.substr(x.size() - suffix.size()) != suffix) return false;
+    std::string_view value = x.substr(0, x.size() - suffix.size());
+    if (value.find(':') != std::string_view::npos) return false;
+    params->emplace_back(value);
+  }
+  return true;
+}
+
+}  // namespace
+
+const std::vector<Route>& Routes() {
+  static const std::vector<Route> kRoutes = {
+      {"GET", "/health", Role::kAnonymous, HandleHealth},
+      {"GET", "/metrics", Role::kRead, HandleMetrics},
+      {"GET", "/openapi.yaml", Role::kAnonymous, HandleOpenApi},
+      {"POST", "/tokens", Role::kAdmin, HandleCreateToken},
+      {"GET", "/tokens", Role::kAdmin, HandleListTokens},
+      {"POST", "/studies", Role::kAdmin, HandleCreateStudy},
+      {"GET", "/studies", Role::kRead, HandleListStudies},
+      {"GET", "/studies/{id}", Role::kRead, HandleGetStudy},
+      {"PATCH", "/studies/{id}", Role::kAdmin, HandlePatchStudy},
+      {"GET", "/studies/{id}/runs", Role::kRead, HandleListRuns},
+      {"POST", "/studies/{id}/runs", Role::kField, HandleAddRun},
+      {"POST", "/studies/{id}/trials", Role::kField, HandleAddTrial},
+      {"GET", "/studies/{id}/trials", Role::kRead, HandleListTrials},
+      {"POST", "/studies/{id}/trials/{tid}:exclude", Role::kField, HandleExcludeTrial},
+      {"POST", "/studies/{id}/trials/{tid}:include", Role::kField, HandleIncludeTrial},
+      {"PUT", "/studies/{id}/trials/{tid}", Role::kField, HandleCorrectTrial},
+      {"GET", "/studies/{id}/model", Role::kRead, HandleGetModel},
+      {"GET", "/studies/{id}/optimum", Role::kRead, HandleOptimum},
+      {"GET", "/studies/{id}/suggestions", Role::kRead, HandleSuggestions},
+      {"POST", "/studies/{id}/predict", Role::kRead, HandlePredict},
+      {"GET", "/studies/{id}/events", Role::kRead, HandleEvents},
+      {"GET", "/studies/{id}/export.csv", Role::kRead, HandleExportCsv},
+      {"POST", "/studies/{id}/import", Role::kField, HandleImportCsv},
+      {"POST", "/admin/backup", Role::kAdmin, HandleCreateBackup},
+  };
+  return kRoutes;
+}
+
+std::optional<std::int64_t> Context::Id(std::size_t i) const {
+  if (i >= params.size() || params[i].empty() || params[i].size() > 18) return std::nullopt;
+  std::int64_t v = 0;
+  for (char c : params[i]) {
+    if (c < '0' || c > '9') return std::nullopt;
+    v = v * 10 + (c - '0');
+  }
+  return v > 0 ? std::optional<std::int64_t>(v) : std::nullopt;
+}
+
+void WriteProblem(httplib::Response& res, const Problem& problem) {
+  res.status = HttpStatus(problem.kind);
+  if (problem.kind == ProblemKind::kUnauthorized) res.set_header("WWW-Authenticate", "Bearer realm=\"fieldtune\"");
+  res.set_content(ProblemBody(problem), "application/problem+json");
+}
+
+Outcome ReplyJson(Context& ctx, int status, const nlohmann::json& body) {
+  ctx.res.status = status;
+  ctx.res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), kJsonContentType);
+  return std::nullopt;
+}
+
+Outcome ReadJsonBody(const Context& ctx, nlohmann::json* out) {
+  return ParseJsonBody(ctx.req.get_header_value("Content-Type"), ctx.req.body, out);
+}
+
+Problem NotFound(std::string what) { return Problem{ProblemKind::kNotFound, std::move(what), "", nullptr}; }
+
+void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
+  auto start = std::chrono::steady_clock::now();
+  std::string path = req.path.substr(std::string(kApiPrefix).size());
+  const Route* route = nullptr;
+  std::string allow;
+  std::vector<std::string> params;
+  for (const Route& r : Routes()) {
+    std::vector<std::string> p;
+    if (!Match(r.pattern, path, &p)) continue;
+    if (req.method == r.method) {
+      route = &r;
+      params = std::move(p);
+      break;
+    }
+    allow += (allow.empty() ? "" : ", ") + std::string(r.method);
+  }
+  std::string route_name = route ? route->pattern : "unmatched";
+  Outcome problem;
+  if (!route && allow.empty()) {
+    problem = NotFound("no endpoint " + req.path);
+  } else if (!route) {
+    res.set_header("Allow", allow);
+    problem = Problem{ProblemKind::kMethodNotAllowed, req.method + " is not allowed on " + req.path + "; use " + allow,
+                      "", nullptr};
+  } else {
+    Role needed = route->role;
+    std::optional<Principal> who = needed == Role::kAnonymous
+                                       ? Principal{}
+                                       : app.auth->Authenticate(req.get_header_value("Authorization"));
+    if (needed == Role::kRead && app.open_reads) needed = Role::kAnonymous;
+    int retry_after_s = 0;
+    if (!who && app.auth->failures().Blocked(req.remote_addr, start, &retry_after_s)) {
+      res.set_header("Retry-After", std::to_string(retry_after_s));
+      problem = Problem{ProblemKind::kTooManyRequests,
+                        "too many failed authentications from " + req.remote_addr + "; retry in " +
+                            std::to_string(retry_after_s) + " s",
+                        "", nullptr};
+    } else if (!who) {
+      app.auth->failures().RecordFailure(req.remote_addr, start);
+      problem = Problem{ProblemKind::kUnauthorized, "the bearer token is not valid", "", nullptr};
+    } else if (who->role < needed) {
+      if (who->role == Role::kAnonymous) {
+        problem = Problem{ProblemKind::kUnauthorized,
+                          std::string("this endpoint needs a bearer token with role ") + RoleName(needed), "", nullptr};
+      } else {
+        problem = Problem{ProblemKind::kForbidden,
+                          std::string("role ") + RoleName(who->role) + " may not " + req.method + " " + req.path +
+                              " (needs " + RoleName(needed) + ")",
+                          "", nullptr};
+      }
+    } else {
+      Context ctx{app, req, res, *who, std::move(params)};
+      try {
+        problem = route->handler(ctx);
+      } catch (const std::exception&) {
+        problem = Problem{ProblemKind::kInternal, "the server could not complete the request", "", nullptr};
+      }
+    }
+  }
+  if (problem) WriteProblem(res, *problem);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  app.metrics->RecordRequest(req.method, route_name, res.status, seconds);
+}
+
+std::string DescribeRoutes(bool with_roles) {
+  std::string out;
+  for (const Route& r : Routes()) {
+    out += std::string(r.method) + " " + kApiPrefix + r.pattern;
+    if (with_roles) out += std::string(" ") + RoleName(r.role);
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace fieldtune

@@ -1,0 +1,275 @@
+// GET /studies/{id}/export.csv and POST /studies/{id}/import (text/csv; all rows or none, with a per-row report).
+// Columns: std (the planned run's standard order, optional), one per factor key, one per response key (a number,
+// or "successes/attempts"), and optional operator, notes, client_id. The export's own extra columns
+// (trial_id, run_id, excluded, outside_region, created_at) are accepted and ignored, so an export imports back.
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+
+#include "server/base/decimal_text.h"
+#include "server/codec/csv_reader.h"
+#include "server/codec/json_request.h"
+#include "server/codec/study_json.h"
+#include "server/http/routes.h"
+
+namespace fieldtune {
+namespace {
+
+constexpr std::size_t kMaxImportRows = 10000;
+// The JSON decoders' limit on settings and response values (routes_json.cc): an import accepts what a POST does.
+constexpr double kMaxMagnitude = 1e15;
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  double back = 0;
+  for (int precision = 6; precision <= 17; ++precision) {  // shortest text that reads back exactly
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    back = std::strtod(buf, nullptr);
+    if (back == v) break;
+  }
+  return buf;
+}
+
+std::string Trim(const std::string& s) {
+  std::size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+// A finite number within +-kMaxMagnitude (found by tests/fuzz/csv_import_fuzz: 1e20 was stored, and a POST refuses it).
+bool ParseCellNumber(const std::string& text, double* out) {
+  return ParseFiniteNumber(text, out) && std::abs(*out) <= kMaxMagnitude;
+}
+
+bool ParseInt(const std::string& text, std::int64_t* out) {
+  return ParseDecimalDigits(Trim(text), 15, out);
+}
+
+// The offset of the first byte that is not well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, at most
+// U+10FFFF), or npos.
+std::size_t FirstInvalidUtf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    unsigned char c = static_cast<unsigned char>(s[i]);
+    int n = -1;  // continuation bytes that follow
+    if (c < 0x80) n = 0;
+    else if (c >= 0xC2 && c <= 0xDF) n = 1;
+    else if (c >= 0xE0 && c <= 0xEF) n = 2;
+    else if (c >= 0xF0 && c <= 0xF4) n = 3;
+    if (n < 0 || i + n >= s.size()) return i;
+    unsigned char lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+    for (int k = 1; k <= n; ++k) {
+      unsigned char b = static_cast<unsigned char>(s[i + k]);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xBF)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string_view::npos;
+}
+
+}  // namespace
+
+Outcome HandleExportCsv(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
+  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
+  const Study& study = *snapshot->study;
+  const std::vector<PlannedRun>* runs = &study.runs;
+  std::int64_t cursor = 0;
+  StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(study.id, 0, &cursor);
+  if (!trials.ok()) return ProblemFromStatus(trials.status());
+  std::map<std::int64_t, int> std_of_run;
+  for (const PlannedRun& r : *runs) std_of_run[r.id] = r.std_order;
+  std::string out = "trial_id,run_id,std";
+  for (const Factor& f : study.factors) out += "," + CsvField(f.key);
+  for (const ResponseDef& r : study.responses) out += "," + CsvField(r.key);
+  out += ",excluded,outside_region,operator,notes,client_id,created_at\r\n";
+  for (const Trial& t : *trials) {
+    out += std::to_string(t.id) + ",";
+    if (t.data.run_id) out += std::to_string(*t.data.run_id) + "," + std::to_string(std_of_run[*t.data.run_id]);
+    else out += ",";
+    for (double x : t.data.settings) out += "," + Num(x);
+    for (const ResponseDef& r : study.responses) {
+      out += ",";
+      auto it = t.data.responses.find(r.key);
+      if (it == t.data.responses.end()) continue;
+      const ResponseValue& v = it->second;
+      out += v.successes && v.attempts ? std::to_string(*v.successes) + "/" + std::to_string(*v.attempts) : Num(v.value);
+    }
+    out += std::string(",") + (t.excluded ? "true" : "false") + "," + (t.data.outside ? "true" : "false") + "," +
+           CsvField(t.data.operator_name) + "," + CsvField(t.data.notes) + "," + CsvField(t.client_id) + "," +
+           t.created_at + "\r\n";
+  }
+  ctx.res.set_header("Content-Disposition",
+                     "attachment; filename=\"study-" + std::to_string(study.id) + ".csv\"");
+  ctx.res.set_content(out, "text/csv; charset=utf-8");
+  return std::nullopt;
+}
+
+Outcome HandleImportCsv(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
+  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
+  const Study& study = *snapshot->study;
+  std::string type = ctx.req.get_header_value("Content-Type");
+  type = type.substr(0, type.find(';'));
+  for (char& c : type) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (Trim(type) != "text/csv") {
+    return Problem{ProblemKind::kUnsupportedMediaType, "the body must be text/csv, not '" + type + "'", "", nullptr};
+  }
+  bool allow_outside = ctx.req.get_param_value("allow_outside") == "true";
+  if (std::size_t bad = FirstInvalidUtf8(ctx.req.body); bad != std::string_view::npos) {
+    return Problem{ProblemKind::kInvalidCsv, "the CSV is not valid UTF-8 (at byte " + std::to_string(bad) + ")", "",
+                   {{"errors", nlohmann::json::array()}}};
+  }
+  StatusOr<CsvTable> table = ParseCsv(ctx.req.body);
+  if (!table.ok()) {
+    return Problem{ProblemKind::kInvalidCsv, table.status().message(), "", {{"errors", nlohmann::json::array()}}};
+  }
+  if (table->rows.size() > kMaxImportRows) {
+    return Problem{ProblemKind::kPayloadTooLarge, "at most 10000 rows per import", "", nullptr};
+  }
+  nlohmann::json errors = nlohmann::json::array();
+  auto error = [&](int row, int line, const std::string& column, const std::string& detail) {
+    errors.push_back({{"row", row}, {"line", line}, {"column", column}, {"detail", detail}});
+  };
+  static const std::set<std::string> kIgnored = {"trial_id", "run_id", "excluded", "outside_region", "created_at"};
+  std::set<std::string> known = {"std", "operator", "notes", "client_id"};
+  for (const Factor& f : study.factors) known.insert(f.key);
+  for (const ResponseDef& r : study.responses) known.insert(r.key);
+  for (const std::string& raw : table->header) {
+    std::string h = Trim(raw);
+    if (!known.count(h) && !kIgnored.count(h)) error(0, 0, h, "unknown column '" + h + "'");
+  }
+  int std_col = table->ColumnIndex("std");
+  std::vector<int> factor_cols;
+  int present = 0;
+  for (const Factor& f : study.factors) {
+    factor_cols.push_back(table->ColumnIndex(f.key));
+    present += factor_cols.back() >= 0 ? 1 : 0;
+  }
+  if (present != 0 && present != static_cast<int>(study.factors.size())) {
+    error(0, 0, "", "give a column for every factor, or none (settings from the std column)");
+  }
+  if (present == 0 && std_col < 0) error(0, 0, "std", "without factor columns a std column is needed");
+  const std::vector<PlannedRun>* runs = &study.runs;
+  std::vector<NewTrial> trials;
+  if (errors.empty()) {
+    for (std::size_t i = 0; i < table->rows.size(); ++i) {
+      const auto& row = table->rows[i];
+      const int n = static_cast<int>(i) + 1, line = table->lines[i];
+      std::size_t before = errors.size();
+      TrialRequest request;
+      request.allow_outside = allow_outside;
+      if (std_col >= 0 && !Trim(row[std_col]).empty()) {
+        std::int64_t std_order = 0;
+        const PlannedRun* run = nullptr;
+        if (ParseInt(row[std_col], &std_order)) {
+          for (const PlannedRun& r : *runs) {
+            if (r.std_order == std_order) run = &r;
+          }
+        }
+        if (!run) {
+          error(n, line, "std", "'" + row[std_col] + "' is not the std order of a planned run");
+        } else {
+          request.trial.data.run_id = run->id;
+        }
+      }
+      if (present > 0) {
+        request.has_settings = true;
+        for (std::size_t j = 0; j < study.factors.size(); ++j) {
+          double x = 0;
+          if (!ParseCellNumber(row[factor_cols[j]], &x)) {
+            error(n, line, study.factors[j].key, "'" + row[factor_cols[j]] + "' is not a number within +-1e15");
+          }
+          request.trial.data.settings.push_back(x);
+        }
+      } else if (!request.trial.data.run_id && errors.size() == before) {
+        error(n, line, "std", "no settings and no planned run");
+      }
+      for (const ResponseDef& def : study.responses) {
+        int col = table->ColumnIndex(def.key);
+        if (col < 0 || Trim(row[col]).empty()) continue;
+        std::string cell = Trim(row[col]);
+        ResponseValue value;
+        std::size_t slash = cell.find('/');
+        std::int64_t s = 0, a = 0;
+        if (slash != std::string::npos) {
+          if (!ParseInt(cell.substr(0, slash), &s) || !ParseInt(cell.substr(slash + 1), &a) || a < 1 || s > a) {
+            error(n, line, def.key, "'" + cell + "' is not successes/attempts with 0 <= successes <= attempts");
+            continue;
+          }
+          value.successes = s;
+          value.attempts = a;
+          value.value = 100.0 * static_cast<double>(s) / static_cast<double>(a);
+        } else if (!ParseCellNumber(cell, &value.value)) {
+          error(n, line, def.key, "'" + cell + "' is not a number within +-1e15");
+          continue;
+        }
+        if (auto p = CheckResponseValue(def, value, "")) {
+          error(n, line, def.key, p->detail);
+          continue;
+        }
+        request.trial.data.responses[def.key] = value;
+      }
+      if (request.trial.data.responses.empty() && errors.size() == before) {
+        error(n, line, "", "the row has no response value");
+      }
+      // The limits of the JSON fields (DecodeTrialRequest).
+      auto text = [&](const char* name, std::size_t max_length, std::string* out) {
+        int col = table->ColumnIndex(name);
+        if (col < 0) return;
+        if (row[col].size() > max_length) {
+          error(n, line, name, std::string(name) + " is longer than " + std::to_string(max_length) + " bytes");
+        } else {
+          *out = row[col];
+        }
+      };
+      text("operator", 200, &request.trial.data.operator_name);
+      text("notes", kMaxStringLength, &request.trial.data.notes);
+      text("client_id", 200, &request.trial.client_id);
+      if (errors.size() == before) {
+        if (auto p = ResolveTrial(study, *runs, "", &request)) {
+          error(n, line, p->pointer.empty() ? "" : p->pointer.substr(p->pointer.rfind('/') + 1), p->detail);
+        }
+      }
+      trials.push_back(std::move(request.trial));
+    }
+  }
+  if (!errors.empty()) {
+    return Problem{ProblemKind::kInvalidCsv,
+                   std::to_string(errors.size()) + " problem(s) in the CSV; nothing was imported", "",
+                   {{"errors", errors}}};
+  }
+  if (trials.empty()) return Problem{ProblemKind::kInvalidCsv, "the CSV has no rows", "", {{"errors", errors}}};
+  StatusOr<std::vector<TrialWrite>> written = ctx.app.store->AddTrials(study.id, trials, ctx.who.name);
+  if (!written.ok()) return ProblemFromStatus(written.status());
+  nlohmann::json ids = nlohmann::json::array();
+  int replays = 0;
+  for (const TrialWrite& w : *written) {
+    ids.push_back(w.trial.id);
+    replays += w.replay ? 1 : 0;
+  }
+  nlohmann::json out = {{"study_id", study.id}, {"imported", written->size() - replays}, {"replayed", replays},
+                        {"trial_ids", ids}};
+  if (auto s = ctx.app.models->Get(study.id)) out["model_version"] = s->version;
+  return ReplyJson(ctx, 201, out);
+}
+
+}  // namespace fieldtune

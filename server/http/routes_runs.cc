@@ -1,0 +1,69 @@
+// POST /studies/{id}/runs: a run appended to the plan (one click turns a suggestion into a run on the sheet).
+// The settings are checked like a trial's (same decoding, same region rule and allow_outside).
+#include <set>
+#include <string>
+
+#include "server/codec/json_request.h"
+#include "server/codec/study_json.h"
+#include "server/http/routes.h"
+
+namespace fieldtune {
+namespace {
+
+constexpr double kMaxMagnitude = 1e15;  // natural values, as for trials
+// "manual" (the default) or the reason of the suggestion that was adopted (core SuggestionReason names but planned,
+// which is already on the sheet).
+const std::set<std::string> kReasons = {"manual", "explore", "confirm", "augment", "relocate"};
+
+}  // namespace
+
+Outcome HandleAddRun(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
+  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
+  const Study& study = *snapshot->study;
+  nlohmann::json body;
+  if (auto p = ReadJsonBody(ctx, &body)) return p;
+  JsonReader r(body, "");
+  const nlohmann::json* settings = r.Object("settings", true);
+  NewRun run;
+  run.reason = "manual";
+  TrialRequest check;  // the region check of a trial with these settings
+  r.String("reason", &run.reason, false, 20);
+  r.String("client_id", &run.client_id, false, 200);
+  r.Bool("allow_outside", &check.allow_outside, false);
+  if (!r.Finish()) return r.problem();
+  if (!kReasons.count(run.reason)) {
+    return Problem{ProblemKind::kInvalidValue, "reason must be manual, explore, confirm, augment or relocate",
+                   "/reason", nullptr};
+  }
+  JsonReader sr(*settings, "/settings");
+  for (const Factor& f : study.factors) {
+    double x = 0;
+    sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
+    run.settings.push_back(x);
+  }
+  if (!sr.Finish()) return sr.problem();
+  check.has_settings = true;
+  check.trial.data.settings = run.settings;
+  if (auto p = ResolveTrial(study, study.runs, "", &check)) return p;
+  if (run.client_id.empty()) run.client_id = ctx.req.get_header_value("Idempotency-Key").substr(0, 200);
+  StatusOr<RunWrite> written = ctx.app.store->AddRun(study.id, run, ctx.who.name);
+  if (!written.ok()) return ProblemFromStatus(written.status());
+  PlannedRun& added = written->run;
+  if (written->replay) {
+    ctx.res.set_header("Idempotent-Replayed", "true");
+    StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListRuns(study.id);  // its status now
+    if (!runs.ok()) return ProblemFromStatus(runs.status());
+    for (const PlannedRun& now : *runs) {
+      if (now.id == added.id) added = now;
+    }
+  }
+  nlohmann::json out = RunJson(study, added);
+  out["study_id"] = study.id;
+  out["outside_region"] = check.trial.data.outside;
+  out["client_id"] = run.client_id.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.client_id);
+  return ReplyJson(ctx, written->replay ? 200 : 201, out);
+}
+
+}  // namespace fieldtune

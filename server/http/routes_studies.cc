@@ -1,0 +1,80 @@
+// POST/GET /studies, GET/PATCH /studies/{id}, GET /studies/{id}/runs.
+#include "server/codec/json_request.h"
+#include "server/codec/study_json.h"
+#include "server/http/routes.h"
+
+namespace fieldtune {
+
+Outcome HandleCreateStudy(Context& ctx) {
+  nlohmann::json body;
+  if (auto p = ReadJsonBody(ctx, &body)) return p;
+  NewStudy study;
+  if (auto p = DecodeNewStudy(body, &study)) return p;
+  StatusOr<Study> created = ctx.app.store->CreateStudy(study, ctx.who.name);
+  if (!created.ok()) return ProblemFromStatus(created.status());
+  nlohmann::json out = StudyJson(*created);
+  out["runs"] = nlohmann::json::array();
+  for (const PlannedRun& r : created->runs) out["runs"].push_back(RunJson(*created, r));
+  ctx.res.set_header("Location", std::string(kApiPrefix) + "/studies/" + std::to_string(created->id));
+  return ReplyJson(ctx, 201, out);
+}
+
+Outcome HandleListStudies(Context& ctx) {
+  StatusOr<std::vector<Study>> studies = ctx.app.store->ListStudies();
+  if (!studies.ok()) return ProblemFromStatus(studies.status());
+  bool include_archived = ctx.req.get_param_value("archived") == "true";
+  nlohmann::json out = nlohmann::json::array();
+  for (const Study& s : *studies) {
+    if (s.archived && !include_archived) continue;
+    out.push_back(StudyJson(s));
+  }
+  return ReplyJson(ctx, 200, {{"studies", out}});
+}
+
+Outcome HandleGetStudy(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  if (!id) return NotFound("study " + ctx.params[0] + " does not exist");
+  StatusOr<Study> study = ctx.app.store->GetStudy(*id);
+  if (!study.ok()) return ProblemFromStatus(study.status());
+  nlohmann::json out = StudyJson(*study);
+  if (auto snapshot = ctx.app.models->Get(*id)) {
+    out["model_version"] = snapshot->version;
+    out["active_trials"] = snapshot->active_trials;
+  }
+  return ReplyJson(ctx, 200, out);
+}
+
+Outcome HandlePatchStudy(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  if (!id) return NotFound("study " + ctx.params[0] + " does not exist");
+  nlohmann::json body;
+  if (auto p = ReadJsonBody(ctx, &body)) return p;
+  JsonReader r(body, "");
+  StudyPatch patch;
+  std::string name, notes;
+  bool archived = false;
+  if (r.String("name", &name, false, 200) && body.contains("name")) patch.name = name;
+  if (r.String("notes", &notes, false) && body.contains("notes")) patch.notes = notes;
+  if (r.Bool("archived", &archived, false) && body.contains("archived")) patch.archived = archived;
+  if (!r.Finish()) return r.problem();
+  if (patch.name && patch.name->empty()) {
+    return Problem{ProblemKind::kInvalidValue, "name must not be empty", "/name", nullptr};
+  }
+  StatusOr<Study> updated = ctx.app.store->UpdateStudy(*id, patch, ctx.who.name);
+  if (!updated.ok()) return ProblemFromStatus(updated.status());
+  return ReplyJson(ctx, 200, StudyJson(*updated));
+}
+
+Outcome HandleListRuns(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  if (!id) return NotFound("study " + ctx.params[0] + " does not exist");
+  StatusOr<Study> study = ctx.app.store->GetStudy(*id);
+  if (!study.ok()) return ProblemFromStatus(study.status());
+  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListRuns(*id);
+  if (!runs.ok()) return ProblemFromStatus(runs.status());
+  nlohmann::json out = nlohmann::json::array();
+  for (const PlannedRun& r : *runs) out.push_back(RunJson(*study, r));
+  return ReplyJson(ctx, 200, {{"study_id", *id}, {"runs", out}});
+}
+
+}  // namespace fieldtune

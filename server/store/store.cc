@@ -1,0 +1,853 @@
+// Store: connections, the writer thread with group commit, and every query.
+#include "server/store/store.h"
+
+#include <sqlite3.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
+
+#include "server/store/migrations.h"
+#include "server/store/store_sql.h"
+#include "server/store/store_tx.h"
+
+namespace fieldtune {
+
+using nlohmann::json;
+using store_sql::Exec;
+using store_sql::Stmt;
+
+namespace {
+
+std::string NowUtc() {
+  auto now = std::chrono::system_clock::now();
+  std::time_t t = std::chrono::system_clock::to_time_t(now);
+  auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+Status Configure(sqlite3* db, int busy_timeout_ms) {
+  sqlite3_busy_timeout(db, busy_timeout_ms);
+  FIELDTUNE_RETURN_IF_ERROR(Exec(db, "PRAGMA foreign_keys = ON"));
+  FIELDTUNE_RETURN_IF_ERROR(Exec(db, "PRAGMA synchronous = FULL"));
+  return Status::Ok();
+}
+
+StatusOr<sqlite3*> OpenConnection(const std::string& path, bool writer, int busy_timeout_ms) {
+  sqlite3* db = nullptr;
+  int flags = SQLITE_OPEN_NOMUTEX | (writer ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READONLY);
+  if (sqlite3_open_v2(path.c_str(), &db, flags, nullptr) != SQLITE_OK) {
+    std::string message = db ? sqlite3_errmsg(db) : "out of memory";
+    sqlite3_close(db);
+    return UnavailableError("cannot open database " + path + ": " + message);
+  }
+  Status s = Configure(db, busy_timeout_ms);
+  if (!s.ok()) {
+    sqlite3_close(db);
+    return s;
+  }
+  return db;
+}
+
+std::string SettingsJson(const std::vector<double>& settings) { return json(settings).dump(); }
+
+std::string ResponsesJson(const std::map<std::string, ResponseValue>& responses) {
+  json out = json::object();
+  for (const auto& [key, v] : responses) {
+    if (v.successes && v.attempts) {
+      out[key] = {{"successes", *v.successes}, {"attempts", *v.attempts}};
+    } else {
+      out[key] = v.value;
+    }
+  }
+  return out.dump();
+}
+
+std::map<std::string, ResponseValue> ParseResponses(const std::string& text) {
+  std::map<std::string, ResponseValue> out;
+  json j = json::parse(text, nullptr, false);
+  if (!j.is_object()) return out;
+  for (const auto& [key, v] : j.items()) {
+    ResponseValue r;
+    if (v.is_object()) {
+      r.successes = v.value("successes", std::int64_t{0});
+      r.attempts = v.value("attempts", std::int64_t{1});
+      r.value = *r.attempts > 0 ? 100.0 * static_cast<double>(*r.successes) / static_cast<double>(*r.attempts) : 0;
+    } else if (v.is_number()) {
+      r.value = v.get<double>();
+    }
+    out[key] = r;
+  }
+  return out;
+}
+
+std::vector<double> ParseSettings(const std::string& text) {
+  json j = json::parse(text, nullptr, false);
+  std::vector<double> out;
+  if (j.is_array()) {
+    for (const auto& v : j) out.push_back(v.is_number() ? v.get<double>() : 0.0);
+  }
+  return out;
+}
+
+constexpr const char* kTrialColumns =
+    "SELECT id, study_id, kind, target_id, run_id, settings, responses, outside, operator, notes, reason, client_id, "
+    "created_by, created_at FROM trials ";
+
+// Folds trial rows (in id order) into current trial states, in original-id order.
+class TrialFolder {
+ public:
+  void Add(const Stmt& row) {
+    std::int64_t id = row.Int(0);
+    std::string kind = row.Text(2);
+    if (kind == "result") {
+      Trial t;
+      t.id = id;
+      t.study_id = row.Int(1);
+      t.cursor = id;
+      t.data.run_id = row.OptInt(4);
+      t.data.settings = ParseSettings(row.Text(5));
+      t.data.responses = ParseResponses(row.Text(6));
+      t.data.outside = row.Int(7) != 0;
+      t.data.operator_name = row.Text(8);
+      t.data.notes = row.Text(9);
+      t.client_id = row.Text(11);
+      t.created_by = row.Text(12);
+      t.created_at = t.updated_at = row.Text(13);
+      index_[id] = trials_.size();
+      trials_.push_back(std::move(t));
+      return;
+    }
+    auto it = index_.find(row.Int(3));
+    if (it == index_.end()) return;
+    Trial& t = trials_[it->second];
+    t.version += 1;
+    t.cursor = id;
+    t.updated_at = row.Text(13);
+    if (kind == "correction") {
+      t.data.run_id = row.OptInt(4);
+      t.data.settings = ParseSettings(row.Text(5));
+      t.data.responses = ParseResponses(row.Text(6));
+      t.data.outside = row.Int(7) != 0;
+      t.data.operator_name = row.Text(8);
+      t.data.notes = row.Text(9);
+      t.correction_reason = row.Text(10);
+    } else {
+      t.excluded = kind == "exclude";
+      t.exclusion_reason = t.excluded ? row.Text(10) : "";
+    }
+  }
+  std::vector<Trial>& trials() { return trials_; }
+
+ private:
+  std::vector<Trial> trials_;
+  std::unordered_map<std::int64_t, std::size_t> index_;
+};
+
+StatusOr<std::vector<Trial>> Fold(Stmt& q) {
+  TrialFolder folder;
+  while (q.Step()) folder.Add(q);
+  FIELDTUNE_RETURN_IF_ERROR(q.status());
+  return std::move(folder.trials());
+}
+
+StatusOr<std::vector<Trial>> LoadTrials(sqlite3* db, std::int64_t study_id) {
+  Stmt q(db, (std::string(kTrialColumns) + "WHERE study_id = ?1 ORDER BY id").c_str());
+  q.Bind(1, study_id);
+  return Fold(q);
+}
+
+StatusOr<Trial> LoadTrial(sqlite3* db, std::int64_t study_id, std::int64_t trial_id) {
+  Stmt q(db, (std::string(kTrialColumns) + "WHERE (id = ?1 OR target_id = ?1) AND study_id = ?2 ORDER BY id").c_str());
+  q.Bind(1, trial_id).Bind(2, study_id);
+  StatusOr<std::vector<Trial>> folded = Fold(q);
+  if (!folded.ok()) return folded.status();
+  if (folded->empty() || (*folded)[0].id != trial_id) {
+    return NotFoundError("trial " + std::to_string(trial_id) + " not found in study " + std::to_string(study_id));
+  }
+  return (*folded)[0];
+}
+
+StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id) {
+  std::vector<PlannedRun> runs;
+  Stmt q(db,
+         "SELECT id, std_order, run_order, block, settings, source, reason FROM runs WHERE study_id = ?1 "
+         "ORDER BY run_order, id");
+  q.Bind(1, study_id);
+  while (q.Step()) {
+    PlannedRun r;
+    r.id = q.Int(0);
+    r.std_order = static_cast<int>(q.Int(1));
+    r.run_order = static_cast<int>(q.Int(2));
+    r.block = static_cast<int>(q.Int(3));
+    r.settings = ParseSettings(q.Text(4));
+    r.source = q.Text(5);
+    r.reason = q.Text(6);
+    runs.push_back(std::move(r));
+  }
+  FIELDTUNE_RETURN_IF_ERROR(q.status());
+  return runs;
+}
+
+StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
+  Study s;
+  {
+    Stmt q(db,
+           "SELECT s.id, s.name, s.notes, s.archived, s.model_order, s.created_at, s.updated_at, d.type, d.spec, s.region "
+           "FROM studies s LEFT JOIN designs d ON d.study_id = s.id WHERE s.id = ?1");
+    q.Bind(1, study_id);
+    if (!q.Step()) {
+      FIELDTUNE_RETURN_IF_ERROR(q.status());
+      return NotFoundError("study " + std::to_string(study_id) + " does not exist");
+    }
+    s.id = q.Int(0);
+    s.name = q.Text(1);
+    s.notes = q.Text(2);
+    s.archived = q.Int(3) != 0;
+    s.model_order = q.Text(4);
+    s.created_at = q.Text(5);
+    s.updated_at = q.Text(6);
+    s.design_type = q.Text(7);
+    s.design_spec = q.Text(8);
+    s.limits.region = q.Text(9);
+  }
+  {
+    Stmt q(db, "SELECT key, label, unit, low, high, eng_low, eng_high FROM factors WHERE study_id = ?1 ORDER BY position");
+    q.Bind(1, study_id);
+    while (q.Step()) {
+      Factor f;
+      f.key = q.Text(0);
+      f.label = q.Text(1);
+      f.unit = q.Text(2);
+      f.low = q.Double(3);
+      f.high = q.Double(4);
+      s.factors.push_back(f);
+      s.limits.engineering_low.push_back(q.OptDouble(5));
+      s.limits.engineering_high.push_back(q.OptDouble(6));
+    }
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+  }
+  {
+    Stmt q(db, "SELECT coefficients, op, rhs FROM study_constraints WHERE study_id = ?1 ORDER BY position");
+    q.Bind(1, study_id);
+    while (q.Step()) {
+      StudyConstraint c;
+      json terms = json::parse(q.Text(0), nullptr, false);
+      if (terms.is_object()) {
+        for (const auto& [key, v] : terms.items()) c.terms[key] = v.is_number() ? v.get<double>() : 0.0;
+      }
+      c.op = q.Text(1);
+      c.rhs = q.Double(2);
+      s.limits.constraints.push_back(std::move(c));
+    }
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+  }
+  {
+    Stmt q(db,
+           "SELECT key, label, unit, goal, lower, upper, target, weight, importance, min_value, max_value "
+           "FROM responses WHERE study_id = ?1 ORDER BY position");
+    q.Bind(1, study_id);
+    while (q.Step()) {
+      ResponseDef r;
+      r.key = q.Text(0);
+      r.label = q.Text(1);
+      r.unit = q.Text(2);
+      r.goal = q.Text(3);
+      r.lower = q.OptDouble(4);
+      r.upper = q.OptDouble(5);
+      r.target = q.OptDouble(6);
+      r.weight = q.Double(7);
+      r.importance = static_cast<int>(q.Int(8));
+      r.min_value = q.OptDouble(9);
+      r.max_value = q.OptDouble(10);
+      s.responses.push_back(r);
+    }
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+  }
+  StatusOr<std::vector<PlannedRun>> runs = ReadRunRows(db, study_id);
+  if (!runs.ok()) return runs.status();
+  s.runs = std::move(runs).value();
+  return s;
+}
+
+Status Audit(sqlite3* db, const std::string& actor, const char* action, std::optional<std::int64_t> study_id,
+             const std::string& detail) {
+  Stmt q(db, "INSERT INTO audit_log (at, actor, action, study_id, detail) VALUES (?1, ?2, ?3, ?4, ?5)");
+  q.Bind(1, NowUtc()).Bind(2, actor).Bind(3, action).Bind(4, study_id).Bind(5, detail);
+  return q.Run();
+}
+
+Status CheckStudyWritable(sqlite3* db, std::int64_t study_id) {
+  Stmt q(db, "SELECT archived FROM studies WHERE id = ?1");
+  q.Bind(1, study_id);
+  if (!q.Step()) {
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+    return NotFoundError("study " + std::to_string(study_id) + " does not exist");
+  }
+  if (q.Int(0) != 0) return FailedPreconditionError("study " + std::to_string(study_id) + " is archived");
+  return Status::Ok();
+}
+
+Status CheckRun(sqlite3* db, std::int64_t study_id, std::optional<std::int64_t> run_id) {
+  if (!run_id) return Status::Ok();
+  Stmt q(db, "SELECT 1 FROM runs WHERE id = ?1 AND study_id = ?2");
+  q.Bind(1, *run_id).Bind(2, study_id);
+  if (!q.Step()) {
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+    return NotFoundError("run " + std::to_string(*run_id) + " is not a run of study " + std::to_string(study_id));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+// ---- lifecycle ---------------------------------------------------------------------------------------------------
+
+StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Options& options) {
+  std::unique_ptr<Store> store(new Store());
+  store->path_ = path;
+  store->options_ = options;
+  std::error_code ec;
+  std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec) return UnavailableError("cannot create folder " + parent.string() + ": " + ec.message());
+  StatusOr<sqlite3*> writer = OpenConnection(path, true, options.busy_timeout_ms);
+  if (!writer.ok()) return writer.status();
+  store->writer_db_ = *writer;
+  FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA journal_mode = WAL"));
+  FIELDTUNE_RETURN_IF_ERROR(ApplyMigrations(store->writer_db_));
+  FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA wal_autocheckpoint = 0"));
+  StatusOr<sqlite3*> checkpoint = OpenConnection(path, true, options.busy_timeout_ms);
+  if (!checkpoint.ok()) return checkpoint.status();
+  store->checkpoint_db_ = *checkpoint;
+  for (int i = 0; i < options.read_connections; ++i) {
+    StatusOr<sqlite3*> reader = OpenConnection(path, false, options.busy_timeout_ms);
+    if (!reader.ok()) return reader.status();
+    store->all_readers_.push_back(*reader);
+    store->idle_readers_.push_back(*reader);
+  }
+  store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
+  store->checkpointer_ = std::thread([s = store.get()] { s->CheckpointLoop(); });
+  store->publisher_ = std::thread([s = store.get()] { s->PublishLoop(); });
+  return store;
+}
+
+Store::~Store() {
+  {
+    std::lock_guard<std::mutex> lock(queue_mu_);
+    stopping_ = true;
+  }
+  queue_cv_.notify_all();
+  checkpoint_cv_.notify_all();
+  if (checkpointer_.joinable()) checkpointer_.join();
+  if (writer_.joinable()) writer_.join();
+  {
+    std::lock_guard<std::mutex> lock(publish_mu_);
+    publish_stopping_ = true;
+  }
+  publish_cv_.notify_all();
+  if (publisher_.joinable()) publisher_.join();
+  if (checkpoint_db_) sqlite3_close(checkpoint_db_);
+  for (sqlite3* db : all_readers_) sqlite3_close(db);
+  if (writer_db_) sqlite3_close(writer_db_);
+}
+
+void Store::SetCommitListener(CommitListener listener) {
+  std::lock_guard<std::mutex> lock(queue_mu_);
+  listener_ = std::move(listener);
+}
+
+StoreStats Store::Stats() {
+  std::lock_guard<std::mutex> lock(queue_mu_);
+  return stats_;
+}
+
+void Store::CheckpointLoop() {
+  constexpr auto kCheckpointInterval = std::chrono::milliseconds(500);
+  std::unique_lock<std::mutex> lock(queue_mu_);
+  while (!stopping_) {
+    checkpoint_cv_.wait_for(lock, kCheckpointInterval, [&] { return stopping_; });
+    if (stopping_) break;
+    lock.unlock();
+    int wal_frames = 0, checkpointed = 0;
+    sqlite3_wal_checkpoint_v2(checkpoint_db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &wal_frames, &checkpointed);
+    lock.lock();
+  }
+}
+
+// ---- the writer ------------------------------------------------------------------------------------------------------
+
+Status Store::Submit(std::function<Status(Tx&)> fn) {
+  WriteOp op;
+  op.fn = std::move(fn);
+  std::unique_lock<std::mutex> lock(queue_mu_);
+  if (stopping_) return UnavailableError("the server is shutting down");
+  queue_.push_back(&op);
+  queue_cv_.notify_one();
+  op.done_cv.wait(lock, [&] { return op.done; });
+  return op.result;
+}
+
+void Store::WriterLoop() {
+  for (;;) {
+    std::vector<WriteOp*> batch;
+    {
+      std::unique_lock<std::mutex> lock(queue_mu_);
+      queue_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping and drained
+      while (!queue_.empty() && static_cast<int>(batch.size()) < options_.max_batch) {
+        batch.push_back(queue_.front());
+        queue_.pop_front();
+      }
+    }
+    Tx tx{writer_db_, {}};
+    Status begin = Exec(writer_db_, "BEGIN IMMEDIATE");
+    std::size_t ok_ops = 0;
+    for (WriteOp* op : batch) {
+      if (!begin.ok()) {
+        op->result = InternalError("database unavailable");
+        continue;
+      }
+      (void)Exec(writer_db_, "SAVEPOINT op");
+      Tx op_tx{writer_db_, {}};
+      Status s = op->fn(op_tx);
+      if (s.ok()) {
+        (void)Exec(writer_db_, "RELEASE op");
+        for (Change& c : op_tx.changes) tx.changes.push_back(std::move(c));
+        ++ok_ops;
+      } else {
+        (void)Exec(writer_db_, "ROLLBACK TO op");
+        (void)Exec(writer_db_, "RELEASE op");
+      }
+      op->result = s;
+    }
+    if (begin.ok()) {
+      Status commit = Exec(writer_db_, "COMMIT");
+      if (!commit.ok()) {
+        (void)Exec(writer_db_, "ROLLBACK");
+        for (WriteOp* op : batch) {
+          if (op->result.ok()) op->result = InternalError("commit failed");
+        }
+        tx.changes.clear();
+        ok_ops = 0;
+      }
+    }
+    // Hand the committed batch to the publisher (refit, then acknowledge) and start on the next batch at once,
+    // so the next commit's fsync overlaps this batch's refit.
+    {
+      std::lock_guard<std::mutex> lock(publish_mu_);
+      published_.push_back(Committed{std::move(batch), std::move(tx.changes), begin.ok(), ok_ops});
+    }
+    publish_cv_.notify_one();
+  }
+}
+
+void Store::PublishLoop() {
+  for (;;) {
+    // Every batch committed meanwhile is published together: one refit per study for all of them.
+    std::deque<Committed> ready;
+    {
+      std::unique_lock<std::mutex> lock(publish_mu_);
+      publish_cv_.wait(lock, [&] { return publish_stopping_ || !published_.empty(); });
+      if (published_.empty()) return;  // stopping and drained
+      ready.swap(published_);
+    }
+    CommitListener listener;
+    {
+      std::lock_guard<std::mutex> lock(queue_mu_);
+      listener = listener_;
+    }
+    std::vector<Change> changes;
+    for (Committed& c : ready) {
+      for (Change& change : c.changes) changes.push_back(std::move(change));
+    }
+    if (listener && !changes.empty()) listener(changes);
+    std::uint64_t trials = 0;
+    for (const Change& change : changes) trials += change.trials.size();
+    {
+      std::lock_guard<std::mutex> lock(queue_mu_);
+      stats_.trials_written += trials;
+      for (const Committed& c : ready) {
+        stats_.commits += c.committed ? 1 : 0;
+        stats_.writes += c.ok_ops;
+        for (WriteOp* op : c.batch) {
+          op->done = true;
+          op->done_cv.notify_one();  // under the lock: the op lives on its caller's stack until it sees done
+        }
+      }
+    }
+  }
+}
+
+// ---- readers ---------------------------------------------------------------------------------------------------------
+
+class Store::ReadLease {
+ public:
+  explicit ReadLease(Store* store) : store_(store), db_(store->AcquireReader()) {}
+  ~ReadLease() { store_->ReleaseReader(db_); }
+  sqlite3* db() const { return db_; }
+
+ private:
+  Store* store_;
+  sqlite3* db_;
+};
+
+sqlite3* Store::AcquireReader() {
+  std::unique_lock<std::mutex> lock(readers_mu_);
+  readers_cv_.wait(lock, [&] { return !idle_readers_.empty(); });
+  sqlite3* db = idle_readers_.back();
+  idle_readers_.pop_back();
+  return db;
+}
+
+void Store::ReleaseReader(sqlite3* db) {
+  {
+    std::lock_guard<std::mutex> lock(readers_mu_);
+    idle_readers_.push_back(db);
+  }
+  readers_cv_.notify_one();
+}
+
+StatusOr<std::vector<Study>> Store::ListStudies() {
+  ReadLease lease(this);
+  std::vector<std::int64_t> ids;
+  {
+    Stmt q(lease.db(), "SELECT id FROM studies ORDER BY id");
+    while (q.Step()) ids.push_back(q.Int(0));
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+  }
+  std::vector<Study> out;
+  for (std::int64_t id : ids) {
+    StatusOr<Study> s = LoadStudy(lease.db(), id);
+    if (!s.ok()) return s.status();
+    out.push_back(std::move(s).value());
+  }
+  return out;
+}
+
+StatusOr<Study> Store::GetStudy(std::int64_t study_id) {
+  ReadLease lease(this);
+  return LoadStudy(lease.db(), study_id);
+}
+
+namespace {
+
+StatusOr<std::vector<PlannedRun>> LoadRuns(sqlite3* db, std::int64_t study_id) {
+  StatusOr<Study> study = LoadStudy(db, study_id);
+  if (!study.ok()) return study.status();
+  return study->runs;
+}
+
+}  // namespace
+
+StatusOr<std::vector<PlannedRun>> Store::ListPlannedRuns(std::int64_t study_id) {
+  ReadLease lease(this);
+  return LoadRuns(lease.db(), study_id);
+}
+
+StatusOr<std::vector<PlannedRun>> Store::ListRuns(std::int64_t study_id) {
+  ReadLease lease(this);
+  StatusOr<std::vector<PlannedRun>> planned = LoadRuns(lease.db(), study_id);
+  if (!planned.ok()) return planned.status();
+  std::vector<PlannedRun>& runs = *planned;
+  StatusOr<std::vector<Trial>> trials = LoadTrials(lease.db(), study_id);
+  if (!trials.ok()) return trials.status();
+  std::unordered_map<std::int64_t, std::pair<int, int>> counts;  // run id -> (active, excluded)
+  for (const Trial& t : *trials) {
+    if (!t.data.run_id) continue;
+    auto& c = counts[*t.data.run_id];
+    (t.excluded ? c.second : c.first) += 1;
+  }
+  for (PlannedRun& r : runs) {
+    auto it = counts.find(r.id);
+    r.status = it == counts.end() ? "pending" : it->second.first > 0 ? "done" : "excluded";
+  }
+  for (const Trial& t : *trials) {
+    if (!t.data.run_id) continue;
+    for (PlannedRun& r : runs) {
+      if (r.id == *t.data.run_id) r.trial_ids.push_back(t.id);
+    }
+  }
+  return runs;
+}
+
+StatusOr<std::vector<Trial>> Store::ListTrials(std::int64_t study_id, std::int64_t after, std::int64_t* cursor) {
+  ReadLease lease(this);
+  {
+    StatusOr<Study> s = LoadStudy(lease.db(), study_id);
+    if (!s.ok()) return s.status();
+  }
+  StatusOr<std::vector<Trial>> all = LoadTrials(lease.db(), study_id);
+  if (!all.ok()) return all.status();
+  std::int64_t latest = 0;
+  std::vector<Trial> out;
+  for (Trial& t : *all) {
+    latest = std::max(latest, t.cursor);
+    if (t.cursor > after) out.push_back(std::move(t));
+  }
+  if (cursor) *cursor = std::max(latest, after);
+  return out;
+}
+
+StatusOr<std::vector<TokenRecord>> Store::ListTokens() {
+  ReadLease lease(this);
+  Stmt q(lease.db(), "SELECT id, name, role, hash, created_at FROM tokens ORDER BY id");
+  std::vector<TokenRecord> out;
+  while (q.Step()) {
+    TokenRecord t;
+    t.id = q.Int(0);
+    t.name = q.Text(1);
+    t.role = q.Text(2);
+    std::string hash = q.Blob(3);
+    if (hash.size() == t.hash.size()) std::copy(hash.begin(), hash.end(), t.hash.begin());
+    t.created_at = q.Text(4);
+    out.push_back(std::move(t));
+  }
+  FIELDTUNE_RETURN_IF_ERROR(q.status());
+  return out;
+}
+
+StatusOr<std::vector<AuditEntry>> Store::ListAudit(std::int64_t after, int limit) {
+  ReadLease lease(this);
+  Stmt q(lease.db(), "SELECT id, at, actor, action, study_id, detail FROM audit_log WHERE id > ?1 ORDER BY id LIMIT ?2");
+  q.Bind(1, after).Bind(2, limit);
+  std::vector<AuditEntry> out;
+  while (q.Step()) {
+    out.push_back({q.Int(0), q.Text(1), q.Text(2), q.Text(3), q.Text(5), q.OptInt(4)});
+  }
+  FIELDTUNE_RETURN_IF_ERROR(q.status());
+  return out;
+}
+
+// ---- writes ----------------------------------------------------------------------------------------------------------
+
+StatusOr<Study> Store::CreateStudy(const NewStudy& study, const std::string& actor) {
+  Study created;
+  Status s = Submit([&](Tx& tx) -> Status {
+    std::string now = NowUtc();
+    Stmt ins(tx.db,
+             "INSERT INTO studies (name, notes, model_order, created_at, updated_at, region) "
+             "VALUES (?1, ?2, ?3, ?4, ?4, ?5)");
+    ins.Bind(1, study.name).Bind(2, study.notes).Bind(3, study.model_order).Bind(4, now).Bind(5, study.limits.region);
+    FIELDTUNE_RETURN_IF_ERROR(ins.Run());
+    std::int64_t id = sqlite3_last_insert_rowid(tx.db);
+    for (std::size_t i = 0; i < study.factors.size(); ++i) {
+      const Factor& f = study.factors[i];
+      const StudyLimits& limits = study.limits;
+      Stmt q(tx.db,
+             "INSERT INTO factors (study_id, position, key, label, unit, low, high, eng_low, eng_high) "
+             "VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9)");
+      q.Bind(1, id).Bind(2, static_cast<int>(i)).Bind(3, f.key).Bind(4, f.label).Bind(5, f.unit).Bind(6, f.low)
+          .Bind(7, f.high)
+          .Bind(8, i < limits.engineering_low.size() ? limits.engineering_low[i] : std::nullopt)
+          .Bind(9, i < limits.engineering_high.size() ? limits.engineering_high[i] : std::nullopt);
+      FIELDTUNE_RETURN_IF_ERROR(q.Run());
+    }
+    for (std::size_t i = 0; i < study.limits.constraints.size(); ++i) {
+      const StudyConstraint& c = study.limits.constraints[i];
+      Stmt q(tx.db, "INSERT INTO study_constraints (study_id, position, coefficients, op, rhs) VALUES (?1,?2,?3,?4,?5)");
+      q.Bind(1, id).Bind(2, static_cast<int>(i)).Bind(3, json(c.terms).dump()).Bind(4, c.op).Bind(5, c.rhs);
+      FIELDTUNE_RETURN_IF_ERROR(q.Run());
+    }
+    for (std::size_t i = 0; i < study.responses.size(); ++i) {
+      const ResponseDef& r = study.responses[i];
+      Stmt q(tx.db,
+             "INSERT INTO responses (study_id, position, key, label, unit, goal, lower, upper, target, weight, "
+             "importance, min_value, max_value) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13)");
+      q.Bind(1, id).Bind(2, static_cast<int>(i)).Bind(3, r.key).Bind(4, r.label).Bind(5, r.unit).Bind(6, r.goal)
+          .Bind(7, r.lower).Bind(8, r.upper).Bind(9, r.target).Bind(10, r.weight).Bind(11, r.importance)
+          .Bind(12, r.min_value).Bind(13, r.max_value);
+      FIELDTUNE_RETURN_IF_ERROR(q.Run());
+    }
+    {
+      Stmt q(tx.db, "INSERT INTO designs (study_id, type, spec) VALUES (?1, ?2, ?3)");
+      q.Bind(1, id).Bind(2, study.design_type).Bind(3, study.design_spec);
+      FIELDTUNE_RETURN_IF_ERROR(q.Run());
+    }
+    for (const PlannedRun& r : study.runs) {
+      Stmt q(tx.db, "INSERT INTO runs (study_id, std_order, run_order, block, settings) VALUES (?1, ?2, ?3, ?4, ?5)");
+      q.Bind(1, id).Bind(2, r.std_order).Bind(3, r.run_order).Bind(4, r.block).Bind(5, SettingsJson(r.settings));
+      FIELDTUNE_RETURN_IF_ERROR(q.Run());
+    }
+    FIELDTUNE_RETURN_IF_ERROR(Audit(tx.db, actor, "study.create", id, json{{"name", study.name}}.dump()));
+    StatusOr<Study> loaded = LoadStudy(tx.db, id);
+    if (!loaded.ok()) return loaded.status();
+    created = *loaded;
+    tx.changes.push_back({id, created, {}});
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return created;
+}
+
+StatusOr<Study> Store::UpdateStudy(std::int64_t study_id, const StudyPatch& patch, const std::string& actor) {
+  Study updated;
+  Status s = Submit([&](Tx& tx) -> Status {
+    StatusOr<Study> current = LoadStudy(tx.db, study_id);
+    if (!current.ok()) return current.status();
+    Stmt q(tx.db, "UPDATE studies SET name = ?2, notes = ?3, archived = ?4, updated_at = ?5 WHERE id = ?1");
+    q.Bind(1, study_id).Bind(2, patch.name.value_or(current->name)).Bind(3, patch.notes.value_or(current->notes))
+        .Bind(4, patch.archived.value_or(current->archived) ? 1 : 0).Bind(5, NowUtc());
+    FIELDTUNE_RETURN_IF_ERROR(q.Run());
+    json detail = json::object();
+    if (patch.name) detail["name"] = *patch.name;
+    if (patch.notes) detail["notes"] = *patch.notes;
+    if (patch.archived) detail["archived"] = *patch.archived;
+    FIELDTUNE_RETURN_IF_ERROR(Audit(tx.db, actor, "study.update", study_id, detail.dump()));
+    StatusOr<Study> loaded = LoadStudy(tx.db, study_id);
+    if (!loaded.ok()) return loaded.status();
+    updated = *loaded;
+    tx.changes.push_back({study_id, updated, {}});
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return updated;
+}
+
+StatusOr<std::vector<TrialWrite>> Store::AddTrials(std::int64_t study_id, const std::vector<NewTrial>& trials,
+                                                   const std::string& actor) {
+  std::vector<TrialWrite> written;
+  Status s = Submit([&](Tx& tx) -> Status {
+    written.clear();
+    FIELDTUNE_RETURN_IF_ERROR(CheckStudyWritable(tx.db, study_id));
+    Change change{study_id, std::nullopt, {}};
+    std::string now = NowUtc();
+    for (const NewTrial& t : trials) {
+      if (!t.client_id.empty()) {
+        Stmt q(tx.db, "SELECT id FROM trials WHERE study_id = ?1 AND client_id = ?2");
+        q.Bind(1, study_id).Bind(2, t.client_id);
+        if (q.Step()) {
+          StatusOr<Trial> existing = LoadTrial(tx.db, study_id, q.Int(0));
+          if (!existing.ok()) return existing.status();
+          written.push_back({*existing, true});
+          continue;
+        }
+        FIELDTUNE_RETURN_IF_ERROR(q.status());
+      }
+      FIELDTUNE_RETURN_IF_ERROR(CheckRun(tx.db, study_id, t.data.run_id));
+      Stmt ins(tx.db,
+               "INSERT INTO trials (study_id, kind, run_id, settings, responses, outside, operator, notes, client_id, "
+               "created_by, created_at) VALUES (?1, 'result', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+      ins.Bind(1, study_id).Bind(2, t.data.run_id).Bind(3, SettingsJson(t.data.settings))
+          .Bind(4, ResponsesJson(t.data.responses)).Bind(5, t.data.outside ? 1 : 0).Bind(6, t.data.operator_name)
+          .Bind(7, t.data.notes).Bind(9, actor).Bind(10, now);
+      if (t.client_id.empty()) {
+        ins.BindNull(8);
+      } else {
+        ins.Bind(8, t.client_id);
+      }
+      FIELDTUNE_RETURN_IF_ERROR(ins.Run());
+      Trial stored;
+      stored.id = stored.cursor = sqlite3_last_insert_rowid(tx.db);
+      stored.study_id = study_id;
+      stored.data = t.data;
+      stored.client_id = t.client_id;
+      stored.created_by = actor;
+      stored.created_at = stored.updated_at = now;
+      change.trials.push_back(stored);
+      written.push_back({std::move(stored), false});
+    }
+    if (!change.trials.empty()) {
+      FIELDTUNE_RETURN_IF_ERROR(Audit(tx.db, actor, "trial.create", study_id,
+                                      json{{"trials", change.trials.size()}, {"first", change.trials[0].id}}.dump()));
+      tx.changes.push_back(std::move(change));
+    }
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return written;
+}
+
+StatusOr<Trial> Store::SetExcluded(std::int64_t study_id, std::int64_t trial_id, bool excluded,
+                                   const std::string& reason, const std::string& actor) {
+  Trial result;
+  Status s = Submit([&](Tx& tx) -> Status {
+    FIELDTUNE_RETURN_IF_ERROR(CheckStudyWritable(tx.db, study_id));
+    StatusOr<Trial> current = LoadTrial(tx.db, study_id, trial_id);
+    if (!current.ok()) return current.status();
+    Stmt ins(tx.db,
+             "INSERT INTO trials (study_id, kind, target_id, reason, created_by, created_at) "
+             "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+    ins.Bind(1, study_id).Bind(2, excluded ? "exclude" : "include").Bind(3, trial_id).Bind(4, reason).Bind(5, actor)
+        .Bind(6, NowUtc());
+    FIELDTUNE_RETURN_IF_ERROR(ins.Run());
+    FIELDTUNE_RETURN_IF_ERROR(Audit(tx.db, actor, excluded ? "trial.exclude" : "trial.include", study_id,
+                                    json{{"trial", trial_id}, {"reason", reason}}.dump()));
+    StatusOr<Trial> loaded = LoadTrial(tx.db, study_id, trial_id);
+    if (!loaded.ok()) return loaded.status();
+    result = *loaded;
+    tx.changes.push_back({study_id, std::nullopt, {result}});
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return result;
+}
+
+StatusOr<Trial> Store::CorrectTrial(std::int64_t study_id, std::int64_t trial_id, int expected_version,
+                                    const TrialData& data, const std::string& reason, const std::string& actor) {
+  Trial result;
+  Status s = Submit([&](Tx& tx) -> Status {
+    FIELDTUNE_RETURN_IF_ERROR(CheckStudyWritable(tx.db, study_id));
+    StatusOr<Trial> current = LoadTrial(tx.db, study_id, trial_id);
+    if (!current.ok()) return current.status();
+    if (current->version != expected_version) {
+      return AbortedError("trial " + std::to_string(trial_id) + " is at version " + std::to_string(current->version) +
+                          ", not " + std::to_string(expected_version));
+    }
+    FIELDTUNE_RETURN_IF_ERROR(CheckRun(tx.db, study_id, data.run_id));
+    Stmt ins(tx.db,
+             "INSERT INTO trials (study_id, kind, target_id, run_id, settings, responses, outside, operator, notes, "
+             "reason, created_by, created_at) VALUES (?1, 'correction', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+    ins.Bind(1, study_id).Bind(2, trial_id).Bind(3, data.run_id).Bind(4, SettingsJson(data.settings))
+        .Bind(5, ResponsesJson(data.responses)).Bind(6, data.outside ? 1 : 0).Bind(7, data.operator_name)
+        .Bind(8, data.notes).Bind(9, reason).Bind(10, actor).Bind(11, NowUtc());
+    FIELDTUNE_RETURN_IF_ERROR(ins.Run());
+    FIELDTUNE_RETURN_IF_ERROR(
+        Audit(tx.db, actor, "trial.correct", study_id, json{{"trial", trial_id}, {"reason", reason}}.dump()));
+    StatusOr<Trial> loaded = LoadTrial(tx.db, study_id, trial_id);
+    if (!loaded.ok()) return loaded.status();
+    result = *loaded;
+    tx.changes.push_back({study_id, std::nullopt, {result}});
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return result;
+}
+
+StatusOr<TokenRecord> Store::CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
+                                         const std::string& actor) {
+  TokenRecord record;
+  Status s = Submit([&](Tx& tx) -> Status {
+    record.name = name;
+    record.role = role;
+    record.hash = hash;
+    record.created_at = NowUtc();
+    Stmt ins(tx.db, "INSERT INTO tokens (name, role, hash, created_at) VALUES (?1, ?2, ?3, ?4)");
+    ins.Bind(1, name).Bind(2, role).BindBlob(3, hash.data(), static_cast<int>(hash.size())).Bind(4, record.created_at);
+    Status st = ins.Run();
+    if (!st.ok()) return st.code() == StatusCode::kAlreadyExists ? AlreadyExistsError("token already stored") : st;
+    record.id = sqlite3_last_insert_rowid(tx.db);
+    return Audit(tx.db, actor, "token.create", std::nullopt, json{{"name", name}, {"role", role}}.dump());
+  });
+  if (!s.ok()) return s;
+  return record;
+}
+
+// ---- helpers shared with the other store*.cc files (store_tx.h) -----------------------------------------------------
+
+StatusOr<Study> store_tx::LoadStudy(sqlite3* db, std::int64_t study_id) { return fieldtune::LoadStudy(db, study_id); }
+
+Status store_tx::Audit(sqlite3* db, const std::string& actor, const char* action, std::optional<std::int64_t> study_id,
+                       const std::string& detail) {
+  return fieldtune::Audit(db, actor, action, study_id, detail);
+}
+
+}  // namespace fieldtune

@@ -1,6 +1,0 @@
-// The fieldtune version string.
-#include "server/version.h"
-
-namespace fieldtune {
-const char* Version() { return "0.1.0"; }
-}  // namespace fieldtune
