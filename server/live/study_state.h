@@ -9,7 +9,7 @@
 #include "core/suggest.h"
 #include "server/codec/optimum_json.h"
 #include "server/live/model_cache.h"
-#include "server/store/store.h"
+#include "server/store/types.h"
 
 namespace fieldtune {
 
