@@ -41,6 +41,10 @@ struct AnalysisOptions {
   double confidence = 0.95;   // for coefficient CIs
   bool diagnostics = true;    // per-run diagnostics (O(n p^2))
   bool fit_summary = true;    // sequential model comparison per order
+  // The pass over the distinct settings (O(d p^2)): PRESS, predicted R², adequate precision, the design points and
+  // their largest leverage, the fit summary's PRESS and predicted R², and the diagnostics. Off (IncrementalAnalysis),
+  // those are NaN / empty and the analysis costs the same whatever the number of runs.
+  bool run_statistics = true;
 };
 
 struct CoefficientRow {

@@ -46,16 +46,28 @@ std::vector<Term> StateTermsFor(const std::vector<Term>& model_terms, int k, boo
   return out;
 }
 
-namespace {
-
-Status ValidateDataset(const Dataset& data, const AnalysisOptions& options, int num_parameters) {
-  FIELDTUNE_RETURN_IF_ERROR(ValidateFactors(data.factors));
+Status ValidateAnalysisSetup(const std::vector<Factor>& factors, const AnalysisOptions& options) {
+  FIELDTUNE_RETURN_IF_ERROR(ValidateFactors(factors));
   if (!(options.confidence > 0 && options.confidence < 1)) {
     return InvalidArgumentError("confidence must be between 0 and 1");
   }
   if (!(options.alpha_out > 0 && options.alpha_out < 1)) {
     return InvalidArgumentError("alpha_out must be between 0 and 1");
   }
+  return Status::Ok();
+}
+
+Status CheckEnoughRuns(int n, int num_parameters, int num_blocks) {
+  if (n >= num_parameters) return Status::Ok();
+  return InvalidArgumentError("there are " + std::to_string(n) + " runs but the model has " +
+                              std::to_string(num_parameters) + " parameters (terms" +
+                              (num_blocks > 1 ? std::string(" and blocks") : std::string()) + ")");
+}
+
+namespace {
+
+Status ValidateDataset(const Dataset& data, const AnalysisOptions& options, int num_parameters) {
+  FIELDTUNE_RETURN_IF_ERROR(ValidateAnalysisSetup(data.factors, options));
   const size_t k = data.factors.size();
   const int num_blocks = std::max<int>(1, static_cast<int>(data.block_names.size()));
   for (const Observation& o : data.runs) {
@@ -77,13 +89,7 @@ Status ValidateDataset(const Dataset& data, const AnalysisOptions& options, int 
                                   " is not one of the " + std::to_string(num_blocks) + " blocks");
     }
   }
-  const int n = static_cast<int>(data.runs.size());
-  if (n < num_parameters) {
-    return InvalidArgumentError("there are " + std::to_string(n) + " runs but the model has " +
-                                std::to_string(num_parameters) + " parameters (terms" +
-                                (num_blocks > 1 ? std::string(" and blocks") : std::string()) + ")");
-  }
-  return Status::Ok();
+  return CheckEnoughRuns(static_cast<int>(data.runs.size()), num_parameters, num_blocks);
 }
 
 // A full quadratic: every pure quadratic and every two-factor interaction present, nothing above degree 2.
@@ -144,8 +150,10 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
   FillModelResults(state, *eval, options.confidence, &out);
   // The fit summary's pass over the settings also evaluates the model when it is one of the nested orders.
   SettingValues model_values;
-  if (options.fit_summary) out.fit_summary = FitSummary(state, &eval->full, &model_values);
-  FillRunStatistics(state, *eval, options.diagnostics, &out, &model_values);
+  if (options.fit_summary) {
+    out.fit_summary = FitSummary(state, &eval->full, &model_values, options.run_statistics);
+  }
+  if (options.run_statistics) FillRunStatistics(state, *eval, options.diagnostics, &out, &model_values);
   out.fitted.factors = factors;
   std::vector<double> estimates;
   for (const CoefficientRow& c : out.coefficients) estimates.push_back(c.estimate);

@@ -11,6 +11,13 @@
 
 namespace fieldtune {
 
+// The factors and the options' confidence and alpha_out, as Analyze checks them (InvalidArgument naming the field).
+Status ValidateAnalysisSetup(const std::vector<Factor>& factors, const AnalysisOptions& options);
+
+// InvalidArgument "there are n runs but the model has p parameters ..." when n < num_parameters (terms plus
+// num_blocks - 1 block effects), as Analyze reports it.
+Status CheckEnoughRuns(int n, int num_parameters, int num_blocks);
+
 // The model's terms (intercept first) for `spec` over k factors: the standard list for spec.order, or spec.terms
 // with the intercept put first. InvalidArgument on a term of the wrong size or listed twice.
 StatusOr<std::vector<Term>> ResolveModelTerms(const ModelSpec& spec, int k);

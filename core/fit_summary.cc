@@ -23,6 +23,16 @@ bool IncludeOrder(ModelOrder order, int k) {
   return order != ModelOrder::kCubic || static_cast<int>(BuildTerms(ModelOrder::kCubic, k).size()) <= kMaxCubicSummaryTerms;
 }
 
+// Suggested order: the highest non-aliased order whose sequential p < 0.05 (Design-Expert also weighs lack of
+// fit and predicted R²; those are shown beside it for the engineer to judge).
+void MarkSuggested(std::vector<FitSummaryRow>* rows) {
+  int suggested = rows->empty() ? -1 : 0;
+  for (size_t i = 1; i < rows->size(); ++i) {
+    if (!(*rows)[i].aliased && (*rows)[i].seq_p < kSuggestAlpha) suggested = static_cast<int>(i);
+  }
+  if (suggested >= 0) (*rows)[suggested].suggested = true;
+}
+
 }  // namespace
 
 std::vector<Term> FitSummaryTerms(int k) {
@@ -37,7 +47,7 @@ std::vector<Term> FitSummaryTerms(int k) {
 }
 
 std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresFit* model,
-                                      SettingValues* model_values) {
+                                      SettingValues* model_values, bool run_pass) {
   std::vector<FitSummaryRow> rows;
   std::vector<ModelEvaluation> evals;
   const std::vector<Term>& terms = state.terms();
@@ -96,6 +106,11 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
   // The orders are nested, so one product with the largest fit's R^-1 gives every order's leverages (checked;
   // otherwise each order is evaluated on its own).
   std::vector<SettingValues> values;
+  if (!run_pass) {
+    for (FitSummaryRow& row : rows) row.press = row.pred_r2 = kNaN;
+    MarkSuggested(&rows);
+    return rows;
+  }
   bool nested = !evals.empty();
   std::vector<int> ranks;
   for (const ModelEvaluation& e : evals) {
@@ -128,13 +143,7 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
     const double ss_adjusted = evals[i].base.sse;
     rows[i].pred_r2 = std::isfinite(rows[i].press) && ss_adjusted > 0 ? 1.0 - rows[i].press / ss_adjusted : kNaN;
   }
-  // Suggested order: the highest non-aliased order whose sequential p < 0.05 (Design-Expert also weighs lack of
-  // fit and predicted R²; those are shown beside it for the engineer to judge).
-  int suggested = rows.empty() ? -1 : 0;
-  for (size_t i = 1; i < rows.size(); ++i) {
-    if (!rows[i].aliased && rows[i].seq_p < kSuggestAlpha) suggested = static_cast<int>(i);
-  }
-  if (suggested >= 0) rows[suggested].suggested = true;
+  MarkSuggested(&rows);
   return rows;
 }
 

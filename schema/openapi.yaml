@@ -449,14 +449,34 @@ paths:
           in: query
           description: Response key; optional when the study has one response.
           schema: {type: string}
+        - name: include
+          in: query
+          description: >-
+            `diagnostics`: add the per-run diagnostics (one row per trial: actual, predicted, residual, leverage,
+            studentized residuals, Cook's distance, DFFITS), which are otherwise null. They need a pass over every
+            trial, so they are computed on the first request for a version and kept with it; everything else
+            (coefficients, ANOVA, fit statistics, fit summary, canonical analysis) is the same with or without.
+          schema: {type: string, enum: [diagnostics]}
         - name: If-None-Match
           in: header
           schema: {type: string}
+        - name: Accept-Encoding
+          in: header
+          description: With gzip, the body is sent gzip-compressed (Content-Encoding gzip), compressed once per version.
+          schema: {type: string}
       responses:
         '200':
-          description: The analysis, or estimable false with what is missing.
+          description: >-
+            The analysis, or estimable false with what is missing. Rendered once per model version and representation;
+            the refit after each trial costs the same whatever the number of trials (coefficients, ANOVA and fit
+            statistics by O(p^2) updates), while PRESS, predicted R², adequate precision and the diagnostics, which
+            need a pass over the trials, are computed on the first read of a version.
           headers:
-            ETag: {schema: {type: string}}
+            ETag:
+              description: >-
+                Strong, one per version and representation ("+diagnostics" and "+gzip" inside the quotes for those).
+              schema: {type: string}
+            Vary: {schema: {type: string}}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Model'}
@@ -475,7 +495,8 @@ paths:
       description: >-
         NLopt SLSQP multi-start from the design points and a fixed Halton set (deterministic). Goals, limits, weights
         and importance come from the study's responses; unset limits default to the observed range (Design-Expert),
-        and `desirability.capped` says when such a limit caps a goal below what its model reaches.
+        and `desirability.capped` says when such a limit caps a goal below what its model reaches. Answered from the
+        model snapshot and kept per model version and options.
       parameters:
         - name: region
           in: query
@@ -535,7 +556,9 @@ paths:
         response goal it works on the first response whose goal is maximize or minimize (else the first response).
         With two or more responses whose goal is not none it works on the overall desirability: each trial's D
         (importance-weighted geometric mean of its d, limits defaulting to the observed ranges as in /optimum) is
-        maximised, so `response` is "desirability" and predictions are of D.
+        maximised, so `response` is "desirability" and predictions are of D. Answered from the model snapshot alone
+        (the trials its models were fitted on, so a correction never pairs a new value with an older model), and kept
+        per model version and count.
       parameters:
         - name: count
           in: query
@@ -1014,7 +1037,8 @@ components:
       description: |
         When estimable, the analysis object of `fieldtune analyze --format json` (response, model, n, factors, terms,
         coefficients, anova, fit, equation, contribution, canonical, diagnostics, fit_summary, aliased, removed,
-        warnings); otherwise n and a detail saying what is missing.
+        warnings), with diagnostics null unless asked for with `include=diagnostics`; otherwise n and a detail saying
+        what is missing.
       properties:
         response: {type: string}
         estimable: {type: boolean}
@@ -1029,6 +1053,10 @@ components:
         coefficients: {type: array, items: {type: object}}
         anova: {type: array, items: {type: object}}
         fit: {type: object}
+        diagnostics:
+          type: [array, 'null']
+          description: Per-run diagnostics in trial order; null unless the request has include=diagnostics.
+          items: {type: object}
     Prediction:
       type: object
       required: [response, settings, predicted, se, ci, pi, flags]

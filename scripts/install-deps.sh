@@ -9,6 +9,7 @@ build_packages=(
   g++ cmake make pkg-config git ca-certificates
   libeigen3-dev libnlopt-cxx-dev libnlopt-dev libboost-math-dev
   libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
+  zlib1g-dev  # gzip of the pre-rendered /model bodies (server/codec/gzip.cc)
   ccache  # rebuilds and the second and third trees of make test reuse objects
 )
 test_packages=(

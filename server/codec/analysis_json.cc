@@ -112,7 +112,7 @@ json JsonNumber(double value) {
   return value;
 }
 
-json AnalysisToJson(const Analysis& a) {
+json AnalysisToJson(const Analysis& a, bool with_diagnostics) {
   return {{"response", a.response},
           {"model", a.model},
           {"n", a.n},
@@ -124,7 +124,7 @@ json AnalysisToJson(const Analysis& a) {
           {"equation", {{"coded", a.equation.coded}, {"actual", a.equation.actual}}},
           {"contribution", ContributionJson(a.contribution)},
           {"canonical", CanonicalJson(a.canonical)},
-          {"diagnostics", DiagnosticsJson(a.diagnostics)},
+          {"diagnostics", with_diagnostics ? DiagnosticsJson(a.diagnostics) : json(nullptr)},
           {"fit_summary", FitSummaryJson(a.fit_summary)},
           {"aliased", a.aliased},
           {"removed", a.removed},

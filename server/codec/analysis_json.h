@@ -8,9 +8,10 @@
 namespace fieldtune {
 
 // One object with the keys response, model, n, factors, terms, coefficients, anova, fit, equation, contribution,
-// canonical (null when the model has no full quadratic part), diagnostics, fit_summary, aliased, removed, warnings.
-// Keys are snake_case; every non-finite number (NaN, +-Inf: undefined quantities) becomes null.
-nlohmann::json AnalysisToJson(const Analysis& analysis);
+// canonical (null when the model has no full quadratic part), diagnostics (null unless `with_diagnostics`),
+// fit_summary, aliased, removed, warnings. Keys are snake_case; every non-finite number (NaN, +-Inf: undefined
+// quantities) becomes null.
+nlohmann::json AnalysisToJson(const Analysis& analysis, bool with_diagnostics = true);
 
 // `value` as a JSON number, or null when it is NaN or infinite.
 nlohmann::json JsonNumber(double value);

@@ -1,8 +1,11 @@
 // GET /studies/{id}/model, /optimum, /suggestions, POST /predict, GET /events (server-sent events).
-// Optimum, suggestions and predictions are answered from the live model snapshot by the core (Optimize, Suggest,
-// Predict) and encoded by server/optimum_json (the same fields as `fieldtune analyze`).
+// Everything is answered from the live model snapshot alone (no SQL): /model from its rendered (and gzip) bodies,
+// optimum, suggestions and predictions by the core (Optimize, Suggest, Predict) on its complete analysis and trials,
+// encoded by server/codec/optimum_json (the same fields as `fieldtune analyze`); /optimum and /suggestions answers are
+// kept per snapshot and options.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -10,6 +13,7 @@
 #include "server/base/decimal_text.h"
 #include "server/codec/analysis_json.h"
 #include "server/codec/csv_reader.h"
+#include "server/codec/gzip.h"
 #include "server/codec/json_request.h"
 #include "server/codec/optimum_json.h"
 #include "server/codec/study_json.h"
@@ -64,6 +68,28 @@ std::optional<Problem> ParseIntervalParams(Context& ctx, OptimumRequest* request
   return std::nullopt;
 }
 
+// A decimal that reads back as exactly `value` (for cache keys).
+std::string ExactDecimal(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", value);
+  return text;
+}
+
+Outcome ReplyCachedJson(Context& ctx, const std::string& body) {
+  ctx.res.status = 200;
+  ctx.res.set_content(body, kJsonContentType);
+  return std::nullopt;
+}
+
+// Replies 200 with `body` and keeps its text with the snapshot under `key` for the next identical request.
+Outcome ReplyAndRemember(Context& ctx, const ModelSnapshot& snapshot, const std::string& key,
+                         const nlohmann::json& body) {
+  std::string text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  ReplyCachedJson(ctx, text);
+  snapshot.RememberAnswer(key, std::move(text));
+  return std::nullopt;
+}
+
 }  // namespace
 
 Outcome HandleGetModel(Context& ctx) {
@@ -77,15 +103,32 @@ Outcome HandleGetModel(Context& ctx) {
     }
     key = snapshot->responses[0].key;
   }
+  bool diagnostics = false;
+  if (ctx.req.has_param("include")) {
+    const std::string include = ctx.req.get_param_value("include");
+    if (include != "diagnostics" && !include.empty()) {
+      return Problem{ProblemKind::kInvalidParameter, "include must be diagnostics", "", nullptr};
+    }
+    diagnostics = include == "diagnostics";
+  }
   const ResponseModel* m = snapshot->Find(key);
   if (!m) return NotFound("study " + std::to_string(snapshot->study_id) + " has no response '" + key + "'");
-  ctx.res.set_header("ETag", m->etag);
+  const bool gzip = AcceptsGzip(ctx.req.get_header_value("Accept-Encoding"));
+  const std::string etag = m->Etag(diagnostics, gzip);
+  ctx.res.set_header("ETag", etag);
   ctx.res.set_header("Cache-Control", "no-cache");
-  if (ctx.req.get_header_value("If-None-Match") == m->etag) {
+  ctx.res.set_header("Vary", "Accept-Encoding");
+  const std::string if_none_match = ctx.req.get_header_value("If-None-Match");
+  if (!if_none_match.empty() && (if_none_match == etag || if_none_match == m->Etag(diagnostics, !gzip))) {
     ctx.res.status = 304;
     return std::nullopt;
   }
-  ctx.res.set_content(m->Body(), kJsonContentType);
+  if (gzip) {
+    ctx.res.set_header("Content-Encoding", "gzip");
+    ctx.res.set_content(m->GzipBody(diagnostics), kJsonContentType);
+  } else {
+    ctx.res.set_content(m->Body(diagnostics), kJsonContentType);
+  }
   return std::nullopt;
 }
 
@@ -95,6 +138,9 @@ Outcome HandleOptimum(Context& ctx) {
   OptimumRequest request;
   if (auto p = ParseRegion(ctx, *snapshot->study, &request.region)) return p;
   if (auto p = ParseIntervalParams(ctx, &request)) return p;
+  const std::string answer_key = "optimum region=" + ctx.req.get_param_value("region") +
+                                 " m=" + std::to_string(request.m) + " confidence=" + ExactDecimal(request.confidence);
+  if (auto cached = snapshot->Answer(answer_key)) return ReplyCachedJson(ctx, *cached);
   std::vector<std::string> missing;
   StatusOr<std::vector<ResponseGoal>> responses = OptimumResponses(*snapshot, &missing);
   if (!responses.ok()) return ProblemFromStatus(responses.status());
@@ -113,7 +159,7 @@ Outcome HandleOptimum(Context& ctx) {
   body["version"] = snapshot->version;
   body["method"] = "NLopt SLSQP multi-start from the design points and a fixed Halton set";
   body["not_estimable"] = missing;
-  return ReplyJson(ctx, 200, body);
+  return ReplyAndRemember(ctx, *snapshot, answer_key, body);
 }
 
 Outcome HandleSuggestions(Context& ctx) {
@@ -129,15 +175,13 @@ Outcome HandleSuggestions(Context& ctx) {
   const Study& study = *snapshot->study;
   const ResponseDef* response = SuggestResponse(study);
   if (!response) return Problem{ProblemKind::kInvalidParameter, "this study has no response", "", nullptr};
-  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListRuns(snapshot->study_id);
-  if (!runs.ok()) return ProblemFromStatus(runs.status());
-  std::int64_t cursor = 0;
-  StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(snapshot->study_id, 0, &cursor);
-  if (!trials.ok()) return ProblemFromStatus(trials.status());
-  // Several responses with goals: Suggest works on the trials' overall desirability; else on the one response.
+  const std::string answer_key = "suggestions count=" + std::to_string(count);
+  if (auto cached = snapshot->Answer(answer_key)) return ReplyCachedJson(ctx, *cached);
+  // Several responses with goals: Suggest works on the trials' overall desirability; else on the one response. Both
+  // from the snapshot: the trials its models were fitted on, never a newer state of them.
   const std::vector<const ResponseDef*> goals = GoalResponses(study);
-  StatusOr<StudyState> state = goals.size() >= 2 ? DesirabilitySuggestState(*snapshot, goals, *runs, *trials)
-                                                 : StatusOr<StudyState>(SuggestState(*snapshot, *response, *runs, *trials));
+  StatusOr<StudyState> state = goals.size() >= 2 ? DesirabilitySuggestState(*snapshot, goals)
+                                                 : StatusOr<StudyState>(SuggestState(*snapshot, *response));
   if (!state.ok()) return ProblemFromStatus(state.status());
   StatusOr<SuggestResult> result = Suggest(*state, static_cast<int>(count));
   if (!result.ok()) return ProblemFromStatus(result.status());
@@ -145,7 +189,7 @@ Outcome HandleSuggestions(Context& ctx) {
   for (const Suggestion& s : result->suggestions) {
     nlohmann::json j = SuggestionJson(study.factors, s);
     if (s.reason == SuggestionReason::kPlanned) {
-      for (const PlannedRun& r : *runs) {
+      for (const PlannedRun& r : study.runs) {
         if (r.run_order == s.run_order) j["run_id"] = r.id;
       }
     }
@@ -162,7 +206,7 @@ Outcome HandleSuggestions(Context& ctx) {
     body["responses"].push_back(response->key);
   }
   body["suggestions"] = std::move(out);
-  return ReplyJson(ctx, 200, body);
+  return ReplyAndRemember(ctx, *snapshot, answer_key, body);
 }
 
 Outcome HandlePredict(Context& ctx) {
@@ -193,7 +237,7 @@ Outcome HandlePredict(Context& ctx) {
       missing.push_back(rm.key);
       continue;
     }
-    predictions.push_back(PredictionJson(rm.key, rm.analysis->fitted, coded, static_cast<int>(m), confidence));
+    predictions.push_back(PredictionJson(rm.key, rm.Full()->fitted, coded, static_cast<int>(m), confidence));
   }
   return ReplyJson(ctx, 200,
                    {{"study_id", snapshot->study_id},

@@ -1,11 +1,14 @@
-// Refit, render and publish per-study model snapshots.
+// Update, publish and (lazily) complete and render per-study model snapshots.
 #include "server/live/model_cache.h"
+
+#include <algorithm>
 
 #include <nlohmann/json.hpp>
 
 #include "core/analyze.h"
 #include "core/terms.h"
 #include "server/codec/analysis_json.h"
+#include "server/codec/gzip.h"
 
 namespace fieldtune {
 
@@ -16,66 +19,157 @@ const ResponseModel* ModelSnapshot::Find(const std::string& key) const {
   return nullptr;
 }
 
-const std::string& ResponseModel::Body() const {
-  std::call_once(rendered_->once, [this] {
+std::shared_ptr<const std::string> ModelSnapshot::Answer(const std::string& key) const {
+  std::lock_guard<std::mutex> lock(answers_->mu);
+  auto it = answers_->by_key.find(key);
+  return it == answers_->by_key.end() ? nullptr : it->second;
+}
+
+void ModelSnapshot::RememberAnswer(const std::string& key, std::string body) const {
+  std::lock_guard<std::mutex> lock(answers_->mu);
+  if (answers_->by_key.size() >= kMaxAnswers) return;
+  answers_->by_key.emplace(key, std::make_shared<const std::string>(std::move(body)));
+}
+
+const Analysis* ResponseModel::Full() const {
+  if (!estimable) return nullptr;
+  Lazy& lazy = *lazy_;
+  std::call_once(lazy.full_once, [&] {
+    StatusOr<Analysis> full = Analyze(BuildDataset(*lazy.study, lazy.trials, key), lazy.options);
+    lazy.full = full.ok() ? std::make_shared<const Analysis>(std::move(full).value()) : analysis;
+  });
+  return lazy.full.get();
+}
+
+const std::string& ResponseModel::Body(bool with_diagnostics) const {
+  Lazy::Rendered& r = lazy_->bodies[with_diagnostics ? 1 : 0];
+  std::call_once(r.once, [&] {
     nlohmann::json body;
     if (estimable) {
-      body = AnalysisToJson(*analysis);
+      body = AnalysisToJson(*Full(), with_diagnostics);
     } else {
       body = {{"response", key}, {"n", n}, {"detail", detail}};
     }
     body["estimable"] = estimable;
     body["study_id"] = study_id;
     body["version"] = version;
-    rendered_->text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    r.text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   });
-  return rendered_->text;
+  return r.text;
 }
 
-Dataset BuildDataset(const Study& study, const std::map<std::int64_t, Trial>& trials, const std::string& response) {
+const std::string& ResponseModel::GzipBody(bool with_diagnostics) const {
+  Lazy::Rendered& r = lazy_->bodies[with_diagnostics ? 1 : 0];
+  const std::string& text = Body(with_diagnostics);
+  std::call_once(r.gzip_once, [&] { r.gzip = GzipCompress(text); });
+  return r.gzip;
+}
+
+std::string ResponseModel::Etag(bool with_diagnostics, bool gzip) const {
+  if (!with_diagnostics && !gzip) return etag;
+  std::string tag = etag.substr(0, etag.size() - 1);
+  if (with_diagnostics) tag += "+diagnostics";
+  if (gzip) tag += "+gzip";
+  return tag + "\"";
+}
+
+std::optional<Observation> TrialObservation(const Study& study, const Trial& t, const std::string& response) {
+  if (t.excluded || t.data.settings.size() != study.factors.size()) return std::nullopt;
+  auto it = t.data.responses.find(response);
+  if (it == t.data.responses.end()) return std::nullopt;
+  Observation obs;
+  obs.coded = ToCoded(study.factors, t.data.settings);
+  obs.y = it->second.value;
+  obs.run = static_cast<int>(t.id);
+  return obs;
+}
+
+Dataset BuildDataset(const Study& study, const TrialLog::View& trials, const std::string& response) {
   Dataset data;
   data.factors = study.factors;
   data.response = response;
-  for (const auto& [id, t] : trials) {
-    if (t.excluded) continue;
-    auto it = t.data.responses.find(response);
-    if (it == t.data.responses.end() || t.data.settings.size() != study.factors.size()) continue;
-    Observation obs;
-    obs.coded = ToCoded(study.factors, t.data.settings);
-    obs.y = it->second.value;
-    obs.run = static_cast<int>(id);
-    data.runs.push_back(std::move(obs));
-  }
+  trials.ForEach([&](const Trial& t) {
+    if (std::optional<Observation> obs = TrialObservation(study, t, response)) data.runs.push_back(std::move(*obs));
+  });
   return data;
 }
 
 void ModelCache::ApplyTrial(Live& live, const Trial& t) {
-  auto old = live.trials.find(t.id);
-  if (old != live.trials.end()) live.active_trials -= old->second.excluded ? 0 : 1;
+  auto found = live.position.find(t.id);
+  const Trial* old = found == live.position.end() ? nullptr : &live.trials[found->second];
+  if (old) live.active_trials -= old->excluded ? 0 : 1;
   live.active_trials += t.excluded ? 0 : 1;
-  auto [it, inserted] = live.trials.insert_or_assign(t.id, t);
   live.version = std::max(live.version, t.cursor);
-  if (!inserted || t.version != 1 || live.datasets_stale) {
-    live.datasets_stale = true;
-    return;
+  if (!live.fits_stale) {
+    for (auto& [key, fit] : live.fits) {
+      if (!fit.analysis) continue;
+      std::optional<Observation> was = old ? TrialObservation(live.study, *old, key) : std::nullopt;
+      std::optional<Observation> now = TrialObservation(live.study, t, key);
+      Status s;
+      if (was && now) {
+        s = fit.analysis->Replace(*now);  // a correction
+      } else if (was) {
+        s = fit.analysis->Remove(was->run);  // an exclusion
+      } else if (now) {
+        s = fit.analysis->Add(*now);  // a new trial, or an inclusion
+      }
+      if (!s.ok()) live.fits_stale = true;  // rebuilt from the trials at publication, naming the problem
+    }
   }
-  if (t.excluded || t.data.settings.size() != live.study.factors.size()) return;
-  for (const auto& [key, value] : t.data.responses) {
-    auto d = live.datasets.find(key);
-    if (d == live.datasets.end()) continue;
-    Observation obs;
-    obs.coded = ToCoded(live.study.factors, t.data.settings);
-    obs.y = value.value;
-    obs.run = static_cast<int>(t.id);
-    d->second.runs.push_back(std::move(obs));
+  if (old) {
+    live.trials.Set(found->second, t);  // `old` is gone from here on
+  } else {
+    live.position.emplace(t.id, live.trials.Append(t));
   }
+}
+
+void ModelCache::SetStudy(Live& live, const Study& study) {
+  const bool same_model = live.shared_study && live.study.factors.size() == study.factors.size() &&
+                          std::equal(live.study.factors.begin(), live.study.factors.end(), study.factors.begin(),
+                                     [](const Factor& a, const Factor& b) {
+                                       return a.key == b.key && a.low == b.low && a.high == b.high;
+                                     }) &&
+                          live.study.responses.size() == study.responses.size() &&
+                          std::equal(live.study.responses.begin(), live.study.responses.end(),
+                                     study.responses.begin(),
+                                     [](const ResponseDef& a, const ResponseDef& b) { return a.key == b.key; }) &&
+                          live.study.model_order == study.model_order;
+  live.study = study;
+  live.shared_study = std::make_shared<const Study>(study);
+  if (same_model) return;
+  live.fits_stale = true;
+  live.options = AnalysisOptions{};
+  StatusOr<ModelOrder> order = ParseModelOrder(study.model_order);
+  if (order.ok()) live.options.model.order = *order;
+}
+
+void ModelCache::RebuildFits(Live& live) {
+  live.fits.clear();
+  for (const ResponseDef& r : live.study.responses) {
+    Live::Fit& fit = live.fits[r.key];
+    StatusOr<IncrementalAnalysis> created = IncrementalAnalysis::Create(live.study.factors, r.key, live.options);
+    if (!created.ok()) {
+      fit.error = created.status();
+      continue;
+    }
+    fit.analysis.emplace(std::move(created).value());
+    for (std::size_t i = 0; i < live.trials.size() && fit.analysis; ++i) {
+      std::optional<Observation> obs = TrialObservation(live.study, live.trials[i], r.key);
+      if (!obs) continue;
+      Status added = fit.analysis->Add(*obs);
+      if (!added.ok()) {
+        fit.error = InvalidArgumentError("run " + std::to_string(obs->run) + ": " + added.message());
+        fit.analysis.reset();
+      }
+    }
+  }
+  live.fits_stale = false;
 }
 
 void ModelCache::Load(const Study& study, const std::vector<Trial>& trials) {
   Live& live = live_[study.id];
-  live.study = study;
-  live.shared_study = std::make_shared<const Study>(study);
-  live.datasets_stale = true;
+  SetStudy(live, study);
+  live.fits_stale = true;
   for (const Trial& t : trials) ApplyTrial(live, t);
   Publish(live);
 }
@@ -84,11 +178,7 @@ void ModelCache::Apply(const std::vector<Change>& changes) {
   std::map<std::int64_t, bool> touched;
   for (const Change& c : changes) {
     Live& live = live_[c.study_id];
-    if (c.study) {
-      live.study = *c.study;
-      live.shared_study = std::make_shared<const Study>(*c.study);
-      live.datasets_stale = true;
-    }
+    if (c.study) SetStudy(live, *c.study);
     for (const Trial& t : c.trials) ApplyTrial(live, t);
     touched[c.study_id] = true;
   }
@@ -97,32 +187,29 @@ void ModelCache::Apply(const std::vector<Change>& changes) {
 
 void ModelCache::Publish(Live& live) {
   auto start = std::chrono::steady_clock::now();
+  if (live.fits_stale) RebuildFits(live);
   auto snapshot = std::make_shared<ModelSnapshot>();
   snapshot->study_id = live.study.id;
   snapshot->version = live.version;
   snapshot->study = live.shared_study;
-  if (live.datasets_stale) {
-    live.datasets.clear();
-    for (const ResponseDef& r : live.study.responses) live.datasets[r.key] = BuildDataset(live.study, live.trials, r.key);
-    live.datasets_stale = false;
-    live.fits.clear();
-  }
   snapshot->active_trials = live.active_trials;
-  AnalysisOptions options;
-  StatusOr<ModelOrder> order = ParseModelOrder(live.study.model_order);
-  if (order.ok()) options.model.order = *order;
+  snapshot->trials = live.trials.view();
   for (const ResponseDef& r : live.study.responses) {
     ResponseModel m;
     m.key = r.key;
-    const Dataset& data = live.datasets[r.key];
-    StatusOr<Analysis> analysis = data.runs.empty() ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
-                                                    : Refit(live, r.key, options);
     m.study_id = live.study.id;
     m.version = live.version;
-    m.n = static_cast<int>(data.runs.size());
+    const Live::Fit& fit = live.fits[r.key];
+    m.n = fit.analysis ? fit.analysis->n() : 0;
+    StatusOr<Analysis> analysis = !fit.analysis ? StatusOr<Analysis>(fit.error)
+                                  : m.n == 0    ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
+                                                : fit.analysis->Current();
     if (analysis.ok()) {
       m.estimable = true;
       m.analysis = std::make_shared<const Analysis>(std::move(analysis).value());
+      m.lazy_->study = live.shared_study;
+      m.lazy_->trials = snapshot->trials;
+      m.lazy_->options = live.options;
     } else {
       m.detail = "the model cannot be fitted yet: " + analysis.status().message();
     }
@@ -137,33 +224,6 @@ void ModelCache::Publish(Live& live) {
     snapshots_[live.study.id] = std::move(snapshot);
   }
   changed_.notify_all();
-}
-
-StatusOr<Analysis> ModelCache::Refit(Live& live, const std::string& key, const AnalysisOptions& options) {
-  const Dataset& data = live.datasets[key];
-  const int k = static_cast<int>(live.study.factors.size());
-  Live::LiveFit& fit = live.fits[key];
-  if (fit.state == nullptr || fit.consumed > data.runs.size()) {
-    StatusOr<std::vector<Term>> terms = ResolveModelTerms(options.model, k);
-    if (!terms.ok()) return terms.status();
-    StatusOr<FitState> state = FitState::Create(k, StateTermsFor(*terms, k, options.fit_summary), 1);
-    if (!state.ok()) return state.status();
-    fit.state = std::make_unique<FitState>(std::move(state).value());
-    fit.consumed = 0;
-  }
-  for (; fit.consumed < data.runs.size(); ++fit.consumed) {
-    const Observation& obs = data.runs[fit.consumed];
-    Status added = fit.state->AddTrial(obs.coded, obs.block, obs.y, obs.run);
-    if (!added.ok()) {
-      fit.state.reset();  // rebuilt on the next refit; Analyze reports the problem with its own message
-      return Analyze(data, options);
-    }
-  }
-  StatusOr<Analysis> analysis = AnalyzeFitState(*fit.state, live.study.factors, key, options);
-  // Too few runs or nothing estimable yet: Analyze validates the dataset and names the problem the same way the
-  // CLI does (cheap at that size).
-  if (!analysis.ok()) return Analyze(data, options);
-  return analysis;
 }
 
 std::shared_ptr<const ModelSnapshot> ModelCache::Get(std::int64_t study_id) const {

@@ -1,6 +1,11 @@
-// The live model of every study: refitted on the store's publisher thread after each commit (before the writers' callers
-// return) and published as an immutable, versioned snapshot that readers take without waiting (shared_ptr swap).
-// Thread-safe: Apply/Load from one thread (the store's publisher, or start-up); Get/WaitNewer from any thread.
+// The live model of every study: updated on the store's publisher thread after each commit (before the writers'
+// callers return) and published as an immutable, versioned snapshot that readers take without waiting (shared_ptr
+// swap). The update is O(p^2) per trial plus an O(p^3) analysis (core/incremental_analysis.h) whatever the number of
+// trials; what needs a pass over the trials (PRESS and the other run statistics, the per-run diagnostics, the design
+// points the optimum starts from) is computed on the first read that needs it, once per version, from the trials the
+// snapshot holds (server/live/trial_log.h), and so are the rendered (and gzip-compressed) /model bodies.
+// Thread-safe: Apply/Load from one thread (the store's publisher, or start-up); Get/WaitNewer from any thread; a
+// snapshot and its lazily computed parts from any number of threads.
 #pragma once
 
 #include <chrono>
@@ -9,12 +14,15 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/analysis.h"
-#include "core/fit_state.h"
+#include "core/incremental_analysis.h"
 #include "server/base/metrics.h"
+#include "server/live/trial_log.h"
 #include "server/store/store.h"
 
 namespace fieldtune {
@@ -22,21 +30,41 @@ namespace fieldtune {
 struct ResponseModel {
   std::string key;
   bool estimable = false;
-  std::string etag;  // quoted strong ETag of Body()
-  std::shared_ptr<const Analysis> analysis;  // null when not estimable
+  std::string etag;  // quoted strong ETag of Body(false) (the gzip form and the diagnostics form have their own)
+  // The analysis without the run statistics (IncrementalAnalysis::Current), computed at publication; null when not
+  // estimable. Full() is the complete one.
+  std::shared_ptr<const Analysis> analysis;
   std::int64_t study_id = 0, version = 0;
   int n = 0;
   std::string detail;  // what is missing when not estimable
 
-  // The JSON document served by GET /model (analysis + version), rendered once on first use (off the write path).
-  const std::string& Body() const;
+  // The complete analysis (Analyze of the trials this version was fitted on: run statistics, diagnostics, design
+  // points), computed on first use; the publication's analysis when that fails. Null when not estimable.
+  const Analysis* Full() const;
+  // The JSON document served by GET /model (analysis + version), rendered once on first use (off the write path):
+  // "diagnostics" is null unless `with_diagnostics`.
+  const std::string& Body(bool with_diagnostics = false) const;
+  // Body(with_diagnostics) gzip-compressed, once.
+  const std::string& GzipBody(bool with_diagnostics = false) const;
+  // The ETag of a representation: etag for the plain body, with "+diagnostics" and/or "+gzip" inside the quotes.
+  std::string Etag(bool with_diagnostics, bool gzip) const;
 
  private:
-  struct Rendered {
-    std::once_flag once;
-    std::string text;
+  friend class ModelCache;
+  struct Lazy {
+    // Inputs of the complete analysis.
+    std::shared_ptr<const Study> study;
+    TrialLog::View trials;
+    AnalysisOptions options;
+    std::once_flag full_once;
+    std::shared_ptr<const Analysis> full;
+    struct Rendered {
+      std::once_flag once, gzip_once;
+      std::string text, gzip;
+    };
+    Rendered bodies[2];  // without, with diagnostics
   };
-  std::shared_ptr<Rendered> rendered_ = std::make_shared<Rendered>();
+  std::shared_ptr<Lazy> lazy_ = std::make_shared<Lazy>();
 };
 
 struct ModelSnapshot {
@@ -47,8 +75,24 @@ struct ModelSnapshot {
   int active_trials = 0;
   std::shared_ptr<const Study> study;
   std::vector<ResponseModel> responses;
+  // Every trial of the study as this version has them (excluded ones included), in id order: what the models were
+  // fitted on, shared with the other snapshots.
+  TrialLog::View trials;
 
   const ResponseModel* Find(const std::string& key) const;
+
+  // Answers computed from this snapshot (GET /optimum, /suggestions), by a key naming the request and its options;
+  // kept while the snapshot is alive, at most kMaxAnswers (later ones are computed each time). Thread-safe.
+  static constexpr std::size_t kMaxAnswers = 32;
+  std::shared_ptr<const std::string> Answer(const std::string& key) const;
+  void RememberAnswer(const std::string& key, std::string body) const;
+
+ private:
+  struct Answers {
+    std::mutex mu;
+    std::map<std::string, std::shared_ptr<const std::string>> by_key;
+  };
+  std::shared_ptr<Answers> answers_ = std::make_shared<Answers>();
 };
 
 class ModelCache {
@@ -72,26 +116,25 @@ class ModelCache {
   struct Live {
     Study study;
     std::shared_ptr<const Study> shared_study;  // the same, shared by the snapshots until the study changes
-    std::map<std::int64_t, Trial> trials;
+    TrialLog trials;                             // every trial, in id order
+    std::unordered_map<std::int64_t, std::size_t> position;  // trial id -> index in `trials`
     std::int64_t version = 0;
     int active_trials = 0;
-    // Per response key, the dataset of the active trials, kept up to date by appending new trials (O(1) each);
-    // rebuilt (O(n)) only after a correction, exclusion or inclusion, or a study change.
-    std::map<std::string, Dataset> datasets;
-    bool datasets_stale = true;
-    // Per response key, the incremental fit state over the first `consumed` runs of its dataset: a new trial costs
-    // O(p^2) (core/fit_state.h) instead of refitting every run. Rebuilt with the datasets.
-    struct LiveFit {
-      std::unique_ptr<FitState> state;
-      size_t consumed = 0;
+    AnalysisOptions options;
+    // Per response key, the incremental analysis of its active trials (O(p^2) per change); rebuilt from `trials`
+    // (O(n)) only when the factors, responses or model order change, or an update failed.
+    struct Fit {
+      std::optional<IncrementalAnalysis> analysis;
+      Status error;  // why `analysis` is missing
     };
-    std::map<std::string, LiveFit> fits;
+    std::map<std::string, Fit> fits;
+    bool fits_stale = true;
   };
-  // Applies one trial's new state to `live`, appending it to the datasets when it is a new active trial.
+  // Applies one trial's new state to `live` and its incremental analyses.
   static void ApplyTrial(Live& live, const Trial& trial);
+  static void SetStudy(Live& live, const Study& study);
+  static void RebuildFits(Live& live);
   void Publish(Live& live);  // refit and swap in a new snapshot
-  // The analysis of one response from its live fit state, brought up to date with the dataset first.
-  static StatusOr<Analysis> Refit(Live& live, const std::string& key, const AnalysisOptions& options);
 
   Metrics* metrics_;
   std::map<std::int64_t, Live> live_;  // touched only by the loading/writer thread
@@ -102,7 +145,11 @@ class ModelCache {
   bool stopped_ = false;
 };
 
-// The dataset of one response from a study's active (not excluded) trials that have that response.
-Dataset BuildDataset(const Study& study, const std::map<std::int64_t, Trial>& trials, const std::string& response);
+// The observation of `trial` for `response` (coded settings, value, run = trial id), or nullopt when the trial is
+// excluded, lacks the response or has the wrong number of settings.
+std::optional<Observation> TrialObservation(const Study& study, const Trial& trial, const std::string& response);
+
+// The dataset of one response from the active (not excluded) trials of `trials` that have that response.
+Dataset BuildDataset(const Study& study, const TrialLog::View& trials, const std::string& response);
 
 }  // namespace fieldtune

@@ -39,9 +39,10 @@ StatusOr<std::vector<ResponseGoal>> OptimumResponses(const ModelSnapshot& snapsh
     if (!spec.ok()) return spec.status();
     ResponseGoal r;
     r.name = m.key;
-    r.model = m.analysis->fitted;
+    const Analysis& full = *m.Full();
+    r.model = full.fitted;
     r.desirability = *spec;
-    for (const RunDiagnostic& d : m.analysis->diagnostics) {
+    for (const RunDiagnostic& d : full.diagnostics) {
       r.observed_min = std::isnan(r.observed_min) ? d.actual : std::min(r.observed_min, d.actual);
       r.observed_max = std::isnan(r.observed_max) ? d.actual : std::max(r.observed_max, d.actual);
     }
@@ -112,44 +113,20 @@ StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) 
   return state;
 }
 
-// The trials the snapshot was built from (ids up to its version), by id.
-std::map<std::int64_t, Trial> ActiveTrials(const ModelSnapshot& snapshot, const std::vector<Trial>& trials) {
-  std::map<std::int64_t, Trial> active;
-  for (const Trial& t : trials) {
-    if (t.id <= snapshot.version) active.emplace(t.id, t);
-  }
-  return active;
-}
-
-}  // namespace
-
-StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response,
-                        const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
-  const Study& study = *snapshot.study;
-  StudyState state = CommonState(study, runs);
-  state.response = response.key;
-  state.goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
-  const Dataset data = BuildDataset(study, ActiveTrials(snapshot, trials), response.key);
-  for (const Observation& o : data.runs) state.trials.push_back({o.coded, o.y, false});
+// Suggest's trials for one response from `data`, and the snapshot's complete analysis when it was fitted on them.
+void FillResponseState(const ModelSnapshot& snapshot, const ResponseDef& response, const Dataset& data,
+                       StudyState* state) {
+  state->response = response.key;
+  state->goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
+  for (const Observation& o : data.runs) state->trials.push_back({o.coded, o.y, false});
   const ResponseModel* m = snapshot.Find(response.key);
-  if (m && m->estimable && m->n == static_cast<int>(state.trials.size())) state.analysis = *m->analysis;
-  return state;
+  if (m && m->estimable && m->n == static_cast<int>(state->trials.size())) state->analysis = *m->Full();
 }
 
-std::vector<const ResponseDef*> GoalResponses(const Study& study) {
-  std::vector<const ResponseDef*> out;
-  for (const ResponseDef& r : study.responses) {
-    if (r.goal != "none") out.push_back(&r);
-  }
-  return out;
-}
-
-StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, const std::vector<const ResponseDef*>& goals,
-                                              const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
-  const Study& study = *snapshot.study;
-  StudyState state = CommonState(study, runs);
-  state.response = "desirability";
-  state.goal = Goal::kMaximize;
+// The overall desirability of the trials that have every response of `goals` (the desirability state's trials).
+template <typename ForEachTrial>
+Status FillDesirabilityTrials(const Study& study, const std::vector<const ResponseDef*>& goals,
+                              ForEachTrial for_each_trial, StudyState* state) {
   std::vector<DesirabilitySpec> specs;
   for (const ResponseDef* def : goals) {
     StatusOr<DesirabilitySpec> spec = DesirabilityOf(*def);
@@ -159,19 +136,64 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, con
   // The active trials that have every response with a goal, and their values.
   std::vector<std::vector<double>> coded;
   std::vector<std::vector<double>> values(goals.size());
-  for (const auto& [id, t] : ActiveTrials(snapshot, trials)) {
-    if (t.excluded || t.data.settings.size() != study.factors.size()) continue;
+  for_each_trial([&](const Trial& t) {
+    if (t.excluded || t.data.settings.size() != study.factors.size()) return;
     const bool complete = std::all_of(goals.begin(), goals.end(),
                                       [&](const ResponseDef* def) { return t.data.responses.count(def->key) > 0; });
-    if (!complete) continue;
+    if (!complete) return;
     coded.push_back(ToCoded(study.factors, t.data.settings));
     for (size_t r = 0; r < goals.size(); ++r) values[r].push_back(t.data.responses.at(goals[r]->key).value);
-  }
+  });
   StatusOr<std::optional<std::vector<double>>> d = TrialDesirability(specs, values);
   if (!d.ok()) return d.status();
-  if (!d->has_value()) return state;  // a default limit needs a spread of values: planned runs and augmentation only
-  for (size_t i = 0; i < coded.size(); ++i) state.trials.push_back({coded[i], (**d)[i], false});
+  if (!d->has_value()) return Status::Ok();  // a default limit needs a spread of values: planned runs and augmentation only
+  for (size_t i = 0; i < coded.size(); ++i) state->trials.push_back({coded[i], (**d)[i], false});
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::vector<PlannedRun> RunsWithStatus(const ModelSnapshot& snapshot) {
+  std::vector<PlannedRun> runs = snapshot.study->runs;
+  std::map<std::int64_t, std::size_t> index;
+  for (std::size_t i = 0; i < runs.size(); ++i) index[runs[i].id] = i;
+  std::vector<std::pair<int, int>> counts(runs.size());  // (active, excluded)
+  snapshot.trials.ForEach([&](const Trial& t) {
+    if (!t.data.run_id) return;
+    auto it = index.find(*t.data.run_id);
+    if (it == index.end()) return;
+    (t.excluded ? counts[it->second].second : counts[it->second].first) += 1;
+    runs[it->second].trial_ids.push_back(t.id);
+  });
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    runs[i].status = counts[i].first > 0 ? "done" : counts[i].second > 0 ? "excluded" : "pending";
+  }
+  return runs;
+}
+
+StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response) {
+  const Study& study = *snapshot.study;
+  StudyState state = CommonState(study, RunsWithStatus(snapshot));
+  FillResponseState(snapshot, response, BuildDataset(study, snapshot.trials, response.key), &state);
   return state;
+}
+
+StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot,
+                                              const std::vector<const ResponseDef*>& goals) {
+  StudyState state = CommonState(*snapshot.study, RunsWithStatus(snapshot));
+  state.response = "desirability";
+  state.goal = Goal::kMaximize;
+  FIELDTUNE_RETURN_IF_ERROR(FillDesirabilityTrials(
+      *snapshot.study, goals, [&](auto&& f) { snapshot.trials.ForEach(f); }, &state));
+  return state;
+}
+
+std::vector<const ResponseDef*> GoalResponses(const Study& study) {
+  std::vector<const ResponseDef*> out;
+  for (const ResponseDef& r : study.responses) {
+    if (r.goal != "none") out.push_back(&r);
+  }
+  return out;
 }
 
 }  // namespace fieldtune

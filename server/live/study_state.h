@@ -31,23 +31,28 @@ Region StudyRegion(const Study& study, RegionShape shape);
 // The response Suggest works on: the first with a maximize or minimize goal, else the first response.
 const ResponseDef* SuggestResponse(const Study& study);
 
-// Suggest's state for `response`: the study's region and engineering limits (coded; a factor without a limit keeps
-// the region's bound), the design's runs (done unless pending), the pending added runs (source "added") as pending
-// points, the active trials the snapshot was built from (ids up to its version) that have the response, and the
-// snapshot's analysis when it was fitted on exactly those.
-StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response,
-                        const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials);
+// The study's planned runs with their status and trial ids from the snapshot's trials, as Store::ListRuns gives them
+// for the same trials ("done" with an active trial, "excluded" with only excluded ones, else "pending").
+std::vector<PlannedRun> RunsWithStatus(const ModelSnapshot& snapshot);
+
+// Suggest's state for `response`, from the snapshot alone (what GET /suggestions answers from, consistent with
+// GET /model of the same version): the study's region and engineering limits (coded; a factor without a limit keeps
+// the region's bound), the design's runs (done unless pending, RunsWithStatus), the pending added runs (source
+// "added") as pending points, the snapshot's active trials that have the response (the ones its model was fitted
+// on), and its complete analysis.
+StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response);
 
 // The responses whose goal is not none, in study order.
 std::vector<const ResponseDef*> GoalResponses(const Study& study);
 
 // Suggest's state on the overall desirability of several responses (GET /suggestions when two or more responses have
-// goals): the region, limits and design runs as SuggestState; response "desirability", maximised; one trial per
-// active trial that has every response of `goals`, its y the overall D (server/codec/trial_desirability.h: the
-// importance-weighted geometric mean of each response's d under its goal, unset limits = the observed range of the
-// response over these trials, as /optimum). No trials (only planned runs and augmentation) while some response has no
-// range yet. InvalidArgument when a goal is unknown or its limits are inconsistent.
-StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, const std::vector<const ResponseDef*>& goals,
-                                              const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials);
+// goals), from the snapshot alone: the region, limits and design runs as SuggestState; response "desirability",
+// maximised; one trial per active trial that has every response of `goals`, its y the overall D
+// (server/codec/trial_desirability.h: the importance-weighted geometric mean of each response's d under its goal,
+// unset limits = the observed range of the response over these trials, as /optimum). No trials (only planned runs and
+// augmentation) while some response has no range yet. InvalidArgument when a goal is unknown or its limits are
+// inconsistent.
+StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot,
+                                              const std::vector<const ResponseDef*>& goals);
 
 }  // namespace fieldtune

@@ -5,6 +5,7 @@ The seed numbers are those of JIA Jiangming et al., Trans. CSAM 2022, 53(5): 86-
 the coded model), as restated in the project's seed README.
 """
 import csv
+import gzip
 import http.client
 import json
 import os
@@ -136,6 +137,24 @@ class SeedStudyTest(unittest.TestCase):
             for a, b in zip(offline["coefficients"], model["coefficients"]):
                 self.assertEqual(a["term"], b["term"])
                 self.assertAlmostEqual(a["estimate"], b["estimate"], places=9)
+            # Per-run diagnostics only when asked for (issue 18), then the CLI's; everything else the same body.
+            self.assertIsNone(model["diagnostics"])
+            _, dheaders, with_diag = server.json("GET", f"/studies/{sid}/model?response=success&include=diagnostics",
+                                                 role="read", expect=200)
+            self.assertEqual(len(with_diag["diagnostics"]), 17)
+            for a, b in zip(offline["diagnostics"], with_diag["diagnostics"]):
+                for field in ("actual", "predicted", "leverage", "cooks_distance"):
+                    self.assertAlmostEqual(a[field], b[field], places=9)
+            self.assertEqual(dict(with_diag, diagnostics=None), model)
+            self.assertNotEqual(dheaders["etag"], headers["etag"])
+            self.assertEqual(server.request("GET", f"/studies/{sid}/model?include=residuals", role="read")[0], 400)
+            # gzip when asked: the same document, compressed once per version, with its own ETag.
+            status, gheaders, gz = server.request("GET", f"/studies/{sid}/model?response=success", role="read",
+                                                  headers={"Accept-Encoding": "gzip, deflate"})
+            self.assertEqual(status, 200)
+            self.assertEqual(gheaders.get("content-encoding"), "gzip")
+            self.assertEqual(json.loads(gzip.decompress(gz)), model)
+            self.assertNotEqual(gheaders["etag"], headers["etag"])
 
             # If-None-Match with the current ETag: 304 and no body.
             status, _, body = server.request("GET", f"/studies/{sid}/model?response=success", role="read",
@@ -244,6 +263,12 @@ class SeedStudyTest(unittest.TestCase):
             status, _, problem = server.json("PUT", f"/studies/{sid}/trials/{tid}", body, role="field",
                                              headers={"If-Match": '"3"'})
             self.assertEqual((status, problem["type"]), (409, "urn:fieldtune:problem:stale-version"))
+            # After the correction /model and /suggestions are of one version, the corrected value in the data.
+            _, _, m = server.json("GET", f"/studies/{sid}/model?include=diagnostics", role="read", expect=200)
+            row = next(d for d in m["diagnostics"] if d["run"] == tid)
+            self.assertEqual(row["actual"], original + 10)
+            _, _, sug = server.json("GET", f"/studies/{sid}/suggestions?count=3", role="read", expect=200)
+            self.assertEqual(sug["version"], m["version"])
             body["responses"]["success"] = original
             server.json("PUT", f"/studies/{sid}/trials/{tid}", body, role="field", headers={"If-Match": '"4"'},
                         expect=200)

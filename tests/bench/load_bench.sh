@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Load benchmark of `fieldtune serve` with wrk (Debian package wrk), all from one run:
-#   GET /health req/s (the ceiling), GET /model req/s (cached model), durable POST /trials req/s with p50/p99 at
-#   32 connections (refit included), and the rate of one-row-per-transaction durable SQLite inserts (WAL,
-#   synchronous=FULL, same disk) as the baseline. Trials are posted for the bench study's planned runs (replicates at
-#   the design points, as in the field); with all-distinct free settings the refit is O(n) per commit instead. Budget (issue 3, 2-core machine): /model >= 70 % of /health,
-#   trials/s >= plain inserts/s, p99 < 20 ms.
+# Load benchmark of `fieldtune serve` with wrk (Debian package wrk), all from one run, each figure beside its baseline:
+#   GET /health req/s (the ceiling) and GET /model req/s (pre-rendered body); durable POST /trials req/s with p50/p99
+#   at 32 connections on a study already holding >= 25 000 trials (imported first), the refit mean over that phase,
+#   against the rate of one-row-per-transaction durable SQLite inserts (WAL, synchronous=FULL, same disk); one client
+#   posting one trial at a time (p50) against the mean one-row durable transaction; GET /optimum and
+#   GET /suggestions?count=1 p50 on a cached model version. Trials are posted for the bench study's planned runs
+#   (replicates at the design points, as in the field). Budget (issue 18, 2-core machine): /model >= 90 % of /health,
+#   trials/s >= plain inserts/s, p99 < 20 ms, sequential p50 <= one-row transaction + 0.3 ms, optimum and
+#   suggestions p50 < 1 ms.
 # Usage: tests/bench/load_bench.sh PATH/TO/fieldtune [seconds per phase, default 10]. Exit 1 when over budget.
 set -euo pipefail
 
@@ -13,6 +16,7 @@ SECONDS_PER_PHASE=${2:-10}
 CONNECTIONS=32
 THREADS=2
 BASELINE_ROWS=${BASELINE_ROWS:-1000}
+PRELOAD_TRIALS=${PRELOAD_TRIALS:-27000}  # in the POST study before the measured phase (imports of 9000 rows)
 HERE=$(cd "$(dirname "$0")" && pwd)
 DATA="$HERE/../data/tea_bbd_midpoint.csv"
 for tool in wrk curl sqlite3 python3; do
@@ -41,7 +45,7 @@ BASE="http://127.0.0.1:$PORT/api/v1"
 AUTH="Authorization: Bearer $TOKEN"
 
 # The seed study with its 17 results (for /model), and a second study that receives the benchmark's trials.
-read -r FIRST_RUN LAST_RUN < <(python3 - "$BASE" "$TOKEN" "$DATA" <<'PY'
+read -r FIRST_RUN LAST_RUN FIELD_FIRST FIELD_LAST < <(python3 - "$BASE" "$TOKEN" "$DATA" <<'PY'
 import csv, json, sys, urllib.request
 base, token, data = sys.argv[1:4]
 def call(method, path, body):
@@ -61,9 +65,26 @@ for run in seed["runs"]:
     used.add(i)
     call("POST", f"/studies/{seed['id']}/trials", {"run_id": run["id"], "responses": {"success": float(rows[i]["success"])}})
 bench = call("POST", "/studies", dict(study, name="bench"))
-print(min(r["id"] for r in bench["runs"]), max(r["id"] for r in bench["runs"]))
+field = call("POST", "/studies", dict(study, name="sequential"))
+for run in field["runs"]:  # a field-sized study for the one-client phase: the seed's 17 results
+    call("POST", f"/studies/{field['id']}/trials", {"run_id": run["id"], "responses": {"success": 50.0}})
+print(min(r["id"] for r in bench["runs"]), max(r["id"] for r in bench["runs"]),
+      min(r["id"] for r in field["runs"]), max(r["id"] for r in field["runs"]))
 PY
 )
+# The bench study (2) gets PRELOAD_TRIALS results for its planned runs by CSV import (std order, cycling).
+python3 - "$BASE" "$TOKEN" "$PRELOAD_TRIALS" <<'PY'
+import sys, urllib.request
+base, token, total = sys.argv[1], sys.argv[2], int(sys.argv[3])
+done = 0
+while done < total:
+    rows = min(9000, total - done)
+    body = "std,success\n" + "".join(f"{(done + i) % 17 + 1},{30 + (done + i) * 7 % 40}\n" for i in range(rows))
+    req = urllib.request.Request(base + "/studies/2/import", data=body.encode(), method="POST",
+                                 headers={"Authorization": "Bearer " + token, "Content-Type": "text/csv"})
+    urllib.request.urlopen(req).read()
+    done += rows
+PY
 
 cat > "$WORK/post.lua" <<'LUA'
 -- Field-like load: each request is a result for one of the bench study's planned runs (cycling; replicates pile up
@@ -94,6 +115,15 @@ function done(summary, latency, requests)
 end
 LUA
 
+cat > "$WORK/p50.lua" <<'LUA'
+function done(summary, latency, requests)
+  io.write(string.format("LUA p50_ms=%.3f p99_ms=%.3f non2xx=%d\n", latency:percentile(50) / 1000,
+    latency:percentile(99) / 1000, summary.errors.status))
+end
+LUA
+
+metric() { curl -s -H "$AUTH" "$BASE/metrics" | awk -v m="$1" '$1 == m {print $2}'; }
+lua_field() { grep -o "$1=[0-9.]*" | cut -d= -f2; }
 rps() { grep -o 'Requests/sec: *[0-9.]*' | awk '{print $2}'; }
 run_wrk() { wrk -t"$THREADS" -c"$CONNECTIONS" -d"${SECONDS_PER_PHASE}s" "$@"; }
 
@@ -102,15 +132,31 @@ HEALTH_OUT=$(run_wrk "$BASE/health")
 HEALTH=$(echo "$HEALTH_OUT" | rps)
 MODEL_OUT=$(run_wrk -H "$AUTH" "$BASE/studies/1/model?response=success")
 MODEL=$(echo "$MODEL_OUT" | rps)
+STORED0=$(metric fieldtune_trials_stored_total); COMMITS0=$(metric fieldtune_commits_total)
+REFIT_SUM0=$(metric fieldtune_refit_duration_seconds_sum); REFITS0=$(metric fieldtune_refits_total)
+STUDY_N0=$(curl -s -H "$AUTH" "$BASE/studies/2/model" | python3 -c "import json,sys; print(json.load(sys.stdin)['n'])")
 POST_OUT=$(run_wrk -H "$AUTH" -H "Content-Type: application/json" -s "$WORK/post.lua" "$BASE/studies/2/trials" -- "$FIRST_RUN" "$LAST_RUN")
 POST=$(echo "$POST_OUT" | rps)
-P50=$(echo "$POST_OUT" | grep -o 'p50_ms=[0-9.]*' | cut -d= -f2)
-P99=$(echo "$POST_OUT" | grep -o 'p99_ms=[0-9.]*' | cut -d= -f2)
-NON2XX=$(echo "$POST_OUT" | grep -o 'non2xx=[0-9]*' | cut -d= -f2)
-STORED=$(curl -s -H "$AUTH" "$BASE/metrics" | awk '/^fieldtune_trials_stored_total/ {print $2}')
-COMMITS=$(curl -s -H "$AUTH" "$BASE/metrics" | awk '/^fieldtune_commits_total/ {print $2}')
-REFIT_SUM=$(curl -s -H "$AUTH" "$BASE/metrics" | awk '/^fieldtune_refit_duration_seconds_sum/ {print $2}')
-REFITS=$(curl -s -H "$AUTH" "$BASE/metrics" | awk '/^fieldtune_refits_total/ {print $2}')
+P50=$(echo "$POST_OUT" | lua_field p50_ms)
+P99=$(echo "$POST_OUT" | lua_field p99_ms)
+NON2XX=$(echo "$POST_OUT" | lua_field non2xx)
+STORED=$(python3 -c "print(int($(metric fieldtune_trials_stored_total) - $STORED0))")
+COMMITS=$(python3 -c "print(int($(metric fieldtune_commits_total) - $COMMITS0))")
+REFIT_SUM=$(python3 -c "print($(metric fieldtune_refit_duration_seconds_sum) - $REFIT_SUM0)")
+REFITS=$(python3 -c "print(int($(metric fieldtune_refits_total) - $REFITS0))")
+
+# One client, one trial at a time, on the field-sized study 3 (durable, refit included).
+SEQ_OUT=$(wrk -t1 -c1 -d"${SECONDS_PER_PHASE}s" -H "$AUTH" -H "Content-Type: application/json" -s "$WORK/post.lua" \
+  "$BASE/studies/3/trials" -- "$FIELD_FIRST" "$FIELD_LAST")
+SEQ_P50=$(echo "$SEQ_OUT" | lua_field p50_ms)
+NON2XX=$((NON2XX + $(echo "$SEQ_OUT" | lua_field non2xx)))
+
+# /optimum and /suggestions of the seed study (a cached version: it does not change during the phase).
+OPT_OUT=$(wrk -t1 -c1 -d"$(( (SECONDS_PER_PHASE + 1) / 2 ))s" -H "$AUTH" -s "$WORK/p50.lua" "$BASE/studies/1/optimum")
+OPT_P50=$(echo "$OPT_OUT" | lua_field p50_ms)
+SUG_OUT=$(wrk -t1 -c1 -d"$(( (SECONDS_PER_PHASE + 1) / 2 ))s" -H "$AUTH" -s "$WORK/p50.lua" "$BASE/studies/1/suggestions?count=1")
+SUG_P50=$(echo "$SUG_OUT" | lua_field p50_ms)
+NON2XX=$((NON2XX + $(echo "$OPT_OUT" | lua_field non2xx) + $(echo "$SUG_OUT" | lua_field non2xx)))
 
 # Baseline: one row per transaction, durable, in the same folder (same disk), with the sqlite3 shell.
 BASELINE_DB="$WORK/data/baseline.db"
@@ -126,21 +172,31 @@ sqlite3 "$BASELINE_DB" < "$WORK/baseline.sql" > /dev/null
 T1=$(date +%s.%N)
 BASELINE=$(python3 -c "print(round($BASELINE_ROWS / ($T1 - $T0), 1))")
 
-python3 - "$HEALTH" "$MODEL" "$POST" "$P50" "$P99" "$BASELINE" "$NON2XX" "$STORED" "$COMMITS" "$REFITS" "$REFIT_SUM" <<'PY'
+python3 - "$HEALTH" "$MODEL" "$POST" "$P50" "$P99" "$BASELINE" "$NON2XX" "$STORED" "$COMMITS" "$REFITS" "$REFIT_SUM" \
+  "$STUDY_N0" "$SEQ_P50" "$OPT_P50" "$SUG_P50" <<'PY'
 import sys
 health, model, post, p50, p99, baseline = map(float, sys.argv[1:7])
 non2xx, stored, commits, refits = (int(float(x)) for x in sys.argv[7:11])
 refit_sum = float(sys.argv[11])
+study_n0 = int(sys.argv[12])
+seq_p50, opt_p50, sug_p50 = map(float, sys.argv[13:16])
+tx_ms = 1000.0 / baseline  # the mean one-row durable transaction
 print(f"GET  /health                 {health:10.1f} req/s   (ceiling)")
-print(f"GET  /model                  {model:10.1f} req/s   ({100 * model / health:.1f} % of /health; budget >= 70 %)")
+print(f"GET  /model                  {model:10.1f} req/s   ({100 * model / health:.1f} % of /health; budget >= 90 %)")
 print(f"POST /trials (durable)       {post:10.1f} req/s   p50 {p50:.2f} ms  p99 {p99:.2f} ms (budget < 20 ms); "
-      f"non-2xx {non2xx}")
-print(f"plain SQLite insert, 1 row/transaction, WAL + synchronous=FULL: {baseline:10.1f} rows/s (budget: trials >= this)")
+      f"study at {study_n0} trials before the phase; non-2xx {non2xx}")
+print(f"plain SQLite insert, 1 row/transaction, WAL + synchronous=FULL: {baseline:10.1f} rows/s = {tx_ms:.3f} ms each "
+      f"(budget: trials/s >= this)")
 print(f"trials stored {stored} in {commits} commits ({stored / max(commits, 1):.1f} per commit); "
-      f"{refits} refits, mean {1000 * refit_sum / max(refits, 1):.2f} ms")
-ok = model >= 0.7 * health and post >= baseline and p99 < 20 and non2xx == 0
-checks = [("model >= 70% health", model >= 0.7 * health), ("trials >= plain inserts", post >= baseline),
-          ("p99 < 20 ms", p99 < 20), ("no errors", non2xx == 0)]
+      f"{refits} refits, mean {1000 * refit_sum / max(refits, 1):.3f} ms")
+print(f"POST /trials, one client, one at a time: p50 {seq_p50:.3f} ms = one-row transaction + {seq_p50 - tx_ms:.3f} ms "
+      f"(budget + 0.3 ms)")
+print(f"GET  /optimum p50 {opt_p50:.3f} ms, GET /suggestions?count=1 p50 {sug_p50:.3f} ms (cached version; budget < 1 ms)")
+checks = [("model >= 90% health", model >= 0.9 * health), ("trials >= plain inserts", post >= baseline),
+          ("p99 < 20 ms", p99 < 20), ("study >= 25000 trials", study_n0 >= 25000),
+          ("sequential p50 <= tx + 0.3 ms", seq_p50 <= tx_ms + 0.3),
+          ("optimum p50 < 1 ms", opt_p50 < 1), ("suggestions p50 < 1 ms", sug_p50 < 1), ("no errors", non2xx == 0)]
+ok = all(good for _, good in checks)
 print("budget: " + ", ".join(f"{name} {'PASS' if good else 'FAIL'}" for name, good in checks))
 sys.exit(0 if ok else 1)
 PY

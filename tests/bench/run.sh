@@ -10,10 +10,27 @@ trap 'rm -rf "$out"' EXIT
 
 for program in "$bench_dir"/*_bench; do
   [ -x "$program" ] || continue
-  [ "$(basename "$program")" = analysis_bench ] && continue
+  case "$(basename "$program")" in analysis_bench|refit_bench) continue ;; esac
   echo "== $(basename "$program")"
   "$program"
 done
+
+echo "== refit_bench (the live refit after one new trial, n = 100 vs 100,000 trials already in the study)"
+"$bench_dir/refit_bench" --benchmark_repetitions=3 --benchmark_out="$out/refit.json" --benchmark_out_format=json
+/usr/bin/python3 - "$out/refit.json" <<'PY'
+import json, sys
+best = {}
+for b in json.load(open(sys.argv[1]))["benchmarks"]:
+    if b.get("run_type") == "aggregate":
+        continue
+    name = b.get("run_name", b["name"])
+    best[name] = min(best.get(name, float("inf")), b["cpu_time"])  # microseconds
+for k in (3, 8):
+    small, large = best[f"BM_LiveRefit/{k}/100"], best[f"BM_LiveRefit/{k}/100000"]
+    ratio = large / small
+    print(f"live refit k={k}: n=100 {small:.1f} us, n=100000 {large:.1f} us CPU, ratio {ratio:.2f}"
+          f"  (budget <= 2: {'ok' if ratio <= 2 else 'OVER'})")
+PY
 
 echo "== analysis_bench"
 # Five repetitions; the best one is compared, as the statsmodels baseline reports its best of several runs.
@@ -39,6 +56,10 @@ for kind, key in (("cpu", "cpu_time"), ("wall", "real_time")):
     refit = seconds("BM_IncrementalRefit", key)
     print(f"incremental refit (n=100k, k=8, 45 terms), {kind}: {refit * 1e3:.3f} ms"
           f"  (budget < 1 ms: {'ok' if refit < 1e-3 else 'OVER'})")
+seed = seconds("BM_AnalyzeSeed", "cpu_time")
+sm_seed = float(sm["statsmodels_seed_cpu_seconds"])
+print(f"seed analysis (17 runs, everything), cpu: ours {seed * 1e6:.1f} us / statsmodels fit + Type III ANOVA "
+      f"{sm_seed * 1e6:.1f} us = {seed / sm_seed:.3f}  (budget <= 0.1: {'ok' if seed <= 0.1 * sm_seed else 'OVER'})")
 full = ours["BM_AnalyzeFromScratch/1"]
 print(f"cross-check on the same data: ours r2={full.get('r2', float('nan')):.9f} intercept={full.get('intercept', float('nan')):.9f}"
       " (statsmodels' line above)")

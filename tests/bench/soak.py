@@ -6,7 +6,7 @@ Trials are posted for the study's planned runs in turn (replicates at the design
 a client_id. A field station runs one study after another: every --trials-per-study trials (default 60, a long season)
 the load moves to the next study, so the database keeps growing (12000 trials over 200 studies in 10 minutes) while each
 study's model document stays the size it has in the field. --trials-per-study 0 keeps everything in one study; its
-/model then carries a diagnostics row per trial and read latency grows with that document (3.3 MB at 12000 trials).
+/model carries no per-run diagnostics (those come with ?include=diagnostics), so its document stays the same size as trials accumulate.
 Reads, on the study being written, cycle GET /model, GET /trials?after=<cursor> (incremental) and, every 10th,
 GET /optimum. Latency is the time to the whole answer (the client's JSON parsing is not counted).
 

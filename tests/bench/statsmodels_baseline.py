@@ -2,7 +2,8 @@
 """Baseline for tests/bench/analysis_bench: a plain QR least-squares fit (statsmodels OLS, method='qr') plus a
 Type III ANOVA (one Wald F test per term, which is what anova_lm(typ=3) computes) of the same matrix the C++
 benchmark analyses: n = 100,000 runs, k = 8 factors, full quadratic (45 terms), data from the same splitmix64 stream
-(tests/bench/bench_data.h). Prints the best wall and CPU seconds over a few repetitions.
+(tests/bench/bench_data.h). Prints the best wall and CPU seconds over a few repetitions. Also the same fit and ANOVA
+of the 17-run seed study (coded, as BM_AnalyzeSeed in analysis_bench.cc): the best CPU time of one run over many.
 
 Run with Debian's /usr/bin/python3 (python3-statsmodels, python3-numpy)."""
 import math
@@ -62,7 +63,25 @@ def fit_and_anova(X, y):
     return res, rows
 
 
+# The seed study's 17 runs in coded units and their results (JIA et al., Trans. CSAM 2022, Table 2), as analysis_bench.
+SEED_RUNS = [(-1, -1, 0, 58), (1, -1, 0, 62), (-1, 1, 0, 30), (1, 1, 0, 71), (-1, 0, -1, 56), (1, 0, -1, 72),
+             (-1, 0, 1, 52), (1, 0, 1, 44), (0, -1, -1, 74), (0, 1, -1, 44), (0, -1, 1, 38), (0, 1, 1, 62),
+             (0, 0, 0, 45), (0, 0, 0, 35), (0, 0, 0, 38), (0, 0, 0, 37), (0, 0, 0, 49)]
+SEED_REPS = 300
+
+
+def seed_cpu_seconds():
+    runs = np.array(SEED_RUNS, dtype=float)
+    best = float("inf")
+    for _ in range(SEED_REPS):
+        c0 = time.process_time_ns()
+        fit_and_anova(model_matrix(runs[:, :3]), runs[:, 3])
+        best = min(best, (time.process_time_ns() - c0) * 1e-9)
+    return best
+
+
 def main():
+    print(f"statsmodels_seed_cpu_seconds {seed_cpu_seconds():.9f}")
     n, k = 100000, 8
     reps = int(sys.argv[1]) if len(sys.argv) > 1 else 3
     x, y = data(n, k)

@@ -60,7 +60,8 @@ export async function render(ctx) {
       view.study = study;
       if (!view.response || !study.responses.some((r) => r.key === view.response)) view.response = study.responses[0].key;
       const [analysis, trials, optimum] = await Promise.all([
-        api.get(`/studies/${studyId}/model?response=${encodeURIComponent(view.response)}`),
+        // The per-run diagnostics (residual plots) are only in the body when asked for (computed once per version).
+        api.get(`/studies/${studyId}/model?response=${encodeURIComponent(view.response)}&include=diagnostics`),
         api.get(`/studies/${studyId}/trials`),
         api.get(`/studies/${studyId}/optimum`).catch(() => null),
       ]);

@@ -161,10 +161,20 @@ TEST_F(RunSourceStoreTest, SuggestStateTakesAddedRunsAsPendingPointsNotDesignRun
   StatusOr<Study> study = store->GetStudy(1);
   ASSERT_TRUE(study.ok());
 
-  ModelSnapshot snapshot;
-  snapshot.study_id = 1;
-  snapshot.study = std::make_shared<const Study>(*study);
-  const StudyState state = SuggestState(snapshot, study->responses[0], *runs, {});
+  ModelCache models(nullptr);
+  std::int64_t cursor = 0;
+  StatusOr<std::vector<Trial>> stored = store->ListTrials(1, 0, &cursor);
+  ASSERT_TRUE(stored.ok());
+  models.Load(*study, *stored);
+  // The runs' status from the snapshot's trials is the store's (SQL) for the same trials.
+  const std::vector<PlannedRun> live_runs = RunsWithStatus(*models.Get(1));
+  ASSERT_EQ(live_runs.size(), runs->size());
+  for (size_t i = 0; i < runs->size(); ++i) {
+    EXPECT_EQ(live_runs[i].id, (*runs)[i].id);
+    EXPECT_EQ(live_runs[i].status, (*runs)[i].status) << "run " << (*runs)[i].id;
+    EXPECT_EQ(live_runs[i].trial_ids, (*runs)[i].trial_ids) << "run " << (*runs)[i].id;
+  }
+  const StudyState state = SuggestState(*models.Get(1), study->responses[0]);
   // The design: runs 1 (pending) and 2 (done), at the corners coded -1,-1 and +1,+1.
   ASSERT_EQ(state.design.size(), 2u);
   EXPECT_EQ(state.design[0].run_order, 1);
