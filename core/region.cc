@@ -96,4 +96,17 @@ bool OnRegionBoundary(const Region& region, const std::vector<CodedConstraint>& 
   return on;
 }
 
+Region SphereThrough(const std::vector<std::vector<double>>& coded_points) {
+  Region region;
+  region.shape = RegionShape::kSphere;
+  double radius = 0;
+  for (const auto& p : coded_points) {
+    double d2 = 0;
+    for (double c : p) d2 += c * c;
+    radius = std::max(radius, std::sqrt(d2));
+  }
+  region.radius = radius > 0 ? radius : 1.0;
+  return region;
+}
+
 }  // namespace fieldtune

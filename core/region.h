@@ -37,6 +37,10 @@ struct CodedConstraint {
 // zero; otherwise InvalidArgument naming the bad part. Does not check that the region is non-empty.
 Status ValidateRegion(const Region& region, const std::vector<Factor>& factors);
 
+// The sphere region through the farthest of `coded_points` from the centre (a CCD's alpha; sqrt(2) for a Box-Behnken
+// design); radius 1 when there are no points.
+Region SphereThrough(const std::vector<std::vector<double>>& coded_points);
+
 // Box bounds of the region in coded units: [-1, 1] per factor for the cube, [-radius, radius] for the sphere.
 void RegionBounds(const Region& region, int k, std::vector<double>* lower, std::vector<double>* upper);
 

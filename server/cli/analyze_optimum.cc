@@ -7,9 +7,10 @@
 #include <cstdio>
 
 #include "core/suggest.h"
+#include "core/suggestion_target.h"
 #include "server/codec/csv_reader.h"
 #include "server/codec/optimum_json.h"
-#include "server/codec/trial_desirability.h"
+#include "core/trial_desirability.h"
 
 namespace fieldtune {
 namespace {
@@ -340,15 +341,14 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
     state.factors = factors;
     state.region = region;
     nlohmann::json served = nlohmann::json::array();
-    std::vector<size_t> with_goals;
-    for (size_t i = 0; i < responses.size(); ++i) {
-      if (responses[i].desirability.goal != Goal::kNone) with_goals.push_back(i);
-    }
-    if (with_goals.size() >= 2) {
+    std::vector<Goal> goals;
+    for (const ResponseGoal& r : responses) goals.push_back(r.desirability.goal);
+    const SuggestionTarget target = ChooseSuggestionTarget(goals);
+    if (target.desirability) {
       // Several goals: Suggest explores the runs' overall desirability D, as GET /suggestions does.
       std::vector<DesirabilitySpec> specs;
       std::vector<std::vector<double>> values;
-      for (size_t i : with_goals) {
+      for (int i : target.responses) {
         if (data[i].runs.size() != data.front().runs.size()) {
           return InvalidArgumentError("--suggest: the responses have different runs");
         }
@@ -365,13 +365,9 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
         state.trials.push_back({data.front().runs[r].coded, (**d)[r], false});
       }
     } else {
-      size_t index = 0;
-      for (size_t i = responses.size(); i-- > 0;) {
-        const Goal g = responses[i].desirability.goal;
-        if (g == Goal::kMaximize || g == Goal::kMinimize) index = i;
-      }
+      const int index = target.responses.front();
       state.response = responses[index].name;
-      state.goal = responses[index].desirability.goal == Goal::kMinimize ? Goal::kMinimize : Goal::kMaximize;
+      state.goal = target.goal;
       for (const Observation& o : data[index].runs) state.trials.push_back({o.coded, o.y, false});
       state.analysis = analyses[index];
       served.push_back(state.response);

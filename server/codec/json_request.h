@@ -16,6 +16,10 @@ namespace fieldtune {
 
 inline constexpr int kMaxJsonDepth = 32;
 inline constexpr std::size_t kMaxStringLength = 10000;
+// The largest magnitude of a natural value the API and the CSV import accept (factor ranges, settings, responses,
+// limits, constraint coefficients): far beyond any machine setting, and small enough that squares and sums of
+// squares in the analysis stay finite. One limit for every way in (a CSV row stored what a POST refused once).
+inline constexpr double kMaxMagnitude = 1e15;
 
 // Parses a request body that must be application/json (415 otherwise), valid UTF-8 JSON (400), at most
 // kMaxJsonDepth deep, with no NaN/Infinity literals and no number too large for a double. Returns the problem or

@@ -72,19 +72,6 @@ json GoalJson(const std::string& response, const DesirabilitySpec& g) {
 
 }  // namespace
 
-Region SphereThrough(const std::vector<std::vector<double>>& coded_points) {
-  Region region;
-  region.shape = RegionShape::kSphere;
-  double radius = 0;
-  for (const auto& p : coded_points) {
-    double d2 = 0;
-    for (double c : p) d2 += c * c;
-    radius = std::max(radius, std::sqrt(d2));
-  }
-  region.radius = radius > 0 ? radius : 1.0;
-  return region;
-}
-
 json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>& coded) {
   json c = json::object(), a = json::object();
   for (std::size_t j = 0; j < factors.size() && j < coded.size(); ++j) {

@@ -34,10 +34,6 @@ StatusOr<nlohmann::json> OptimumJson(const std::vector<ResponseGoal>& responses,
 nlohmann::json PredictionJson(const std::string& response, const FittedModel& model, const std::vector<double>& coded,
                               int m, double confidence);
 
-// The sphere region through the farthest of `coded_points` from the centre (a CCD's alpha; sqrt(2) for a Box-Behnken
-// design); radius 1 when there are no points.
-Region SphereThrough(const std::vector<std::vector<double>>& coded_points);
-
 // {coded{key: value}, actual{key: value}} in factor order.
 nlohmann::json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>& coded);
 

@@ -17,7 +17,6 @@ using nlohmann::json;
 namespace {
 
 constexpr double kRegionTolerance = 1e-9;
-constexpr double kMaxMagnitude = 1e15;  // natural values, limits
 constexpr std::size_t kMaxKeyLength = 64;
 
 json Opt(const std::optional<double>& v) { return v ? JsonNumber(*v) : json(nullptr); }

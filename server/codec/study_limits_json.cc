@@ -12,7 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kMaxMagnitude = 1e15;      // as the other natural values of a study
 constexpr double kRelativeTolerance = 1e-9;  // a planned run computed from coded values still satisfies a constraint
 
 Problem Invalid(std::string pointer, std::string detail) {

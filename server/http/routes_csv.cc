@@ -19,7 +19,6 @@ namespace {
 
 constexpr std::size_t kMaxImportRows = 10000;
 // The JSON decoders' limit on settings and response values (routes_json.cc): an import accepts what a POST does.
-constexpr double kMaxMagnitude = 1e15;
 
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;

@@ -127,17 +127,20 @@ Outcome HandleSuggestions(Context& ctx) {
     }
   }
   const Study& study = *snapshot->study;
-  const ResponseDef* response = SuggestResponse(study);
-  if (!response) return Problem{ProblemKind::kInvalidParameter, "this study has no response", "", nullptr};
+  StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(study);
+  if (!target.ok()) return ProblemFromStatus(target.status());
+  if (target->responses.empty()) {
+    return Problem{ProblemKind::kInvalidParameter, "this study has no response", "", nullptr};
+  }
   StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListRuns(snapshot->study_id);
   if (!runs.ok()) return ProblemFromStatus(runs.status());
   std::int64_t cursor = 0;
   StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(snapshot->study_id, 0, &cursor);
   if (!trials.ok()) return ProblemFromStatus(trials.status());
   // Several responses with goals: Suggest works on the trials' overall desirability; else on the one response.
-  const std::vector<const ResponseDef*> goals = GoalResponses(study);
-  StatusOr<StudyState> state = goals.size() >= 2 ? DesirabilitySuggestState(*snapshot, goals, *runs, *trials)
-                                                 : StatusOr<StudyState>(SuggestState(*snapshot, *response, *runs, *trials));
+  StatusOr<StudyState> state =
+      target->desirability ? DesirabilitySuggestState(*snapshot, target->responses, *runs, *trials)
+                           : StatusOr<StudyState>(SuggestState(*snapshot, *target->responses.front(), *runs, *trials));
   if (!state.ok()) return ProblemFromStatus(state.status());
   StatusOr<SuggestResult> result = Suggest(*state, static_cast<int>(count));
   if (!result.ok()) return ProblemFromStatus(result.status());
@@ -156,11 +159,7 @@ Outcome HandleSuggestions(Context& ctx) {
   body["version"] = snapshot->version;
   body["response"] = state->response;
   body["responses"] = nlohmann::json::array();
-  if (goals.size() >= 2) {
-    for (const ResponseDef* g : goals) body["responses"].push_back(g->key);
-  } else {
-    body["responses"].push_back(response->key);
-  }
+  for (const ResponseDef* r : target->responses) body["responses"].push_back(r->key);
   body["suggestions"] = std::move(out);
   return ReplyJson(ctx, 200, body);
 }

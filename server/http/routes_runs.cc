@@ -10,7 +10,6 @@
 namespace fieldtune {
 namespace {
 
-constexpr double kMaxMagnitude = 1e15;  // natural values, as for trials
 // "manual" (the default) or the reason of the suggestion that was adopted (core SuggestionReason names but planned,
 // which is already on the sheet).
 const std::set<std::string> kReasons = {"manual", "explore", "confirm", "augment", "relocate"};

@@ -6,7 +6,8 @@
 #include <map>
 
 #include "server/codec/study_limits_json.h"
-#include "server/codec/trial_desirability.h"
+#include "core/suggestion_target.h"
+#include "core/trial_desirability.h"
 
 namespace fieldtune {
 
@@ -67,11 +68,18 @@ Region StudyRegion(const Study& study) {
   return StudyRegion(study, study.limits.region == "sphere" ? RegionShape::kSphere : RegionShape::kCube);
 }
 
-const ResponseDef* SuggestResponse(const Study& study) {
+StatusOr<StudySuggestionTarget> SuggestionTargetOf(const Study& study) {
+  std::vector<Goal> goals;
   for (const ResponseDef& r : study.responses) {
-    if (r.goal == "maximize" || r.goal == "minimize") return &r;
+    StatusOr<Goal> goal = ParseGoal(r.goal);
+    if (!goal.ok()) return InvalidArgumentError("response '" + r.key + "': " + goal.status().message());
+    goals.push_back(*goal);
   }
-  return study.responses.empty() ? nullptr : &study.responses.front();
+  const SuggestionTarget target = ChooseSuggestionTarget(goals);
+  StudySuggestionTarget out;
+  out.desirability = target.desirability;
+  for (int i : target.responses) out.responses.push_back(&study.responses[i]);
+  return out;
 }
 
 namespace {
@@ -134,14 +142,6 @@ StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& respon
   const ResponseModel* m = snapshot.Find(response.key);
   if (m && m->estimable && m->n == static_cast<int>(state.trials.size())) state.analysis = *m->analysis;
   return state;
-}
-
-std::vector<const ResponseDef*> GoalResponses(const Study& study) {
-  std::vector<const ResponseDef*> out;
-  for (const ResponseDef& r : study.responses) {
-    if (r.goal != "none") out.push_back(&r);
-  }
-  return out;
 }
 
 StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, const std::vector<const ResponseDef*>& goals,

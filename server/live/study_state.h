@@ -28,8 +28,14 @@ Region StudyRegion(const Study& study);
 // The region of `shape` (instead of the study's own) with the study's constraints.
 Region StudyRegion(const Study& study, RegionShape shape);
 
-// The response Suggest works on: the first with a maximize or minimize goal, else the first response.
-const ResponseDef* SuggestResponse(const Study& study);
+// What the suggestions work on (core/suggestion_target.h, the rule `fieldtune analyze --suggest` follows too): the
+// responses with goals when two or more have one (their overall desirability), else the one response Suggest works
+// on. Empty `responses` for a study without responses; InvalidArgument for an unknown goal name.
+struct StudySuggestionTarget {
+  bool desirability = false;
+  std::vector<const ResponseDef*> responses;
+};
+StatusOr<StudySuggestionTarget> SuggestionTargetOf(const Study& study);
 
 // Suggest's state for `response`: the study's region and engineering limits (coded; a factor without a limit keeps
 // the region's bound), the design's runs (done unless pending), the pending added runs (source "added") as pending
@@ -38,12 +44,9 @@ const ResponseDef* SuggestResponse(const Study& study);
 StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response,
                         const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials);
 
-// The responses whose goal is not none, in study order.
-std::vector<const ResponseDef*> GoalResponses(const Study& study);
-
 // Suggest's state on the overall desirability of several responses (GET /suggestions when two or more responses have
 // goals): the region, limits and design runs as SuggestState; response "desirability", maximised; one trial per
-// active trial that has every response of `goals`, its y the overall D (server/codec/trial_desirability.h: the
+// active trial that has every response of `goals`, its y the overall D (core/trial_desirability.h: the
 // importance-weighted geometric mean of each response's d under its goal, unset limits = the observed range of the
 // response over these trials, as /optimum). No trials (only planned runs and augmentation) while some response has no
 // range yet. InvalidArgument when a goal is unknown or its limits are inconsistent.

@@ -69,5 +69,18 @@ TEST(RegionTest, Validation) {
   EXPECT_FALSE(ParseRegionShape("ball").ok());
 }
 
+TEST(RegionTest, SphereThroughTheFarthestDesignPoint) {
+  // A Box-Behnken design's edge midpoints lie at sqrt(2). A rotatable CCD in 3 factors has its axial points at
+  // alpha = 2^(3/4) = 1.682, inside its cube corners at sqrt(3) = 1.732: the sphere goes through the corners.
+  Region bbd = SphereThrough({{0, 0, 0}, {1, 1, 0}, {-1, 0, 1}, {0, -1, -1}});
+  EXPECT_EQ(bbd.shape, RegionShape::kSphere);
+  EXPECT_NEAR(bbd.radius, std::sqrt(2.0), 1e-15);
+  const double alpha = std::pow(2.0, 3.0 / 4.0);
+  EXPECT_NEAR(SphereThrough({{alpha, 0, 0}, {0, 0, -alpha}}).radius, alpha, 1e-15);
+  EXPECT_NEAR(SphereThrough({{1, 1, 1}, {alpha, 0, 0}, {0, 0, -alpha}}).radius, std::sqrt(3.0), 1e-15);
+  EXPECT_EQ(SphereThrough({}).radius, 1.0) << "no points: the unit sphere";
+  EXPECT_EQ(SphereThrough({{0, 0}}).radius, 1.0) << "only the centre: the unit sphere";
+}
+
 }  // namespace
 }  // namespace fieldtune

@@ -1,6 +1,6 @@
-// Tests for server/trial_desirability: each trial's overall desirability against values computed by hand from the
+// Tests for core/trial_desirability: each trial's overall desirability against values computed by hand from the
 // Derringer–Suich definitions (core/desirability.h), default limits from the observed range.
-#include "server/codec/trial_desirability.h"
+#include "core/trial_desirability.h"
 
 #include <gtest/gtest.h>
 

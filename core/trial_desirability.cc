@@ -1,5 +1,5 @@
 // D per trial from each response's observed values and goal.
-#include "server/codec/trial_desirability.h"
+#include "core/trial_desirability.h"
 
 #include <algorithm>
 #include <string>
