@@ -1,10 +1,12 @@
-// F and t distributions through Boost.Math, with NaN (never an exception) for undefined arguments.
+// F, t, chi-squared and normal distributions through Boost.Math, with NaN (never an exception) for undefined arguments.
 #include "core/distributions.h"
 
 #include <cmath>
 #include <limits>
 
+#include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/fisher_f.hpp>
+#include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 
 namespace fieldtune {
@@ -36,6 +38,25 @@ double TTwoSided(double t, double df) {
 double TQuantile(double q, double df) {
   if (!(q > 0 && q < 1) || !(df > 0)) return kNaN;
   boost::math::students_t_distribution<double, NoThrowPolicy> dist(df);
+  return boost::math::quantile(dist, q);
+}
+
+double ChiSquaredUpperTail(double x, double df) {
+  if (!std::isfinite(x) || !(df > 0)) return kNaN;
+  if (x <= 0) return 1.0;
+  boost::math::chi_squared_distribution<double, NoThrowPolicy> dist(df);
+  return boost::math::cdf(boost::math::complement(dist, x));
+}
+
+double NormalTwoSided(double z) {
+  if (!std::isfinite(z)) return kNaN;
+  // erfc keeps the far tail's relative accuracy (1 - cdf would round to 0 beyond |z| ~ 8).
+  return std::erfc(std::fabs(z) / std::sqrt(2.0));
+}
+
+double NormalQuantile(double q) {
+  if (!(q > 0 && q < 1)) return kNaN;
+  boost::math::normal_distribution<double, NoThrowPolicy> dist(0.0, 1.0);
   return boost::math::quantile(dist, q);
 }
 

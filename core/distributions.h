@@ -1,4 +1,4 @@
-// Tail probabilities and quantiles of the F and Student t distributions (Boost.Math inside the .cc). Pure; thread-safe.
+// Tail probabilities and quantiles of the F, Student t, chi-squared and normal distributions (Boost.Math inside the .cc). Pure; thread-safe.
 // Invalid arguments (non-finite statistic, df <= 0) give NaN instead of throwing.
 #pragma once
 
@@ -12,5 +12,14 @@ double TTwoSided(double t, double df);
 
 // The q-quantile of t(df), q in (0, 1).
 double TQuantile(double q, double df);
+
+// P(X > x) for X ~ chi-squared(df).
+double ChiSquaredUpperTail(double x, double df);
+
+// Two-sided p-value P(|Z| > |z|) for Z ~ N(0, 1).
+double NormalTwoSided(double z);
+
+// The q-quantile of N(0, 1), q in (0, 1).
+double NormalQuantile(double q);
 
 }  // namespace fieldtune
