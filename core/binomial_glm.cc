@@ -5,13 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <sstream>
 
 #include "core/analyze.h"
 #include "core/contribution.h"
 #include "core/distributions.h"
 #include "core/logistic_irls.h"
+#include "core/setting_groups.h"
 
 namespace fieldtune {
 namespace {
@@ -124,17 +124,22 @@ void FillDevianceTable(const BinomialDesign& design, const IrlsFit& full, const 
   const int df = out->fit.df_residual;
   IrlsOptions reduced_options = irls;
   reduced_options.covariance = false;
+  reduced_options.chord_steps = true;
   for (int j = 0; j < r; ++j) {
     if (terms[full.columns[j]].IsIntercept()) continue;
     std::vector<int> columns;
-    std::vector<double> start;
+    std::vector<double> start, information;
     const double cjj = full.cov_unscaled[static_cast<size_t>(j) * r + j];
     for (int a = 0; a < r; ++a) {
       if (a == j) continue;
       columns.push_back(full.columns[a]);
       start.push_back(full.beta[a] - full.cov_unscaled[static_cast<size_t>(a) * r + j] / cjj * full.beta[j]);
+      for (int b = 0; b < r; ++b) {
+        if (b != j) information.push_back(full.information[static_cast<size_t>(a) * r + b]);
+      }
     }
-    const IrlsFit reduced = FitLogistic(design, columns, start, reduced_options);
+    // Column-major or row-major alike: the submatrix of a symmetric matrix is symmetric.
+    const IrlsFit reduced = FitLogistic(design, columns, start, reduced_options, information);
     DevianceTest t;
     t.term = terms[full.columns[j]].Name();
     t.df = 1;
@@ -149,22 +154,15 @@ void FillDevianceTable(const BinomialDesign& design, const IrlsFit& full, const 
 }
 
 // Lack of fit against each distinct setting's pooled rate.
-void FillLackOfFit(const BinomialDataset& data, const BinomialDesign& design, bool quasi, BinomialAnalysis* out) {
-  std::map<std::vector<double>, int> index;
-  std::vector<int> setting_of(design.n);
-  std::vector<double> s_sum, n_sum;
+void FillLackOfFit(const SettingGroups& groups, const BinomialDesign& design, bool quasi, BinomialAnalysis* out) {
+  const std::vector<int>& setting_of = groups.group_of;
+  std::vector<double> s_sum(groups.size(), 0.0), n_sum(groups.size(), 0.0);
   for (int i = 0; i < design.n; ++i) {
-    auto [it, added] = index.emplace(data.runs[i].coded, static_cast<int>(s_sum.size()));
-    if (added) {
-      s_sum.push_back(0);
-      n_sum.push_back(0);
-    }
-    setting_of[i] = it->second;
-    s_sum[it->second] += design.successes[i];
-    n_sum[it->second] += design.attempts[i];
+    s_sum[setting_of[i]] += design.successes[i];
+    n_sum[setting_of[i]] += design.attempts[i];
   }
   DevianceLackOfFit& lof = out->lack_of_fit;
-  lof.settings = static_cast<int>(s_sum.size());
+  lof.settings = groups.size();
   lof.pe_df = design.n - lof.settings;
   lof.lof_df = lof.settings - static_cast<int>(out->terms.size());
   if (lof.pe_df <= 0 || lof.lof_df <= 0) return;
@@ -350,7 +348,11 @@ StatusOr<BinomialAnalysis> FitBinomialGlm(const BinomialDataset& data, const Bin
 
   FillCoefficients(fit, *terms, f.dispersion, quasi, f.df_residual, options.confidence, &out);
   if (options.likelihood_ratio_tests) FillDevianceTable(design, fit, *terms, f.dispersion, quasi, irls, &out);
-  FillLackOfFit(data, design, quasi, &out);
+  std::vector<const std::vector<double>*> settings;
+  settings.reserve(data.runs.size());
+  for (const BinomialObservation& o : data.runs) settings.push_back(&o.coded);
+  const SettingGroups groups = GroupSettings(settings);
+  FillLackOfFit(groups, design, quasi, &out);
   FillRuns(data, design, fit, &out);
 
   BinomialModel& m = out.model;
@@ -363,10 +365,8 @@ StatusOr<BinomialAnalysis> FitBinomialGlm(const BinomialDataset& data, const Bin
   m.dispersion = f.dispersion;
   m.quasi = quasi;
   m.df_residual = f.df_residual;
-  std::map<std::vector<double>, bool> seen;
-  for (const BinomialObservation& o : data.runs) {
-    if (seen.emplace(o.coded, true).second) m.design_points.push_back(o.coded);
-  }
+  m.design_points.reserve(groups.size());
+  for (int run : groups.first_run) m.design_points.push_back(data.runs[run].coded);
 
   // Contribution rates: the LR statistic of each term (deviance / dispersion; for a 1-df term the quasi F) in place
   // of the ANOVA F of core/contribution.h.

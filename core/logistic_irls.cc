@@ -15,6 +15,8 @@ constexpr double kEtaClamp = 30.0;
 // its own: R's QR tolerance 1e-7 on the norm, squared.
 constexpr double kAliasTolerance2 = 1e-14;
 constexpr int kMaxHalvings = 30;
+// A chord step (with a stale information matrix) is kept while it shrinks the predicted decrease by this factor.
+constexpr double kChordGain = 1e-2;
 // A step may raise the deviance by this relative amount (rounding) before it is halved.
 constexpr double kDevianceSlack = 1e-12;
 
@@ -39,20 +41,29 @@ State Evaluate(const BinomialDesign& d, const ConstRowMap& x, const Eigen::Vecto
   return s;
 }
 
-// X'WX (all p columns, symmetric) and the score X'(s - n mu) at `state`.
-void InformationAndScore(const BinomialDesign& d, const ConstRowMap& x, const State& state, Eigen::MatrixXd* h,
-                         Eigen::VectorXd* g) {
-  Eigen::VectorXd sqrt_w(d.n), r(d.n);
-  for (int i = 0; i < d.n; ++i) {
-    const double mu = state.mu[i];
-    sqrt_w[i] = std::sqrt(d.attempts[i] * mu * (1.0 - mu));
-    r[i] = d.successes[i] - d.attempts[i] * mu;
+// Rows per block of the X'WX accumulation: a block of weighted rows stays in cache (no n x p temporary).
+constexpr int kBlockRows = 256;
+
+// The score X'(s - n mu) at `state`.
+Eigen::VectorXd Score(const BinomialDesign& d, const ConstRowMap& x, const State& state) {
+  Eigen::VectorXd r(d.n);
+  for (int i = 0; i < d.n; ++i) r[i] = d.successes[i] - d.attempts[i] * state.mu[i];
+  return x.transpose() * r;
+}
+
+// X'WX over all p columns (symmetric, full) at `state`, W = n mu (1 - mu).
+Eigen::MatrixXd Information(const BinomialDesign& d, const ConstRowMap& x, const State& state) {
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(d.p, d.p);
+  RowMatrix block(kBlockRows, d.p);
+  for (int start = 0; start < d.n; start += kBlockRows) {
+    const int rows = std::min(kBlockRows, d.n - start);
+    for (int i = 0; i < rows; ++i) {
+      const double mu = state.mu[start + i];
+      block.row(i) = std::sqrt(d.attempts[start + i] * mu * (1.0 - mu)) * x.row(start + i);
+    }
+    h.selfadjointView<Eigen::Lower>().rankUpdate(block.topRows(rows).transpose());
   }
-  const RowMatrix xw = sqrt_w.asDiagonal() * x;
-  h->setZero(d.p, d.p);
-  h->selfadjointView<Eigen::Lower>().rankUpdate(xw.transpose());
-  *h = h->selfadjointView<Eigen::Lower>();
-  *g = x.transpose() * r;
+  return h.selfadjointView<Eigen::Lower>();
 }
 
 // The columns of `requested` that are not linearly dependent on earlier kept ones, by a Cholesky that skips a column
@@ -95,13 +106,6 @@ Eigen::VectorXd Sub(const Eigen::VectorXd& g, const std::vector<int>& cols) {
   return out;
 }
 
-// Solves h s = g for the symmetric positive (semi)definite h; LDLT when the Cholesky breaks down on rounding.
-Eigen::VectorXd Solve(const Eigen::MatrixXd& h, const Eigen::VectorXd& g) {
-  Eigen::LLT<Eigen::MatrixXd> llt(h);
-  if (llt.info() == Eigen::Success) return llt.solve(g);
-  return h.ldlt().solve(g);
-}
-
 }  // namespace
 
 double LogitInverse(double eta) {
@@ -129,17 +133,18 @@ double PearsonChiSquared(const BinomialDesign& d, const std::vector<double>& mu)
 }
 
 IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, const std::vector<double>& start_beta,
-                    const IrlsOptions& options) {
+                    const IrlsOptions& options, const std::vector<double>& start_information) {
   const ConstRowMap x(d.x.data(), d.n, d.p);
   IrlsFit fit;
   Eigen::VectorXd beta_full = Eigen::VectorXd::Zero(d.p);
+  const bool from_mustart = start_beta.size() != columns.size();
   State state;
-  if (start_beta.size() == columns.size()) {
+  if (!from_mustart) {
     for (size_t a = 0; a < columns.size(); ++a) beta_full[columns[a]] = start_beta[a];
     state = Evaluate(d, x, beta_full);
   } else {
-    // R's binomial initialisation: mu = (s + 0.5) / (n + 1), eta = logit(mu), and no beta yet; the first Newton
-    // step from it is the weighted least squares of the working response on X.
+    // R's binomial initialisation: mu = (s + 0.5) / (n + 1), eta = logit(mu), and no beta yet; the first step from
+    // it is the weighted least squares of the working response on X.
     state.eta.resize(d.n);
     state.mu.resize(d.n);
     for (int i = 0; i < d.n; ++i) {
@@ -149,32 +154,65 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     }
     state.deviance = std::numeric_limits<double>::infinity();
   }
-  const bool from_mustart = start_beta.size() != columns.size();
 
-  Eigen::MatrixXd h;
-  Eigen::VectorXd g;
+  // The information matrix over `kept` and its factor; `fresh` when it was computed at the current estimate.
   std::vector<int> kept;
+  Eigen::MatrixXd hs;
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  bool fresh = false;
+  auto refresh = [&] {
+    const Eigen::MatrixXd h = Information(d, x, state);
+    if (kept.empty()) kept = KeptColumns(h, columns, &fit.aliased);
+    hs = Sub(h, kept);
+    llt.compute(hs);
+    fresh = true;
+  };
+  auto solve = [&](const Eigen::VectorXd& g) -> Eigen::VectorXd {
+    if (llt.info() == Eigen::Success) return llt.solve(g);
+    return hs.ldlt().solve(g);
+  };
+  const int r0 = static_cast<int>(columns.size());
+  if (!from_mustart && start_information.size() == static_cast<size_t>(r0) * r0) {
+    // A caller's information matrix (e.g. the full model's, for a model without one term): the columns are known to
+    // be estimable and the first steps are chord steps with it.
+    kept = columns;
+    hs = Eigen::Map<const Eigen::MatrixXd>(start_information.data(), r0, r0);
+    llt.compute(hs);
+  }
+
   Eigen::VectorXd step;
+  double previous_decrement = std::numeric_limits<double>::infinity();
   for (int iter = 0; iter < options.max_iterations; ++iter) {
-    InformationAndScore(d, x, state, &h, &g);
-    if (iter == 0) kept = KeptColumns(h, columns, &fit.aliased);
-    const Eigen::MatrixXd hs = Sub(h, kept);
-    Eigen::VectorXd gs = Sub(g, kept);
     if (iter == 0 && from_mustart) {
+      refresh();
       // Working response z = eta + (s - n mu) / (n mu (1 - mu)): beta = (X'WX)^-1 X'W z = H^-1 (X'W eta + g).
-      Eigen::VectorXd w_eta(d.n);
-      for (int i = 0; i < d.n; ++i) w_eta[i] = d.attempts[i] * state.mu[i] * (1.0 - state.mu[i]) * state.eta[i];
-      gs += Sub(Eigen::VectorXd(x.transpose() * w_eta), kept);
-      const Eigen::VectorXd b = Solve(hs, gs);
+      Eigen::VectorXd wz(d.n);
+      for (int i = 0; i < d.n; ++i) {
+        const double mu = state.mu[i];
+        wz[i] = d.attempts[i] * mu * (1.0 - mu) * state.eta[i] + (d.successes[i] - d.attempts[i] * mu);
+      }
+      const Eigen::VectorXd b = solve(Sub(Eigen::VectorXd(x.transpose() * wz), kept));
       beta_full.setZero();
       for (size_t a = 0; a < kept.size(); ++a) beta_full[kept[a]] = b[a];
       state = Evaluate(d, x, beta_full);
+      fresh = false;
       fit.iterations = 1;
       continue;
     }
-    step = Solve(hs, gs);
-    const double decrement = gs.dot(step);
-    const bool converged = decrement < options.tolerance * (std::fabs(state.deviance) + 0.1);
+    if (kept.empty()) refresh();
+    const Eigen::VectorXd gs = Sub(Score(d, x, state), kept);
+    step = solve(gs);
+    double decrement = gs.dot(step);
+    bool converged = decrement < options.tolerance * (std::fabs(state.deviance) + 0.1);
+    // A stale information matrix is kept while it still shrinks the decrement quickly (a chord step costs two passes
+    // over the data, a new matrix about p/2 passes); otherwise it is recomputed here for a Newton step.
+    if (!fresh && !(options.chord_steps && (converged || decrement < kChordGain * previous_decrement))) {
+      refresh();
+      step = solve(gs);
+      decrement = gs.dot(step);
+      converged = decrement < options.tolerance * (std::fabs(state.deviance) + 0.1);
+    }
+    previous_decrement = decrement;
     // Step halving while the deviance rises (never needed near the optimum; the converged step is always taken).
     double t = 1.0;
     bool accepted = false;
@@ -191,15 +229,13 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     if (!accepted) break;  // no step lowers the deviance: as far as rounding lets it go
     beta_full = std::move(trial);
     state = std::move(next);
+    fresh = false;
     if (converged) {
       fit.converged = true;
       break;
     }
   }
-  if (kept.empty()) {  // max_iterations < 1: the columns are still classified
-    InformationAndScore(d, x, state, &h, &g);
-    kept = KeptColumns(h, columns, &fit.aliased);
-  }
+  if (kept.empty()) refresh();  // max_iterations < 1: the columns are still classified
 
   fit.columns = kept;
   const int r = static_cast<int>(kept.size());
@@ -211,18 +247,18 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
   fit.mu.assign(state.mu.data(), state.mu.data() + d.n);
   fit.deviance = state.deviance;
   if (options.covariance) {
-    InformationAndScore(d, x, state, &h, &g);
-    const Eigen::MatrixXd hs = Sub(h, kept);
-    Eigen::MatrixXd inv;
-    Eigen::LLT<Eigen::MatrixXd> llt(hs);
-    if (llt.info() == Eigen::Success) {
-      inv = llt.solve(Eigen::MatrixXd::Identity(r, r));
-    } else {
-      inv = hs.ldlt().solve(Eigen::MatrixXd::Identity(r, r));
-    }
+    if (!fresh) refresh();
+    const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(r, r);
+    const Eigen::MatrixXd inv = llt.info() == Eigen::Success ? Eigen::MatrixXd(llt.solve(identity))
+                                                             : Eigen::MatrixXd(hs.ldlt().solve(identity));
     fit.cov_unscaled.resize(static_cast<size_t>(r) * r);
-    for (int a = 0; a < r; ++a)
-      for (int b = 0; b < r; ++b) fit.cov_unscaled[static_cast<size_t>(a) * r + b] = inv(a, b);
+    fit.information.resize(static_cast<size_t>(r) * r);
+    for (int a = 0; a < r; ++a) {
+      for (int b = 0; b < r; ++b) {
+        fit.cov_unscaled[static_cast<size_t>(a) * r + b] = inv(a, b);
+        fit.information[static_cast<size_t>(a) * r + b] = hs(a, b);
+      }
+    }
   }
   return fit;
 }

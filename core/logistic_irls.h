@@ -22,6 +22,10 @@ struct IrlsOptions {
   // criterion on the deviance change applied before the step (the step is still taken).
   double tolerance = 1e-10;
   bool covariance = true;    // compute (X'WX)^-1 at the final estimate (one more pass over the data)
+  // Reuse a stale X'WX while it shrinks the predicted decrease 100-fold per step (chord steps: two passes over the
+  // data instead of about p/2). The deviance converges as well; the estimate to about sqrt(tolerance) only, so
+  // only for refits whose deviance alone is wanted (the LR tests).
+  bool chord_steps = false;
 };
 
 struct IrlsFit {
@@ -29,6 +33,7 @@ struct IrlsFit {
   std::vector<int> aliased;        // requested columns linearly dependent on earlier ones (not estimated)
   std::vector<double> beta;        // one per estimable column
   std::vector<double> cov_unscaled;  // (X'WX)^-1 over `columns` at the final weights, r x r row-major (if asked)
+  std::vector<double> information;   // X'WX itself, the same layout (if asked)
   std::vector<double> eta;         // linear predictor per run
   std::vector<double> mu;          // fitted probability per run (from eta clamped to +-30)
   std::vector<double> last_step;   // the last Newton step per estimable column: O(1) in a diverging direction
@@ -42,8 +47,11 @@ struct IrlsFit {
 // first iteration's weights (a remaining norm below 1e-7 of the column's own, as R's QR). Requires n >= 1 and valid
 // counts (checked by the caller). A diverging fit (separation) stops at max_iterations or when its deviance stops
 // falling, with finite estimates; see last_step.
+// `start_information` (with start_beta; r x r over `columns`, e.g. a submatrix of a larger model's X'WX) declares
+// the columns estimable and serves the first (chord) steps, so a refit near a known fit may never form X'WX.
 IrlsFit FitLogistic(const BinomialDesign& design, const std::vector<int>& columns,
-                    const std::vector<double>& start_beta, const IrlsOptions& options);
+                    const std::vector<double>& start_beta, const IrlsOptions& options,
+                    const std::vector<double>& start_information = {});
 
 // R's logit inverse: the probability for eta, with eta clamped to +-30 (so it stays inside (0, 1)).
 double LogitInverse(double eta);

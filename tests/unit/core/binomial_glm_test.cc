@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/binomial_glm.h"
+#include "tests/unit/core/seed_binomial_fixture.h"
 
 namespace fieldtune {
 namespace {
@@ -15,18 +16,7 @@ namespace {
 constexpr double kIdentity = 1e-9;          // exact identities, up to the fit's convergence
 constexpr double kGridSlack = 1e-9;         // the optimiser's rate may not be below any grid point's by more
 
-// The seed study (JIA et al., Trans. CSAM 2022, Table 2, coded BBD) as successes out of 300 per run.
-BinomialDataset SeedDataset() {
-  const double runs[17][4] = {{-1, -1, 0, 58}, {1, -1, 0, 62}, {-1, 1, 0, 30}, {1, 1, 0, 71}, {-1, 0, -1, 56},
-                              {1, 0, -1, 72},  {-1, 0, 1, 52}, {1, 0, 1, 44},  {0, -1, -1, 74}, {0, 1, -1, 44},
-                              {0, -1, 1, 38},  {0, 1, 1, 62},  {0, 0, 0, 45},  {0, 0, 0, 35},  {0, 0, 0, 38},
-                              {0, 0, 0, 37},   {0, 0, 0, 49}};
-  BinomialDataset d;
-  d.factors = {{"omega", "", "rad/s", 2.62, 3.39}, {"theta", "", "deg", 140, 170}, {"lM", "", "mm", 40, 58}};
-  d.response = "success";
-  for (int i = 0; i < 17; ++i) d.runs.push_back({{runs[i][0], runs[i][1], runs[i][2]}, 3 * runs[i][3], 300, i + 1});
-  return d;
-}
+BinomialDataset SeedDataset() { return testing::SeedBinomialDataset(); }
 
 BinomialDataset OneFactor(const std::vector<std::pair<double, double>>& x_successes, double attempts) {
   BinomialDataset d;
