@@ -116,34 +116,21 @@ void FillCoefficients(const IrlsFit& fit, const std::vector<Term>& terms, double
   }
 }
 
-// Drops each non-intercept column in turn and refits from the full fit's conditional estimate
-// beta_-j - Cov(-j, j) / Cov(j, j) * beta_j (the quadratic approximation's optimum with beta_j = 0).
+// Drops each non-intercept column in turn and refits (all refits together, DropOneDeviances).
 void FillDevianceTable(const BinomialDesign& design, const IrlsFit& full, const std::vector<Term>& terms,
                        double dispersion, bool quasi, const IrlsOptions& irls, BinomialAnalysis* out) {
   const int r = static_cast<int>(full.columns.size());
   const int df = out->fit.df_residual;
-  IrlsOptions reduced_options = irls;
-  reduced_options.covariance = false;
-  reduced_options.chord_steps = true;
+  std::vector<int> drop;
   for (int j = 0; j < r; ++j) {
-    if (terms[full.columns[j]].IsIntercept()) continue;
-    std::vector<int> columns;
-    std::vector<double> start, information;
-    const double cjj = full.cov_unscaled[static_cast<size_t>(j) * r + j];
-    for (int a = 0; a < r; ++a) {
-      if (a == j) continue;
-      columns.push_back(full.columns[a]);
-      start.push_back(full.beta[a] - full.cov_unscaled[static_cast<size_t>(a) * r + j] / cjj * full.beta[j]);
-      for (int b = 0; b < r; ++b) {
-        if (b != j) information.push_back(full.information[static_cast<size_t>(a) * r + b]);
-      }
-    }
-    // Column-major or row-major alike: the submatrix of a symmetric matrix is symmetric.
-    const IrlsFit reduced = FitLogistic(design, columns, start, reduced_options, information);
+    if (!terms[full.columns[j]].IsIntercept()) drop.push_back(j);
+  }
+  const std::vector<double> deviances = DropOneDeviances(design, full, drop, irls);
+  for (size_t k = 0; k < drop.size(); ++k) {
     DevianceTest t;
-    t.term = terms[full.columns[j]].Name();
+    t.term = terms[full.columns[drop[k]]].Name();
     t.df = 1;
-    t.deviance = std::max(0.0, reduced.deviance - full.deviance);  // R's pmax(0, ...)
+    t.deviance = std::max(0.0, deviances[k] - full.deviance);  // R's pmax(0, ...)
     t.lr_chisq = t.deviance / dispersion;
     t.chisq_p = ChiSquaredUpperTail(t.lr_chisq, t.df);
     t.f = t.deviance / t.df / dispersion;

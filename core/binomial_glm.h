@@ -42,7 +42,7 @@ struct BinomialGlmOptions {
   double confidence = 0.95;     // coefficient and rate intervals
   int max_iterations = 25;      // Newton steps (R's maxit)
   double tolerance = 1e-10;     // relative predicted deviance decrease at convergence (R's epsilon is 1e-8)
-  bool likelihood_ratio_tests = true;  // refit without each term (costs about one fit per term)
+  bool likelihood_ratio_tests = true;  // refit without each term (all refits batched: 2-3x the fit at n = 100k)
   bool optimum = true;          // search the predicted rate's optimum
   bool maximize = true;         // the optimum searched: the maximum (true) or the minimum of the rate
   OptimizeOptions optimize;     // region, starts and tolerances of the optimum search (m is not used)

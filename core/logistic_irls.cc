@@ -15,8 +15,8 @@ constexpr double kEtaClamp = 30.0;
 // its own: R's QR tolerance 1e-7 on the norm, squared.
 constexpr double kAliasTolerance2 = 1e-14;
 constexpr int kMaxHalvings = 30;
-// A chord step (with a stale information matrix) is kept while it shrinks the predicted decrease by this factor.
-constexpr double kChordGain = 1e-2;
+// A drop-one refit's quasi-Newton steps keep the BFGS-updated matrix while they shrink the decrease this much.
+constexpr double kQuasiNewtonGain = 0.3;
 // A step may raise the deviance by this relative amount (rounding) before it is halved.
 constexpr double kDevianceSlack = 1e-12;
 
@@ -133,7 +133,7 @@ double PearsonChiSquared(const BinomialDesign& d, const std::vector<double>& mu)
 }
 
 IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, const std::vector<double>& start_beta,
-                    const IrlsOptions& options, const std::vector<double>& start_information) {
+                    const IrlsOptions& options) {
   const ConstRowMap x(d.x.data(), d.n, d.p);
   IrlsFit fit;
   Eigen::VectorXd beta_full = Eigen::VectorXd::Zero(d.p);
@@ -171,17 +171,7 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     if (llt.info() == Eigen::Success) return llt.solve(g);
     return hs.ldlt().solve(g);
   };
-  const int r0 = static_cast<int>(columns.size());
-  if (!from_mustart && start_information.size() == static_cast<size_t>(r0) * r0) {
-    // A caller's information matrix (e.g. the full model's, for a model without one term): the columns are known to
-    // be estimable and the first steps are chord steps with it.
-    kept = columns;
-    hs = Eigen::Map<const Eigen::MatrixXd>(start_information.data(), r0, r0);
-    llt.compute(hs);
-  }
-
   Eigen::VectorXd step;
-  double previous_decrement = std::numeric_limits<double>::infinity();
   for (int iter = 0; iter < options.max_iterations; ++iter) {
     if (iter == 0 && from_mustart) {
       refresh();
@@ -199,20 +189,11 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
       fit.iterations = 1;
       continue;
     }
-    if (kept.empty()) refresh();
+    if (!fresh) refresh();
     const Eigen::VectorXd gs = Sub(Score(d, x, state), kept);
     step = solve(gs);
-    double decrement = gs.dot(step);
-    bool converged = decrement < options.tolerance * (std::fabs(state.deviance) + 0.1);
-    // A stale information matrix is kept while it still shrinks the decrement quickly (a chord step costs two passes
-    // over the data, a new matrix about p/2 passes); otherwise it is recomputed here for a Newton step.
-    if (!fresh && !(options.chord_steps && (converged || decrement < kChordGain * previous_decrement))) {
-      refresh();
-      step = solve(gs);
-      decrement = gs.dot(step);
-      converged = decrement < options.tolerance * (std::fabs(state.deviance) + 0.1);
-    }
-    previous_decrement = decrement;
+    const double decrement = gs.dot(step);
+    const bool converged = decrement < options.tolerance * (std::fabs(state.deviance) + 0.1);
     // Step halving while the deviance rises (never needed near the optimum; the converged step is always taken).
     double t = 1.0;
     bool accepted = false;
@@ -261,6 +242,144 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     }
   }
   return fit;
+}
+
+std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& full, const std::vector<int>& drop,
+                                     const IrlsOptions& options) {
+  const ConstRowMap x(d.x.data(), d.n, d.p);
+  const int r = static_cast<int>(full.columns.size());
+  const int m = static_cast<int>(drop.size());
+  const Eigen::Map<const Eigen::MatrixXd> information(full.information.data(), r, r);
+  const Eigen::Map<const Eigen::MatrixXd> cov(full.cov_unscaled.data(), r, r);
+  // The saturated log-likelihood: D = 2 (l_sat - l), l = sum s log mu + (n - s) log(1 - mu).
+  double l_sat = 0;
+  for (int i = 0; i < d.n; ++i) {
+    const double s = d.successes[i], f = d.attempts[i] - s;
+    l_sat += XLogY(s, s / d.attempts[i]) + XLogY(f, f / d.attempts[i]);
+  }
+
+  struct Model {
+    std::vector<int> kept;  // X columns
+    std::vector<int> pos;   // their positions in full.columns
+    Eigen::VectorXd beta, beta_old, step, g_old;
+    Eigen::MatrixXd h;
+    Eigen::LLT<Eigen::MatrixXd> llt;
+    bool fresh = false;     // h computed at beta
+    bool active = true;
+    bool halving = false;
+    double t = 1.0, deviance = 0, deviance_old = std::numeric_limits<double>::infinity();
+    double previous_decrement = std::numeric_limits<double>::infinity();
+  };
+  std::vector<Model> models(m);
+  for (int j = 0; j < m; ++j) {
+    Model& mj = models[j];
+    const int dj = drop[j];
+    for (int a = 0; a < r; ++a) {
+      if (a == dj) continue;
+      mj.kept.push_back(full.columns[a]);
+      mj.pos.push_back(a);
+    }
+    const int q = r - 1;
+    mj.beta.resize(q);
+    mj.h.resize(q, q);
+    for (int a = 0; a < q; ++a) {
+      mj.beta[a] = full.beta[mj.pos[a]] - cov(mj.pos[a], dj) / cov(dj, dj) * full.beta[dj];
+      for (int b = 0; b < q; ++b) mj.h(a, b) = information(mj.pos[a], mj.pos[b]);
+    }
+    mj.llt.compute(mj.h);
+  }
+
+  // Buffers allocated once (a fresh n x m matrix per pass costs page faults comparable to the arithmetic).
+  Eigen::MatrixXd b_active(d.p, m), eta(d.n, m), res(d.n, m), g_all(d.p, m);
+  Eigen::ArrayXd e(d.n), ex(d.n), log_mu(d.n);
+  const auto succ = Eigen::Map<const Eigen::ArrayXd>(d.successes.data(), d.n);
+  const auto att = Eigen::Map<const Eigen::ArrayXd>(d.attempts.data(), d.n);
+  std::vector<int> active;
+  for (int iter = 0; iter < options.max_iterations; ++iter) {
+    active.clear();
+    for (int j = 0; j < m; ++j)
+      if (models[j].active) active.push_back(j);
+    if (active.empty()) break;
+    const int ma = static_cast<int>(active.size());
+    b_active.leftCols(ma).setZero();
+    for (int c = 0; c < ma; ++c) {
+      const Model& mj = models[active[c]];
+      for (size_t a = 0; a < mj.kept.size(); ++a) b_active(mj.kept[a], c) = mj.beta[a];
+    }
+    eta.leftCols(ma).noalias() = x * b_active.leftCols(ma);  // n x ma: one pass over X for every model
+    for (int c = 0; c < ma; ++c) {
+      // Vectorised: mu = 1 / (1 + e^-eta), log mu = -log(1 + e^-eta), log(1 - mu) = log mu - eta (Eigen's log;
+      // log1p is scalar libm).
+      e = eta.col(c).array().max(-kEtaClamp).min(kEtaClamp);
+      ex = (-e).exp();
+      log_mu = -(1.0 + ex).log();
+      const double l = (succ * log_mu + (att - succ) * (log_mu - e)).sum();
+      eta.col(c).array() = 1.0 / (1.0 + ex);  // mu, kept for a new X'WX
+      res.col(c).array() = succ - att * eta.col(c).array();
+      models[active[c]].deviance = 2.0 * (l_sat - l);
+    }
+    g_all.leftCols(ma).noalias() = x.transpose() * res.leftCols(ma);  // p x ma: the second pass
+    for (int c = 0; c < ma; ++c) {
+      Model& mj = models[active[c]];
+      const double slack = kDevianceSlack * (std::fabs(mj.deviance_old) + 0.1);
+      if (std::isfinite(mj.deviance_old) && !(mj.deviance <= mj.deviance_old + slack)) {
+        // The step raised the deviance: halve it (the next pass evaluates the shorter step).
+        mj.t *= 0.5;
+        if (mj.t < std::ldexp(1.0, -kMaxHalvings)) {
+          mj.deviance = mj.deviance_old;
+          mj.active = false;
+          continue;
+        }
+        mj.beta = mj.beta_old + mj.t * mj.step;
+        mj.fresh = false;
+        continue;
+      }
+      Eigen::VectorXd g(mj.kept.size());
+      for (size_t a = 0; a < mj.kept.size(); ++a) g[a] = g_all(mj.kept[a], c);
+      if (mj.step.size() > 0 && !mj.fresh) {
+        // BFGS update of the stale X'WX with the last step s and the score change y (y's > 0: -l is convex), so the
+        // chord steps become quasi-Newton steps at O(p^2) instead of a new X'WX.
+        const Eigen::VectorXd sv = mj.t * mj.step;
+        const Eigen::VectorXd yv = mj.g_old - g;
+        const double ys = yv.dot(sv);
+        const Eigen::VectorXd hsv = mj.h * sv;
+        const double shs = sv.dot(hsv);
+        if (ys > 0 && shs > 0) {
+          mj.h += yv * yv.transpose() / ys - hsv * hsv.transpose() / shs;
+          mj.llt.compute(mj.h);
+        }
+      }
+      Eigen::VectorXd step = mj.llt.solve(g);
+      double decrement = g.dot(step);
+      const double tolerance = options.tolerance * (std::fabs(mj.deviance) + 0.1);
+      if (!mj.fresh && !(decrement < tolerance || decrement < kQuasiNewtonGain * mj.previous_decrement)) {
+        // Chord steps converge slowly for this model: its own X'WX at its current estimate.
+        State state;
+        state.mu = eta.col(c);
+        const Eigen::MatrixXd h = Information(d, x, state);
+        mj.h = Sub(h, mj.kept);
+        mj.llt.compute(mj.h);
+        step = mj.llt.solve(g);
+        decrement = g.dot(step);
+        mj.fresh = true;
+      }
+      if (decrement < tolerance) {
+        mj.active = false;  // converged: the remaining decrease is below the tolerance
+        continue;
+      }
+      mj.previous_decrement = decrement;
+      mj.g_old = g;
+      mj.beta_old = mj.beta;
+      mj.deviance_old = mj.deviance;
+      mj.step = step;
+      mj.t = 1.0;
+      mj.beta += step;
+      mj.fresh = false;
+    }
+  }
+  std::vector<double> out(m);
+  for (int j = 0; j < m; ++j) out[j] = models[j].deviance;
+  return out;
 }
 
 }  // namespace fieldtune

@@ -22,10 +22,6 @@ struct IrlsOptions {
   // criterion on the deviance change applied before the step (the step is still taken).
   double tolerance = 1e-10;
   bool covariance = true;    // compute (X'WX)^-1 at the final estimate (one more pass over the data)
-  // Reuse a stale X'WX while it shrinks the predicted decrease 100-fold per step (chord steps: two passes over the
-  // data instead of about p/2). The deviance converges as well; the estimate to about sqrt(tolerance) only, so
-  // only for refits whose deviance alone is wanted (the LR tests).
-  bool chord_steps = false;
 };
 
 struct IrlsFit {
@@ -47,11 +43,17 @@ struct IrlsFit {
 // first iteration's weights (a remaining norm below 1e-7 of the column's own, as R's QR). Requires n >= 1 and valid
 // counts (checked by the caller). A diverging fit (separation) stops at max_iterations or when its deviance stops
 // falling, with finite estimates; see last_step.
-// `start_information` (with start_beta; r x r over `columns`, e.g. a submatrix of a larger model's X'WX) declares
-// the columns estimable and serves the first (chord) steps, so a refit near a known fit may never form X'WX.
 IrlsFit FitLogistic(const BinomialDesign& design, const std::vector<int>& columns,
-                    const std::vector<double>& start_beta, const IrlsOptions& options,
-                    const std::vector<double>& start_information = {});
+                    const std::vector<double>& start_beta, const IrlsOptions& options);
+
+// The deviance of each model that drops one estimable column of `full` (positions `drop` in full.columns; full must
+// carry its information matrix), the models refitted together: every pass over the data serves all of them (two
+// matrix products instead of one matrix-vector product per model), each model starts from the full fit's conditional
+// estimate beta_-j - Cov(-j, j) / Cov(j, j) beta_j and takes quasi-Newton steps from the full fit's X'WX (BFGS
+// updates), getting its own X'WX only where those converge slowly. Converged as FitLogistic on the predicted deviance
+// decrease.
+std::vector<double> DropOneDeviances(const BinomialDesign& design, const IrlsFit& full, const std::vector<int>& drop,
+                                     const IrlsOptions& options);
 
 // R's logit inverse: the probability for eta, with eta clamped to +-30 (so it stays inside (0, 1)).
 double LogitInverse(double eta);
