@@ -1,7 +1,7 @@
 # server/cli: the commands of the fieldtune executable. `analyze` (fieldtune_analyze: CSV in, analysis out) links
 # core and the codecs only — no store, no HTTP; `serve`, `restore` and `healthcheck` assemble the rooms below.
 add_library(fieldtune_analyze STATIC analyze_command.cc analyze_args.cc analyze_optimum.cc analyze_dataset.cc
-            analyze_text_report.cc)
+            analyze_text_report.cc analyze_binomial_report.cc)
 target_include_directories(fieldtune_analyze PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fieldtune_analyze PUBLIC fieldtune_core fieldtune_codec PRIVATE fieldtune_warnings)
 

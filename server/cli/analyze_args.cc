@@ -29,10 +29,16 @@ const char* AnalyzeUsage() {
          "usage: fieldtune analyze FILE.csv --factor KEY[=COLUMN]:LOW:HIGH ... --response KEY[=COLUMN][,KEY...] ...\n"
          "                         [--model mean|linear|2fi|quadratic|cubic] [--terms \"A,B,AB,A^2\"]\n"
          "                         [--reduce] [--alpha-out 0.10] [--block COLUMN] [--format text|json]\n"
+         "                         [--family ols|binomial|quasibinomial --attempts COLUMN|N [--successes COLUMN]]\n"
          "  Factor letters A, B, C ... follow the order of --factor. Lines starting with '#' before the\n"
          "  header are comments. A 'std' or 'run' column, when present, numbers the runs.\n"
          "  Several responses (repeat --response or separate them by commas) are analysed one by one and\n"
          "  optimised together (one optimum block; desirability over every response with a goal).\n"
+         "  --family binomial (or quasibinomial, dispersion from Pearson's chi-squared) adds the logit surface\n"
+         "  of the rate as successes out of attempts beside the least-squares analysis: --attempts names the\n"
+         "  attempts column (or gives one number for every run), --successes the successes column (without it\n"
+         "  the response is a rate in % and successes = rate x attempts / 100; with it the least-squares\n"
+         "  response is 100 x successes / attempts).\n"
          "  Exit status: 0 success, 1 bad data or an analysis that cannot be done, 2 bad usage.\n") +
       AnalyzeOptimumUsage();
   return usage.c_str();
@@ -103,8 +109,8 @@ StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args) {
       out.options.reduce = true;
       continue;
     }
-    static const char* const kValued[] = {"--factor", "--response", "--model", "--terms",
-                                          "--alpha-out", "--block", "--format"};
+    static const char* const kValued[] = {"--factor", "--response", "--model",     "--terms",   "--alpha-out",
+                                          "--block",  "--format",   "--family",    "--successes", "--attempts"};
     bool known = IsAnalyzeOptimumOption(name);
     for (const char* k : kValued) known = known || name == k;
     if (!known) return InvalidArgumentError("unknown option '" + name + "' (see fieldtune analyze --help)");
@@ -150,6 +156,20 @@ StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args) {
     } else if (name == "--block") {
       if (value.empty()) return InvalidArgumentError("option --block needs a column name");
       out.block_column = value;
+    } else if (name == "--family") {
+      if (value == "ols") {
+        out.binomial.enabled = false;
+      } else {
+        StatusOr<BinomialFamily> family = ParseBinomialFamily(value);
+        if (!family.ok()) {
+          return InvalidArgumentError("bad --family '" + value + "': expected ols, binomial or quasibinomial");
+        }
+        out.binomial.enabled = true;
+        out.binomial.family = *family;
+      }
+    } else if (name == "--successes" || name == "--attempts") {
+      if (value.empty()) return InvalidArgumentError("option " + name + " needs a column name");
+      (name == "--successes" ? out.binomial.successes_column : out.binomial.attempts) = value;
     } else if (name == "--format") {
       if (value == "text") {
         out.format = OutputFormat::kText;
@@ -163,6 +183,26 @@ StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args) {
   if (out.csv_path.empty()) return InvalidArgumentError("no CSV file given (see fieldtune analyze --help)");
   if (out.factors.empty()) return InvalidArgumentError("no --factor given (at least one is needed)");
   if (out.factors.size() > 26) return InvalidArgumentError("at most 26 factors are supported");
+  if (!out.binomial.enabled && (!out.binomial.successes_column.empty() || !out.binomial.attempts.empty())) {
+    return InvalidArgumentError("--successes and --attempts go with --family binomial or quasibinomial");
+  }
+  if (out.binomial.enabled) {
+    if (out.binomial.attempts.empty()) {
+      return InvalidArgumentError(std::string("--family ") + BinomialFamilyName(out.binomial.family) +
+                                  " needs --attempts");
+    }
+    if (out.responses.empty() && !out.binomial.successes_column.empty()) {
+      out.responses.push_back({out.binomial.successes_column, out.binomial.successes_column});
+    }
+    if (out.responses.size() > 1) return InvalidArgumentError("--family binomial analyses one response");
+    if (!out.block_column.empty()) {
+      return InvalidArgumentError("--family binomial does not take --block (no block term in the logit model yet)");
+    }
+    // The successes column is read as the response; the least-squares response becomes 100 x successes / attempts.
+    if (!out.binomial.successes_column.empty() && !out.responses.empty()) {
+      out.responses.front().column = out.binomial.successes_column;
+    }
+  }
   if (out.responses.empty()) return InvalidArgumentError("no --response given");
   out.response = out.responses.front();
   for (const FactorSpec& f : out.factors) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/binomial_glm.h"
 #include "core/factor.h"
 #include "core/status.h"
 #include "server/cli/analyze_optimum.h"
@@ -26,6 +27,15 @@ struct ResponseSpec {
 
 enum class OutputFormat { kText, kJson };
 
+// --family binomial|quasibinomial: the binomial (logit) surface of a rate kept as successes out of attempts, beside
+// the least-squares analysis of the rate.
+struct BinomialArgs {
+  bool enabled = false;
+  BinomialFamily family = BinomialFamily::kQuasiBinomial;
+  std::string successes_column;  // --successes; empty: successes = response (a rate in %) x attempts / 100
+  std::string attempts;          // --attempts: a column, or a positive number when no column has that name
+};
+
 struct AnalyzeArgs {
   std::string csv_path;
   std::vector<FactorSpec> factors;     // in --factor order: letters A, B, C ...
@@ -35,6 +45,7 @@ struct AnalyzeArgs {
   AnalysisOptions options;             // model order or term list, reduction, alpha-out
   OutputFormat format = OutputFormat::kText;
   AnalyzeOptimumArgs optimum;          // --goal, --importance, --region, --predict, --suggest
+  BinomialArgs binomial;               // --family, --successes, --attempts
   bool help = false;                   // --help: print the usage and exit 0 (the other fields are unset)
 };
 
@@ -51,7 +62,9 @@ StatusOr<ResponseSpec> ParseResponseSpec(const std::string& spec);
 // a missing value, a bad spec, a missing file name, --factor or --response, a response given twice, a column that is
 // both a factor (or the block) and a response, or a term list that does not parse. `--response a,b` is the same as
 // `--response a --response b`.
-// --terms, when given, replaces the term list of --model.
+// --terms, when given, replaces the term list of --model. --family binomial|quasibinomial needs --attempts and one
+// response (or --successes, which then names the response when --response is not given) and no --block;
+// --successes and --attempts need that family; --family ols is the default.
 StatusOr<AnalyzeArgs> ParseAnalyzeArgs(const std::vector<std::string>& args);
 
 }  // namespace fieldtune

@@ -4,14 +4,17 @@
 #include <algorithm>
 #include <exception>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include "core/analysis.h"
 #include "server/cli/analyze_args.h"
+#include "server/cli/analyze_binomial_report.h"
 #include "server/cli/analyze_dataset.h"
 #include "server/cli/analyze_optimum.h"
 #include "server/cli/analyze_text_report.h"
 #include "server/codec/analysis_json.h"
+#include "server/codec/binomial_json.h"
 #include "server/codec/csv_reader.h"
 
 namespace fieldtune {
@@ -42,11 +45,18 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
   // One dataset and analysis per response, in --response order.
   std::vector<Dataset> data;
   std::vector<Analysis> analyses;
+  std::optional<BinomialDataset> binomial_data;  // --family binomial (one response)
   for (const ResponseSpec& response : args->responses) {
     AnalyzeArgs one = *args;
     one.response = response;
     StatusOr<Dataset> d = BuildDataset(*table, one);
     if (!d.ok()) return Fail(err, kExitDataError, args->csv_path + ": " + d.status().message());
+    if (args->binomial.enabled) {
+      // Before Analyze: with --successes the least-squares response becomes the rate.
+      StatusOr<BinomialDataset> b = BuildBinomialDataset(*table, one, &*d);
+      if (!b.ok()) return Fail(err, kExitDataError, args->csv_path + ": " + b.status().message());
+      binomial_data = std::move(b).value();
+    }
     const int k = static_cast<int>(d->factors.size());
     const int blocks = std::max<int>(1, static_cast<int>(d->block_names.size()));
     const int needed = CountModelParameters(args->options, k, blocks);
@@ -64,6 +74,21 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
     }
     data.push_back(std::move(d).value());
     analyses.push_back(std::move(analysis).value());
+  }
+
+  // The logit surface of the same terms as the least-squares model (after any reduction), over the same region.
+  std::optional<BinomialAnalysis> binomial;
+  if (binomial_data) {
+    BinomialGlmOptions options;
+    options.family = args->binomial.family;
+    options.model.terms = analyses.front().term_list;
+    StatusOr<Region> region = AnalyzeRegion(args->optimum, analyses.front().fitted);
+    if (!region.ok()) return Fail(err, kExitUsage, region.status().message());
+    options.optimize.region = std::move(region).value();
+    StatusOr<BinomialAnalysis> fit = FitBinomialGlm(*binomial_data, options);
+    if (!fit.ok()) return Fail(err, kExitDataError, args->csv_path + ": binomial: " + fit.status().message());
+    binomial = std::move(fit).value();
+    binomial->model_name = analyses.front().model;  // the least-squares model's name ("quadratic", "reduced ...")
   }
 
   nlohmann::json extra = nlohmann::json::object();
@@ -85,6 +110,7 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
       for (const Analysis& a : analyses) j["responses"].push_back(AnalysisToJson(a));
     }
     j.update(extra);
+    if (binomial) j["binomial"] = BinomialAnalysisToJson(*binomial);
     out << j.dump(2) << "\n";
   } else {
     for (size_t i = 0; i < analyses.size(); ++i) {
@@ -95,6 +121,7 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
       out << TextReport(analyses[i]);
     }
     out << AnalyzeOptimumText(extra, data.front().factors);
+    if (binomial) out << BinomialTextReport(*binomial);
   }
   out.flush();
   return kExitOk;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <sstream>
 
 #include "core/terms.h"
 
@@ -37,6 +38,12 @@ int RunColumn(const CsvTable& table) {
     }
   }
   return -1;
+}
+
+std::string Fixed(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
 }
 
 }  // namespace
@@ -94,6 +101,44 @@ StatusOr<Dataset> BuildDataset(const CsvTable& table, const AnalyzeArgs& args) {
     data.runs.push_back(std::move(obs));
   }
   return data;
+}
+
+StatusOr<BinomialDataset> BuildBinomialDataset(const CsvTable& table, const AnalyzeArgs& args, Dataset* base) {
+  const size_t n = base->runs.size();
+  std::vector<double> attempts(n);
+  const int attempts_col = table.ColumnIndex(args.binomial.attempts);
+  double constant = 0;
+  if (attempts_col >= 0) {
+    StatusOr<std::vector<double>> values = NumericColumn(table, attempts_col);
+    if (!values.ok()) return values.status();
+    attempts = std::move(values).value();
+  } else if (ParseFiniteNumber(args.binomial.attempts, &constant)) {
+    attempts.assign(n, constant);
+  } else {
+    return InvalidArgumentError("attempts column '" + args.binomial.attempts + "' not found (columns: " +
+                                ColumnList(table) + ")");
+  }
+  const bool counts = !args.binomial.successes_column.empty();
+  BinomialDataset out;
+  out.factors = base->factors;
+  out.response = base->response;
+  for (size_t r = 0; r < n; ++r) {
+    Observation& o = base->runs[r];
+    const std::string where = "row " + std::to_string(r + 1) + " (line " + std::to_string(table.lines[r]) + ")";
+    if (!(attempts[r] > 0)) {
+      return InvalidArgumentError(where + ": attempts " + Fixed(attempts[r]) +
+                                  ": a run needs at least one attempt (a run with 0 attempts has no rate)");
+    }
+    const double successes = counts ? o.y : o.y / 100.0 * attempts[r];
+    if (successes < 0 || successes > attempts[r] * (1 + 1e-12)) {
+      const std::string what = counts ? "successes " + Fixed(successes) : "rate " + Fixed(o.y) + " %";
+      const std::string range = counts ? Fixed(attempts[r]) + " attempts" : std::string("100 %");
+      return InvalidArgumentError(where + ": " + what + " is outside 0.." + range);
+    }
+    out.runs.push_back({o.coded, std::min(successes, attempts[r]), attempts[r], o.run});
+    if (counts) o.y = 100.0 * successes / attempts[r];
+  }
+  return out;
 }
 
 int CountModelParameters(const AnalysisOptions& options, int k, int blocks) {

@@ -18,6 +18,13 @@ namespace fieldtune {
 // integer.
 StatusOr<Dataset> BuildDataset(const CsvTable& table, const AnalyzeArgs& args);
 
+// The runs of `base` (BuildDataset's, same rows) as successes out of attempts for --family binomial: attempts from the
+// --attempts column, or that number for every run when no column has the name; successes from the --successes
+// column (BuildDataset read it as the response), or the response (a rate in %) x attempts / 100. With --successes,
+// base's response becomes the rate 100 x successes / attempts. InvalidArgument naming the row for attempts that are
+// not positive (a run with 0 attempts has no rate) or successes outside 0..attempts.
+StatusOr<BinomialDataset> BuildBinomialDataset(const CsvTable& table, const AnalyzeArgs& args, Dataset* base);
+
 // Number of model terms `options` asks for over `k` factors (the term list, or the standard list of the order),
 // plus one per block beyond the first: the least number of runs that can estimate the model.
 int CountModelParameters(const AnalysisOptions& options, int k, int blocks);

@@ -277,16 +277,23 @@ Status ParseAnalyzeOptimumOption(const std::string& name, const std::string& val
   return InvalidArgumentError("unknown option '" + name + "'");
 }
 
+StatusOr<Region> AnalyzeRegion(const AnalyzeOptimumArgs& args, const FittedModel& model) {
+  Region region = RegionOf(args, model);
+  StatusOr<std::vector<LinearConstraint>> constraints = HalfSpaces(model.factors, args.constraints);
+  if (!constraints.ok()) return constraints.status();
+  region.constraints = std::move(constraints).value();
+  return region;
+}
+
 StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, const std::vector<Analysis>& analyses,
                                             const AnalyzeOptimumArgs& args) {
   nlohmann::json out = nlohmann::json::object();
   if (analyses.empty() || data.size() != analyses.size()) return out;
   const FittedModel& first = analyses.front().fitted;
   const std::vector<Factor>& factors = first.factors;
-  Region region = RegionOf(args, first);
-  StatusOr<std::vector<LinearConstraint>> constraints = HalfSpaces(factors, args.constraints);
-  if (!constraints.ok()) return constraints.status();
-  region.constraints = std::move(constraints).value();
+  StatusOr<Region> region_or = AnalyzeRegion(args, first);
+  if (!region_or.ok()) return region_or.status();
+  const Region region = std::move(region_or).value();
 
   std::vector<OptimumResponse> responses;
   for (size_t i = 0; i < analyses.size(); ++i) {

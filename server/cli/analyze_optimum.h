@@ -64,6 +64,11 @@ Status ParseAnalyzeOptimumOption(const std::string& name, const std::string& val
 StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, const std::vector<Analysis>& analyses,
                                             const AnalyzeOptimumArgs& args);
 
+// The region that --region and --constraint describe around `model`'s design: the cube, or the sphere through the
+// farthest design point, intersected with the --constraint half-spaces. InvalidArgument for a constraint naming no
+// factor or excluding the design centre.
+StatusOr<Region> AnalyzeRegion(const AnalyzeOptimumArgs& args, const FittedModel& model);
+
 // A plain-text rendering of AnalyzeOptimumJson's keys for `--format text`, settings in `factors` order (several lines
 // ending with a newline; empty when `extra` has none of them).
 std::string AnalyzeOptimumText(const nlohmann::json& extra, const std::vector<Factor>& factors);

@@ -8,12 +8,6 @@ namespace {
 
 using nlohmann::json;
 
-json Numbers(const std::vector<double>& values) {
-  json out = json::array();
-  for (double v : values) out.push_back(JsonNumber(v));
-  return out;
-}
-
 json FactorsJson(const std::vector<Factor>& factors) {
   json out = json::array();
   for (size_t i = 0; i < factors.size(); ++i) {
@@ -58,10 +52,11 @@ json ContributionJson(const std::vector<Contribution>& rows) {
 json CanonicalJson(const CanonicalAnalysis& c) {
   if (!c.available) return nullptr;
   json vectors = json::array();
-  for (const std::vector<double>& v : c.eigenvectors) vectors.push_back(Numbers(v));
-  return {{"stationary_point", {{"coded", Numbers(c.stationary_coded)}, {"actual", Numbers(c.stationary_actual)}}},
+  for (const std::vector<double>& v : c.eigenvectors) vectors.push_back(JsonNumbers(v));
+  return {{"stationary_point",
+           {{"coded", JsonNumbers(c.stationary_coded)}, {"actual", JsonNumbers(c.stationary_actual)}}},
           {"predicted", JsonNumber(c.predicted)},
-          {"eigenvalues", Numbers(c.eigenvalues)},
+          {"eigenvalues", JsonNumbers(c.eigenvalues)},
           {"eigenvectors", vectors},
           {"nature", c.nature},
           {"inside_region", c.inside_region}};
@@ -110,6 +105,12 @@ json FitSummaryJson(const std::vector<FitSummaryRow>& rows) {
 json JsonNumber(double value) {
   if (!std::isfinite(value)) return nullptr;
   return value;
+}
+
+json JsonNumbers(const std::vector<double>& values) {
+  json out = json::array();
+  for (double v : values) out.push_back(JsonNumber(v));
+  return out;
 }
 
 json AnalysisToJson(const Analysis& a) {

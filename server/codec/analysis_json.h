@@ -15,4 +15,7 @@ nlohmann::json AnalysisToJson(const Analysis& analysis);
 // `value` as a JSON number, or null when it is NaN or infinite.
 nlohmann::json JsonNumber(double value);
 
+// An array of JsonNumber(value).
+nlohmann::json JsonNumbers(const std::vector<double>& values);
+
 }  // namespace fieldtune

@@ -527,6 +527,116 @@ TEST_F(AnalyzeCliTest, SingularDesign) {
   ExpectOneLineError(r, 1, {"lM"});
 }
 
+// R's glm values (tests/data/binomial_glm_reference.csv, printed by tests/reference_r/binomial_glm.R): the value of
+// (dataset, family, kind, name).
+double RReference(const std::string& dataset, const std::string& family, const std::string& kind,
+                  const std::string& name) {
+  std::istringstream in(ReadAll(std::string(FIELDTUNE_TEST_DATA) + "/binomial_glm_reference.csv"));
+  const std::string key = dataset + "," + family + "," + kind + "," + name + ",";
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(key, 0) == 0) return std::stod(line.substr(key.size()));
+  }
+  ADD_FAILURE() << "no R reference " << key;
+  return NAN;
+}
+
+// R prints 17 digits; the CLI's JSON round-trips doubles.
+constexpr double kRRelative = 1e-6;
+
+void ExpectR(const std::string& what, double actual, double expected) {
+  EXPECT_NEAR(actual, expected, kRRelative * std::fabs(expected)) << what;
+}
+
+// --family quasibinomial --attempts 300: the seed's rates as successes out of 300 (rate x 3), as R's glm sees them.
+TEST_F(AnalyzeCliTest, SeedQuasiBinomialSurfaceMatchesR) {
+  Result r = Run(With(SeedArgs(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv"),
+                      {"--family", "quasibinomial", "--attempts", "300", "--format", "json"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["model"], "quadratic") << "the least-squares analysis stays";
+  const nlohmann::json& b = j["binomial"];
+  EXPECT_EQ(b["family"], "quasibinomial");
+  EXPECT_EQ(b["model"], "quadratic");
+  EXPECT_EQ(b["attempts"].get<double>(), 17 * 300);
+  ExpectR("deviance", b["fit"]["deviance"].get<double>(), RReference("seed", "quasibinomial", "deviance", ""));
+  ExpectR("dispersion", b["fit"]["dispersion"].get<double>(), RReference("seed", "quasibinomial", "dispersion", ""));
+  for (const nlohmann::json& c : b["coefficients"]) {
+    const std::string term = c["term"];
+    ExpectR(term + " estimate", c["estimate"].get<double>(), RReference("seed", "quasibinomial", "estimate", term));
+    ExpectR(term + " se", c["std_error"].get<double>(), RReference("seed", "quasibinomial", "se", term));
+  }
+  ASSERT_EQ(b["deviance_table"].size(), 9u);
+  for (const nlohmann::json& t : b["deviance_table"]) {
+    const std::string term = t["term"];
+    ExpectR(term + " F", t["f"].get<double>(), RReference("seed", "quasibinomial", "drop_f", term));
+    ExpectR(term + " p", t["p"].get<double>(), RReference("seed", "quasibinomial", "drop_f_p", term));
+  }
+  ExpectR("lack of fit F", b["lack_of_fit"]["f"].get<double>(), RReference("seed", "quasibinomial", "lof_f", ""));
+  // The optimum's interval is a rate: inside 0..100 % (the least-squares PI reaches 114.7 %).
+  const nlohmann::json& o = b["optimum"];
+  ASSERT_TRUE(o.is_object());
+  EXPECT_GE(o["ci_low"].get<double>(), 0.0);
+  EXPECT_LE(o["ci_high"].get<double>(), 100.0);
+  EXPECT_LE(o["ci_low"].get<double>(), o["rate"].get<double>());
+  EXPECT_GE(o["ci_high"].get<double>(), o["rate"].get<double>());
+  EXPECT_NE(b["read_me"].get<std::string>().find("Read the binomial"), std::string::npos);
+}
+
+// --successes and --attempts columns (Bliss's beetles): the logit surface is R's binomial fit and the least-squares
+// response is the rate 100 x killed / beetles.
+TEST_F(AnalyzeCliTest, SuccessesAndAttemptsColumnsGiveTheBinomialFitAndTheRate) {
+  const std::string csv = std::string(FIELDTUNE_TEST_DATA) + "/beetle_bliss.csv";
+  Result r = Run({"analyze", csv, "--factor", "dose:1.6907:1.8839", "--family", "binomial", "--successes", "killed",
+                  "--attempts", "beetles", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["response"], "killed");
+  const double beetles[] = {59, 60, 62, 56, 63, 59, 62, 60}, killed[] = {6, 13, 18, 28, 52, 53, 61, 60};
+  double mean = 0;
+  for (int i = 0; i < 8; ++i) mean += 100 * killed[i] / beetles[i] / 8;
+  EXPECT_NEAR(j["fit"]["mean"].get<double>(), mean, 1e-9) << "the least-squares response is the rate in %";
+  const nlohmann::json& b = j["binomial"];
+  ExpectR("deviance", b["fit"]["deviance"].get<double>(), RReference("beetle", "binomial", "deviance", ""));
+  ExpectR("AIC", b["fit"]["aic"].get<double>(), RReference("beetle", "binomial", "aic", ""));
+  for (const nlohmann::json& t : b["deviance_table"]) {
+    const std::string term = t["term"];
+    ExpectR(term + " LR", t["lr_chisq"].get<double>(), RReference("beetle", "binomial", "drop_lr_chisq", term));
+  }
+  EXPECT_TRUE(b["lack_of_fit"].is_null()) << "no replicated settings";
+}
+
+TEST_F(AnalyzeCliTest, BinomialTextSectionFollowsTheLeastSquaresReport) {
+  Result r = Run(With(SeedArgs(std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv"),
+                      {"--family", "binomial", "--attempts", "300"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const size_t anova = r.out.find("ANOVA for the quadratic model");
+  const size_t deviance = r.out.find("Analysis of deviance (Type III");
+  ASSERT_NE(anova, std::string::npos) << r.out;
+  ASSERT_NE(deviance, std::string::npos) << r.out;
+  EXPECT_LT(anova, deviance);
+  EXPECT_NE(r.out.find("Read the binomial (logit) surface"), std::string::npos);
+  EXPECT_NE(r.out.find("quasi-binomial"), std::string::npos) << "the overdispersion is said under the binomial family";
+}
+
+TEST_F(AnalyzeCliTest, BinomialRunWithZeroAttemptsIsRefused) {
+  const std::string csv = WriteFile("zero.csv", "dose,n,killed\n1.69,59,6\n1.72,0,0\n1.75,62,18\n1.78,56,28\n");
+  Result r = Run({"analyze", csv, "--factor", "dose:1.69:1.78", "--model", "linear", "--family", "binomial",
+                  "--successes", "killed", "--attempts", "n"});
+  ExpectOneLineError(r, 1, {"row 2", "attempts 0"});
+  const std::string more = WriteFile("more.csv", "dose,n,killed\n1.69,59,60\n1.72,60,13\n1.75,62,18\n");
+  ExpectOneLineError(Run({"analyze", more, "--factor", "dose:1.69:1.75", "--model", "linear", "--family", "binomial",
+                          "--successes", "killed", "--attempts", "n"}),
+                     1, {"row 1", "outside"});
+}
+
+TEST_F(AnalyzeCliTest, BinomialUsageErrors) {
+  const std::string seed = std::string(FIELDTUNE_TEST_DATA) + "/tea_bbd_midpoint.csv";
+  ExpectOneLineError(Run(With(SeedArgs(seed), {"--family", "binomial"})), 2, {"--attempts"});
+  ExpectOneLineError(Run(With(SeedArgs(seed), {"--attempts", "300"})), 2, {"--family"});
+  ExpectOneLineError(Run(With(SeedArgs(seed), {"--family", "poisson", "--attempts", "300"})), 2, {"--family"});
+  ExpectOneLineError(Run(With(SeedArgs(seed), {"--family", "binomial", "--attempts", "trials"})), 1, {"trials"});
+}
+
 TEST_F(AnalyzeCliTest, UsageAndHelp) {
   Result help = Run({"analyze", "--help"});
   EXPECT_EQ(help.exit_code, 0);

@@ -82,7 +82,8 @@ class Matcher {
 BinomialDataset SeedDataset() {
   const Table t = ReadFixture("tea_bbd_midpoint.csv");
   BinomialDataset d;
-  d.factors = {{"omega", "omega", "rad/s", 2.62, 3.39}, {"theta", "theta", "deg", 140, 170}, {"lM", "lM", "mm", 40, 58}};
+  d.factors = {{"omega", "omega", "rad/s", 2.62, 3.39}, {"theta", "theta", "deg", 140, 170},
+               {"lM", "lM", "mm", 40, 58}};
   d.response = "success";
   for (size_t r = 0; r < t.rows.size(); ++r) {
     BinomialObservation o;
@@ -192,7 +193,8 @@ void MatchAll(const Reference& ref, const std::string& dataset, const BinomialDa
 }
 
 TEST(BinomialGlmReferenceTest, SeedStudyBinomialMatchesR) {
-  MatchAll(Reference(), "seed", SeedDataset(), BinomialFamily::kBinomial, {"0;0;0", "1;-1;-1", "-0.5;0.5;0.25", "1;1;1"});
+  MatchAll(Reference(), "seed", SeedDataset(), BinomialFamily::kBinomial,
+           {"0;0;0", "1;-1;-1", "-0.5;0.5;0.25", "1;1;1"});
 }
 
 TEST(BinomialGlmReferenceTest, SeedStudyQuasiBinomialMatchesR) {

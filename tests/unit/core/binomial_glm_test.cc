@@ -65,7 +65,9 @@ TEST(BinomialGlmTest, CompleteSeparationIsWarnedWithFiniteOutput) {
   ExpectFinite(*a);
   // Its deviance tends to 0 (a perfect fit at infinity).
   EXPECT_LT(a->fit.deviance, 1e-6);
-  for (double x : {-1.0, -0.25, 0.0, 0.25, 1.0, 3.0}) ExpectInsideRates(PredictRate(a->model, {x}), "x " + std::to_string(x));
+  for (double x : {-1.0, -0.25, 0.0, 0.25, 1.0, 3.0}) {
+    ExpectInsideRates(PredictRate(a->model, {x}), "x " + std::to_string(x));
+  }
 }
 
 // Quasi-complete separation (a boundary fit): the saturated quadratic on three settings, one of them with no

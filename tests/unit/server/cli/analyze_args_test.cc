@@ -146,5 +146,49 @@ TEST(CliArgsTest, FactorSpecColumnMayContainColons) {
   EXPECT_NEAR(f->factor.high, 24.0, kExact);
 }
 
+TEST(CliArgsTest, BinomialFamilyAndItsColumns) {
+  std::vector<std::string> v = SeedArgs();
+  v.insert(v.end(), {"--family", "quasibinomial", "--attempts", "300"});
+  StatusOr<AnalyzeArgs> a = ParseAnalyzeArgs(v);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  EXPECT_TRUE(a->binomial.enabled);
+  EXPECT_EQ(a->binomial.family, BinomialFamily::kQuasiBinomial);
+  EXPECT_EQ(a->binomial.attempts, "300");
+  EXPECT_TRUE(a->binomial.successes_column.empty());
+  EXPECT_EQ(a->response.column, "success");
+
+  // --successes without --response names the response and is the column read.
+  StatusOr<AnalyzeArgs> b = ParseAnalyzeArgs({"runs.csv", "--factor", "dose:1:2", "--family=binomial",
+                                              "--successes", "killed", "--attempts", "n"});
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(b->binomial.family, BinomialFamily::kBinomial);
+  EXPECT_EQ(b->response.key, "killed");
+  EXPECT_EQ(b->response.column, "killed");
+  // With --response too, the key is the response's and the column the successes'.
+  StatusOr<AnalyzeArgs> c = ParseAnalyzeArgs({"runs.csv", "--factor", "dose:1:2", "--response", "mortality",
+                                              "--family", "binomial", "--successes", "killed", "--attempts", "n"});
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->response.key, "mortality");
+  EXPECT_EQ(c->response.column, "killed");
+  StatusOr<AnalyzeArgs> ols = ParseAnalyzeArgs(SeedArgs());
+  EXPECT_FALSE(ols->binomial.enabled) << "least squares alone by default";
+}
+
+TEST(CliArgsTest, BinomialUsageErrorsNameTheOption) {
+  auto error = [](std::vector<std::string> extra) {
+    std::vector<std::string> v = SeedArgs();
+    v.insert(v.end(), extra.begin(), extra.end());
+    StatusOr<AnalyzeArgs> a = ParseAnalyzeArgs(v);
+    EXPECT_FALSE(a.ok());
+    return a.ok() ? std::string() : a.status().message();
+  };
+  EXPECT_NE(error({"--family", "binomial"}).find("--attempts"), std::string::npos);
+  EXPECT_NE(error({"--attempts", "n"}).find("--family"), std::string::npos);
+  EXPECT_NE(error({"--family", "gamma", "--attempts", "n"}).find("--family"), std::string::npos);
+  EXPECT_NE(error({"--family", "binomial", "--attempts", "n", "--response", "other"}).find("one response"),
+            std::string::npos);
+  EXPECT_NE(error({"--family", "binomial", "--attempts", "n", "--block", "day"}).find("--block"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace fieldtune

@@ -82,5 +82,52 @@ TEST(CsvDatasetTest, CountsTermsOfTheModel) {
   EXPECT_EQ(CountModelParameters(o, 3, 1), 4) << "the intercept is added";
 }
 
+// --attempts N with a rate response: successes = rate x N / 100 (the seed's 3 x 100 picks per run).
+TEST(CsvDatasetTest, BinomialFromARateAndAConstantAttempts) {
+  const AnalyzeArgs args = Args({"--family", "binomial", "--attempts", "300"});
+  const CsvTable t = Table("omega,theta,y\n2.62,140,58\n3.39,170,44.5\n3.005,155,0\n");
+  Dataset d = *BuildDataset(t, args);
+  StatusOr<BinomialDataset> b = BuildBinomialDataset(t, args, &d);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  ASSERT_EQ(b->runs.size(), 3u);
+  EXPECT_NEAR(b->runs[0].successes, 174, kCoding);
+  EXPECT_NEAR(b->runs[1].successes, 133.5, kCoding);
+  EXPECT_NEAR(b->runs[2].successes, 0, kCoding);
+  EXPECT_EQ(b->runs[1].attempts, 300);
+  EXPECT_EQ(b->runs[1].coded, d.runs[1].coded);
+  EXPECT_NEAR(d.runs[0].y, 58, 0.0) << "the rate stays the least-squares response";
+}
+
+// --successes and --attempts columns: the least-squares response becomes 100 x successes / attempts.
+TEST(CsvDatasetTest, BinomialFromCountColumnsMakesTheRateTheResponse) {
+  const AnalyzeArgs args = Args({"--family", "binomial", "--successes", "s", "--attempts", "n"});
+  const CsvTable t = Table("omega,theta,s,n\n2.62,140,6,59\n3.39,170,60,60\n3.005,155,13,60\n");
+  Dataset d = *BuildDataset(t, args);
+  StatusOr<BinomialDataset> b = BuildBinomialDataset(t, args, &d);
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_NEAR(b->runs[0].successes, 6, 0.0);
+  EXPECT_NEAR(b->runs[0].attempts, 59, 0.0);
+  EXPECT_NEAR(d.runs[0].y, 600.0 / 59.0, kCoding);
+  EXPECT_NEAR(d.runs[1].y, 100.0, kCoding);
+}
+
+TEST(CsvDatasetTest, BinomialRefusesZeroAttemptsAndImpossibleCounts) {
+  const AnalyzeArgs args = Args({"--family", "binomial", "--successes", "s", "--attempts", "n"});
+  for (const char* text : {"omega,theta,s,n\n2.62,140,0,0\n3.39,170,6,60\n",
+                           "omega,theta,s,n\n2.62,140,7,6\n3.39,170,6,60\n",
+                           "omega,theta,s,n\n2.62,140,-1,6\n3.39,170,6,60\n"}) {
+    const CsvTable t = Table(text);
+    Dataset d = *BuildDataset(t, args);
+    StatusOr<BinomialDataset> b = BuildBinomialDataset(t, args, &d);
+    ASSERT_FALSE(b.ok()) << text;
+    EXPECT_EQ(b.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(b.status().message().find("row 1"), std::string::npos) << b.status().message();
+  }
+  const AnalyzeArgs missing = Args({"--family", "binomial", "--attempts", "trials"});
+  const CsvTable t = Table("omega,theta,y\n2.62,140,58\n3.39,170,44\n");
+  Dataset d = *BuildDataset(t, missing);
+  EXPECT_NE(BuildBinomialDataset(t, missing, &d).status().message().find("'trials' not found"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace fieldtune
