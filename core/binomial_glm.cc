@@ -81,7 +81,9 @@ BinomialDesign BuildDesign(const BinomialDataset& data, const std::vector<Term>&
   // Each term as its list of factor indices repeated by power (A^2B: 0, 0, 1): a row is p short products.
   std::vector<std::vector<int>> factors_of(terms.size());
   for (size_t t = 0; t < terms.size(); ++t) {
-    for (size_t i = 0; i < terms[t].powers.size(); ++i) factors_of[t].insert(factors_of[t].end(), terms[t].powers[i], static_cast<int>(i));
+    for (size_t i = 0; i < terms[t].powers.size(); ++i) {
+      factors_of[t].insert(factors_of[t].end(), terms[t].powers[i], static_cast<int>(i));
+    }
   }
   for (int r = 0; r < d.n; ++r) {
     const BinomialObservation& o = data.runs[r];
@@ -192,7 +194,9 @@ void FillSeparation(const BinomialDataset& data, const BinomialDesign& design, c
   SeparationReport& sep = out->separation;
   for (int i = 0; i < design.n; ++i) {
     const bool none = design.successes[i] == 0, all = design.successes[i] == design.attempts[i];
-    if ((none && fit.eta[i] < -kBoundaryEta) || (all && fit.eta[i] > kBoundaryEta)) sep.runs.push_back(data.runs[i].run);
+    if ((none && fit.eta[i] < -kBoundaryEta) || (all && fit.eta[i] > kBoundaryEta)) {
+      sep.runs.push_back(data.runs[i].run);
+    }
   }
   for (size_t a = 0; a < fit.columns.size(); ++a) {
     if (std::fabs(fit.last_step[a]) >= kDivergingStep) sep.terms.push_back(terms[fit.columns[a]].Name());

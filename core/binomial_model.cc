@@ -54,7 +54,8 @@ FittedModel LinkScaleModel(const BinomialModel& model) {
   m.n = model.df_residual + static_cast<int>(model.terms.size());
   m.design_points = model.design_points;
   for (const std::vector<double>& p : model.design_points) {
-    m.max_design_leverage = std::max(m.max_design_leverage, QuadraticForm(model.cov_unscaled, ModelRow(model.terms, p)));
+    const double v = QuadraticForm(model.cov_unscaled, ModelRow(model.terms, p));
+    m.max_design_leverage = std::max(m.max_design_leverage, v);
   }
   return m;
 }
