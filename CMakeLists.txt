@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-# ccache where it is installed (scripts/install-deps.sh installs it): the release, sanitize and fuzz trees and every
+# ccache where it is installed (scripts/install-deps.sh installs it): the release and sanitize trees and every
 # rebuild after a small change reuse objects. Paths below the source folder are hashed relative to it, so two
 # checkouts of the same commit share the cache.
 find_program(FIELDTUNE_CCACHE ccache)
@@ -23,7 +23,7 @@ option(FIELDTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(FIELDTUNE_BENCH "Build the benchmarks in tests/bench" ON)
 option(FIELDTUNE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; adds ASan + UBSan)" OFF)
 if(FIELDTUNE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(FATAL_ERROR "FIELDTUNE_FUZZ needs clang (libFuzzer): configure with CXX=clang++-16 or the fuzz preset")
+  message(FATAL_ERROR "FIELDTUNE_FUZZ needs clang (libFuzzer): configure with CXX=clang++-16 or the sanitize preset")
 endif()
 
 # Warnings as an INTERFACE target (cpp-best-practices cmake_template).

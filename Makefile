@@ -7,7 +7,7 @@ FIELDTUNE := $(BUILD_DIR)/server/fieldtune
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 10
 
-.PHONY: deps deps-bench build run test sanitize fuzz bench sim clean
+.PHONY: deps deps-bench build run test sanitize-build sanitize fuzz fuzz-run bench sim clean
 
 deps:
 	@bash scripts/install-deps.sh test
@@ -24,28 +24,33 @@ run: build
 	$(FIELDTUNE) serve --db data/fieldtune.db --tokens data/tokens.txt --demo tests/data/tea_bbd_midpoint.csv \
 	  $(if $(wildcard web/index.html),--web web,)
 
-# Three stages: the release tests, the unit and API tests under ASan + UBSan (build/sanitize), a fuzz smoke run.
+# Three stages: the release tests; the unit and API tests under ASan + UBSan (clang, build/sanitize); a fuzz smoke run
+# of the libFuzzer targets built in that same clang tree.
 test:
 	@echo "==== make test [1/3]: $(PRESET) build, ctest --preset $(PRESET) ===="
 	@$(MAKE) --no-print-directory build
 	ctest --preset $(PRESET)
-	@echo "==== make test [2/3]: AddressSanitizer + UndefinedBehaviorSanitizer, ctest --preset sanitize ===="
+	@echo "==== make test [2/3]: AddressSanitizer + UndefinedBehaviorSanitizer (clang), ctest --preset sanitize ===="
 	@$(MAKE) --no-print-directory sanitize
-	@echo "==== make test [3/3]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target ===="
-	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS)
+	@echo "==== make test [3/3]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target (build/sanitize) ===="
+	@$(MAKE) --no-print-directory fuzz-run FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS)
 	@echo "==== make test: all three stages passed ===="
 
-# Unit and API tests (labels unit, integration; not browser or sim) built with ASan + UBSan in build/sanitize.
-sanitize: deps
+# The clang tree (build/sanitize): ASan + UBSan on every target, and the libFuzzer targets of tests/fuzz.
+sanitize-build: deps
 	@cmake --preset sanitize >/dev/null
 	@cmake --build --preset sanitize
+
+# Unit and API tests (labels unit, integration; not browser or sim) under ASan + UBSan.
+sanitize: sanitize-build
 	ctest --preset sanitize
 
-# The libFuzzer targets of tests/fuzz (clang, build/fuzz), FUZZ_SECONDS each; findings in build/fuzz/artifacts.
-fuzz: deps
-	@cmake --preset fuzz >/dev/null
-	@cmake --build --preset fuzz
-	bash tests/fuzz/run.sh build/fuzz $(FUZZ_SECONDS)
+# The libFuzzer targets, FUZZ_SECONDS each; findings in build/sanitize/artifacts.
+fuzz: sanitize-build
+	@$(MAKE) --no-print-directory fuzz-run
+
+fuzz-run:
+	bash tests/fuzz/run.sh build/sanitize $(FUZZ_SECONDS)
 
 bench: deps-bench build
 	bash tests/bench/run.sh $(BUILD_DIR)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs each libFuzzer target of a fuzz build (the "fuzz" preset) for a bounded time from its seed corpus, then
+# Runs each libFuzzer target of a fuzz build (the "sanitize" preset: clang, ASan + UBSan, libFuzzer) for a bounded time from its seed corpus, then
 # prints one summary line per target: executions, exec/s, coverage, corpus growth. New inputs go to
 # BUILD_DIR/corpus/<target> (the committed seeds in tests/fuzz/corpus/ stay as they are); a crash, leak, timeout or
 # sanitizer report leaves BUILD_DIR/artifacts/<target>-* and fails the run (exit 1) after every target ran.
@@ -19,7 +19,7 @@ mkdir -p "$build/artifacts"
 for target in "${targets[@]}"; do
   binary=$build/tests/fuzz/$target
   if [ ! -x "$binary" ]; then
-    echo "fuzz: $binary is missing (build the fuzz preset first)" >&2
+    echo "fuzz: $binary is missing (build the sanitize preset first)" >&2
     exit 1
   fi
   work=$build/corpus/$target
