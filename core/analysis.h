@@ -20,6 +20,9 @@ struct Observation {
   int block = 0;              // index into Dataset::block_names (0 when there are no blocks)
   double y = 0.0;
   int run = 0;                // the caller's run number (1-based, for diagnostics and error messages)
+  // A response given as successes out of attempts keeps its counts (y is then 100 * successes / attempts, percent):
+  // the binomial model and the surrogate's binomial noise read them. attempts 0: a plain value.
+  double successes = 0.0, attempts = 0.0;
 };
 
 struct Dataset {

@@ -332,9 +332,7 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
       if (successes > attempts) {
         return Problem{ProblemKind::kOutOfRange, "successes must not exceed attempts", vp + "/successes", nullptr};
       }
-      value.successes = successes;
-      value.attempts = attempts;
-      value.value = 100.0 * static_cast<double>(successes) / static_cast<double>(attempts);
+      value = ResponseValue::FromCounts(successes, attempts);
     } else {
       return Problem{ProblemKind::kWrongType,
                      "'" + def.key + "' must be a number or {successes, attempts}, not " + JsonTypeName(*v), vp,

@@ -214,9 +214,7 @@ Outcome HandleImportCsv(Context& ctx) {
             error(n, line, def.key, "'" + cell + "' is not successes/attempts with 0 <= successes <= attempts");
             continue;
           }
-          value.successes = s;
-          value.attempts = a;
-          value.value = 100.0 * static_cast<double>(s) / static_cast<double>(a);
+          value = ResponseValue::FromCounts(s, a);
         } else if (!ParseCellNumber(cell, &value.value)) {
           error(n, line, def.key, "'" + cell + "' is not a number within +-1e15");
           continue;

@@ -32,6 +32,17 @@ const std::string& ResponseModel::Body() const {
   return rendered_->text;
 }
 
+namespace {
+
+// Successes out of attempts stay data down to core's observation.
+void SetCounts(const ResponseValue& value, Observation* obs) {
+  if (!value.successes || !value.attempts) return;
+  obs->successes = static_cast<double>(*value.successes);
+  obs->attempts = static_cast<double>(*value.attempts);
+}
+
+}  // namespace
+
 Dataset BuildDataset(const Study& study, const std::map<std::int64_t, Trial>& trials, const std::string& response) {
   Dataset data;
   data.factors = study.factors;
@@ -44,6 +55,7 @@ Dataset BuildDataset(const Study& study, const std::map<std::int64_t, Trial>& tr
     obs.coded = ToCoded(study.factors, t.data.settings);
     obs.y = it->second.value;
     obs.run = static_cast<int>(id);
+    SetCounts(it->second, &obs);
     data.runs.push_back(std::move(obs));
   }
   return data;
@@ -67,6 +79,7 @@ void ModelCache::ApplyTrial(Live& live, const Trial& t) {
     obs.coded = ToCoded(live.study.factors, t.data.settings);
     obs.y = value.value;
     obs.run = static_cast<int>(t.id);
+    SetCounts(value, &obs);
     d->second.runs.push_back(std::move(obs));
   }
 }

@@ -79,6 +79,12 @@ struct StudyPatch {
 struct ResponseValue {
   double value = 0;
   std::optional<std::int64_t> successes, attempts;
+
+  // The observation of `successes` out of `attempts` (> 0): its value is the percentage. The one place that
+  // flattens counts to a value (the JSON and CSV decoders and the store's reader all build it here).
+  static ResponseValue FromCounts(std::int64_t successes, std::int64_t attempts) {
+    return {100.0 * static_cast<double>(successes) / static_cast<double>(attempts), successes, attempts};
+  }
 };
 
 struct TrialData {

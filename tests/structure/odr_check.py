@@ -21,7 +21,12 @@ def definitions(text):
     out = []
     stack = []  # one entry per open brace: ("ns", name) | ("type", name) | ("other", None)
     pending = None  # the scope the next "{" opens
-    tokens = [(m.group(0), text.count("\n", 0, m.start()) + 1) for m in TOKEN.finditer(text)]
+    tokens = []
+    line, last = 1, 0
+    for m in TOKEN.finditer(text):
+        line += text.count("\n", last, m.start())
+        last = m.start()
+        tokens.append((m.group(0), line))
     i = 0
     while i < len(tokens):
         tok, line = tokens[i]
