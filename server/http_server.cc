@@ -1,6 +1,6 @@
 // cpp-httplib 0.11 setup (see STYLE.md: runtime setters only; the error handler must not overwrite bodies), and
-// the connection loop with a per-request receive deadline (httplib's read timeout is per read: a client sending a
-// byte a second would hold a pool thread for hours).
+// the request loop behind the connection front: httplib's process_request over a stream with the request's
+// deadlines (httplib's read timeout is per read: a client sending a byte a second would hold a pool thread for hours).
 #include "server/http_server.h"
 
 #include <netdb.h>
@@ -13,20 +13,20 @@
 #include <cstring>
 #include <exception>
 
+#include "server/connection_gate.h"
+#include "server/raw_response.h"
+
 namespace fieldtune {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// API responses are data, never pages: nothing may load from them and nobody may frame them.
-constexpr const char* kApiCsp = "default-src 'none'; frame-ancestors 'none'";
 // Plotly (the dashboard's charts) positions its layers with inline styles.
 constexpr const char* kDashboardCsp = "default-src 'self'; style-src 'self' 'unsafe-inline'; frame-ancestors 'none'";
 constexpr const char* kCorsAllowMethods = "GET, POST, PUT, PATCH, DELETE";
 constexpr const char* kCorsAllowHeaders = "Authorization, Content-Type, If-Match, If-None-Match, Idempotency-Key";
 constexpr const char* kCorsExposeHeaders = "ETag, Location, Retry-After, Idempotent-Replayed";
 constexpr int kCorsMaxAgeS = 600;
-constexpr int kKeepAlivePollMs = 100;  // how often an idle keep-alive connection checks for shutdown
 
 bool IsApiPath(const std::string& path) { return path.rfind(kApiPrefix, 0) == 0; }
 
@@ -43,25 +43,32 @@ bool EscapesRoot(const std::string& path) {
   return false;
 }
 
-// One connection's socket, read through a buffer, with a deadline for the request being received. A read that
-// waits past the per-read timeout or past the deadline fails and marks the stream timed out.
+// One request's connection for httplib: first the bytes the front already received (the head, maybe the body),
+// then the socket (non-blocking: every wait is a poll). A read fails, and marks the stream timed out, when it would
+// wait past the per-read timeout, past the header deadline while the head is incomplete, past the body's minimum rate
+// (after an allowance of the read timeout) or past the whole request's deadline.
 class DeadlineStream : public httplib::Stream {
  public:
-  DeadlineStream(int sock, int read_timeout_ms, int write_timeout_ms)
-      : sock_(sock), read_timeout_ms_(read_timeout_ms), write_timeout_ms_(write_timeout_ms) {}
-
-  void StartRequest(Clock::time_point deadline) {
-    deadline_ = deadline;
-    timed_out_ = false;
-    written_ = 0;
+  DeadlineStream(const GateConnection& c, const GateOptions& o, int write_timeout_ms)
+      : sock_(c.fd), read_timeout_ms_(o.read_timeout_ms), write_timeout_ms_(write_timeout_ms), in_(c.received) {
+    deadline_ = c.head_started + std::chrono::milliseconds(o.request_timeout_ms);
+    if (!c.head_complete) {
+      deadline_ = std::min(deadline_, c.head_started + std::chrono::milliseconds(o.header_timeout_ms));
+    } else {
+      body_start_ = c.head_done + std::chrono::milliseconds(o.read_timeout_ms);
+      body_bytes_ = c.received.size() - c.head_bytes;
+      min_body_rate_ = o.min_body_rate;
+    }
   }
   bool timed_out() const { return timed_out_; }
   std::size_t written() const { return written_; }
-  bool buffered() const { return off_ < len_; }
+  bool buffered() const { return off_ < in_.size(); }
+  // What was received and not consumed (the start of a pipelined request), for the front.
+  std::string TakeUnread() { return in_.substr(off_); }
 
   bool is_readable() const override {
     if (buffered()) return true;
-    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline_ - Clock::now()).count();
+    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(Deadline() - Clock::now()).count();
     if (left <= 0) {
       timed_out_ = true;
       return false;
@@ -80,47 +87,49 @@ class DeadlineStream : public httplib::Stream {
   }
 
   ssize_t read(char* ptr, size_t size) override {
-    if (!buffered()) {
+    while (!buffered()) {
       if (!is_readable()) return -1;
-      ssize_t n;
-      do {
-        n = ::recv(sock_, buffer_, sizeof buffer_, 0);
-      } while (n < 0 && errno == EINTR);
-      if (n <= 0) return n;
+      in_.resize(kReadChunk);
       off_ = 0;
-      len_ = static_cast<std::size_t>(n);
+      ssize_t n = ::recv(sock_, in_.data(), in_.size(), 0);
+      if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) n = 0, in_.clear();
+      else if (n <= 0) {
+        in_.clear();
+        return n;
+      } else {
+        in_.resize(static_cast<std::size_t>(n));
+        body_bytes_ += static_cast<std::size_t>(n);
+      }
     }
-    std::size_t n = std::min(size, len_ - off_);
-    std::memcpy(ptr, buffer_ + off_, n);
+    std::size_t n = std::min(size, in_.size() - off_);
+    std::memcpy(ptr, in_.data() + off_, n);
     off_ += n;
     return static_cast<ssize_t>(n);
   }
 
   ssize_t write(const char* ptr, size_t size) override {
-    if (!is_writable()) return -1;
-    ssize_t n;
-    do {
-      n = ::send(sock_, ptr, size, MSG_NOSIGNAL);
-    } while (n < 0 && errno == EINTR);
-    if (n > 0) written_ += static_cast<std::size_t>(n);
-    return n;
+    for (;;) {
+      if (!is_writable()) return -1;
+      ssize_t n = ::send(sock_, ptr, size, MSG_NOSIGNAL);
+      if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) continue;
+      if (n > 0) written_ += static_cast<std::size_t>(n);
+      return n;
+    }
   }
 
   void get_remote_ip_and_port(std::string& ip, int& port) const override { Address(true, ip, port); }
   void get_local_ip_and_port(std::string& ip, int& port) const override { Address(false, ip, port); }
   socket_t socket() const override { return sock_; }
 
-  // Waits up to `ms` for the first byte of the next request; false when none came (or the peer is gone).
-  bool WaitForRequest(int ms, const std::atomic<socket_t>& server_socket) const {
-    if (buffered()) return true;
-    for (int waited = 0; waited <= ms && server_socket != INVALID_SOCKET; waited += kKeepAlivePollMs) {
-      int r = Poll(POLLIN, std::min(kKeepAlivePollMs, ms - waited + 1));
-      if (r != 0) return r > 0;
-    }
-    return false;
+ private:
+  static constexpr std::size_t kReadChunk = 4096;
+
+  Clock::time_point Deadline() const {
+    if (min_body_rate_ <= 0) return deadline_;
+    auto by_rate = body_start_ + std::chrono::milliseconds(static_cast<std::int64_t>(body_bytes_) * 1000 / min_body_rate_);
+    return std::min(deadline_, by_rate);
   }
 
- private:
   int Poll(short events, int ms) const {
     pollfd p{sock_, events, 0};
     int r;
@@ -147,21 +156,29 @@ class DeadlineStream : public httplib::Stream {
   int sock_;
   int read_timeout_ms_;
   int write_timeout_ms_;
-  Clock::time_point deadline_ = Clock::time_point::max();
+  Clock::time_point deadline_;     // the whole request's (and the head's, while incomplete)
+  Clock::time_point body_start_;   // when the body's minimum rate starts to count
+  std::size_t body_bytes_ = 0;     // of the body (and anything after it) received so far
+  int min_body_rate_ = 0;          // bytes/s; 0: no rate deadline (the head is still coming)
   mutable bool timed_out_ = false;
   std::size_t written_ = 0;
-  char buffer_[4096];
-  std::size_t off_ = 0, len_ = 0;
+  std::string in_;
+  std::size_t off_ = 0;
 };
 
 // The stream of the request this pool thread is handling (for the error handler, which sees no stream).
 thread_local const DeadlineStream* current_stream = nullptr;
 
-Problem TimeoutProblem(int request_timeout_s) {
-  return {ProblemKind::kRequestTimeout,
-          "the request was not received in time (the whole request within " + std::to_string(request_timeout_s) +
-              " s, no pause over the read timeout)",
-          "", nullptr};
+GateOptions GateOptionsFor(const HttpOptions& o) {
+  GateOptions g;
+  g.request_timeout_ms = o.request_timeout_s * 1000;
+  g.header_timeout_ms = std::min(o.header_timeout_s, o.request_timeout_s) * 1000;
+  g.idle_timeout_ms = o.keep_alive_timeout_s * 1000;
+  g.read_timeout_ms = o.read_timeout_s * 1000;
+  g.min_body_rate = o.min_body_rate;
+  g.max_connections = o.max_connections;
+  g.max_connections_per_address = o.max_connections_per_address;
+  return g;
 }
 
 // A problem for a status httplib produced without a handler (413, 400, 404 of a static file, ...).
@@ -180,58 +197,58 @@ Problem ProblemForStatus(int status, const httplib::Request& req) {
 
 }  // namespace
 
-// The Debian build fixes CPPHTTPLIB_LISTEN_BACKLOG at 5; listen() again on the bound socket raises it (Linux
-// updates the backlog of a listening socket). Connections are served by our loop (httplib's, with a deadline).
+// httplib's request handling, one request at a time for the connection front. The Debian build fixes
+// CPPHTTPLIB_LISTEN_BACKLOG at 5; listen() again on the bound socket raises it (Linux updates the backlog of a
+// listening socket).
 class ListeningServer : public httplib::Server {
  public:
-  explicit ListeningServer(int request_timeout_s) : request_timeout_s_(request_timeout_s) {}
+  ListeningServer(GateOptions gate_options, Metrics* metrics) : gate_options_(gate_options), metrics_(metrics) {}
   bool RaiseBacklog(int backlog) { return ::listen(svr_sock_, backlog) == 0; }
+  socket_t listen_socket() const { return svr_sock_; }
+  void CloseListenSocket() {
+    socket_t sock = svr_sock_.exchange(INVALID_SOCKET);
+    if (sock != INVALID_SOCKET) ::close(sock);
+  }
+  const GateOptions& gate_options() const { return gate_options_; }
+
+  // On a pool thread: serves the request that has arrived on `c` (what came after it left in c->received).
+  // Returns whether the connection stays open for another request.
+  bool ServeRequest(GateConnection* c, bool closing) {
+    DeadlineStream stream(*c, gate_options_, static_cast<int>(write_timeout_sec_ * 1000 + write_timeout_usec_ / 1000));
+    closing = closing || c->requests + 1 >= keep_alive_max_count_;
+    bool connection_closed = false;
+    current_stream = &stream;
+    bool ret = process_request(stream, closing, connection_closed, nullptr);
+    current_stream = nullptr;
+    ++c->requests;
+    if (stream.timed_out()) {
+      // Cut before the request line was complete: httplib wrote nothing, so say why here.
+      if (stream.written() == 0) {
+        std::string reply = RawProblemResponse(RequestTimeoutProblem(gate_options_));
+        stream.write(reply.data(), reply.size());
+      }
+      metrics_->RecordConnection(ConnectionEvent::kBodyTimeout);
+      return false;
+    }
+    c->received = stream.TakeUnread();
+    return ret && !connection_closed && !closing;
+  }
 
  private:
-  // httplib's keep-alive loop (detail::process_server_socket_core) over a DeadlineStream.
-  bool process_and_close_socket(socket_t sock) override {
-    DeadlineStream stream(sock, static_cast<int>(read_timeout_sec_ * 1000 + read_timeout_usec_ / 1000),
-                          static_cast<int>(write_timeout_sec_ * 1000 + write_timeout_usec_ / 1000));
-    bool ret = false;
-    std::size_t count = keep_alive_max_count_;
-    while (svr_sock_ != INVALID_SOCKET && count > 0 &&
-           stream.WaitForRequest(static_cast<int>(keep_alive_timeout_sec_ * 1000), svr_sock_)) {
-      bool connection_closed = false;
-      stream.StartRequest(Clock::now() + std::chrono::seconds(request_timeout_s_));
-      current_stream = &stream;
-      ret = process_request(stream, count == 1, connection_closed, nullptr);
-      current_stream = nullptr;
-      if (stream.timed_out()) {
-        // Cut before the request line was complete: httplib wrote nothing, so say why here.
-        if (stream.written() == 0) WriteTimeout(stream);
-        ret = false;
-        break;
-      }
-      if (!ret || connection_closed) break;
-      --count;
-    }
-    ::shutdown(sock, SHUT_RDWR);
+  bool process_and_close_socket(socket_t sock) override {  // not used: the front owns the accept loop
     ::close(sock);
-    return ret;
+    return false;
   }
 
-  void WriteTimeout(DeadlineStream& stream) const {
-    std::string body = ProblemBody(TimeoutProblem(request_timeout_s_));
-    std::string head = "HTTP/1.1 408 Request Timeout\r\nContent-Type: application/problem+json\r\nContent-Length: " +
-                       std::to_string(body.size()) + "\r\nConnection: close\r\nX-Content-Type-Options: nosniff\r\n" +
-                       "Content-Security-Policy: " + kApiCsp + "\r\n\r\n";
-    std::string all = head + body;
-    stream.write(all.data(), all.size());
-  }
-
-  int request_timeout_s_;
+  GateOptions gate_options_;
+  Metrics* metrics_;
 };
 
 HttpServer::HttpServer(App* app, HttpOptions options)
-    : app_(app), options_(std::move(options)), server_(std::make_unique<ListeningServer>(options_.request_timeout_s)) {
+    : app_(app),
+      options_(std::move(options)),
+      server_(std::make_unique<ListeningServer>(GateOptionsFor(options_), app_->metrics)) {
   httplib::Server& s = *server_;
-  const int threads = options_.threads;
-  s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
   s.set_tcp_nodelay(true);
   s.set_keep_alive_max_count(options_.keep_alive_max_count);
   s.set_keep_alive_timeout(options_.keep_alive_timeout_s);
@@ -262,13 +279,13 @@ HttpServer::HttpServer(App* app, HttpOptions options)
   });
 
   // Only fills in bodies httplib left empty (wrapped as HandlerWithResponse so handler bodies stay).
-  const int request_timeout_s = options_.request_timeout_s;
+  const GateOptions gate_options = server_->gate_options();
   s.set_error_handler(httplib::Server::HandlerWithResponse(
-      [a, request_timeout_s](const httplib::Request& req, httplib::Response& res) -> httplib::Server::HandlerResponse {
+      [a, gate_options](const httplib::Request& req, httplib::Response& res) -> httplib::Server::HandlerResponse {
         if (current_stream && current_stream->timed_out()) {
           res.set_header("Connection", "close");
           if (res.status == 400) {  // httplib's "could not read": the deadline or the read timeout cut it
-            WriteProblem(res, TimeoutProblem(request_timeout_s));
+            WriteProblem(res, RequestTimeoutProblem(gate_options));
             a->metrics->RecordRequest(req.method, "unmatched", 408, 0);
             return httplib::Server::HandlerResponse::Handled;
           }
@@ -331,8 +348,41 @@ int HttpServer::Bind() {
   return port;
 }
 
-bool HttpServer::Listen() { return server_->listen_after_bind(); }
+bool HttpServer::Listen() {
+  if (server_->listen_socket() == INVALID_SOCKET) return false;
+  httplib::ThreadPool pool(static_cast<std::size_t>(options_.threads));
+  ListeningServer* s = server_.get();
+  ConnectionGate* gate = nullptr;
+  std::atomic<bool>* stopping = &stopping_;
+  ConnectionGate front(server_->listen_socket(), server_->gate_options(), app_->metrics,
+                       [&pool, &gate, s, stopping](GateConnection* c) {
+                         ConnectionGate* g = gate;
+                         pool.enqueue([g, s, stopping, c] { g->Return(c, s->ServeRequest(c, *stopping)); });
+                       });
+  gate = &front;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stop_requested_) {
+      pool.shutdown();
+      return true;
+    }
+    gate_ = &front;
+  }
+  bool ok = front.Run();
+  pool.shutdown();  // requests in progress finish; their connections close (the front has stopped)
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    gate_ = nullptr;
+  }
+  server_->CloseListenSocket();
+  return ok;
+}
 
-void HttpServer::Stop() { server_->stop(); }
+void HttpServer::Stop() {
+  stopping_ = true;
+  std::lock_guard<std::mutex> lock(mu_);
+  stop_requested_ = true;
+  if (gate_) gate_->Stop();
+}
 
 }  // namespace fieldtune

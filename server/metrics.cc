@@ -33,6 +33,10 @@ void Metrics::RecordRefit(double seconds) {
   refit_.Observe(seconds);
 }
 
+void Metrics::RecordConnection(ConnectionEvent event) {
+  connections_[static_cast<std::size_t>(event)].fetch_add(1, std::memory_order_relaxed);
+}
+
 std::string Metrics::Render(std::uint64_t trials_stored, std::uint64_t commits) const {
   std::lock_guard<std::mutex> lock(mu_);
   std::string out;
@@ -70,6 +74,33 @@ std::string Metrics::Render(std::uint64_t trials_stored, std::uint64_t commits) 
   out += "# HELP fieldtune_refit_duration_seconds Time per refit (all responses of one study).\n";
   out += "# TYPE fieldtune_refit_duration_seconds histogram\n";
   histogram("fieldtune_refit_duration_seconds", "", refit_);
+  auto connections = [&](ConnectionEvent e) {
+    return std::to_string(connections_[static_cast<std::size_t>(e)].load(std::memory_order_relaxed));
+  };
+  out += "# HELP fieldtune_connections_accepted_total TCP connections accepted.\n";
+  out += "# TYPE fieldtune_connections_accepted_total counter\n";
+  out += "fieldtune_connections_accepted_total " + connections(ConnectionEvent::kAccepted) + "\n";
+  out += "# HELP fieldtune_connections_refused_total Connections closed at once (503) because a limit was reached "
+         "with no idle connection to close instead.\n";
+  out += "# TYPE fieldtune_connections_refused_total counter\n";
+  out += "fieldtune_connections_refused_total{limit=\"per_address\"} " +
+         connections(ConnectionEvent::kRefusedPerAddress) + "\n";
+  out += "fieldtune_connections_refused_total{limit=\"total\"} " + connections(ConnectionEvent::kRefusedTotal) + "\n";
+  out += "# HELP fieldtune_connections_timed_out_total Connections cut (408) because a request did not arrive in "
+         "time.\n";
+  out += "# TYPE fieldtune_connections_timed_out_total counter\n";
+  out += "fieldtune_connections_timed_out_total{phase=\"header\"} " + connections(ConnectionEvent::kHeaderTimeout) +
+         "\n";
+  out += "fieldtune_connections_timed_out_total{phase=\"body\"} " + connections(ConnectionEvent::kBodyTimeout) + "\n";
+  out += "# HELP fieldtune_connections_idle_closed_total Idle connections closed by the server.\n";
+  out += "# TYPE fieldtune_connections_idle_closed_total counter\n";
+  out += "fieldtune_connections_idle_closed_total{reason=\"timeout\"} " + connections(ConnectionEvent::kIdleTimeout) +
+         "\n";
+  out += "fieldtune_connections_idle_closed_total{reason=\"evicted\"} " + connections(ConnectionEvent::kIdleEvicted) +
+         "\n";
+  out += "# HELP fieldtune_connections_open Connections open now (idle, receiving, or being served).\n";
+  out += "# TYPE fieldtune_connections_open gauge\n";
+  out += "fieldtune_connections_open " + std::to_string(open_connections_.load(std::memory_order_relaxed)) + "\n";
   return out;
 }
 

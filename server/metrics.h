@@ -1,4 +1,5 @@
-// Prometheus metrics: requests by route and status, a latency histogram, trials stored, refits and refit time.
+// Prometheus metrics: requests by route and status, a latency histogram, trials stored, refits and refit time, and
+// the connection front's counters (accepted, refused, timed out, idle-closed; connections open).
 // Thread-safe (a mutex around the maps; atomics for counters).
 #pragma once
 
@@ -12,6 +13,17 @@
 
 namespace fieldtune {
 
+// What happened to a connection (server/connection_gate.cc, server/http_server.cc).
+enum class ConnectionEvent {
+  kAccepted,
+  kRefusedPerAddress,  // its address had --max-connections-per-address open, none of them idle
+  kRefusedTotal,       // --max-connections open (or no file descriptor left), none of them idle
+  kHeaderTimeout,      // request line and headers not received within --header-timeout (408)
+  kBodyTimeout,        // the body slower than --min-body-rate, a pause over --read-timeout, or --request-timeout (408)
+  kIdleTimeout,        // no request within --keep-alive-timeout
+  kIdleEvicted,        // idle, closed to make room for a new connection when a limit was reached
+};
+
 class Metrics {
  public:
   static constexpr std::array<double, 12> kLatencyBuckets = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
@@ -19,6 +31,8 @@ class Metrics {
 
   void RecordRequest(const std::string& method, const std::string& route, int status, double seconds);
   void RecordRefit(double seconds);
+  void RecordConnection(ConnectionEvent event);
+  void SetOpenConnections(std::int64_t open) { open_connections_ = open; }
 
   // The Prometheus text exposition (version 0.0.4). `trials_stored` and `commits` come from the store.
   std::string Render(std::uint64_t trials_stored, std::uint64_t commits) const;
@@ -34,6 +48,9 @@ class Metrics {
   std::map<std::tuple<std::string, std::string, int>, std::uint64_t> requests_;
   std::map<std::pair<std::string, std::string>, Histogram> latency_;
   Histogram refit_;
+  static constexpr std::size_t kConnectionEvents = static_cast<std::size_t>(ConnectionEvent::kIdleEvicted) + 1;
+  std::array<std::atomic<std::uint64_t>, kConnectionEvents> connections_{};
+  std::atomic<std::int64_t> open_connections_{0};
 };
 
 }  // namespace fieldtune

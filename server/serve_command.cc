@@ -4,6 +4,7 @@
 #include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 
 #include <cstdio>
@@ -65,6 +66,10 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
   if (!Env("FIELDTUNE_CORS_ORIGIN").empty()) o->http.cors_origin = Env("FIELDTUNE_CORS_ORIGIN");
   std::string read_timeout = Env("FIELDTUNE_READ_TIMEOUT"), request_timeout = Env("FIELDTUNE_REQUEST_TIMEOUT");
   std::string auth_failures = Env("FIELDTUNE_AUTH_FAILURE_LIMIT"), auth_window = Env("FIELDTUNE_AUTH_FAILURE_WINDOW");
+  std::string header_timeout = Env("FIELDTUNE_HEADER_TIMEOUT"), min_body_rate = Env("FIELDTUNE_MIN_BODY_RATE");
+  std::string keep_alive_timeout = Env("FIELDTUNE_KEEP_ALIVE_TIMEOUT");
+  std::string max_connections = Env("FIELDTUNE_MAX_CONNECTIONS");
+  std::string max_per_address = Env("FIELDTUNE_MAX_CONNECTIONS_PER_ADDRESS");
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](std::string* out) {
@@ -86,6 +91,11 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
     else if (a == "--request-timeout") ok = value(&request_timeout);
     else if (a == "--auth-failure-limit") ok = value(&auth_failures);
     else if (a == "--auth-failure-window") ok = value(&auth_window);
+    else if (a == "--header-timeout") ok = value(&header_timeout);
+    else if (a == "--min-body-rate") ok = value(&min_body_rate);
+    else if (a == "--keep-alive-timeout") ok = value(&keep_alive_timeout);
+    else if (a == "--max-connections") ok = value(&max_connections);
+    else if (a == "--max-connections-per-address") ok = value(&max_per_address);
     else if (a == "--open-reads") o->open_reads = true;
     else if (a == "--print-routes") o->print_routes = true;
     else if (a == "--print-route-roles") o->print_routes = o->print_route_roles = true;
@@ -99,6 +109,21 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
   }
   if (!request_timeout.empty() && !ParseInt(request_timeout, 1, 3600, &o->http.request_timeout_s)) {
     return "--request-timeout must be 1..3600 (seconds)";
+  }
+  if (!header_timeout.empty() && !ParseInt(header_timeout, 1, 3600, &o->http.header_timeout_s)) {
+    return "--header-timeout must be 1..3600 (seconds)";
+  }
+  if (!min_body_rate.empty() && !ParseInt(min_body_rate, 1, 100000000, &o->http.min_body_rate)) {
+    return "--min-body-rate must be 1..100000000 (bytes per second)";
+  }
+  if (!keep_alive_timeout.empty() && !ParseInt(keep_alive_timeout, 1, 3600, &o->http.keep_alive_timeout_s)) {
+    return "--keep-alive-timeout must be 1..3600 (seconds)";
+  }
+  if (!max_connections.empty() && !ParseInt(max_connections, 16, 1000000, &o->http.max_connections)) {
+    return "--max-connections must be 16..1000000";
+  }
+  if (!max_per_address.empty() && !ParseInt(max_per_address, 1, 1000000, &o->http.max_connections_per_address)) {
+    return "--max-connections-per-address must be 1..1000000";
   }
   if (!auth_failures.empty() && !ParseInt(auth_failures, 0, 1000000, &o->auth_failure_limit)) {
     return "--auth-failure-limit must be 0..1000000 (0: no limit)";
@@ -114,6 +139,37 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
     return "--web " + o->http.web_dir + " is not a folder";
   }
   return "";
+}
+
+// Descriptors kept apart from connections: the database and its journal, the backup, the listening socket, epoll.
+constexpr rlim_t kReservedDescriptors = 128;
+
+// Every open connection holds a file descriptor: raises the soft RLIMIT_NOFILE towards --max-connections plus the
+// reserve (as far as the hard limit allows) and lowers --max-connections when it still does not fit. Returns the
+// log line that says what it did.
+std::string RaiseFileLimit(HttpOptions* http) {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return "file descriptors: limit unknown";
+  const rlim_t want = static_cast<rlim_t>(http->max_connections) + kReservedDescriptors;
+  const rlim_t before = limit.rlim_cur;
+  std::string line = "file descriptors: limit " + std::to_string(before);
+  if (before < want) {
+    rlimit raised = limit;
+    raised.rlim_cur = limit.rlim_max == RLIM_INFINITY ? want : std::min(limit.rlim_max, want);
+    if (raised.rlim_cur > before && ::setrlimit(RLIMIT_NOFILE, &raised) == 0) {
+      limit = raised;
+      line = "file descriptors: limit raised from " + std::to_string(before) + " to " + std::to_string(limit.rlim_cur);
+    } else {
+      line += " (could not be raised; hard limit " + std::to_string(limit.rlim_max) + ")";
+    }
+  }
+  if (limit.rlim_cur < want) {
+    rlim_t fit = limit.rlim_cur > kReservedDescriptors + 16 ? limit.rlim_cur - kReservedDescriptors : 16;
+    http->max_connections = static_cast<int>(fit);
+    line += "; --max-connections lowered to " + std::to_string(fit);
+  }
+  return line + " (" + std::to_string(http->max_connections) + " connections, " +
+         std::to_string(http->max_connections_per_address) + " per address)";
 }
 
 // Loads "role name secret" lines into the store (once) and the authenticator.
@@ -252,6 +308,7 @@ int ServeCommand(const std::vector<std::string>& args) {
   std::string backup_dir = !options.backup_dir.empty()
                                ? options.backup_dir
                                : (std::filesystem::path(options.db).parent_path() / "backups").string();
+  std::printf("fieldtune: %s\n", RaiseFileLimit(&options.http).c_str());
   App app{&store, &models, &auth, &metrics, options.open_reads, backup_dir};
   HttpServer server(&app, options.http);
   int port = server.Bind();

@@ -120,8 +120,11 @@ class Fixture:
     """A server with one study, three trials and the ids the endpoints need."""
 
     def __init__(self, extra_args=()):
+        # --min-body-rate 1: a body at a byte a second keeps its rate, so the request deadline is what cuts it
+        # (the rate itself is tested in tests/reliability/connections_test.py).
         self.server = Server(ARGS.binary, extra_args=["--request-timeout", str(REQUEST_TIMEOUT_S),
-                                                      "--read-timeout", str(READ_TIMEOUT_S)] + list(extra_args))
+                                                      "--read-timeout", str(READ_TIMEOUT_S),
+                                                      "--min-body-rate", "1"] + list(extra_args))
         self.server.start()
         s = self.server
         _, _, self.study = s.json("POST", "/studies", STUDY, expect=201)
