@@ -8,8 +8,16 @@ info:
     Errors are RFC 9457 problem details (application/problem+json) with the offending field as a JSON pointer.
     Authentication is a bearer token with a role: admin (studies, tokens) > field (submit and correct trials) > read.
     Reads can be opened to anyone with `fieldtune serve --open-reads`; writes never are.
-    Limits: a whole request must arrive within `serve --request-timeout` (60 s, with no pause over `--read-timeout`,
-    5 s), else 408; a body over 1 MiB gets 413. After 20 failed bearer tokens from one address within 60 s
+    Connections: an idle or slow connection holds no worker. The request line and headers must arrive within
+    `serve --header-timeout` (10 s from their first byte), the body at `--min-body-rate` bytes/s or more (500, counted
+    after a first `--read-timeout`, 5 s, which is also the longest pause), the whole request within
+    `--request-timeout` (60 s), else 408 and the connection is closed. A connection with no request under way is
+    closed after `--keep-alive-timeout` (30 s). At most `--max-connections` (4096) are open at once, and
+    `--max-connections-per-address` (256) from one client address; when a limit is reached the oldest idle connection
+    is closed to make room, and with none idle the new connection gets 503 with Retry-After and is closed. Each flag
+    also reads a FIELDTUNE_* variable (FIELDTUNE_HEADER_TIMEOUT, FIELDTUNE_MIN_BODY_RATE,
+    FIELDTUNE_KEEP_ALIVE_TIMEOUT, FIELDTUNE_MAX_CONNECTIONS, FIELDTUNE_MAX_CONNECTIONS_PER_ADDRESS).
+    Limits: a body over 1 MiB gets 413. After 20 failed bearer tokens from one address within 60 s
     (`--auth-failure-limit`, `--auth-failure-window`), further failures get 429 with Retry-After; valid tokens are
     never limited. Cross-origin calls are allowed only from the origin given to `serve --cors-origin`. Every response
     carries X-Content-Type-Options: nosniff, a Content-Security-Policy with frame-ancestors 'none',
@@ -48,7 +56,7 @@ paths:
     get:
       tags: [system]
       operationId: getMetrics
-      summary: Prometheus metrics (requests, latency histogram, trials stored, commits, refits and refit time). Role read.
+      summary: Prometheus metrics (requests, latency histogram, trials stored, commits, refits and refit time; connections accepted, refused, timed out, idle-closed and open). Role read.
       responses:
         '200':
           description: Prometheus text exposition format 0.0.4.

@@ -76,7 +76,35 @@ std::size_t BufferedBodyLength(const std::string& head, std::size_t max_bytes) {
 
 GateClock::duration Ms(int ms) { return std::chrono::milliseconds(ms); }
 
+// Empty lines before a request line are ignored (RFC 9112 section 2.2).
+void SkipEmptyLines(std::string* received) {
+  std::size_t skip = received->find_first_not_of("\r\n");
+  received->erase(0, skip == std::string::npos ? received->size() : skip);
+}
+
 }  // namespace
+
+bool RequestArrived(GateConnection* c, const GateOptions& options, GateClock::time_point now) {
+  if (!c->head_complete) {
+    std::size_t end = c->received.find(kHeadEnd);
+    // Over the longest head: the worker reads on (within the header deadline) and httplib refuses it.
+    if (end == std::string::npos) return c->received.size() >= options.max_head_bytes;
+    c->head_complete = true;
+    c->head_done = now;
+    c->head_bytes = end + std::strlen(kHeadEnd);
+    std::size_t body = BufferedBodyLength(c->received.substr(0, c->head_bytes), options.max_buffered_body_bytes);
+    // Buffered only while it fits what the front reads ahead (else the worker reads it).
+    c->body_wanted = c->head_bytes + body <= options.max_head_bytes + options.max_buffered_body_bytes ? body : 0;
+  }
+  return c->received.size() >= c->head_bytes + c->body_wanted;
+}
+
+void StartNextRequest(GateConnection* c, GateClock::time_point now) {
+  SkipEmptyLines(&c->received);
+  c->head_complete = false;
+  c->head_bytes = c->body_wanted = 0;
+  c->head_started = now;
+}
 
 Problem RequestTimeoutProblem(const GateOptions& o) {
   return {ProblemKind::kRequestTimeout,
@@ -282,13 +310,9 @@ void ConnectionGate::OnReadable(GateConnection* c, GateClock::time_point now) {
     return;
   }
   if (c->state == GateConnection::State::kIdle) {
-    // Empty lines before a request line are ignored (RFC 9112 section 2.2).
-    std::size_t skip = c->received.find_first_not_of("\r\n");
-    c->received.erase(0, skip == std::string::npos ? c->received.size() : skip);
+    StartNextRequest(c, now);
     if (c->received.empty()) return;
     Unlist(c);
-    c->head_started = now;
-    c->head_complete = false;
     SetReceiving(c, now + Ms(options_.header_timeout_ms));
   }
   MaybeDispatch(c, now);
@@ -302,23 +326,11 @@ GateClock::time_point ConnectionGate::BodyDeadline(const GateConnection* c) cons
 }
 
 bool ConnectionGate::MaybeDispatch(GateConnection* c, GateClock::time_point now) {
-  if (!c->head_complete) {
-    std::size_t end = c->received.find(kHeadEnd);
-    if (end == std::string::npos) {
-      if (c->received.size() < options_.max_head_bytes) return false;
-      // Over the longest head: the worker reads on (within the header deadline) and httplib refuses it.
-    } else {
-      c->head_complete = true;
-      c->head_done = now;
-      c->head_bytes = end + std::strlen(kHeadEnd);
-      std::size_t body = BufferedBodyLength(c->received.substr(0, c->head_bytes), options_.max_buffered_body_bytes);
-      // Buffered only while it fits what OnReadable reads ahead (else the worker reads it).
-      c->body_wanted = c->head_bytes + body <= options_.max_head_bytes + options_.max_buffered_body_bytes ? body : 0;
+  if (!RequestArrived(c, options_, now)) {
+    if (c->head_complete) {
+      Unlist(c);
+      SetReceiving(c, BodyDeadline(c));  // more body: more time, at the minimum rate
     }
-  }
-  if (c->head_complete && c->received.size() < c->head_bytes + c->body_wanted) {
-    Unlist(c);
-    SetReceiving(c, BodyDeadline(c));  // more body: more time, at the minimum rate
     return false;
   }
   Unlist(c);
@@ -344,10 +356,6 @@ void ConnectionGate::TakeReturned(GateClock::time_point now) {
 }
 
 void ConnectionGate::Watch(GateConnection* c, GateClock::time_point now) {
-  c->head_complete = false;
-  c->head_bytes = c->body_wanted = 0;
-  std::size_t skip = c->received.find_first_not_of("\r\n");
-  c->received.erase(0, skip == std::string::npos ? c->received.size() : skip);
   epoll_event ev{};
   ev.events = EPOLLIN | EPOLLRDHUP;
   ev.data.fd = c->fd;
@@ -359,8 +367,8 @@ void ConnectionGate::Watch(GateConnection* c, GateClock::time_point now) {
     SetIdle(c, now);
     return;
   }
-  c->head_started = now;  // a pipelined request: its bytes came with the previous one
-  SetReceiving(c, now + Ms(options_.header_timeout_ms));
+  // The next request has begun (pipelined, or while the worker waited for it): its deadlines run on.
+  SetReceiving(c, c->head_complete ? BodyDeadline(c) : c->head_started + Ms(options_.header_timeout_ms));
   MaybeDispatch(c, now);
 }
 

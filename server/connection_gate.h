@@ -58,6 +58,14 @@ struct GateConnection {
   std::list<GateConnection*>::iterator idle_pos, address_idle_pos;
 };
 
+// Whether the request at the start of c->received has arrived: its head, and a Content-Length body of up to
+// options.max_buffered_body_bytes (or a head over max_head_bytes, which httplib refuses). Records the head when it
+// is first seen complete (head_complete, head_bytes, head_done = now, body_wanted).
+bool RequestArrived(GateConnection* c, const GateOptions& options, GateClock::time_point now);
+
+// After a request: what is left of c->received (empty lines skipped) is the start of the next one, received `now`.
+void StartNextRequest(GateConnection* c, GateClock::time_point now);
+
 // The 408 for a request cut by one of the deadlines (the front's, or the worker's while it reads a body).
 Problem RequestTimeoutProblem(const GateOptions& options);
 
@@ -77,8 +85,9 @@ class ConnectionGate {
   bool Run();
   void Stop();
 
-  // A worker is done with `c` (its unread bytes in c->received): kept, it waits for its next request (or is
-  // dispatched again at once when its next request is already in); otherwise, or after Stop(), it is closed.
+  // A worker is done with `c` (its next request's first bytes, if any, in c->received, as StartNextRequest left
+  // them): kept, it waits for its next request (or is dispatched again at once when that has arrived); otherwise,
+  // or after Stop(), it is closed.
   void Return(GateConnection* c, bool keep_alive);
 
  private:
@@ -92,7 +101,7 @@ class ConnectionGate {
   bool MakeRoom(const std::string& address, ConnectionEvent* refusal);
   void Refuse(int fd, ConnectionEvent refusal);
   void OnReadable(GateConnection* c, GateClock::time_point now);
-  // Dispatches `c` when its request has arrived (re-reading its state from c->received); true when dispatched.
+  // Dispatches `c` when its request has arrived; true when dispatched.
   bool MaybeDispatch(GateConnection* c, GateClock::time_point now);
   void Watch(GateConnection* c, GateClock::time_point now);  // back from a worker
   void SetIdle(GateConnection* c, GateClock::time_point now);

@@ -27,6 +27,8 @@ constexpr const char* kCorsAllowMethods = "GET, POST, PUT, PATCH, DELETE";
 constexpr const char* kCorsAllowHeaders = "Authorization, Content-Type, If-Match, If-None-Match, Idempotency-Key";
 constexpr const char* kCorsExposeHeaders = "ETag, Location, Retry-After, Idempotent-Replayed";
 constexpr int kCorsMaxAgeS = 600;
+// How long a worker waits for a keep-alive connection's next request before giving the connection back to the front.
+constexpr int kNextRequestWaitMs = 10;
 
 bool IsApiPath(const std::string& path) { return path.rfind(kApiPrefix, 0) == 0; }
 
@@ -211,8 +213,21 @@ class ListeningServer : public httplib::Server {
   }
   const GateOptions& gate_options() const { return gate_options_; }
 
-  // On a pool thread: serves the request that has arrived on `c` (what came after it left in c->received).
-  // Returns whether the connection stays open for another request.
+  // On a pool thread: serves the request that has arrived on `c`, and the next ones while each arrives whole within
+  // kNextRequestWaitMs of the previous response (a client's next call usually follows at once, and a trip through
+  // the front costs two thread wake-ups). Returns whether the connection stays open; then c->received holds the
+  // start of its next request, as StartNextRequest left it.
+  bool ServeConnection(GateConnection* c, const std::atomic<bool>& stopping) {
+    for (;;) {
+      if (!ServeRequest(c, stopping)) return false;
+      StartNextRequest(c, Clock::now());
+      if (!AwaitNextRequest(c)) return true;
+    }
+  }
+
+ private:
+  // Serves the request that has arrived on `c` (what came after it left in c->received). Returns whether the
+  // connection stays open for another request.
   bool ServeRequest(GateConnection* c, bool closing) {
     DeadlineStream stream(*c, gate_options_, static_cast<int>(write_timeout_sec_ * 1000 + write_timeout_usec_ / 1000));
     closing = closing || c->requests + 1 >= keep_alive_max_count_;
@@ -234,7 +249,26 @@ class ListeningServer : public httplib::Server {
     return ret && !connection_closed && !closing;
   }
 
- private:
+  // Waits up to kNextRequestWaitMs for the rest of the next request; true when it has arrived (RequestArrived).
+  // A client that is slower (or idle) goes back to the front with what it sent so far.
+  bool AwaitNextRequest(GateConnection* c) const {
+    const Clock::time_point until = Clock::now() + std::chrono::milliseconds(kNextRequestWaitMs);
+    char buffer[4096];
+    for (;;) {
+      Clock::time_point now = Clock::now();
+      if (!c->received.empty() && RequestArrived(c, gate_options_, now)) return true;
+      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - now).count();
+      if (left <= 0) return false;
+      pollfd p{c->fd, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left)) <= 0) return false;
+      ssize_t n = ::recv(c->fd, buffer, sizeof buffer, MSG_DONTWAIT);
+      if (n <= 0) return false;  // closed, reset or nothing after all: the front sees to it
+      bool first = c->received.empty();
+      c->received.append(buffer, static_cast<std::size_t>(n));
+      if (first) StartNextRequest(c, Clock::now());  // its header deadline runs from its first byte
+    }
+  }
+
   bool process_and_close_socket(socket_t sock) override {  // not used: the front owns the accept loop
     ::close(sock);
     return false;
@@ -357,7 +391,7 @@ bool HttpServer::Listen() {
   ConnectionGate front(server_->listen_socket(), server_->gate_options(), app_->metrics,
                        [&pool, &gate, s, stopping](GateConnection* c) {
                          ConnectionGate* g = gate;
-                         pool.enqueue([g, s, stopping, c] { g->Return(c, s->ServeRequest(c, *stopping)); });
+                         pool.enqueue([g, s, stopping, c] { g->Return(c, s->ServeConnection(c, *stopping)); });
                        });
   gate = &front;
   {

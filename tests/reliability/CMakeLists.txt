@@ -1,8 +1,9 @@
-# tests/reliability: crash safety (SIGKILL during concurrent submissions), readers + writers together, and the memory
-# kept after large answers on many threads; python3 stdlib against the real `fieldtune serve` binary. Label
-# reliability (not integration: the sanitizer run filters unit|integration and these are timing/RSS sensitive).
+# tests/reliability: crash safety (SIGKILL during concurrent submissions), readers + writers together, the memory
+# kept after large answers on many threads, and idle, slow and many connections (connections_test, issue 17);
+# python3 stdlib against the real `fieldtune serve` binary. Label reliability (not integration: the sanitizer run
+# filters unit|integration and these are timing/RSS sensitive).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(test_name crash_safety concurrency memory)
+foreach(test_name crash_safety concurrency memory connections)
   add_test(NAME reliability_${test_name}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}_test.py
                    --binary $<TARGET_FILE:fieldtune>
