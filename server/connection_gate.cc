@@ -66,7 +66,9 @@ std::size_t BufferedBodyLength(const std::string& head, std::size_t max_bytes) {
     if (EqualsIgnoringCase(name, "transfer-encoding") || EqualsIgnoringCase(name, "expect")) return 0;
     if (EqualsIgnoringCase(name, "content-length")) {
       std::size_t n = 0, i = 0;
-      for (; i < value.size() && value[i] >= '0' && value[i] <= '9' && n <= max_bytes; ++i) n = n * 10 + (value[i] - '0');
+      for (; i < value.size() && value[i] >= '0' && value[i] <= '9' && n <= max_bytes; ++i) {
+        n = n * 10 + static_cast<std::size_t>(value[i] - '0');
+      }
       if (i == 0 || n > max_bytes) return 0;  // malformed or large: httplib decides
       length = n;
     }

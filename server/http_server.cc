@@ -128,7 +128,8 @@ class DeadlineStream : public httplib::Stream {
 
   Clock::time_point Deadline() const {
     if (min_body_rate_ <= 0) return deadline_;
-    auto by_rate = body_start_ + std::chrono::milliseconds(static_cast<std::int64_t>(body_bytes_) * 1000 / min_body_rate_);
+    auto by_rate =
+        body_start_ + std::chrono::milliseconds(static_cast<std::int64_t>(body_bytes_) * 1000 / min_body_rate_);
     return std::min(deadline_, by_rate);
   }
 

@@ -14,7 +14,7 @@ import threading
 import time
 import unittest
 
-from fieldtune_server import Server, TOKENS, run_unittests
+from fieldtune_server import Server, TOKENS, next_sse_event, run_unittests
 
 ARGS = None
 
@@ -279,13 +279,7 @@ class SeedStudyTest(unittest.TestCase):
             self.assertTrue(resp.getheader("Content-Type").startswith("text/event-stream"))
 
             def next_event():
-                data = None
-                while True:
-                    line = resp.fp.readline().decode()
-                    if line.startswith("data: "):
-                        data = json.loads(line[6:])
-                    if line in ("\n", "\r\n") and data is not None:
-                        return data
+                return next_sse_event(resp)
 
             self.assertEqual(next_event()["version"], 0)
             run = study["runs"][0]

@@ -20,7 +20,7 @@ import threading
 import time
 import unittest
 
-from fieldtune_server import Server, run_unittests
+from fieldtune_server import Server, read_reply, run_unittests
 from security_test import route_table
 
 ARGS = None
@@ -540,23 +540,6 @@ def raw_exchange(port, data, timeout=30):
     with socket.create_connection(("127.0.0.1", port), timeout=timeout) as sock:
         sock.sendall(data)
         return read_reply(sock)
-
-
-def read_reply(sock):
-    out = b""
-    while True:
-        try:
-            chunk = sock.recv(65536)
-        except (ConnectionResetError, socket.timeout):
-            break
-        if not chunk:
-            break
-        out += chunk
-        head, sep, body = out.partition(b"\r\n\r\n")
-        m = re.search(rb"(?i)content-length: *(\d+)", head)
-        if sep and m and len(body) >= int(m.group(1)):
-            break
-    return out
 
 
 def slow_send(port, first, rest, pause, timeout):

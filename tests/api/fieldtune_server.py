@@ -5,6 +5,7 @@ import json
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -95,6 +96,35 @@ class Server:
         if expect is not None and status != expect:
             raise AssertionError(f"{method} {path}: expected {expect}, got {status}: {out[:500]!r}")
         return status, headers, (json.loads(out) if out else None)
+
+
+def read_reply(sock):
+    """Reads from a raw socket until the server closes it or a whole response (by its Content-Length) arrived."""
+    out = b""
+    while True:
+        try:
+            chunk = sock.recv(65536)
+        except (ConnectionResetError, socket.timeout):
+            break
+        if not chunk:
+            break
+        out += chunk
+        head, sep, body = out.partition(b"\r\n\r\n")
+        m = re.search(rb"(?i)content-length: *(\d+)", head)
+        if sep and m and len(body) >= int(m.group(1)):
+            break
+    return out
+
+
+def next_sse_event(resp):
+    """The data (JSON) of the next server-sent event on an http.client response."""
+    data = None
+    while True:
+        line = resp.fp.readline().decode()
+        if line.startswith("data: "):
+            data = json.loads(line[6:])
+        if line in ("\n", "\r\n") and data is not None:
+            return data
 
 
 def run_unittests(module_globals, required=(), **options):

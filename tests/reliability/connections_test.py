@@ -27,7 +27,9 @@ import threading
 import time
 import unittest
 
-from reliability_support import STUDY, Server, TOKENS, Client, create_study, trial_body, run_unittests, start, remove_files
+from reliability_support import (STUDY, TOKENS, Client, Server, create_study, remove_files, run_unittests, start,
+                                 trial_body)
+from fieldtune_server import next_sse_event, read_reply  # noqa: E402 (tests/api, on the path reliability_support sets)
 
 ARGS = None
 
@@ -37,6 +39,7 @@ IDLE = 512               # idle connections from one address
 TRICKLERS = 64           # connections sending a header byte every TRICKLE_PAUSE_S
 TRICKLE_PAUSE_S = 2.0
 HEADER_TIMEOUT_S = 5     # --header-timeout of the first test (between two trickled bytes: the cut is the server's)
+MEASURE_SPAN_S = 3.0     # the first test's measurement lasts this long (under HEADER_TIMEOUT_S)
 CUT_SLACK_S = 1.5        # scheduling slack on this shared 2-core machine when timing a cut
 KEEP_ALIVE_CLIENTS = 200
 KEEP_ALIVE_SECONDS = 6   # each keep-alive client sends one request a second for this long
@@ -55,26 +58,13 @@ def connect(port, source="127.0.0.1", timeout=10):
     return socket.create_connection(("127.0.0.1", port), timeout=timeout, source_address=(source, 0))
 
 
-def read_all(sock):
-    out = b""
-    while True:
-        try:
-            chunk = sock.recv(65536)
-        except (ConnectionResetError, socket.timeout):
-            break
-        if not chunk:
-            break
-        out += chunk
-    return out
-
-
 def timed_get(port, path, source=SEPARATE, role="read"):
     """One GET on a fresh connection from `source`: (milliseconds from connect to the last byte, status)."""
     t0 = time.perf_counter()
     with connect(port, source) as sock:
         sock.sendall(f"GET /api/v1{path} HTTP/1.1\r\nHost: fieldtune\r\nAuthorization: Bearer {TOKENS[role]}\r\n"
                      "Connection: close\r\n\r\n".encode())
-        reply = read_all(sock)
+        reply = read_reply(sock)
     ms = (time.perf_counter() - t0) * 1000
     m = re.match(rb"HTTP/1\.1 (\d{3})", reply)
     return ms, int(m.group(1)) if m else 0
@@ -86,10 +76,13 @@ def p99(values):
     return ordered[math.ceil(0.99 * len(ordered)) - 1]
 
 
-def measure(test, port, model_path, label):
-    """SAMPLES timed requests of /health and of GET /model, alternating; asserts every 200 and each p99 in budget."""
+def measure(test, port, model_path, label, span_s=0.0):
+    """SAMPLES timed requests of /health and of GET /model, alternating, spread over at least `span_s`; asserts
+    every 200 and each p99 in budget."""
     health, model = [], []
-    for _ in range(SAMPLES):
+    t0 = time.monotonic()
+    for i in range(SAMPLES):
+        time.sleep(max(0.0, t0 + span_s * i / SAMPLES - time.monotonic()))
         for path, out in (("/health", health), (model_path, model)):
             ms, status = timed_get(port, path)
             test.assertEqual(status, 200, path)
@@ -114,7 +107,7 @@ def timed_get_body(port, path, role="read", source=SEPARATE):
     with connect(port, source) as sock:
         sock.sendall(f"GET /api/v1{path} HTTP/1.1\r\nHost: fieldtune\r\nAuthorization: Bearer {TOKENS[role]}\r\n"
                      "Connection: close\r\n\r\n".encode())
-        reply = read_all(sock)
+        reply = read_reply(sock)
     head, _, body = reply.partition(b"\r\n\r\n")
     return int(head.split()[1]), body
 
@@ -243,7 +236,8 @@ class IdleAndSlowConnectionsTest(unittest.TestCase):
             trickling.start()
             t0 = time.monotonic()
             open_during = metrics(server.port)["fieldtune_connections_open"]
-            measure(self, server.port, model_path, f"{IDLE} idle + {TRICKLERS} trickling")
+            # Spread over more than one trickle pause: the front takes trickled bytes while it serves the others.
+            measure(self, server.port, model_path, f"{IDLE} idle + {TRICKLERS} trickling", span_s=MEASURE_SPAN_S)
             measured_s = time.monotonic() - trickle.first[0]
             print(f"  measured within {time.monotonic() - t0:.2f} s, {measured_s:.2f} s after the first trickled byte; "
                   f"connections open meanwhile: {open_during:.0f}")
@@ -287,17 +281,18 @@ class IdleAndSlowConnectionsTest(unittest.TestCase):
             ready.wait(30)
             # An SSE stream open through the load: it holds a worker for as long as it lasts, and gets its events.
             stream = http.client.HTTPConnection("127.0.0.1", server.port, timeout=20, source_address=(SEPARATE, 0))
-            stream.request("GET", f"/api/v1/studies/{sid}/events", headers={"Authorization": "Bearer " + TOKENS["read"]})
+            stream.request("GET", f"/api/v1/studies/{sid}/events",
+                           headers={"Authorization": "Bearer " + TOKENS["read"]})
             events = stream.getresponse()
             self.assertEqual(events.status, 200)
-            first = next_event(events)
+            first = next_sse_event(events)
             time.sleep(1.5)  # every client connected and past its first request
             measure(self, server.port, model_path, f"{KEEP_ALIVE_CLIENTS} keep-alive clients at 1 request/s")
             writer = Client(server.port, role="field")
             status, trial = writer.json("POST", f"/studies/{sid}/trials", trial_body("conn-sse"))
             writer.close()
             self.assertEqual(status, 201)
-            second = next_event(events)
+            second = next_sse_event(events)
             self.assertEqual(second["version"], trial["model_version"])
             self.assertGreater(second["version"], first["version"])
             stream.close()
@@ -311,7 +306,8 @@ class IdleAndSlowConnectionsTest(unittest.TestCase):
             refused = m['fieldtune_connections_refused_total{limit="per_address"}'] + \
                 m['fieldtune_connections_refused_total{limit="total"}']
             print(f"  keep-alive clients: {len(statuses)} requests, {sum(s == 200 for s in statuses)} x 200, "
-                  f"p99 {p99(latencies):.1f} ms; reconnects {reconnects}, transport errors {errors}, refused {refused:.0f}"
+                  f"p99 {p99(latencies):.1f} ms; reconnects {reconnects}, transport errors {errors}, "
+                  f"refused {refused:.0f}"
                   f"; SSE events: version {first['version']} then {second['version']}")
             self.assertEqual(len(statuses), KEEP_ALIVE_CLIENTS * KEEP_ALIVE_SECONDS)
             self.assertTrue(all(s == 200 for s in statuses))
@@ -321,16 +317,6 @@ class IdleAndSlowConnectionsTest(unittest.TestCase):
         finally:
             self.assertEqual(server.stop(), 0)
             remove_files(server)
-
-
-def next_event(resp):
-    data = None
-    while True:
-        line = resp.fp.readline().decode()
-        if line.startswith("data: "):
-            data = json.loads(line[6:])
-        if line in ("\n", "\r\n") and data is not None:
-            return data
 
 
 class LimitsTest(unittest.TestCase):
@@ -351,9 +337,7 @@ class LimitsTest(unittest.TestCase):
             self.assertEqual(read_all_now(idle[0]), b"", "the oldest idle connection was not closed")
             self.assertEqual(still_open(idle[1:]), self.PER_ADDRESS - 1)
             # A full address of connections that are sending a request (none idle): a new one is refused (503).
-            busy = [connect(port, "127.0.0.4") for _ in range(self.PER_ADDRESS)]
-            for s in busy:
-                s.sendall(b"GET /api/v1/health HTTP/1.1\r\n")
+            busy = start_requests([connect(port, "127.0.0.4") for _ in range(self.PER_ADDRESS)])
             time.sleep(0.2)
             refused = exchange(port, "127.0.0.4")
             self.assertTrue(refused.startswith(b"HTTP/1.1 503"), refused[:100])
@@ -365,11 +349,9 @@ class LimitsTest(unittest.TestCase):
             self.assertEqual(status, 200)
             self.assertEqual(read_all_now(idle[1]), b"", "the oldest idle connection was not closed")
             # Nothing idle left to close: the rest of .3 and the extra one start requests, then a new one is refused.
-            for s in idle[2:] + [extra]:
-                s.sendall(b"GET /api/v1/health HTTP/1.1\r\n")
-            filler = [connect(port, "127.0.0.7") for _ in range(self.TOTAL - len(idle[2:]) - len(busy) - 1)]
-            for s in filler:
-                s.sendall(b"GET /api/v1/health HTTP/1.1\r\n")
+            start_requests(idle[2:] + [extra])
+            room = self.TOTAL - len(idle[2:]) - len(busy) - 1
+            filler = start_requests([connect(port, "127.0.0.7") for _ in range(room)])
             time.sleep(0.2)
             refused = exchange(port, "127.0.0.8")
             self.assertTrue(refused.startswith(b"HTTP/1.1 503"), refused[:100])
@@ -412,7 +394,7 @@ class LimitsTest(unittest.TestCase):
             t0 = time.monotonic()
             with connect(server.port) as sock:
                 sock.sendall(big)
-                reply = read_all(sock)
+                reply = read_reply(sock)
             elapsed = time.monotonic() - t0
             print(f"  500000-byte body that stalls: {reply[:12]!r} after {elapsed:.2f} s")
             self.assertTrue(reply.startswith(b"HTTP/1.1 408"), reply[:200])
@@ -471,11 +453,18 @@ def read_all_or_none(sock):
     return chunk
 
 
+def start_requests(socks):
+    """Sends the first line of a request on each of `socks` (they are receiving, not idle); returns them."""
+    for s in socks:
+        s.sendall(b"GET /api/v1/health HTTP/1.1\r\n")
+    return socks
+
+
 def exchange(port, source):
     """GET /health on a new connection from `source`: what the server sent until it closed."""
     with connect(port, source) as sock:
         sock.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: fieldtune\r\n\r\n")
-        return read_all(sock)
+        return read_reply(sock)
 
 
 def send_at(port, head, body, speed):
@@ -499,7 +488,7 @@ def send_at(port, head, body, speed):
             finally:
                 sock.setblocking(True)
                 sock.settimeout(20)
-        return read_all(sock)
+        return read_reply(sock)
 
 
 class BadFlagsTest(unittest.TestCase):
