@@ -218,11 +218,12 @@ class ListeningServer : public httplib::Server {
   // kNextRequestWaitMs of the previous response (a client's next call usually follows at once, and a trip through
   // the front costs two thread wake-ups). Returns whether the connection stays open; then c->received holds the
   // start of its next request, as StartNextRequest left it.
-  bool ServeConnection(GateConnection* c, const std::atomic<bool>& stopping) {
+  // It does not wait while other connections' requests are queued for a worker (`queued`).
+  bool ServeConnection(GateConnection* c, const std::atomic<bool>& stopping, const std::atomic<int>& queued) {
     for (;;) {
       if (!ServeRequest(c, stopping)) return false;
       StartNextRequest(c, Clock::now());
-      if (!AwaitNextRequest(c)) return true;
+      if (queued.load(std::memory_order_relaxed) > 0 || !AwaitNextRequest(c)) return true;
     }
   }
 
@@ -389,10 +390,16 @@ bool HttpServer::Listen() {
   ListeningServer* s = server_.get();
   ConnectionGate* gate = nullptr;
   std::atomic<bool>* stopping = &stopping_;
+  std::atomic<int> queued{0};  // requests dispatched that no worker has taken yet
   ConnectionGate front(server_->listen_socket(), server_->gate_options(), app_->metrics,
-                       [&pool, &gate, s, stopping](GateConnection* c) {
+                       [&pool, &gate, &queued, s, stopping](GateConnection* c) {
                          ConnectionGate* g = gate;
-                         pool.enqueue([g, s, stopping, c] { g->Return(c, s->ServeConnection(c, *stopping)); });
+                         std::atomic<int>* q = &queued;
+                         q->fetch_add(1, std::memory_order_relaxed);
+                         pool.enqueue([g, s, stopping, q, c] {
+                           q->fetch_sub(1, std::memory_order_relaxed);
+                           g->Return(c, s->ServeConnection(c, *stopping, *q));
+                         });
                        });
   gate = &front;
   {
