@@ -244,7 +244,8 @@ class ListeningServer : public httplib::Server {
         std::string reply = RawProblemResponse(RequestTimeoutProblem(gate_options_));
         stream.write(reply.data(), reply.size());
       }
-      metrics_->RecordConnection(ConnectionEvent::kBodyTimeout);
+      // (A head still incomplete here was one over the front's longest: the header deadline cut it.)
+      metrics_->RecordConnection(c->head_complete ? ConnectionEvent::kBodyTimeout : ConnectionEvent::kHeaderTimeout);
       return false;
     }
     c->received = stream.TakeUnread();
