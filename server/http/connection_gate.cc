@@ -314,10 +314,12 @@ void ConnectionGate::OnReadable(GateConnection* c, GateClock::time_point now) {
   if (c->state == GateConnection::State::kIdle) {
     StartNextRequest(c, now);
     if (c->received.empty()) return;
-    Unlist(c);
-    SetReceiving(c, now + Ms(options_.header_timeout_ms));
   }
-  MaybeDispatch(c, now);
+  if (MaybeDispatch(c, now)) return;
+  // Still receiving: within the header deadline (or the body's rate) and with no pause over the read timeout.
+  Unlist(c);
+  SetReceiving(c, std::min(c->head_complete ? BodyDeadline(c) : c->head_started + Ms(options_.header_timeout_ms),
+                           now + Ms(options_.read_timeout_ms)));
 }
 
 GateClock::time_point ConnectionGate::BodyDeadline(const GateConnection* c) const {
@@ -328,13 +330,7 @@ GateClock::time_point ConnectionGate::BodyDeadline(const GateConnection* c) cons
 }
 
 bool ConnectionGate::MaybeDispatch(GateConnection* c, GateClock::time_point now) {
-  if (!RequestArrived(c, options_, now)) {
-    if (c->head_complete) {
-      Unlist(c);
-      SetReceiving(c, BodyDeadline(c));  // more body: more time, at the minimum rate
-    }
-    return false;
-  }
+  if (!RequestArrived(c, options_, now)) return false;
   Unlist(c);
   ::epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, c->fd, nullptr);
   c->state = GateConnection::State::kBusy;
