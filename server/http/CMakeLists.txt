@@ -1,7 +1,7 @@
 # server/http: cpp-httplib (the only room that sees it: PRIVATE here, and server/http/http.h is included only by
 # this room's .cc files and its internal headers), the route table and handlers, authentication, the HTTP server
-# with its deadlines, and the healthcheck client. Its public headers (app.h, http_server.h, auth.h,
-# healthcheck_command.h) name no httplib type.
+# with its connection front (connection_gate) and deadlines, and the healthcheck client. Its public headers (app.h,
+# http_server.h, auth.h, healthcheck_command.h, connection_gate.h) name no httplib type.
 file(GLOB FIELDTUNE_HTTP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(fieldtune_http STATIC ${FIELDTUNE_HTTP_SOURCES})
 target_include_directories(fieldtune_http PUBLIC ${PROJECT_SOURCE_DIR})
