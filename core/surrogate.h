@@ -1,0 +1,143 @@
+// A universal-kriging Gaussian-process surrogate of one response: the study's polynomial trend with its coefficients
+// integrated out under a flat prior, a Matérn-5/2 residual with one length scale per factor, per-trial noise (pure
+// error plus the binomial variance of successes/attempts), hyperparameters by maximum a posteriori. Immutable value
+// once built: thread-safe for concurrent const use; Fit is deterministic for the same input.
+//
+// Model, in coded units:  y_i = f(x_i)'beta + z(x_i) + e_i,  z ~ GP(0, amplitude² k(x, x')),
+//   k = Matérn-5/2 of r = |(x - x') / length_scales|,  e_i ~ N(0, noise² + b_i) independent,
+//   b_i = scale² p_i (1 - p_i) / attempts_i for a trial given as successes/attempts (p_i = (successes + 1/2) /
+//   (attempts + 1): the binomial variance, kept away from 0 at an all-or-nothing trial), 0 for a measured value.
+// beta has a flat prior, so the predictor is the universal-kriging one and, with amplitude 0, the generalised
+// least-squares fit: for unweighted trials exactly the least-squares fit, its SE, CI and PI (t on n - p df) — the
+// identity the unit test checks on the seed study.
+//
+// Noise (`noise²`, the run-to-run variance beyond the binomial part):
+//   * with a residual process and at least kMinPureErrorDf pure-error degrees of freedom: the pooled within-setting
+//     variance of the replicated settings minus their mean binomial variance (the lack of fit belongs to the residual
+//     process, so only the replicates measure noise); CI/PI quantiles on the pure-error df;
+//   * with a residual process and fewer replicates: a hyperparameter fitted with the others, its prior centred on the
+//     polynomial's residual mean square (the only noise measure there is) with a log-SD of 1 (a factor e either way);
+//     quantiles on the polynomial's residual df;
+//   * without a residual process (amplitude fixed at 0): the residual mean square of the (weighted) least-squares fit,
+//     the REML estimate, quantiles on its n - p df — lack of fit has nowhere else to go.
+//
+// Priors of the MAP fit (independent normals on the log of each hyperparameter; the log keeps them positive and
+// makes the prior scale-free):
+//   * length scale j: median = the design's spacing (the median over distinct settings of the distance to the nearest
+//     other setting, coded), log-SD 1. The design resolves features about its spacing; shorter ones it cannot see,
+//     and the prior lets the data choose within a factor e of it. Bounded to [kMinLengthScale, kMaxLengthScale].
+//   * amplitude²: median = the polynomial's residual mean square, log-SD 1 on the log of the amplitude. The residual
+//     mean square is the size of what the polynomial already misses where the design went; 17 runs cannot show that
+//     there is nothing where the design never went, and a log-normal prior has zero density at amplitude 0, so the
+//     MAP never collapses the residual process and the surrogate stays uncertain far from the runs.
+//   * noise² (when fitted): see above.
+// The restricted likelihood (beta integrated out) is maximised by NLopt L-BFGS with analytic gradients from a few
+// deterministic starts (the prior medians, shorter and longer length scales, and a caller's warm start).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "core/status.h"
+#include "core/terms.h"
+
+namespace fieldtune {
+
+// One observed trial: coded settings, value, and `attempts` > 0 when the value is a success rate of that many attempts
+// (then the binomial variance is part of its noise).
+struct SurrogateTrial {
+  std::vector<double> coded;
+  double y = 0.0;
+  int attempts = 0;
+};
+
+// The hyperparameters (also a warm start for the next fit).
+struct SurrogateHyperparameters {
+  std::vector<double> length_scales;  // one per factor, coded units
+  double amplitude = 0.0;             // SD of the residual process
+  double noise = 0.0;                 // run-to-run SD beyond the binomial part
+};
+
+struct SurrogateOptions {
+  bool residual = true;  // false: amplitude 0, the (weighted) least-squares fit
+  // Response units of a proportion of 1 for trials with attempts (100: the server stores success rates in percent).
+  double proportion_scale = 100.0;
+  double confidence = 0.95;  // of the CI and PI
+  // Hyperparameters of an earlier fit of the same study (same factors): one more start of the MAP search.
+  std::optional<SurrogateHyperparameters> warm_start;
+  // Where the MAP search evaluates the likelihood: at most this many trials (a deterministic spread-out subset; the
+  // posterior itself uses every trial). Each evaluation costs O(n³) in them.
+  int max_fit_trials = 60;
+
+  // OK when usable for `k` factors; otherwise InvalidArgument naming the field.
+  Status Validate(int k) const;
+};
+
+// The posterior of the mean response at one setting, and of the mean of m new runs there.
+struct SurrogatePrediction {
+  double mean = 0.0;
+  double se = 0.0;       // SD of the posterior of the mean response
+  double ci_low = 0.0, ci_high = 0.0;
+  double se_pred = 0.0;  // for the mean of m new runs: sqrt(se² + (noise² + b) / m)
+  double pi_low = 0.0, pi_high = 0.0;
+  double leverage = 0.0;  // of the polynomial trend alone under ordinary least squares, x'(F'F)^-1 x
+  int m = 1;
+};
+
+class Surrogate {
+ public:
+  // Fits the surrogate to `trials` with the polynomial `terms` (intercept first, from core/terms.h). InvalidArgument
+  // for bad options, settings of the wrong size, non-finite values, negative attempts, or fewer trials than
+  // terms + 1 or a trend the distinct settings cannot estimate (the surrogate needs the polynomial's residual df).
+  static StatusOr<Surrogate> Fit(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
+                                 const SurrogateOptions& options = {});
+  // The same data with fixed hyperparameters (no search). amplitude 0 gives the (weighted) least-squares fit with
+  // `hyper.noise` as its noise SD.
+  static StatusOr<Surrogate> WithHyperparameters(const std::vector<Term>& terms,
+                                                 const std::vector<SurrogateTrial>& trials,
+                                                 const SurrogateHyperparameters& hyper,
+                                                 const SurrogateOptions& options = {});
+
+  // Posterior at `coded` (one value per factor). `m` >= 1 new runs for the PI, their attempts (0 = measured values;
+  // > 0 adds the binomial variance at the predicted rate). Intervals are symmetric here (see core/bounded_interval.h
+  // for physical bounds).
+  SurrogatePrediction Predict(const std::vector<double>& coded, int m = 1, int attempts = 0) const;
+  // Posterior mean only (cheap: O(n k)).
+  double Mean(const std::vector<double>& coded) const;
+  // Posterior SDs of the mean response at many settings at once (one triangular solve for all).
+  std::vector<double> Sd(const std::vector<std::vector<double>>& coded) const;
+
+  // The same surrogate after observing `coded` at its current posterior mean (the kriging believer: the mean is
+  // unchanged, the uncertainty near `coded` shrinks). Hyperparameters are kept.
+  Surrogate Believe(const std::vector<double>& coded) const;
+
+  const SurrogateHyperparameters& hyperparameters() const;
+  double quantile() const;        // two-sided t quantile of the CI/PI at options.confidence
+  int noise_df() const;           // degrees of freedom of the noise estimate (the quantile's)
+  double log_posterior() const;   // restricted log likelihood + log prior at the hyperparameters (NaN when fixed)
+  double design_spacing() const;  // the length scales' prior median (coded)
+  double max_leverage() const;    // largest trend leverage over the trials (the design hull of core/point_class.h)
+  const std::vector<SurrogateTrial>& trials() const;
+  int k() const;
+
+  struct Impl;
+
+ private:
+  explicit Surrogate(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+  std::shared_ptr<const Impl> impl_;
+};
+
+// The binomial variance of one trial in response units: scale² p(1 - p) / attempts with p = (y/scale * attempts +
+// 1/2) / (attempts + 1); 0 when attempts is 0.
+double BinomialVariance(double y, int attempts, double scale);
+
+// Pure error of `trials`: the pooled within-setting sum of squares and its df (settings equal to 1e-9 coded).
+struct PureError {
+  double ss = 0.0;
+  int df = 0;
+  double mean_binomial = 0.0;  // mean binomial variance over the replicated trials
+};
+PureError PooledPureError(const std::vector<SurrogateTrial>& trials, double proportion_scale);
+
+}  // namespace fieldtune

@@ -1,0 +1,209 @@
+// Tests of core/surrogate: the universal-kriging identity (no residual process = the least-squares fit with its SE,
+// CI and PI, checked against core's own Analyze/Predict on the seed study tests/data/tea_bbd_midpoint.csv), the
+// binomial noise by hand, pure error pooling, determinism and bad input.
+#include "core/surrogate.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "core/analysis.h"
+#include "tests/unit/core/analysis_test_util.h"
+#include "tests/unit/core/seed_bbd_fixture.h"
+
+namespace fieldtune {
+namespace {
+
+// The identity is exact algebra; the two computations differ only in rounding (and the 1e-10 relative jitter).
+constexpr double kIdentityTolerance = 1e-6;
+constexpr double kExactTolerance = 1e-12;
+
+Analysis SeedAnalysis() {
+  Dataset d = testing_util::MakeDataset(testing_util::ReadFixture("tea_bbd_midpoint.csv"), testing::SeedFactors(),
+                                        {"omega", "theta", "lM"}, "success");
+  AnalysisOptions options;
+  StatusOr<Analysis> a = Analyze(d, options);
+  EXPECT_TRUE(a.ok()) << a.status().ToString();
+  return a.ok() ? *a : Analysis{};
+}
+
+std::vector<SurrogateTrial> SeedTrials() {
+  Dataset d = testing_util::MakeDataset(testing_util::ReadFixture("tea_bbd_midpoint.csv"), testing::SeedFactors(),
+                                        {"omega", "theta", "lM"}, "success");
+  std::vector<SurrogateTrial> trials;
+  for (const Observation& o : d.runs) trials.push_back({o.coded, o.y, 0});
+  return trials;
+}
+
+// Design points, the unvisited corner the seed's quadratic peaks at, octant centres and off-grid points.
+std::vector<std::vector<double>> ProbePoints() {
+  return {{0, 0, 0},     {1, -1, 0},     {1, -1, -1},    {-1, 1, 1},     {0.5, 0.5, 0.5},
+          {-0.5, 0.5, -0.5}, {0.3, -0.7, 0.1}, {0.9, 0.2, -0.4}, {-1, -1, -1}};
+}
+
+void ExpectSameAsLeastSquares(const Surrogate& s, const FittedModel& fitted) {
+  for (const auto& x : ProbePoints()) {
+    for (int m : {1, 3}) {
+      const Prediction ls = Predict(fitted, x, m, 0.95);
+      const SurrogatePrediction gp = s.Predict(x, m, 0);
+      std::printf("(%.1f,%.1f,%.1f) m=%d LS %.6f se %.6f pi %.6f..%.6f | GP %.6f se %.6f pi %.6f..%.6f\n", x[0], x[1],
+                  x[2], m, ls.mean, ls.se_mean, ls.pi_low, ls.pi_high, gp.mean, gp.se, gp.pi_low, gp.pi_high);
+      EXPECT_NEAR(gp.mean, ls.mean, kIdentityTolerance);
+      EXPECT_NEAR(gp.se, ls.se_mean, kIdentityTolerance);
+      EXPECT_NEAR(gp.ci_low, ls.ci_low, kIdentityTolerance);
+      EXPECT_NEAR(gp.ci_high, ls.ci_high, kIdentityTolerance);
+      EXPECT_NEAR(gp.se_pred, ls.se_pred, kIdentityTolerance);
+      EXPECT_NEAR(gp.pi_low, ls.pi_low, kIdentityTolerance);
+      EXPECT_NEAR(gp.pi_high, ls.pi_high, kIdentityTolerance);
+      EXPECT_NEAR(gp.leverage, ls.leverage, kIdentityTolerance);
+    }
+  }
+}
+
+TEST(Surrogate, WithoutResidualItIsTheLeastSquaresFitAndItsIntervals) {
+  const Analysis a = SeedAnalysis();
+  ASSERT_FALSE(a.fitted.empty());
+  SurrogateOptions options;
+  options.residual = false;
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials(), options);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->hyperparameters().amplitude, 0.0);
+  EXPECT_EQ(s->noise_df(), a.fitted.df_residual);
+  // The seed's residual mean square 357.55 / 7 = 51.08 (the paper's ANOVA) is the noise without a residual process.
+  EXPECT_NEAR(s->hyperparameters().noise * s->hyperparameters().noise, a.fitted.sigma2, kIdentityTolerance);
+  ExpectSameAsLeastSquares(*s, a.fitted);
+}
+
+TEST(Surrogate, AmplitudeZeroWithTheResidualNoiseIsTheLeastSquaresFit) {
+  // The same identity through WithHyperparameters: any length scales, amplitude 0, noise = the residual SD.
+  const Analysis a = SeedAnalysis();
+  SurrogateHyperparameters h{{0.3, 1.0, 2.0}, 0.0, std::sqrt(a.fitted.sigma2)};
+  SurrogateOptions options;
+  options.residual = false;  // quantiles on the residual df
+  StatusOr<Surrogate> s = Surrogate::WithHyperparameters(a.fitted.terms, SeedTrials(), h, options);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ExpectSameAsLeastSquares(*s, a.fitted);
+}
+
+TEST(BinomialVariance, ByHandForThreeTrials) {
+  // scale² p(1-p)/a with p = (successes + 1/2) / (attempts + 1), percent (scale 100):
+  // 88/100: p = 88.5/101, var = 1e4 * 88.5 * 12.5 / 101² / 100 = 110625 / 10201.
+  EXPECT_NEAR(BinomialVariance(88.0, 100, 100.0), 110625.0 / 10201.0, kExactTolerance);
+  // 3/20 = 15 %: p = 3.5/21, var = 1e4 * 3.5 * 17.5 / 21² / 20 = 612500 / 8820... = 1e4 * 61.25 / 441 / 20.
+  EXPECT_NEAR(BinomialVariance(15.0, 20, 100.0), 1e4 * 61.25 / 441.0 / 20.0, kExactTolerance);
+  // 0/50: p = 0.5/51, var = 1e4 * 0.5 * 50.5 / 51² / 50.
+  EXPECT_NEAR(BinomialVariance(0.0, 50, 100.0), 1e4 * 0.5 * 50.5 / 2601.0 / 50.0, kExactTolerance);
+  EXPECT_EQ(BinomialVariance(42.0, 0, 100.0), 0.0) << "a measured value has no binomial part";
+}
+
+TEST(Surrogate, BinomialNoiseWeightsTheTrials) {
+  // Intercept-only trend, amplitude 0, no run-to-run noise: the posterior mean is the inverse-variance weighted mean
+  // of the three trials and its variance 1 / sum(1 / b_i), with b_i the hand-computed binomial variances above.
+  const std::vector<SurrogateTrial> trials = {{{-1.0}, 88.0, 100}, {{0.0}, 15.0, 20}, {{1.0}, 0.0, 50}};
+  const double b[] = {110625.0 / 10201.0, 1e4 * 61.25 / 441.0 / 20.0, 1e4 * 0.5 * 50.5 / 2601.0 / 50.0};
+  const double y[] = {88.0, 15.0, 0.0};
+  double sw = 0.0, swy = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    sw += 1.0 / b[i];
+    swy += y[i] / b[i];
+  }
+  StatusOr<Surrogate> s = Surrogate::WithHyperparameters({Term{{0}}}, trials, {{1.0}, 0.0, 0.0});
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const SurrogatePrediction p = s->Predict({0.5}, 1, 0);
+  constexpr double kJitterTolerance = 1e-6;  // the covariance's 1e-10 relative jitter
+  EXPECT_NEAR(p.mean, swy / sw, kJitterTolerance);
+  EXPECT_NEAR(p.se * p.se, 1.0 / sw, kJitterTolerance);
+}
+
+TEST(PooledPureError, PoolsReplicatedSettingsOnly) {
+  // Seed centre runs 45, 35, 38, 37, 49: SS = 140.8 on 4 df (the paper's pure error 140.80).
+  const PureError pe = PooledPureError(SeedTrials(), 100.0);
+  EXPECT_EQ(pe.df, 4);
+  EXPECT_NEAR(pe.ss, 140.8, 1e-9);
+}
+
+TEST(Surrogate, MapFitIsDeterministicAndKeepsAResidual) {
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s1 = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  StatusOr<Surrogate> s2 = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s1.ok() && s2.ok()) << s1.status().ToString();
+  const SurrogateHyperparameters& h = s1->hyperparameters();
+  std::printf("MAP: l = %.4f %.4f %.4f, amplitude %.4f, noise %.4f, log posterior %.4f, spacing %.4f\n",
+              h.length_scales[0], h.length_scales[1], h.length_scales[2], h.amplitude, h.noise, s1->log_posterior(),
+              s1->design_spacing());
+  EXPECT_EQ(h.length_scales, s2->hyperparameters().length_scales);
+  EXPECT_EQ(h.amplitude, s2->hyperparameters().amplitude);
+  for (const auto& x : ProbePoints()) EXPECT_EQ(s1->Predict(x).mean, s2->Predict(x).mean);
+  // With replicates (4 pure-error df) the noise is the pure error: 140.8 / 4 = 35.2.
+  EXPECT_NEAR(h.noise * h.noise, 35.2, 1e-9);
+  EXPECT_EQ(s1->noise_df(), 4);
+  // The log-normal prior has no mass at 0: the residual process survives 17 runs.
+  EXPECT_GT(h.amplitude, 0.0);
+  // A warm start at the optimum ends at the same optimum (to the search's tolerance).
+  SurrogateOptions warm;
+  warm.warm_start = h;
+  StatusOr<Surrogate> s3 = Surrogate::Fit(a.fitted.terms, SeedTrials(), warm);
+  ASSERT_TRUE(s3.ok());
+  EXPECT_NEAR(s3->log_posterior(), s1->log_posterior(), 1e-6);
+}
+
+TEST(Surrogate, MapIsALocalMaximumOfTheLogPosterior) {
+  // Gradient check by value: the fitted log posterior is not beaten by nudging any hyperparameter (a fit with the
+  // nudged values as warm start from a single start would move back; here we compare the objective via re-fits that
+  // start at the nudged point and must not end lower than the optimum).
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  SurrogateHyperparameters nudged = s->hyperparameters();
+  nudged.length_scales[0] *= 1.5;
+  nudged.amplitude *= 0.7;
+  SurrogateOptions options;
+  options.warm_start = nudged;
+  StatusOr<Surrogate> t = Surrogate::Fit(a.fitted.terms, SeedTrials(), options);
+  ASSERT_TRUE(t.ok());
+  EXPECT_NEAR(t->log_posterior(), s->log_posterior(), 1e-4);
+}
+
+TEST(Surrogate, BelieverKeepsTheMeanAndShrinksTheUncertainty) {
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  const std::vector<double> corner = {1, -1, -1};
+  const Surrogate b = s->Believe(corner);
+  for (const auto& x : ProbePoints()) EXPECT_NEAR(b.Mean(x), s->Mean(x), 1e-7);
+  EXPECT_LT(b.Predict(corner).se, 0.8 * s->Predict(corner).se);
+  const std::vector<double> sd = s->Sd(ProbePoints());
+  for (size_t i = 0; i < sd.size(); ++i) EXPECT_NEAR(sd[i], s->Predict(ProbePoints()[i]).se, 1e-9);
+}
+
+TEST(Surrogate, RejectsBadInput) {
+  const Analysis a = SeedAnalysis();
+  std::vector<SurrogateTrial> trials = SeedTrials();
+  SurrogateOptions bad;
+  bad.confidence = 1.0;
+  EXPECT_EQ(Surrogate::Fit(a.fitted.terms, trials, bad).status().code(), StatusCode::kInvalidArgument);
+  bad = {};
+  bad.proportion_scale = 0.0;
+  EXPECT_EQ(Surrogate::Fit(a.fitted.terms, trials, bad).status().code(), StatusCode::kInvalidArgument);
+  bad = {};
+  bad.warm_start = SurrogateHyperparameters{{1.0}, 1.0, 1.0};
+  EXPECT_EQ(Surrogate::Fit(a.fitted.terms, trials, bad).status().code(), StatusCode::kInvalidArgument);
+  std::vector<SurrogateTrial> nan = trials;
+  nan[3].y = std::nan("");
+  EXPECT_EQ(Surrogate::Fit(a.fitted.terms, nan).status().code(), StatusCode::kInvalidArgument);
+  std::vector<SurrogateTrial> wrong = trials;
+  wrong[2].coded = {0.0, 0.0};
+  EXPECT_EQ(Surrogate::Fit(a.fitted.terms, wrong).status().code(), StatusCode::kInvalidArgument);
+  std::vector<SurrogateTrial> negative = trials;
+  negative[0].attempts = -1;
+  EXPECT_EQ(Surrogate::Fit(a.fitted.terms, negative).status().code(), StatusCode::kInvalidArgument);
+  std::vector<SurrogateTrial> few(trials.begin(), trials.begin() + 10);
+  EXPECT_EQ(Surrogate::Fit(a.fitted.terms, few).status().code(), StatusCode::kInvalidArgument)
+      << "10 trials leave no residual df for 10 terms";
+  EXPECT_EQ(Surrogate::WithHyperparameters(a.fitted.terms, trials, {{1, 1, 1}, -1.0, 1.0}).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace fieldtune
