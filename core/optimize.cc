@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
+
+#include "core/point_class.h"
 
 namespace fieldtune {
 namespace {
@@ -13,8 +16,6 @@ namespace {
 // Desirability search: below t = kLogFloor the log-desirability continues linearly, so a start whose d is 0 still has
 // a slope towards the acceptable range (the true D is reported; this only shapes the search).
 constexpr double kLogFloor = 1e-3;
-// Leverage above max_design_leverage * (1 + kLeverageSlack) counts as outside the design hull.
-constexpr double kLeverageSlack = 1e-6;
 // Bound values within this of a box bound are snapped onto it after a local search.
 constexpr double kSnap = 1e-9;
 constexpr double kFeasibilityTolerance = 1e-7;
@@ -229,6 +230,12 @@ class Searcher {
         constraints_(CodedConstraints(options.region, responses.front().model.factors)) {
     RegionBounds(options.region, k_, &lower_, &upper_);
     BuildStarts();
+    // Leverages reach the classifier relative to each model's largest design leverage (see Describe), so its hull
+    // threshold is 1.
+    PointClassOptions flags;
+    flags.boundary_tolerance = options.boundary_tolerance;
+    flags.same_point_distance = options.merge_distance;
+    classifier_.emplace(options.region, responses.front().model.factors, design_points_, 1.0, flags);
   }
 
   int starts() const { return starts_run_; }
@@ -289,6 +296,7 @@ class Searcher {
     std::vector<double> d;
     std::vector<int> importance;
     std::vector<Goal> goals;
+    double hull_ratio = 0.0;
     for (size_t r = 0; r < responses_.size(); ++r) {
       ResponseValue v;
       v.response = responses_[r].name;
@@ -298,21 +306,17 @@ class Searcher {
       importance.push_back(goals_[r].importance);
       goals.push_back(goals_[r].goal);
       s.leverage = std::max(s.leverage, v.prediction.leverage);
-      if (v.prediction.leverage > responses_[r].model.max_design_leverage * (1.0 + kLeverageSlack)) {
-        s.flags.outside_design_hull = true;
-      }
+      // Leverage relative to the model's own largest design leverage: outside the hull when above 1 for any model.
+      hull_ratio = std::max(hull_ratio, v.prediction.leverage / responses_[r].model.max_design_leverage);
       s.responses.push_back(std::move(v));
     }
     s.desirability = OverallDesirability(d, importance, goals);
-    s.flags.on_boundary = OnRegionBoundary(options_.region, constraints_, x, options_.boundary_tolerance);
+    const PointFlags flags = classifier_->Classify(x, hull_ratio);
+    s.flags.on_boundary = flags.on_boundary;
+    s.flags.outside_design_hull = flags.outside_design_hull;
+    s.flags.unvisited_corner = flags.unvisited_corner;
+    s.flags.extrapolated = flags.extrapolated;
     s.flags.desirability_capped = capped;
-    if (s.flags.outside_design_hull && options_.region.shape == RegionShape::kCube) {
-      const bool vertex = std::all_of(
-          x.begin(), x.end(), [&](double c) { return std::abs(std::abs(c) - 1.0) <= options_.boundary_tolerance; });
-      const bool visited = std::any_of(design_points_.begin(), design_points_.end(),
-                                       [&](const auto& p) { return Distance(p, x) < options_.merge_distance; });
-      s.flags.unvisited_corner = vertex && !visited;
-    }
     return s;
   }
 
@@ -354,6 +358,7 @@ class Searcher {
   std::vector<double> lower_, upper_;
   std::vector<std::vector<double>> design_points_;
   std::vector<std::vector<double>> starts_;
+  std::optional<PointClassifier> classifier_;
   int starts_run_ = 0;
   int failed_ = 0;
 };

@@ -45,6 +45,7 @@ struct SolutionFlags {
   bool outside_design_hull = false;  // leverage above the largest design leverage: less certain than any run
   bool unvisited_corner = false;     // outside the hull at a cube vertex the design never ran (e.g. a BBD corner)
   bool desirability_capped = false;  // a maximize (minimize) limit lies below (above) what the model reaches
+  bool extrapolated = false;         // far from every run (core/point_class.h)
 };
 
 struct ResponseValue {

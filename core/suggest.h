@@ -1,6 +1,7 @@
 // Suggestions: which trials to run next in a study (planned, confirm, augment, explore, relocate), each with its
-// predicted value, uncertainty and a short explanation, and the recommended setting the suggestions are built around.
-// Value types and pure functions; deterministic for the same StudyState; thread-safe (no shared state).
+// predicted value, uncertainty and a short explanation, and the one recommendation (the best setting under the
+// study's surrogate, core/surrogate.h) the suggestions are built around. Value types and pure functions;
+// deterministic for the same StudyState; thread-safe (no shared state).
 #pragma once
 
 #include <optional>
@@ -11,8 +12,10 @@
 #include "core/desirability.h"
 #include "core/factor.h"
 #include "core/fitted_model.h"
+#include "core/point_class.h"
 #include "core/region.h"
 #include "core/status.h"
+#include "core/surrogate.h"
 
 namespace fieldtune {
 
@@ -29,6 +32,9 @@ struct StudyTrial {
   std::vector<double> coded;
   double y = 0.0;
   bool confirmation = false;
+  // > 0 when y is a success rate of this many attempts (y = proportion_scale * successes / attempts): its binomial
+  // variance is part of the trial's noise. 0 for a measured value.
+  int attempts = 0;
 };
 
 // Everything Suggest looks at. A plain value: the caller (server, simulator) builds it from the store.
@@ -43,8 +49,14 @@ struct StudyState {
   // Engineering limits in coded units of the design's coding (a relocation may step outside the region up to these,
   // still obeying the region's linear constraints); empty = the region is the engineering limit.
   std::vector<double> engineering_low, engineering_high;
-  // The current analysis of `trials` with the study's model; when absent Suggest fits a full quadratic itself.
+  // The current analysis of `trials` with the study's model; when absent Suggest fits a full quadratic itself. Its
+  // terms are the surrogate's trend when it has no aliased terms (else the full quadratic).
   std::optional<Analysis> analysis;
+  // The response's physical bounds (e.g. 0 and 100 for a success rate in percent): estimates and intervals stay
+  // inside them (core/bounded_interval.h).
+  std::optional<double> min_value, max_value;
+  // Response units of a proportion of 1 for trials with attempts (100: success rates in percent).
+  double proportion_scale = 100.0;
 };
 
 enum class SuggestionReason { kPlanned, kConfirm, kAugment, kExplore, kRelocate };
@@ -75,30 +87,56 @@ struct ConfirmationReport {
 
 struct SuggestOptions {
   int confirm_replicates = 3;        // confirm runs suggested at the recommended setting
-  double lof_alpha = 0.10;           // lack of fit counts as significant below this p
+  double lof_alpha = 0.10;           // lack of fit counts as significant below this p (reported, see quadratic_adequate)
   double min_distance = 0.15;        // coded distance: no suggestion closer than this to a pending or chosen point
-  double confirm_ei_fraction = 0.05; // confirm instead of explore when the best EI < this * sigma
-  double trust_radius = 0.6;         // coded radius of the local model's trust region
-  // Log marginal-likelihood gain of a GP on the quadratic's residuals over noise alone above which the quadratic
-  // counts as inadequate (about a likelihood-ratio test at 5 % for this many parameters).
-  double residual_evidence = 1.0;
-  int halton_candidates = 256;       // space-filling candidates added to the 5^k grid (3^k for k > 4)
+  // Confirm instead of explore when the best expected improvement is below this fraction of one run's noise SD: a
+  // gain of 1/20 of the noise is far below what a single trial can show.
+  double confirm_ei_fraction = 0.05;
+  int halton_candidates = 256;       // space-filling candidates added to the grid of the search (core/suggest_search.h)
   double confidence = 0.95;
+  // Surrogate hyperparameters of an earlier call on the same study (SuggestResult::recommendation.hyperparameters):
+  // the MAP search starts there (faster; the server caches them).
+  std::optional<SurrogateHyperparameters> warm_start;
+  int max_fit_trials = 40;           // trials the MAP search's likelihood uses (SurrogateOptions::max_fit_trials)
+
+  // OK when usable; otherwise InvalidArgument naming the field.
+  Status Validate(int k) const;
 };
 
-// Which model drove the suggestions.
-enum class SuggestModel { kNone, kQuadratic, kLocal };
-const char* SuggestModelName(SuggestModel model);  // "none", "quadratic", "local_gp"
+// Which model drove the suggestions. kLocal is no longer produced (the local trust-region model was replaced by the
+// surrogate over the whole region); it stays for callers that still name it.
+enum class SuggestModel { kNone, kQuadratic, kLocal, kSurrogate };
+const char* SuggestModelName(SuggestModel model);  // "none", "quadratic", "local_gp", "surrogate"
+
+// The best setting known now: the maximum (minimum for kMinimize) of the surrogate's posterior mean over the region.
+// The posterior mean and not a lower-confidence bound: only the final recommendation counts (simple regret), and
+// the setting with the highest expected response is the one that maximises the expected response of what is run
+// (a lower bound would trade expected value for certainty the user can read from the CI); the flags say when it
+// rests on extrapolation. Estimates, CI and PI inside the physical bounds.
+struct Recommendation {
+  std::vector<double> coded;   // empty when no surrogate can be fitted yet
+  std::vector<double> actual;  // natural units
+  double predicted = 0.0;      // posterior mean, inside the physical bounds
+  double se = 0.0;             // posterior SD of the mean response
+  double ci_low = 0.0, ci_high = 0.0, pi_low = 0.0, pi_high = 0.0;  // PI for the mean of m new runs
+  int m = 1;
+  double leverage = 0.0;       // of the surrogate's polynomial trend (the design hull's measure)
+  PointFlags flags;
+  std::string rule = "posterior_mean";
+  std::string trend;           // the trend's model order name or "custom" (core/terms.h)
+  std::string explanation;     // one short sentence
+  std::optional<SurrogateHyperparameters> hyperparameters;  // of the surrogate (a warm start for the next call)
+  bool empty() const { return coded.empty(); }
+};
 
 struct SuggestResult {
   std::vector<Suggestion> suggestions;  // at most `count`, in the order to run them
   SuggestModel model = SuggestModel::kNone;
   bool quadratic_adequate = false;      // estimable, no significant lack of fit, predicted R² >= 0, no residual GP
   std::string adequacy_note;            // why the quadratic is (not) trusted
-  // The recommended setting; empty when no model is estimable. Adequate quadratic: the maximum over the region of the
-  // quadratic corrected by a GP on its residuals, searched from the quadratic's own optimum (core/optimize.h), so it
-  // stays there unless the residuals near it say otherwise. Inadequate: the local model's best predicted setting in
-  // its trust region.
+  // The recommendation (see Recommendation; the same object Recommend() returns), and its setting, prediction and
+  // boundary flag repeated in the older fields.
+  Recommendation recommendation;
   std::vector<double> recommended_coded;
   std::vector<double> recommended_actual;
   double recommended_predicted = 0.0;
@@ -107,15 +145,21 @@ struct SuggestResult {
 };
 
 // Up to `count` suggestions for `state`. Rules, in order: the design's pending runs in run order (planned); while the
-// quadratic cannot be estimated, D-optimal augmentation points from a candidate grid (augment); when the quadratic is
-// adequate, expected improvement under the posterior of its coefficients (explore), confirmation replicates at its
-// optimum once nothing promises a gain (confirm), and steps along the ridge path when the optimum is on the boundary
-// and the engineering limits allow (relocate); when it is inadequate, expected improvement under a local
-// Gaussian-process model (quadratic trend + squared-exponential residual) inside a trust region around the best
-// observed setting (explore), plus one augment point when count > 1. Never returns a point within
-// options.min_distance of a pending run (other than the planned runs themselves) or of another suggestion.
-// InvalidArgument for bad factors, settings of the wrong size, count < 1 or bad options.
+// quadratic cannot be estimated, D-optimal augmentation points from a candidate grid (augment); then, from the
+// study's surrogate (core/surrogate.h) over the whole region: steps along the quadratic's ridge path beyond the region
+// when the recommendation is on its boundary and the engineering limits allow (relocate); expected improvement of
+// the surrogate over its best posterior mean, the recommendation's value (explore; a batch by the kriging believer);
+// confirmation replicates at the recommendation once no setting promises a gain (confirm); further explore picks to
+// fill the batch. Never returns a point within options.min_distance of a pending run (other than the planned runs
+// themselves) or of another suggestion; explore picks also keep that distance from every trial. InvalidArgument for
+// bad factors, settings of the wrong size, non-finite values, negative attempts, count < 1 or bad options.
 StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const SuggestOptions& options = {});
+
+// The recommendation alone (what /optimum and /suggestions both report): fits the study's surrogate and maximises
+// its posterior mean over the region. The trend is the analysis' model when it has no aliased terms, else the full
+// quadratic, falling back to the linear and mean models while the trials cannot estimate it; an empty
+// Recommendation when not even the mean has residual df. InvalidArgument as Suggest.
+StatusOr<Recommendation> Recommend(const StudyState& state, const SuggestOptions& options = {});
 
 // Expected improvement of a normal N(mu, sigma²) over the incumbent f_star (maximisation):
 // (mu - f_star) Phi(z) + sigma phi(z), z = (mu - f_star) / sigma; max(mu - f_star, 0) when sigma = 0.

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/distributions.h"
+#include "core/point_class.h"
 #include "core/surrogate_impl.h"
 
 namespace fieldtune {
@@ -189,22 +190,10 @@ StatusOr<SurrogateData> PrepareData(const std::vector<Term>& terms, const std::v
   d.fixed_noise2 = std::isnan(d.fixed_noise2) ? kNaN : std::max(d.fixed_noise2, d.variance_floor);
   d.residual_ms_floored = std::max(d.residual_ms, d.variance_floor);
 
-  // The design's spacing: median over distinct settings of the distance to the nearest other distinct setting.
-  std::vector<std::vector<double>> distinct;
-  for (const SurrogateTrial& t : trials) {
-    bool seen = false;
-    for (const auto& q : distinct) seen = seen || SquaredDistance(q, t.coded) <= kSameSetting * kSameSetting;
-    if (!seen) distinct.push_back(t.coded);
-  }
-  std::vector<double> nearest;
-  for (size_t i = 0; i < distinct.size(); ++i) {
-    double best = std::numeric_limits<double>::infinity();
-    for (size_t j = 0; j < distinct.size(); ++j) {
-      if (i != j) best = std::min(best, SquaredDistance(distinct[i], distinct[j]));
-    }
-    if (std::isfinite(best)) nearest.push_back(std::sqrt(best));
-  }
-  d.spacing = nearest.empty() ? 1.0 : Median(nearest);
+  // The design's spacing (core/point_class.h), the length scales' prior median.
+  std::vector<std::vector<double>> settings;
+  for (const SurrogateTrial& t : trials) settings.push_back(t.coded);
+  d.spacing = DesignSpacing(settings);
   return d;
 }
 
@@ -335,7 +324,24 @@ SurrogatePrediction Surrogate::Predict(const std::vector<double>& coded, int m, 
 
 double Surrogate::Mean(const std::vector<double>& coded) const { return impl_->Mean(coded.data()); }
 
-std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded) const {
+void Surrogate::MeanSd(const std::vector<double>& coded, double* mean, double* sd) const {
+  const Impl& im = *impl_;
+  const std::vector<double> row = ModelRow(im.data.terms, coded);
+  Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(row.data(), static_cast<Eigen::Index>(row.size()));
+  *mean = f.dot(im.beta);
+  double v = 0.0;
+  if (im.hyper.amplitude > 0.0) {
+    const Eigen::VectorXd kv = CrossCovariance(im.data, im.hyper, coded.data(), im.data.x);
+    *mean += kv.dot(im.weights);
+    const Eigen::VectorXd w = im.llt.matrixL().solve(kv);
+    v = im.hyper.amplitude * im.hyper.amplitude - w.squaredNorm();
+    f.noalias() -= im.g.transpose() * w;
+  }
+  const Eigen::VectorXd z = im.a_llt.matrixL().solve(f);
+  *sd = std::sqrt(std::max(0.0, v + z.squaredNorm()));
+}
+
+std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means) const {
   const SurrogateData& d = impl_->data;
   const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
   const Eigen::Index p = static_cast<Eigen::Index>(d.terms.size());
@@ -345,9 +351,11 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded)
     for (Eigen::Index r = 0; r < p; ++r) fs(r, c) = row[r];
   }
   Eigen::VectorXd prior = Eigen::VectorXd::Zero(m);
+  Eigen::VectorXd mean = fs.transpose() * impl_->beta;
   if (impl_->hyper.amplitude > 0.0) {
     Eigen::MatrixXd ks(d.x.rows(), m);
     for (Eigen::Index c = 0; c < m; ++c) ks.col(c) = CrossCovariance(d, impl_->hyper, coded[c].data(), d.x);
+    mean += ks.transpose() * impl_->weights;
     const Eigen::MatrixXd w = impl_->llt.matrixL().solve(ks);
     prior = (impl_->hyper.amplitude * impl_->hyper.amplitude - w.colwise().squaredNorm().array()).matrix().transpose();
     fs -= impl_->g.transpose() * w;
@@ -355,18 +363,27 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded)
   const Eigen::MatrixXd z = impl_->a_llt.matrixL().solve(fs);
   std::vector<double> out(static_cast<size_t>(m));
   for (Eigen::Index c = 0; c < m; ++c) out[c] = std::sqrt(std::max(0.0, prior(c) + z.col(c).squaredNorm()));
+  if (means != nullptr) means->assign(mean.data(), mean.data() + m);
   return out;
 }
 
 Surrogate Surrogate::Believe(const std::vector<double>& coded) const {
-  std::vector<SurrogateTrial> trials = impl_->data.trials;
-  trials.push_back({coded, Mean(coded), impl_->data.typical_attempts});
-  StatusOr<SurrogateData> d = PrepareData(impl_->data.terms, trials, impl_->data.options);
-  if (!d.ok()) return *this;
-  // The believer keeps the fitted noise rule and level: a fantasy is not new evidence about the noise.
-  d->noise_rule = impl_->data.noise_rule;
-  d->noise_df = impl_->data.noise_df;
-  StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(d).value(), impl_->hyper, impl_->log_posterior);
+  // The data with one more row, observed at the posterior mean; everything else (noise rule and df, spacing,
+  // leverage reference, priors) is kept: a fantasy is not new evidence about any of them.
+  SurrogateData d = impl_->data;
+  const double y = Mean(coded);
+  d.trials.push_back({coded, y, d.typical_attempts});
+  const Eigen::Index n = d.x.rows();
+  d.x.conservativeResize(n + 1, Eigen::NoChange);
+  d.f.conservativeResize(n + 1, Eigen::NoChange);
+  d.y.conservativeResize(n + 1);
+  d.binomial.conservativeResize(n + 1);
+  const std::vector<double> row = ModelRow(d.terms, coded);
+  for (size_t c = 0; c < row.size(); ++c) d.f(n, static_cast<Eigen::Index>(c)) = row[c];
+  for (int j = 0; j < d.k; ++j) d.x(n, j) = coded[j];
+  d.y(n) = y;
+  d.binomial(n) = BinomialVariance(y, d.typical_attempts, d.options.proportion_scale);
+  StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(d), impl_->hyper, impl_->log_posterior);
   if (!impl.ok()) return *this;
   return Surrogate(std::move(impl).value());
 }

@@ -66,9 +66,10 @@ struct SurrogateOptions {
   double confidence = 0.95;  // of the CI and PI
   // Hyperparameters of an earlier fit of the same study (same factors): one more start of the MAP search.
   std::optional<SurrogateHyperparameters> warm_start;
-  // Where the MAP search evaluates the likelihood: at most this many trials (a deterministic spread-out subset; the
-  // posterior itself uses every trial). Each evaluation costs O(n³) in them.
-  int max_fit_trials = 60;
+  // Where the MAP search evaluates the likelihood: at most this many trials, but at least the trend's terms + 20 (a
+  // deterministic spread-out subset; the posterior itself uses every trial). Each evaluation costs O(n³) in them;
+  // 40 trials of a few factors already pin the hyperparameters' logs to a few tenths, and the prior does the rest.
+  int max_fit_trials = 40;
 
   // OK when usable for `k` factors; otherwise InvalidArgument naming the field.
   Status Validate(int k) const;
@@ -105,8 +106,11 @@ class Surrogate {
   SurrogatePrediction Predict(const std::vector<double>& coded, int m = 1, int attempts = 0) const;
   // Posterior mean only (cheap: O(n k)).
   double Mean(const std::vector<double>& coded) const;
-  // Posterior SDs of the mean response at many settings at once (one triangular solve for all).
-  std::vector<double> Sd(const std::vector<std::vector<double>>& coded) const;
+  // Posterior mean and SD of the mean response at one setting (one cross-covariance for both; O(n² + n k)).
+  void MeanSd(const std::vector<double>& coded, double* mean, double* sd) const;
+  // Posterior SDs of the mean response at many settings at once (one triangular solve for all); their posterior
+  // means too when `means` is not null.
+  std::vector<double> Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means = nullptr) const;
 
   // The same surrogate after observing `coded` at its current posterior mean (the kriging believer: the mean is
   // unchanged, the uncertainty near `coded` shrinks). Hyperparameters are kept.

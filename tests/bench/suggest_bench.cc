@@ -1,72 +1,126 @@
-// Benchmarks of Suggest (core/suggest): a batch of 5 on the seed study (k = 3, 17 Box–Behnken runs) and on a k = 8
-// study (a 277-run central composite design, a full quadratic with noise). Issue 4 budget for
-// optimisation plus a suggestion batch: < 5 ms (k = 3), < 100 ms (k = 8).
+// Benchmarks of Suggest (core/suggest) and Recommend against the frozen pre-surrogate Suggest
+// (tests/bench/baseline_suggest_v1.*, main fd50ed4) on the same studies in the same run. Issue 10 budgets: k = 3 with
+// 60 trials, 5 suggestions < 20 ms; k = 8 with 200 trials < 300 ms; the seed's recommendation (k = 3, 17 trials)
+// a few ms at most (/optimum < 5 ms p50 through the API). Compare BM_Suggest* with BM_Baseline* of the same study.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdint>
 
 #include "core/design.h"
+#include "core/optimize.h"
 #include "core/suggest.h"
+#include "tests/bench/baseline_suggest_v1.h"
 #include "tests/unit/core/seed_bbd_fixture.h"
 
 namespace fieldtune {
 namespace {
 
+// A fixed LCG: uniform noise in [-0.5, 0.5) * width (deterministic across runs and machines).
+struct Noise {
+  std::uint64_t state = 12345;
+  double Next(double width) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * width;
+  }
+};
+
+// The seed study (17 Box–Behnken runs of the paper's Table 2), success rates out of 100 attempts, bounds 0..100.
 StudyState SeedState() {
   StudyState s;
   s.factors = testing::SeedFactors();
+  s.min_value = 0;
+  s.max_value = 100;
   const auto x = testing::SeedBbdCoded();
   const auto y = testing::SeedSuccess();
   for (size_t i = 0; i < x.size(); ++i) {
     s.design.push_back({static_cast<int>(i) + 1, x[i], true});
-    s.trials.push_back({x[i], y[i], false});
+    s.trials.push_back({x[i], y[i], false, 100});
   }
   return s;
 }
 
-// A central composite design from core/design.h: 2^8 factorial + 16 axial points at alpha = 2 + 5 centre runs (277),
-// y = 50 + sum (i+1) x_i - sum x_i^2 + 0.5 x_1 x_2 + uniform noise (a fixed LCG sequence, SD about 1).
-StudyState EightFactorState() {
+// The seed study after a long season: its 17 runs plus 43 trials at Halton settings, valued by the paper's quadratic
+// plus noise (SD about 5 points, clipped to 0..100): 60 trials.
+StudyState SeedSeason60() {
+  StudyState s = SeedState();
+  const FittedModel model = testing::SeedModel();
+  Noise noise;
+  for (const auto& u : HaltonPoints(3, 43, 1)) {
+    std::vector<double> x = {2 * u[0] - 1, 2 * u[1] - 1, 2 * u[2] - 1};
+    const double y = std::clamp(Predict(model, x).mean + noise.Next(17.3), 0.0, 100.0);
+    s.trials.push_back({x, y, false, 100});
+  }
+  return s;
+}
+
+// k = 8: 200 trials at Halton settings of the cube, y = 50 + sum (i+1) x_i - sum x_i^2 + 0.5 x_1 x_2 + noise (SD 1).
+StudyState EightFactor200() {
   const int k = 8;
-  DesignSpec spec;
-  spec.type = DesignType::kCentralComposite;
-  spec.k = k;
-  spec.centre_points = 5;
-  spec.alpha_kind = AlphaKind::kCustom;
-  spec.alpha_value = 2.0;
-  StatusOr<Design> design = GenerateDesign(spec);
   StudyState s;
-  if (!design.ok()) return s;
   for (int i = 0; i < k; ++i) s.factors.push_back({"x" + std::to_string(i + 1), "", "", 0.0, 10.0});
-  s.region.shape = RegionShape::kSphere;
-  s.region.radius = 2.0;
-  std::uint64_t state = 12345;
-  for (const DesignRun& run : design->runs) {
-    const auto& x = run.coded;
+  Noise noise;
+  for (const auto& u : HaltonPoints(k, 200, 1)) {
+    std::vector<double> x(k);
+    for (int i = 0; i < k; ++i) x[i] = 2 * u[i] - 1;
     double y = 50 + 0.5 * x[0] * x[1];
     for (int i = 0; i < k; ++i) y += (i + 1) * x[i] - x[i] * x[i];
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    y += (static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5) * 3.46;
-    s.design.push_back({run.run_order, x, true});
-    s.trials.push_back({x, y, false});
+    s.trials.push_back({x, y + noise.Next(3.46), false, 0});
   }
   return s;
 }
 
-void Run(benchmark::State& state, const StudyState& study) {
+template <typename F>
+void Run(benchmark::State& state, const StudyState& study, F suggest) {
   for (auto _ : state) {
-    StatusOr<SuggestResult> r = Suggest(study, 5);
+    StatusOr<SuggestResult> r = suggest(study);
     benchmark::DoNotOptimize(r);
     if (!r.ok()) state.SkipWithError(r.status().ToString().c_str());
   }
 }
 
-void BM_SuggestBatch5SeedK3(benchmark::State& state) { Run(state, SeedState()); }
-BENCHMARK(BM_SuggestBatch5SeedK3)->Unit(benchmark::kMillisecond);
+auto Current(int count) {
+  return [count](const StudyState& s) { return Suggest(s, count); };
+}
+auto Baseline(int count) {
+  return [count](const StudyState& s) { return baseline_v1::BaselineSuggest(s, count); };
+}
 
-void BM_SuggestBatch5QuadraticK8(benchmark::State& state) { Run(state, EightFactorState()); }
-BENCHMARK(BM_SuggestBatch5QuadraticK8)->Unit(benchmark::kMillisecond);
+void BM_SuggestBatch5SeedK3n17(benchmark::State& state) { Run(state, SeedState(), Current(5)); }
+void BM_BaselineBatch5SeedK3n17(benchmark::State& state) { Run(state, SeedState(), Baseline(5)); }
+void BM_SuggestBatch5K3n60(benchmark::State& state) { Run(state, SeedSeason60(), Current(5)); }
+void BM_BaselineBatch5K3n60(benchmark::State& state) { Run(state, SeedSeason60(), Baseline(5)); }
+void BM_SuggestBatch5K8n200(benchmark::State& state) { Run(state, EightFactor200(), Current(5)); }
+void BM_BaselineBatch5K8n200(benchmark::State& state) { Run(state, EightFactor200(), Baseline(5)); }
+BENCHMARK(BM_SuggestBatch5SeedK3n17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BaselineBatch5SeedK3n17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SuggestBatch5K3n60)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BaselineBatch5K3n60)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SuggestBatch5K8n200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BaselineBatch5K8n200)->Unit(benchmark::kMillisecond);
+
+// The recommendation alone (what /optimum adds): cold, and warm-started from the previous call's hyperparameters (the
+// server's cache).
+void RunRecommend(benchmark::State& state, const StudyState& study, bool warm) {
+  SuggestOptions options;
+  if (warm) {
+    StatusOr<Recommendation> first = Recommend(study);
+    if (first.ok()) options.warm_start = first->hyperparameters;
+  }
+  for (auto _ : state) {
+    StatusOr<Recommendation> r = Recommend(study, options);
+    benchmark::DoNotOptimize(r);
+    if (!r.ok()) state.SkipWithError(r.status().ToString().c_str());
+  }
+}
+void BM_RecommendSeedK3n17(benchmark::State& state) { RunRecommend(state, SeedState(), false); }
+void BM_RecommendSeedK3n17Warm(benchmark::State& state) { RunRecommend(state, SeedState(), true); }
+void BM_RecommendK3n60(benchmark::State& state) { RunRecommend(state, SeedSeason60(), false); }
+void BM_RecommendK3n60Warm(benchmark::State& state) { RunRecommend(state, SeedSeason60(), true); }
+BENCHMARK(BM_RecommendSeedK3n17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecommendSeedK3n17Warm)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecommendK3n60)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecommendK3n60Warm)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace fieldtune

@@ -1,5 +1,5 @@
 // Tests of Suggest: planned order, determinism, pending runs, batch spread, confirmation PI, D-optimal augmentation,
-// the EI formula, relocation and the local model on the seed data.
+// the EI formula, relocation and the surrogate's exploration of the seed data.
 #include "core/suggest.h"
 
 #include <algorithm>
@@ -122,16 +122,22 @@ TEST(Suggest, IsDeterministicForTheSameState) {
   EXPECT_EQ(a->recommended_coded, b->recommended_coded);
 }
 
-TEST(Suggest, SeedDataSwitchesToTheLocalModel) {
-  // The seed's predicted R² is negative (README: about -0.21), so the quadratic is not trusted for exploration.
+TEST(Suggest, SeedDataIsExploredUnderTheSurrogate) {
+  // The seed's predicted R² is negative (README: about -0.21), so the quadratic is reported inadequate; the
+  // surrogate (issue 10: no longer a local model in a trust region) drives the exploration either way.
   StatusOr<SuggestResult> r = Suggest(SeedState(), 3);
   ASSERT_TRUE(r.ok());
   std::printf("seed: %s\n", r->adequacy_note.c_str());
   EXPECT_FALSE(r->quadratic_adequate);
-  EXPECT_EQ(r->model, SuggestModel::kLocal);
+  EXPECT_EQ(r->model, SuggestModel::kSurrogate);
   ASSERT_FALSE(r->suggestions.empty());
-  EXPECT_EQ(r->suggestions.front().reason, SuggestionReason::kExplore);
+  // The most promising run is the unvisited corner the surrogate recommends, so the batch opens with a
+  // confirmation there that carries its expected improvement (before issue 10: an explore pick in a trust region).
+  EXPECT_EQ(r->suggestions.front().reason, SuggestionReason::kConfirm);
+  EXPECT_EQ(r->suggestions.front().coded, r->recommended_coded);
   EXPECT_GT(r->suggestions.front().expected_improvement, 0.0);
+  EXPECT_TRUE(std::any_of(r->suggestions.begin(), r->suggestions.end(),
+                          [](const Suggestion& g) { return g.reason == SuggestionReason::kExplore; }));
 }
 
 TEST(Suggest, NeverDuplicatesAPendingRun) {
