@@ -16,8 +16,8 @@
 //     variance of the replicated settings minus their mean binomial variance (the lack of fit belongs to the residual
 //     process, so only the replicates measure noise); CI/PI quantiles on the pure-error df;
 //   * with a residual process and fewer replicates: a hyperparameter fitted with the others, its prior centred on the
-//     polynomial's residual mean square (the only noise measure there is) with a log-SD of 1 (a factor e either way);
-//     quantiles on the polynomial's residual df;
+//     polynomial's residual mean square minus the mean binomial variance (the only noise measure there is; at least
+//     1 % of the residual mean square) with a log-SD of 1 (a factor e either way); quantiles on the residual df;
 //   * without a residual process (amplitude fixed at 0): the residual mean square of the (weighted) least-squares fit,
 //     the REML estimate, quantiles on its n - p df — lack of fit has nowhere else to go.
 //
@@ -31,8 +31,9 @@
 //     there is nothing where the design never went, and a log-normal prior has zero density at amplitude 0, so the
 //     MAP never collapses the residual process and the surrogate stays uncertain far from the runs.
 //   * noise² (when fitted): see above.
-// The restricted likelihood (beta integrated out) is maximised by NLopt L-BFGS with analytic gradients from a few
-// deterministic starts (the prior medians, shorter and longer length scales, and a caller's warm start).
+// The restricted likelihood (beta integrated out) is maximised by NLopt L-BFGS with analytic gradients from
+// deterministic starts: the prior medians and length scales half and twice as long; with a caller's warm start, the
+// warm start and the prior medians only (the previous optimum is usually still the optimum).
 #pragma once
 
 #include <memory>
@@ -131,6 +132,11 @@ class Surrogate {
   explicit Surrogate(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
   std::shared_ptr<const Impl> impl_;
 };
+
+// The MAP search's objective at `hyper`: restricted log likelihood (on the search's trial subset) plus the log priors,
+// up to a constant. For checks and diagnostics; InvalidArgument as Fit, or for non-positive amplitude or noise.
+StatusOr<double> SurrogateLogPosterior(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
+                                       const SurrogateHyperparameters& hyper, const SurrogateOptions& options = {});
 
 // The binomial variance of one trial in response units: scale² p(1 - p) / attempts with p = (y/scale * attempts +
 // 1/2) / (attempts + 1); 0 when attempts is 0.

@@ -154,7 +154,64 @@ std::vector<int> SpreadSubset(const SurrogateData& d, int limit) {
   return chosen;
 }
 
+// The MAP problem of `data`: the likelihood subset, which hyperparameters are free, their prior medians and bounds.
+Problem BuildProblem(const SurrogateData& data, std::vector<double>* lower, std::vector<double>* upper) {
+  const int k = data.k;
+  const int p = static_cast<int>(data.terms.size());
+  Problem pr;
+  pr.data = &data;
+  pr.fit_noise = data.noise_rule == SurrogateData::NoiseRule::kFitted;
+  pr.fixed_noise2 = data.fixed_noise2;
+  const std::vector<int> subset = SpreadSubset(data, std::max(data.options.max_fit_trials, p + kMinFitDf));
+  const Eigen::Index m = static_cast<Eigen::Index>(subset.size());
+  pr.x.resize(m, k);
+  pr.f.resize(m, p);
+  pr.y.resize(m);
+  pr.binomial.resize(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    pr.x.row(i) = data.x.row(subset[i]);
+    pr.f.row(i) = data.f.row(subset[i]);
+    pr.y(i) = data.y(subset[i]);
+    pr.binomial(i) = data.binomial(subset[i]);
+  }
+  const double noise_median2 =
+      std::max({data.residual_ms - data.mean_binomial, kNoiseFloorFraction * data.residual_ms, data.variance_floor});
+  for (int j = 0; j < k; ++j) pr.prior_median.push_back(std::log(data.spacing));
+  pr.prior_median.push_back(0.5 * std::log(data.residual_ms_floored));
+  if (pr.fit_noise) pr.prior_median.push_back(0.5 * std::log(noise_median2));
+  const int dim = Dim(pr);
+  lower->assign(dim, 0.0);
+  upper->assign(dim, 0.0);
+  for (int j = 0; j < k; ++j) {
+    (*lower)[j] = std::log(kMinLengthScale);
+    (*upper)[j] = std::log(kMaxLengthScale);
+  }
+  for (int i = k; i < dim; ++i) {
+    (*lower)[i] = pr.prior_median[i] - kLogBoundSds * kPriorLogSd;
+    (*upper)[i] = pr.prior_median[i] + kLogBoundSds * kPriorLogSd;
+  }
+  return pr;
+}
+
 }  // namespace
+
+StatusOr<double> SurrogateLogPosterior(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
+                                       const SurrogateHyperparameters& hyper, const SurrogateOptions& options) {
+  StatusOr<SurrogateData> prepared = PrepareData(terms, trials, options);
+  if (!prepared.ok()) return prepared.status();
+  const SurrogateData& data = *prepared;
+  if (static_cast<int>(hyper.length_scales.size()) != data.k || !(hyper.amplitude > 0.0) || !(hyper.noise > 0.0)) {
+    return InvalidArgumentError("surrogate: log posterior needs one length scale per factor and positive amplitude "
+                                "and noise");
+  }
+  std::vector<double> lower, upper;
+  Problem pr = BuildProblem(data, &lower, &upper);
+  std::vector<double> u;
+  for (double l : hyper.length_scales) u.push_back(std::log(l));
+  u.push_back(std::log(hyper.amplitude));
+  if (pr.fit_noise) u.push_back(std::log(hyper.noise));
+  return -NegLogPosterior(pr, u.data(), nullptr);
+}
 
 StatusOr<Surrogate> Surrogate::Fit(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
                                    const SurrogateOptions& options) {
@@ -178,36 +235,9 @@ StatusOr<Surrogate> Surrogate::Fit(const std::vector<Term>& terms, const std::ve
     return Surrogate(std::move(impl).value());
   }
 
-  Problem pr;
-  pr.data = &data;
-  pr.fit_noise = fit_noise;
-  pr.fixed_noise2 = data.fixed_noise2;
-  const int p = static_cast<int>(terms.size());
-  const std::vector<int> subset = SpreadSubset(data, std::max(options.max_fit_trials, p + kMinFitDf));
-  const Eigen::Index m = static_cast<Eigen::Index>(subset.size());
-  pr.x.resize(m, k);
-  pr.f.resize(m, p);
-  pr.y.resize(m);
-  pr.binomial.resize(m);
-  for (Eigen::Index i = 0; i < m; ++i) {
-    pr.x.row(i) = data.x.row(subset[i]);
-    pr.f.row(i) = data.f.row(subset[i]);
-    pr.y(i) = data.y(subset[i]);
-    pr.binomial(i) = data.binomial(subset[i]);
-  }
-  for (int j = 0; j < k; ++j) pr.prior_median.push_back(std::log(data.spacing));
-  pr.prior_median.push_back(std::log(medians.amplitude));
-  if (fit_noise) pr.prior_median.push_back(std::log(medians.noise));
+  std::vector<double> lower, upper;
+  Problem pr = BuildProblem(data, &lower, &upper);
   const int dim = Dim(pr);
-  std::vector<double> lower(dim), upper(dim);
-  for (int j = 0; j < k; ++j) {
-    lower[j] = std::log(kMinLengthScale);
-    upper[j] = std::log(kMaxLengthScale);
-  }
-  for (int i = k; i < dim; ++i) {
-    lower[i] = pr.prior_median[i] - kLogBoundSds * kPriorLogSd;
-    upper[i] = pr.prior_median[i] + kLogBoundSds * kPriorLogSd;
-  }
 
   std::vector<std::vector<double>> starts;
   starts.push_back(pr.prior_median);

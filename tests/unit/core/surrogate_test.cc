@@ -148,21 +148,44 @@ TEST(Surrogate, MapFitIsDeterministicAndKeepsAResidual) {
   EXPECT_NEAR(s3->log_posterior(), s1->log_posterior(), 1e-6);
 }
 
+// The MAP fit ends at a maximum of its own objective: nudging any hyperparameter by 2 % either way (in its log) lowers
+// the log posterior. A wrong analytic gradient would stop L-BFGS elsewhere. Checked with the noise fixed by the pure
+// error (the seed's 5 centre runs) and with the noise fitted too (one centre run only: no replicates).
+void ExpectLocalMaximum(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials) {
+  StatusOr<Surrogate> s = Surrogate::Fit(terms, trials);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const SurrogateHyperparameters h = s->hyperparameters();
+  StatusOr<double> at = SurrogateLogPosterior(terms, trials, h);
+  ASSERT_TRUE(at.ok());
+  EXPECT_NEAR(*at, s->log_posterior(), 1e-9) << "the objective the search reports is the one evaluated here";
+  constexpr double kNudge = 0.02;
+  // The search stops when the logs move less than 1e-4; the objective's curvature makes that a change of order 1e-8.
+  constexpr double kStopSlack = 1e-6;
+  const int dims = static_cast<int>(h.length_scales.size()) + 2;
+  for (int d = 0; d < dims; ++d) {
+    for (double sign : {-1.0, 1.0}) {
+      SurrogateHyperparameters g = h;
+      const double f = std::exp(sign * kNudge);
+      if (d < static_cast<int>(h.length_scales.size())) {
+        g.length_scales[d] *= f;
+      } else if (d == dims - 2) {
+        g.amplitude *= f;
+      } else {
+        g.noise *= f;
+      }
+      StatusOr<double> v = SurrogateLogPosterior(terms, trials, g);
+      ASSERT_TRUE(v.ok());
+      EXPECT_LE(*v, *at + kStopSlack) << "hyperparameter " << d << " nudged by " << sign * kNudge;
+    }
+  }
+}
+
 TEST(Surrogate, MapIsALocalMaximumOfTheLogPosterior) {
-  // Gradient check by value: the fitted log posterior is not beaten by nudging any hyperparameter (a fit with the
-  // nudged values as warm start from a single start would move back; here we compare the objective via re-fits that
-  // start at the nudged point and must not end lower than the optimum).
   const Analysis a = SeedAnalysis();
-  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
-  ASSERT_TRUE(s.ok());
-  SurrogateHyperparameters nudged = s->hyperparameters();
-  nudged.length_scales[0] *= 1.5;
-  nudged.amplitude *= 0.7;
-  SurrogateOptions options;
-  options.warm_start = nudged;
-  StatusOr<Surrogate> t = Surrogate::Fit(a.fitted.terms, SeedTrials(), options);
-  ASSERT_TRUE(t.ok());
-  EXPECT_NEAR(t->log_posterior(), s->log_posterior(), 1e-4);
+  ExpectLocalMaximum(a.fitted.terms, SeedTrials());
+  const std::vector<SurrogateTrial> all = SeedTrials();
+  const std::vector<SurrogateTrial> one_centre(all.begin(), all.begin() + 13);
+  ExpectLocalMaximum(a.fitted.terms, one_centre);
 }
 
 TEST(Surrogate, BelieverKeepsTheMeanAndShrinksTheUncertainty) {
