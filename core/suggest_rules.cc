@@ -218,11 +218,18 @@ int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expec
   for (const Suggestion& g : ctx->result.suggestions) {
     already += g.reason == SuggestionReason::kConfirm && Distance(g.coded, at) < kSameSetting;
   }
-  // Replicates may coincide with each other and with pending runs at the same setting, nothing else may be near.
-  const bool free = std::none_of(ctx->blocked.begin(), ctx->blocked.end(), [&](const Point& b) {
-    const double d = Distance(b, at);
-    return d >= kSameSetting && d < ctx->options.min_distance;
-  });
+  // Replicates may coincide with each other (this batch's confirms); nothing else may be within min_distance, not even
+  // a pending run at the same setting (it is counted above, and more replicates wait until it is done).
+  bool free = true;
+  for (const Point& b : ctx->blocked) {
+    if (Distance(b, at) >= ctx->options.min_distance) continue;
+    const bool batch_confirm = std::any_of(ctx->result.suggestions.begin(), ctx->result.suggestions.end(),
+                                           [&](const Suggestion& g) {
+                                             return g.reason == SuggestionReason::kConfirm &&
+                                                    Distance(g.coded, b) < kSameSetting;
+                                           });
+    free = free && batch_confirm;
+  }
   const int want = free ? std::min(slots, std::max(0, ctx->options.confirm_replicates - already)) : 0;
   if (want <= 0) return 0;
   const Recommendation one = EstimateAt(surrogate, state, at, 1);
