@@ -67,8 +67,9 @@ struct Suggestion {
   std::vector<double> coded;
   std::vector<double> actual;  // natural units
   int run_order = 0;           // planned runs: the design's run order; 0 otherwise
-  // Prediction of the model that chose the point (the quadratic, or the local model when the quadratic is
-  // inadequate). NaN when no model is estimable yet.
+  // The surrogate's prediction at the point (posterior mean inside the physical bounds, its SD, CI and PI; for confirm
+  // the PI is for the mean of the replicates). NaN when no surrogate is fitted or for planned runs while the quadratic
+  // is not estimable.
   double predicted = 0.0;
   double se = 0.0;  // SE of the predicted mean
   double ci_low = 0.0, ci_high = 0.0, pi_low = 0.0, pi_high = 0.0;
@@ -132,7 +133,7 @@ struct Recommendation {
 struct SuggestResult {
   std::vector<Suggestion> suggestions;  // at most `count`, in the order to run them
   SuggestModel model = SuggestModel::kNone;
-  bool quadratic_adequate = false;      // estimable, no significant lack of fit, predicted R² >= 0, no residual GP
+  bool quadratic_adequate = false;      // estimable, no significant lack of fit, predicted R² >= 0 (reported only)
   std::string adequacy_note;            // why the quadratic is (not) trusted
   // The recommendation (see Recommendation; the same object Recommend() returns), and its setting, prediction and
   // boundary flag repeated in the older fields.
