@@ -152,9 +152,15 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei
       SearchCandidates(ctx->state.region, ctx->state.factors, ctx->options.halton_candidates);
   std::vector<double> candidate_means;
   surrogate.Sd(candidates, &candidate_means);
-  for (int i = 0; i < slots; ++i) {
+  // Set once the recommendation cannot take another confirmation: explore then looks beyond min_distance of it.
+  bool avoid_recommendation = false;
+  auto allowed_at = [&](const Point& x) {
+    return ctx->Free(x) && ctx->Unobserved(x) &&
+           !(avoid_recommendation && Distance(x, rec.coded) < ctx->options.min_distance);
+  };
+  for (int i = 0; i < slots;) {
     auto ei = [&](const Point& x) {
-      if (!ctx->region.Inside(x) || !ctx->Free(x) || !ctx->Unobserved(x)) return kNegInf;
+      if (!ctx->region.Inside(x) || !allowed_at(x)) return kNegInf;
       double mean = 0.0, sd = 0.0;
       surrogate.MeanSd(x, &mean, &sd);
       return ExpectedImprovement(ctx->sign * mean, sd, f_star);
@@ -164,7 +170,7 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei
     std::vector<Point> allowed;
     std::vector<int> where;
     for (int c = 0; c < static_cast<int>(candidates.size()); ++c) {
-      if (ctx->Free(candidates[c]) && ctx->Unobserved(candidates[c])) {
+      if (allowed_at(candidates[c])) {
         allowed.push_back(candidates[c]);
         where.push_back(c);
       }
@@ -182,8 +188,12 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei
       // The most promising run is at the recommendation itself (typically a setting no run has visited): that run
       // is a confirmation, not a new setting.
       const int added = AddConfirm(ctx, surrogate, 1, value);
-      if (added == 0) break;
+      if (added == 0) {
+        avoid_recommendation = true;  // replicates are done or blocked there: the next best elsewhere
+        continue;
+      }
       for (int r = 0; r < added; ++r) surrogate = surrogate.Believe(rec.coded);
+      i += added;
       continue;
     }
     Suggestion s = ctx->Make(SuggestionReason::kExplore, *best);
@@ -199,6 +209,7 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei
     ctx->result.suggestions.push_back(s);
     ctx->blocked.push_back(*best);
     surrogate = surrogate.Believe(*best);
+    ++i;
   }
   return surrogate;
 }

@@ -184,6 +184,21 @@ TEST(Suggest, ConfirmsTheRecommendationOnceNothingPromisesAGain) {
   EXPECT_EQ(r->suggestions[3].reason, SuggestionReason::kExplore);
 }
 
+// Regression (field_sim "no suggestion after 21 trials"): once the recommendation has its replicates, the most
+// promising run may still be at the recommendation; explore must then look beyond it instead of returning nothing.
+TEST(Suggest, RegressionSuggestsOnceConfirmationsAreDone) {
+  StudyState s = SeedPercentState();
+  for (double y : {88.0, 91.0, 86.0}) s.trials.push_back({kSeedCorner, y, true, 100});
+  StatusOr<SuggestResult> r = Suggest(s, 2);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_EQ(r->suggestions.size(), 2u);
+  for (const Suggestion& g : r->suggestions) {
+    std::printf("%s (%.3f, %.3f, %.3f)\n", SuggestionReasonName(g.reason), g.coded[0], g.coded[1], g.coded[2]);
+    EXPECT_NE(g.reason, SuggestionReason::kConfirm) << "three confirmations are in";
+    EXPECT_GE(Distance(g.coded, kSeedCorner), SuggestOptions{}.min_distance);
+  }
+}
+
 TEST(Suggest, RejectsBadOptionsAndData) {
   const StudyState s = SeedPercentState();
   auto code = [&](const SuggestOptions& o) { return Suggest(s, 2, o).status().code(); };
