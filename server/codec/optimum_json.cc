@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/optimize.h"
+#include "core/point_class.h"
 #include "server/codec/analysis_json.h"
 
 namespace fieldtune {
@@ -12,22 +13,39 @@ namespace {
 
 using nlohmann::json;
 
-// Coded distance within which a setting counts as on a cube face or at a design point (as OptimizeOptions).
-constexpr double kBoundaryTolerance = 1e-6;
-constexpr double kSamePointDistance = 1e-3;
-
 json Interval(double low, double high) { return json::array({JsonNumber(low), JsonNumber(high)}); }
 
 json OptionalNumber(const std::optional<double>& v) { return v ? JsonNumber(*v) : json(nullptr); }
 
-// The prediction fields shared by a prediction, a model optimum and a solution's response.
-void AddPrediction(const Prediction& p, json* out) {
+double Clip(double v, const ResponseBounds& b, bool* clipped) {
+  if (b.min_value && v < *b.min_value) {
+    *clipped = true;
+    return *b.min_value;
+  }
+  if (b.max_value && v > *b.max_value) {
+    *clipped = true;
+    return *b.max_value;
+  }
+  return v;
+}
+
+// The prediction fields shared by a prediction, a model optimum and a solution's response; the CI and PI clipped to
+// the response's physical bounds.
+void AddPrediction(const Prediction& p, const ResponseBounds& bounds, json* out) {
+  bool clipped = false;
   (*out)["predicted"] = JsonNumber(p.mean);
   (*out)["se"] = JsonNumber(p.se_mean);
-  (*out)["ci"] = Interval(p.ci_low, p.ci_high);
-  (*out)["pi"] = Interval(p.pi_low, p.pi_high);
+  (*out)["ci"] = Interval(Clip(p.ci_low, bounds, &clipped), Clip(p.ci_high, bounds, &clipped));
+  (*out)["pi"] = Interval(Clip(p.pi_low, bounds, &clipped), Clip(p.pi_high, bounds, &clipped));
+  (*out)["clipped"] = clipped;
   (*out)["m"] = p.m;
   (*out)["leverage"] = JsonNumber(p.leverage);
+}
+
+const ResponseBounds& BoundsOf(const OptimumRequest& request, const std::string& response) {
+  static const ResponseBounds kNone;
+  auto it = request.bounds.find(response);
+  return it == request.bounds.end() ? kNone : it->second;
 }
 
 json FlagsJson(const SolutionFlags& f) {
@@ -37,11 +55,11 @@ json FlagsJson(const SolutionFlags& f) {
           {"desirability_capped", f.desirability_capped}};
 }
 
-json SolutionJson(const std::vector<Factor>& factors, const Solution& s) {
+json SolutionJson(const std::vector<Factor>& factors, const Solution& s, const OptimumRequest& request) {
   json responses = json::array();
   for (const SolutionResponse& v : s.responses) {
     json r = {{"response", v.response}};
-    AddPrediction(v.prediction, &r);
+    AddPrediction(v.prediction, BoundsOf(request, v.response), &r);
     r["desirability"] = JsonNumber(v.desirability);
     responses.push_back(std::move(r));
   }
@@ -52,11 +70,11 @@ json SolutionJson(const std::vector<Factor>& factors, const Solution& s) {
           {"flags", FlagsJson(s.flags)}};
 }
 
-json ModelOptimumJson(const std::vector<Factor>& factors, const ModelOptimum& o) {
+json ModelOptimumJson(const std::vector<Factor>& factors, const ModelOptimum& o, const OptimumRequest& request) {
   json out = {{"response", o.response}, {"goal", GoalName(o.goal)}, {"settings", SettingsJson(factors, o.solution.coded)}};
   for (const SolutionResponse& v : o.solution.responses) {
     if (v.response != o.response) continue;
-    AddPrediction(v.prediction, &out);
+    AddPrediction(v.prediction, BoundsOf(request, o.response), &out);
     out["desirability"] = JsonNumber(v.desirability);
   }
   out["flags"] = FlagsJson(o.solution.flags);
@@ -90,8 +108,8 @@ StatusOr<json> OptimumJson(const std::vector<ResponseGoal>& responses, const Opt
   if (!result.ok()) return result.status();
   const std::vector<Factor>& factors = responses.front().model.factors;
   json optima = json::array(), solutions = json::array(), resolved = json::array();
-  for (const ModelOptimum& o : result->model_optima) optima.push_back(ModelOptimumJson(factors, o));
-  for (const Solution& s : result->solutions) solutions.push_back(SolutionJson(factors, s));
+  for (const ModelOptimum& o : result->model_optima) optima.push_back(ModelOptimumJson(factors, o, request));
+  for (const Solution& s : result->solutions) solutions.push_back(SolutionJson(factors, s, request));
   for (std::size_t i = 0; i < result->goals.size() && i < responses.size(); ++i) {
     resolved.push_back(GoalJson(responses[i].name, result->goals[i]));
   }
@@ -117,25 +135,17 @@ StatusOr<json> OptimumJson(const std::vector<ResponseGoal>& responses, const Opt
 }
 
 json PredictionJson(const std::string& response, const FittedModel& model, const std::vector<double>& coded, int m,
-                    double confidence) {
+                    double confidence, const ResponseBounds& bounds) {
   const Prediction p = Predict(model, coded, m, confidence);
   json out = {{"response", response}, {"settings", SettingsJson(model.factors, coded)}};
-  AddPrediction(p, &out);
-  const bool on_boundary = std::any_of(coded.begin(), coded.end(), [](double c) {
-    return std::abs(std::abs(c) - 1.0) <= kBoundaryTolerance;
-  });
-  const bool vertex = !coded.empty() && std::all_of(coded.begin(), coded.end(), [](double c) {
-    return std::abs(std::abs(c) - 1.0) <= kBoundaryTolerance;
-  });
-  const bool visited = std::any_of(model.design_points.begin(), model.design_points.end(), [&](const auto& point) {
-    double d2 = 0;
-    for (std::size_t j = 0; j < point.size() && j < coded.size(); ++j) d2 += (point[j] - coded[j]) * (point[j] - coded[j]);
-    return std::sqrt(d2) < kSamePointDistance;
-  });
-  const bool outside = p.leverage > model.max_design_leverage + 1e-9;
-  out["flags"] = {{"on_boundary", on_boundary},
-                  {"outside_design_hull", outside},
-                  {"unvisited_corner", outside && vertex && !visited}};
+  AddPrediction(p, bounds, &out);
+  // The same classification as the optimum's and the recommendation's flags (core/point_class.h), on the cube.
+  const PointFlags f =
+      PointClassifier(Region{}, model.factors, model.design_points, model.max_design_leverage).Classify(coded, p.leverage);
+  out["flags"] = {{"on_boundary", f.on_boundary},
+                  {"outside_design_hull", f.outside_design_hull},
+                  {"unvisited_corner", f.unvisited_corner},
+                  {"extrapolated", f.extrapolated}};
   return out;
 }
 
@@ -152,13 +162,27 @@ json SuggestionJson(const std::vector<Factor>& factors, const Suggestion& s) {
   return out;
 }
 
+json RecommendationJson(const std::vector<Factor>& factors, const Recommendation& r) {
+  if (r.empty()) return nullptr;
+  return {{"settings", SettingsJson(factors, r.coded)},
+          {"predicted", JsonNumber(r.predicted)},
+          {"se", JsonNumber(r.se)},
+          {"ci", Interval(r.ci_low, r.ci_high)},
+          {"pi", Interval(r.pi_low, r.pi_high)},
+          {"m", r.m},
+          {"leverage", JsonNumber(r.leverage)},
+          {"flags",
+           {{"on_boundary", r.flags.on_boundary},
+            {"outside_design_hull", r.flags.outside_design_hull},
+            {"unvisited_corner", r.flags.unvisited_corner},
+            {"extrapolated", r.flags.extrapolated}}},
+          {"rule", r.rule},
+          {"trend", r.trend},
+          {"explanation", r.explanation}};
+}
+
 json SuggestSummaryJson(const std::vector<Factor>& factors, const SuggestResult& result) {
-  json recommended = nullptr, confirmation = nullptr;
-  if (!result.recommended_coded.empty()) {
-    recommended = {{"settings", SettingsJson(factors, result.recommended_coded)},
-                   {"predicted", JsonNumber(result.recommended_predicted)},
-                   {"on_boundary", result.recommended_on_boundary}};
-  }
+  json recommended = RecommendationJson(factors, result.recommendation), confirmation = nullptr;
   if (result.confirmation) {
     const ConfirmationReport& c = *result.confirmation;
     confirmation = {{"m", c.m},

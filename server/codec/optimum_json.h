@@ -3,6 +3,8 @@
 #pragma once
 
 #include <limits>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,10 +20,19 @@
 
 namespace fieldtune {
 
+// A response's physical bounds (ResponseDef min_value/max_value, e.g. 0 and 100 for a success rate in percent).
+struct ResponseBounds {
+  std::optional<double> min_value, max_value;
+};
+
 struct OptimumRequest {
   Region region;
   int m = 1;                 // new runs averaged in the prediction interval
   double confidence = 0.95;  // CI and PI
+  // Physical bounds by response name: the quadratic's CI and PI are clipped to them (a least-squares interval is
+  // symmetric on the response's own scale and can leave them; the surrogate's recommendation is bounded by
+  // construction, core/bounded_interval.h).
+  std::map<std::string, ResponseBounds> bounds;
 };
 
 // Runs Optimize and encodes its result as {region, model_optima[{response, goal, settings{coded, actual}, predicted,
@@ -31,8 +42,14 @@ StatusOr<nlohmann::json> OptimumJson(const std::vector<ResponseGoal>& responses,
 
 // {response, settings{coded, actual}, predicted, se, ci, pi, m, leverage, flags{on_boundary, outside_design_hull,
 // unvisited_corner}} of `model` at coded settings; on_boundary is a face of the coded cube.
+// The CI and PI are clipped to `bounds` ("clipped": true when either was).
 nlohmann::json PredictionJson(const std::string& response, const FittedModel& model, const std::vector<double>& coded,
-                              int m, double confidence);
+                              int m, double confidence, const ResponseBounds& bounds = {});
+
+// The recommendation (core/suggest.h): {settings{coded, actual}, predicted, se, ci, pi, m, leverage,
+// flags{on_boundary, outside_design_hull, unvisited_corner, extrapolated}, rule, trend, explanation}; null when empty.
+// The same object in GET /optimum and GET /suggestions.
+nlohmann::json RecommendationJson(const std::vector<Factor>& factors, const Recommendation& recommendation);
 
 // {coded{key: value}, actual{key: value}} in factor order.
 nlohmann::json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>& coded);

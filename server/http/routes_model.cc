@@ -64,6 +64,26 @@ std::optional<Problem> ParseIntervalParams(Context& ctx, OptimumRequest* request
   return std::nullopt;
 }
 
+// GET /optimum's `recommended`: Recommend on the study's suggestion target, the state GET /suggestions builds (null
+// when the study has no response or no surrogate can be fitted yet).
+StatusOr<nlohmann::json> RecommendedJson(Context& ctx, const ModelSnapshot& snapshot, double confidence) {
+  StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot.study);
+  if (!target.ok()) return target.status();
+  if (target->responses.empty()) return nlohmann::json(nullptr);
+  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListRuns(snapshot.study_id);
+  if (!runs.ok()) return runs.status();
+  std::int64_t cursor = 0;
+  StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(snapshot.study_id, 0, &cursor);
+  if (!trials.ok()) return trials.status();
+  StatusOr<StudyState> state = TargetState(snapshot, *target, *runs, *trials);
+  if (!state.ok()) return state.status();
+  SuggestOptions options;
+  options.confidence = confidence;
+  StatusOr<Recommendation> recommendation = Recommend(*state, options);
+  if (!recommendation.ok()) return recommendation.status();
+  return RecommendationJson(snapshot.study->factors, *recommendation);
+}
+
 }  // namespace
 
 Outcome HandleGetModel(Context& ctx) {
@@ -104,6 +124,7 @@ Outcome HandleOptimum(Context& ctx) {
                            {"capped", false},
                            {"capped_responses", nlohmann::json::array()},
                            {"goals", nlohmann::json::array()}}}};
+  for (const ResponseDef& r : snapshot->study->responses) request.bounds[r.key] = {r.min_value, r.max_value};
   if (!responses->empty()) {
     StatusOr<nlohmann::json> optimum = OptimumJson(*responses, request);
     if (!optimum.ok()) return ProblemFromStatus(optimum.status());
@@ -113,6 +134,10 @@ Outcome HandleOptimum(Context& ctx) {
   body["version"] = snapshot->version;
   body["method"] = "NLopt SLSQP multi-start from the design points and a fixed Halton set";
   body["not_estimable"] = missing;
+  // The recommendation: the surrogate's best setting (the same object as GET /suggestions' `recommended`).
+  StatusOr<nlohmann::json> recommended = RecommendedJson(ctx, *snapshot, request.confidence);
+  if (!recommended.ok()) return ProblemFromStatus(recommended.status());
+  body["recommended"] = std::move(recommended).value();
   return ReplyJson(ctx, 200, body);
 }
 
@@ -138,9 +163,7 @@ Outcome HandleSuggestions(Context& ctx) {
   StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(snapshot->study_id, 0, &cursor);
   if (!trials.ok()) return ProblemFromStatus(trials.status());
   // Several responses with goals: Suggest works on the trials' overall desirability; else on the one response.
-  StatusOr<StudyState> state =
-      target->desirability ? DesirabilitySuggestState(*snapshot, target->responses, *runs, *trials)
-                           : StatusOr<StudyState>(SuggestState(*snapshot, *target->responses.front(), *runs, *trials));
+  StatusOr<StudyState> state = TargetState(*snapshot, *target, *runs, *trials);
   if (!state.ok()) return ProblemFromStatus(state.status());
   StatusOr<SuggestResult> result = Suggest(*state, static_cast<int>(count));
   if (!result.ok()) return ProblemFromStatus(result.status());
@@ -181,7 +204,7 @@ Outcome HandlePredict(Context& ctx) {
   std::vector<double> natural;
   for (const Factor& f : study.factors) {
     double x = 0;
-    sr.Number(f.key.c_str(), &x, true, -1e15, 1e15);
+    sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
     natural.push_back(x);
   }
   if (!sr.Finish()) return sr.problem();
@@ -192,7 +215,11 @@ Outcome HandlePredict(Context& ctx) {
       missing.push_back(rm.key);
       continue;
     }
-    predictions.push_back(PredictionJson(rm.key, rm.analysis->fitted, coded, static_cast<int>(m), confidence));
+    ResponseBounds bounds;
+    for (const ResponseDef& r : study.responses) {
+      if (r.key == rm.key) bounds = {r.min_value, r.max_value};
+    }
+    predictions.push_back(PredictionJson(rm.key, rm.analysis->fitted, coded, static_cast<int>(m), confidence, bounds));
   }
   return ReplyJson(ctx, 200,
                    {{"study_id", snapshot->study_id},

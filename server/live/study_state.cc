@@ -137,8 +137,12 @@ StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& respon
   StudyState state = CommonState(study, runs);
   state.response = response.key;
   state.goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
+  state.min_value = response.min_value;
+  state.max_value = response.max_value;
   const Dataset data = BuildDataset(study, ActiveTrials(snapshot, trials), response.key);
-  for (const Observation& o : data.runs) state.trials.push_back({o.coded, o.y, false});
+  for (const Observation& o : data.runs) {
+    state.trials.push_back({o.coded, o.y, false, static_cast<int>(o.attempts)});
+  }
   const ResponseModel* m = snapshot.Find(response.key);
   if (m && m->estimable && m->n == static_cast<int>(state.trials.size())) state.analysis = *m->analysis;
   return state;
@@ -150,6 +154,8 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, con
   StudyState state = CommonState(study, runs);
   state.response = "desirability";
   state.goal = Goal::kMaximize;
+  state.min_value = 0.0;  // an overall desirability lies in [0, 1]
+  state.max_value = 1.0;
   std::vector<DesirabilitySpec> specs;
   for (const ResponseDef* def : goals) {
     StatusOr<DesirabilitySpec> spec = DesirabilityOf(*def);
@@ -172,6 +178,13 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, con
   if (!d->has_value()) return state;  // a default limit needs a spread of values: planned runs and augmentation only
   for (size_t i = 0; i < coded.size(); ++i) state.trials.push_back({coded[i], (**d)[i], false});
   return state;
+}
+
+StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
+                                 const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
+  if (target.responses.empty()) return InvalidArgumentError("this study has no response");
+  if (target.desirability) return DesirabilitySuggestState(snapshot, target.responses, runs, trials);
+  return SuggestState(snapshot, *target.responses.front(), runs, trials);
 }
 
 }  // namespace fieldtune

@@ -53,4 +53,9 @@ StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& respon
 StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, const std::vector<const ResponseDef*>& goals,
                                               const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials);
 
+// Suggest's (and Recommend's) state for `target`: DesirabilitySuggestState over its responses, or SuggestState of its
+// one response (physical bounds and attempts included). InvalidArgument for a target without responses.
+StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
+                                 const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials);
+
 }  // namespace fieldtune

@@ -352,7 +352,10 @@ class SeedStudyTest(unittest.TestCase):
             self.assertLess(best["ci"][0], best["predicted"])
             self.assertLess(best["predicted"], best["ci"][1])
             self.assertLess(best["pi"][0], best["ci"][0])
-            self.assertGreater(best["pi"][1], best["ci"][1])
+            # The least-squares CI and PI reach 108.5 and 114.7 % here: clipped to the response's 0..100 % (issue 10).
+            self.assertEqual(best["ci"][1], 100.0)
+            self.assertEqual(best["pi"][1], 100.0)
+            self.assertTrue(best["clipped"])
             # Design-Expert's default limits are the observed range 30..74 %: every point above 74 scores d = 1, so
             # the desirability answer is capped below the model's 88.7 %.
             des = opt["desirability"]
