@@ -1,14 +1,13 @@
 // Service worker: keeps the dashboard's own files for offline use, so the run sheet opens again between tea rows
 // without a network (results typed then wait in the localStorage queue). Network first: online, every file is
 // fresh; offline, the last copy is served. The API is never cached here (the pages cache what they need).
-const kCache = 'fieldtune-shell-v1';
+const kCache = 'fieldtune-shell-v2'; // v2: the design preview and the surfaces come from the API
 const kShell = [
   './',
   'index.html',
   'css/app.css',
   'js/app.js',
   'js/api.js',
-  'js/design_preview.js',
   'js/dom.js',
   'js/events.js',
   'js/format.js',

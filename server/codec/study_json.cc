@@ -1,6 +1,7 @@
 // Encoding and strict decoding of API resources.
 #include "server/codec/study_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -82,7 +83,9 @@ std::optional<Problem> DecodeResponse(const json& v, const std::string& pointer,
   return std::nullopt;
 }
 
-std::optional<Problem> DecodeDesign(const json& v, NewStudy* study) {
+// Decodes /design and builds its runs from the design registry (core/designs) into study->runs; `generated`, when
+// given, receives the generated design (empty for custom runs).
+std::optional<Problem> DecodeDesign(const json& v, NewStudy* study, Design* generated = nullptr) {
   const std::string pointer = "/design";
   JsonReader r(v, pointer);
   std::string type;
@@ -148,6 +151,7 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study) {
   spec.fraction = *frac;
   StatusOr<Design> design = GenerateDesign(spec);
   if (!design.ok()) return Invalid(pointer, design.status().message());
+  if (generated) *generated = *design;
   for (const DesignRun& d : design->runs) {
     PlannedRun run;
     run.std_order = d.std_order;
@@ -157,6 +161,29 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study) {
     study->runs.push_back(std::move(run));
   }
   return std::nullopt;
+}
+
+// /factors: 1 to 12 factors with distinct keys (added to `keys`).
+std::optional<Problem> DecodeFactors(const json& factors, std::set<std::string>* keys, std::vector<Factor>* out) {
+  if (factors.empty() || factors.size() > 12) return Invalid("/factors", "a study has 1 to 12 factors");
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    Factor f;
+    std::string p = "/factors/" + std::to_string(i);
+    if (auto problem = DecodeFactor(factors[i], p, &f)) return problem;
+    if (!keys->insert(f.key).second) return Invalid(p + "/key", "duplicate key '" + f.key + "'");
+    out->push_back(f);
+  }
+  return std::nullopt;
+}
+
+json RunSettingsJson(const std::vector<Factor>& factors, const PlannedRun& run, json* coded) {
+  json settings = json::object();
+  *coded = json::object();
+  for (std::size_t i = 0; i < factors.size() && i < run.settings.size(); ++i) {
+    settings[factors[i].key] = run.settings[i];
+    (*coded)[factors[i].key] = factors[i].ToCoded(run.settings[i]);
+  }
+  return settings;
 }
 
 }  // namespace
@@ -188,11 +215,8 @@ json StudyJson(const Study& s) {
 }
 
 json RunJson(const Study& study, const PlannedRun& run) {
-  json settings = json::object(), coded = json::object();
-  for (std::size_t i = 0; i < study.factors.size() && i < run.settings.size(); ++i) {
-    settings[study.factors[i].key] = run.settings[i];
-    coded[study.factors[i].key] = study.factors[i].ToCoded(run.settings[i]);
-  }
+  json coded;
+  json settings = RunSettingsJson(study.factors, run, &coded);
   json out = {{"id", run.id},     {"std_order", run.std_order}, {"run_order", run.run_order}, {"block", run.block},
               {"settings", settings}, {"coded", coded}, {"source", run.source}, {"reason", run.reason}};
   if (!run.status.empty()) {
@@ -249,16 +273,9 @@ std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
   if (!ParseModelOrder(out->model_order).ok()) {
     return Invalid("/model", "model must be mean, linear, 2fi, quadratic or cubic");
   }
-  if (factors->empty() || factors->size() > 12) return Invalid("/factors", "a study has 1 to 12 factors");
   if (responses->empty() || responses->size() > 20) return Invalid("/responses", "a study has 1 to 20 responses");
   std::set<std::string> keys;
-  for (std::size_t i = 0; i < factors->size(); ++i) {
-    Factor f;
-    std::string p = "/factors/" + std::to_string(i);
-    if (auto problem = DecodeFactor((*factors)[i], p, &f)) return problem;
-    if (!keys.insert(f.key).second) return Invalid(p + "/key", "duplicate key '" + f.key + "'");
-    out->factors.push_back(f);
-  }
+  if (auto problem = DecodeFactors(*factors, &keys, &out->factors)) return problem;
   for (std::size_t i = 0; i < responses->size(); ++i) {
     ResponseDef d;
     std::string p = "/responses/" + std::to_string(i);
@@ -268,6 +285,47 @@ std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
   }
   if (auto problem = DecodeDesign(*design, out)) return problem;
   return DecodeStudyLimits(body, out);
+}
+
+std::optional<Problem> DecodeDesignPreview(const json& body, DesignPreview* out) {
+  JsonReader r(body, "");
+  const json* factors = r.Array("factors", true);
+  const json* design = r.Object("design", true);
+  if (!r.Finish()) return r.problem();
+  std::set<std::string> keys;
+  NewStudy study;
+  if (auto problem = DecodeFactors(*factors, &keys, &study.factors)) return problem;
+  Design generated;
+  if (auto problem = DecodeDesign(*design, &study, &generated)) return problem;
+  out->factors = std::move(study.factors);
+  out->design_type = std::move(study.design_type);
+  out->runs = std::move(study.runs);
+  std::stable_sort(out->runs.begin(), out->runs.end(),
+                   [](const PlannedRun& a, const PlannedRun& b) { return a.std_order < b.std_order; });
+  out->alpha = generated.alpha;
+  out->blocks = generated.blocks;
+  out->defining_relation = generated.defining_relation;
+  return std::nullopt;
+}
+
+json DesignPreviewJson(const DesignPreview& preview) {
+  json runs = json::array();
+  int outside = 0;
+  for (const PlannedRun& run : preview.runs) {
+    json coded;
+    json settings = RunSettingsJson(preview.factors, run, &coded);
+    bool outside_range = false;
+    for (std::size_t i = 0; i < preview.factors.size() && i < run.settings.size(); ++i) {
+      outside_range = outside_range || std::abs(preview.factors[i].ToCoded(run.settings[i])) > 1.0 + kRegionTolerance;
+    }
+    outside += outside_range ? 1 : 0;
+    runs.push_back({{"std_order", run.std_order}, {"run_order", run.run_order}, {"block", run.block},
+                    {"settings", settings}, {"coded", coded}, {"outside_range", outside_range}});
+  }
+  json design = {{"type", preview.design_type}, {"blocks", preview.blocks}};
+  if (preview.alpha > 0) design["alpha"] = preview.alpha;
+  if (!preview.defining_relation.empty()) design["defining_relation"] = preview.defining_relation;
+  return {{"design", design}, {"n", preview.runs.size()}, {"outside_range", outside}, {"runs", runs}};
 }
 
 std::optional<Problem> CheckResponseValue(const ResponseDef& def, const ResponseValue& value,

@@ -20,6 +20,23 @@ nlohmann::json TrialJson(const Study& study, const Trial& trial);
 // Decodes POST /studies: name, notes, model, factors, responses, design (a generated type or custom runs).
 std::optional<Problem> DecodeNewStudy(const nlohmann::json& body, NewStudy* out);
 
+// POST /designs:preview: the runs POST /studies would store for the same factors and design (nothing stored).
+struct DesignPreview {
+  std::vector<Factor> factors;
+  std::string design_type;
+  std::vector<PlannedRun> runs;  // standard order; run_order as POST /studies gives it (randomised when asked)
+  double alpha = 0;              // a CCD's axial distance before the inscribed scaling; 0 for other types
+  int blocks = 1;
+  std::string defining_relation;  // "I = ABCDE" for a half fraction
+};
+
+// Decodes {factors, design} with the decoders and validation of POST /studies (the same problems, pointers too).
+std::optional<Problem> DecodeDesignPreview(const nlohmann::json& body, DesignPreview* out);
+// {design: {type, blocks, alpha?, defining_relation?}, n, outside_range, runs: [{std_order, run_order, block,
+// settings, coded, outside_range}]}; a run is outside_range when a setting leaves its factor's typed [low, high]
+// (coded |x| > 1 beyond rounding: a CCD's axial runs unless alpha <= 1 or inscribed).
+nlohmann::json DesignPreviewJson(const DesignPreview& preview);
+
 // A decoded trial body before its run is resolved.
 struct TrialRequest {
   NewTrial trial;

@@ -55,6 +55,7 @@ const std::vector<Route>& Routes() {
       {"GET", "/tokens", Role::kAdmin, HandleListTokens},
       {"POST", "/studies", Role::kAdmin, HandleCreateStudy},
       {"GET", "/studies", Role::kRead, HandleListStudies},
+      {"POST", "/designs:preview", Role::kRead, HandlePreviewDesign},  // stores nothing
       {"GET", "/studies/{id}", Role::kRead, HandleGetStudy},
       {"PATCH", "/studies/{id}", Role::kAdmin, HandlePatchStudy},
       {"GET", "/studies/{id}/runs", Role::kRead, HandleListRuns},
@@ -68,6 +69,7 @@ const std::vector<Route>& Routes() {
       {"GET", "/studies/{id}/optimum", Role::kRead, HandleOptimum},
       {"GET", "/studies/{id}/suggestions", Role::kRead, HandleSuggestions},
       {"POST", "/studies/{id}/predict", Role::kRead, HandlePredict},
+      {"GET", "/studies/{id}/surface", Role::kRead, HandleSurface},
       {"GET", "/studies/{id}/events", Role::kRead, HandleEvents},
       {"GET", "/studies/{id}/export.csv", Role::kRead, HandleExportCsv},
       {"POST", "/studies/{id}/import", Role::kField, HandleImportCsv},

@@ -1,4 +1,4 @@
-// GET /studies/{id}/model, /optimum, /suggestions, POST /predict, GET /events (server-sent events).
+// GET /studies/{id}/model, /optimum, /suggestions, POST /predict, GET /surface, GET /events (server-sent events).
 // Optimum, suggestions and predictions are answered from the live model snapshot by the core (Optimize, Suggest,
 // Predict) and encoded by server/optimum_json (the same fields as `fieldtune analyze`).
 #include <algorithm>
@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/suggest.h"
+#include "core/surface_grid.h"
 #include "server/base/decimal_text.h"
 #include "server/codec/analysis_json.h"
 #include "server/codec/csv_reader.h"
@@ -62,6 +63,82 @@ std::optional<Problem> ParseIntervalParams(Context& ctx, OptimumRequest* request
     request->confidence = c;
   }
   return std::nullopt;
+}
+
+Problem BadParameter(std::string detail) { return Problem{ProblemKind::kInvalidParameter, std::move(detail), "", nullptr}; }
+
+// ?response= as GET /model takes it: required when the study has several responses.
+Outcome FindResponse(Context& ctx, const ModelSnapshot& snapshot, const ResponseModel** out) {
+  std::string key = ctx.req.get_param_value("response");
+  if (key.empty()) {
+    if (snapshot.responses.size() != 1) return BadParameter("this study has several responses: give ?response=KEY");
+    key = snapshot.responses[0].key;
+  }
+  *out = snapshot.Find(key);
+  if (!*out) return NotFound("study " + std::to_string(snapshot.study_id) + " has no response '" + key + "'");
+  return std::nullopt;
+}
+
+std::optional<int> FactorIndex(const std::vector<Factor>& factors, const std::string& key) {
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    if (factors[i].key == key) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
+// ?x=KEY&y=KEY (default the first two factors), ?fixed=KEY:coded,... (others at 0), ?n= and ?range= into `options`.
+Outcome ParseSurfaceParams(Context& ctx, const std::vector<Factor>& factors, SurfaceGridOptions* options) {
+  const int k = static_cast<int>(factors.size());
+  if (k < 2) return BadParameter("a surface needs two factors; this study has " + std::to_string(k));
+  for (const char* axis : {"x", "y"}) {
+    if (!ctx.req.has_param(axis)) continue;
+    std::optional<int> index = FactorIndex(factors, ctx.req.get_param_value(axis));
+    if (!index) return BadParameter(std::string(axis) + " must be a factor key of the study");
+    (axis[0] == 'x' ? options->x : options->y) = *index;
+  }
+  if (ctx.req.has_param("x") && !ctx.req.has_param("y") && options->x == options->y) options->y = options->x == 0 ? 1 : 0;
+  if (options->x == options->y) return BadParameter("x and y must be different factors");
+  options->held.assign(k, 0.0);
+  const std::string fixed = ctx.req.get_param_value("fixed");
+  std::size_t start = 0;
+  while (!fixed.empty() && start <= fixed.size()) {
+    std::size_t end = std::min(fixed.find(',', start), fixed.size());
+    const std::string item = fixed.substr(start, end - start);
+    const std::size_t colon = item.find(':');
+    std::optional<int> index = colon == std::string::npos ? std::nullopt : FactorIndex(factors, item.substr(0, colon));
+    double coded = 0;
+    if (!index || !ParseFiniteNumber(item.substr(colon + 1), &coded)) {
+      return BadParameter("fixed must be KEY:coded,... with factor keys of the study, not '" + item + "'");
+    }
+    if (*index == options->x || *index == options->y) {
+      return BadParameter("fixed names '" + factors[*index].key + "', a factor on an axis");
+    }
+    if (std::abs(coded) > 10) return BadParameter("fixed values are coded, from -10 to 10");
+    options->held[*index] = coded;
+    start = end + 1;
+  }
+  if (ctx.req.has_param("n")) {
+    std::int64_t n = 0;
+    if (!ParseDecimalDigits(ctx.req.get_param_value("n"), 3, &n) || n < SurfaceGridOptions::kMinPoints ||
+        n > SurfaceGridOptions::kMaxPoints) {
+      return BadParameter("n must be an integer from 2 to 101");
+    }
+    options->points = static_cast<int>(n);
+  }
+  if (ctx.req.has_param("range")) {
+    double range = 0;
+    if (!ParseFiniteNumber(ctx.req.get_param_value("range"), &range) || !(range > 0 && range <= 10)) {
+      return BadParameter("range must be a coded half-width above 0 and at most 10");
+    }
+    options->range = range;
+  }
+  return std::nullopt;
+}
+
+nlohmann::json AxisJson(const Factor& f, const std::vector<double>& coded) {
+  nlohmann::json actual = nlohmann::json::array();
+  for (double c : coded) actual.push_back(f.ToNatural(c));
+  return {{"key", f.key}, {"coded", coded}, {"actual", actual}};
 }
 
 }  // namespace
@@ -200,6 +277,41 @@ Outcome HandlePredict(Context& ctx) {
                     {"version", snapshot->version},
                     {"predictions", predictions},
                     {"not_estimable", missing}});
+}
+
+Outcome HandleSurface(Context& ctx) {
+  std::shared_ptr<const ModelSnapshot> snapshot;
+  if (auto p = LoadSnapshot(ctx, &snapshot)) return p;
+  const ResponseModel* m = nullptr;
+  if (auto p = FindResponse(ctx, *snapshot, &m)) return p;
+  const std::vector<Factor>& factors = snapshot->study->factors;
+  SurfaceGridOptions options;
+  if (auto p = ParseSurfaceParams(ctx, factors, &options)) return p;
+  if (!m->estimable) {
+    return Problem{ProblemKind::kConflict, "the model of '" + m->key + "' cannot be fitted yet: " + m->detail, "",
+                   nullptr};
+  }
+  ctx.res.set_header("ETag", m->etag);
+  ctx.res.set_header("Cache-Control", "no-cache");
+  if (ctx.req.get_header_value("If-None-Match") == m->etag) {
+    ctx.res.status = 304;
+    return std::nullopt;
+  }
+  StatusOr<SurfaceGrid> grid = PredictSurfaceGrid(m->analysis->fitted, options);
+  if (!grid.ok()) return ProblemFromStatus(grid.status());
+  nlohmann::json held = nlohmann::json::object();
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    if (static_cast<int>(i) == options.x || static_cast<int>(i) == options.y) continue;
+    held[factors[i].key] = {{"coded", options.held[i]}, {"actual", factors[i].ToNatural(options.held[i])}};
+  }
+  return ReplyJson(ctx, 200,
+                   {{"study_id", snapshot->study_id},
+                    {"version", snapshot->version},
+                    {"response", m->key},
+                    {"x", AxisJson(factors[options.x], grid->x_coded)},
+                    {"y", AxisJson(factors[options.y], grid->y_coded)},
+                    {"held", held},
+                    {"z", grid->mean}});
 }
 
 Outcome HandleEvents(Context& ctx) {

@@ -1,4 +1,4 @@
-// POST/GET /studies, GET/PATCH /studies/{id}, GET /studies/{id}/runs.
+// POST/GET /studies, GET/PATCH /studies/{id}, GET /studies/{id}/runs, POST /designs:preview.
 #include "server/codec/json_request.h"
 #include "server/codec/study_json.h"
 #include "server/http/routes.h"
@@ -17,6 +17,15 @@ Outcome HandleCreateStudy(Context& ctx) {
   for (const PlannedRun& r : created->runs) out["runs"].push_back(RunJson(*created, r));
   ctx.res.set_header("Location", std::string(kApiPrefix) + "/studies/" + std::to_string(created->id));
   return ReplyJson(ctx, 201, out);
+}
+
+// The runs POST /studies would store for the same factors and design, from the same decoder; nothing stored.
+Outcome HandlePreviewDesign(Context& ctx) {
+  nlohmann::json body;
+  if (auto p = ReadJsonBody(ctx, &body)) return p;
+  DesignPreview preview;
+  if (auto p = DecodeDesignPreview(body, &preview)) return p;
+  return ReplyJson(ctx, 200, DesignPreviewJson(preview));
 }
 
 Outcome HandleListStudies(Context& ctx) {

@@ -24,6 +24,8 @@ fieldtune_api_test(api_runs runs_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # Study constraints, engineering limits and region: /optimum and /suggestions stay inside them.
 fieldtune_api_test(api_constraints constraints_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # Bad input on every write endpoint (4xx problem, database unchanged), ../ paths, slow clients cut by the deadline.
+# POST /designs:preview is what POST /studies stores; GET /surface equals POST /predict on the seed study.
+fieldtune_api_test(api_designs_surface designs_surface_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 fieldtune_api_test(api_bad_input bad_input_test.py)
 # Role matrix of every route, token secrecy (responses, database, logs), security headers, CORS, failed-auth limit.
 fieldtune_api_test(api_security security_test.py)

@@ -66,13 +66,17 @@ before(async () => {
     timeoutMs: kUiTimeoutMs,
     watch: (p) => {
       p.on('pageerror', (error) => pageErrors.push(error.message));
+      // Chromium logs every 4xx/5xx answer as a console error without its URL; other console errors are failures.
+      p.on('console', (m) => {
+        if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(`console.error: ${m.text()}`);
+      });
       if (process.env.FIELDTUNE_BROWSER_DEBUG) p.on('console', (m) => console.error(`console ${m.type()}: ${m.text()}`));
     },
   }));
 });
 
 afterEach(() => {
-  assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors in the page');
+  assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors and no console errors in the page');
 });
 
 after(async () => {
@@ -106,7 +110,21 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await form.locator('[name=design-type]').selectOption('box_behnken');
   await form.locator('[name=centre-points]').fill('5');
   await form.locator('button[name=preview]').click();
+  await form.locator('.preview tbody tr').nth(16).waitFor();
   assert.equal(await form.locator('.preview tbody tr').count(), 17, 'preview: 12 edge runs + 5 centre points');
+  // The preview is the server's (POST /designs:preview), cell for cell as the page formats numbers (5 significant).
+  const factors = kFactors.map((f) => ({ ...f, low: Number(f.low), high: Number(f.high) }));
+  const expected = await api('POST', '/designs:preview', { factors, design: { type: 'box_behnken', centre_points: 5 } });
+  const shown = await form.locator('.preview tbody tr').evaluateAll((rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  const significant5 = (v) => String(Number(v.toFixed(Math.min(8, Math.max(0, 4 - Math.floor(Math.log10(Math.abs(v)))))))); // format.js num(v, 5)
+  assert.deepEqual(shown, expected.runs.map((r) => [String(r.std_order), String(r.run_order), ...kFactors.map((f) => (r.settings[f.key] === 0 ? '0' : significant5(r.settings[f.key])))]));
+  // Offline the preview says it is unavailable instead of guessing.
+  await browser.context.setOffline(true);
+  await form.locator('[name=centre-points]').fill('4');
+  await form.locator('[data-preview=offline]').waitFor();
+  await browser.context.setOffline(false);
+  await form.locator('[name=centre-points]').fill('5');
+  await form.locator('[data-preview=runs] tbody tr').nth(16).waitFor();
   await page.screenshot({ path: path.join(kArtifacts, 'studies-create-desktop.png'), fullPage: true });
   await form.locator('button[name=create]').click();
   await page.waitForURL(/#\/s\/\d+\/run$/);
@@ -188,6 +206,13 @@ test("the analysis page shows the paper's ANOVA (model F 5.87, p 0.0146) and R²
   await page.waitForSelector('#plot-contour .main-svg');
   await page.waitForSelector('#plot-surface .main-svg');
   await page.waitForSelector('#plot-normal .main-svg');
+  // The contour and 3D surface draw GET /surface's grid (the server's prediction), number for number.
+  const surface = await api('GET', `/studies/${studyId}/surface?response=success&x=omega&y=theta&fixed=lM:0&n=41`);
+  const drawn = await page.evaluate(() => ['plot-contour', 'plot-surface'].map((id) => {
+    const trace = document.getElementById(id).data[0];
+    return { x: Array.from(trace.x), y: Array.from(trace.y), z: trace.z.map((row) => Array.from(row)) };
+  }));
+  for (const plot of drawn) assert.deepEqual(plot, { x: surface.x.actual, y: surface.y.actual, z: surface.z });
   await page.screenshot({ path: path.join(kArtifacts, 'analysis-desktop.png'), fullPage: true });
 });
 

@@ -1,7 +1,7 @@
 // Plotly figure specs for the analysis page: diagnostics, contour and 3D surface with design points and optimum.
 // Pure builders returning {data, layout}; the page hands them to Plotly.react.
 import { normalPlotPoints } from './stats.js';
-import { surfaceGrid, toCoded } from './surface.js';
+import { toCoded } from './surface.js';
 
 const kMargin = { l: 60, r: 20, t: 40, b: 50 };
 const axisTitle = (text) => ({ title: { text } });
@@ -54,10 +54,9 @@ function pointsOnSlice(points, factors, i, j, heldCoded, tolerance = 0.05) {
   return points.filter((p) => factors.every((f, m) => m === i || m === j || Math.abs(toCoded(f, p.settings[m]) - heldCoded[m]) <= tolerance));
 }
 
-// Contour (2D) or surface (3D) of the model over factors i and j with the others held; design points and the
-// optimum (natural settings array, predicted) marked.
-export function responseSurface({ analysis, factors, i, j, heldCoded, points, optimum, labels, kind = 'contour', steps = 41 }) {
-  const grid = surfaceGrid({ coefficients: analysis.coefficients, factors, i, j, heldCoded, steps });
+// Contour (2D) or surface (3D) of `grid` ({x, y, z} in natural units, from GET /surface via surface.js plotGrid)
+// over factors i and j with the others held; design points and the optimum (natural settings array, predicted) marked.
+export function responseSurface({ grid, factors, i, j, heldCoded, points, optimum, labels, kind = 'contour' }) {
   const fx = factors[i];
   const fy = factors[j];
   const name = (f) => (f.unit ? `${f.label || f.key} (${f.unit})` : f.label || f.key);

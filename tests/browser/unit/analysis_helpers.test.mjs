@@ -1,16 +1,14 @@
-// Pure helpers of the analysis and create pages: the design preview against the seed paper's Table 2, the normal
+// Pure helpers of the analysis page (the design preview is the server's: tests/api/designs_surface_test.py): the normal
 // quantile against R's qnorm, plain-language warnings on the seed fit, term counts, SSE parsing.
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
 import { fileURLToPath } from 'node:url';
-import { previewDesign } from '../../../web/js/design_preview.js';
 import { parseSse } from '../../../web/js/events.js';
 import { fixed, modelWarnings, pValue, significance, termCount } from '../../../web/js/format.js';
 import { normalPlot, predictedVsActual, responseSurface } from '../../../web/js/plots.js';
 import { normalPlotPoints, normalQuantile } from '../../../web/js/stats.js';
-import { toCoded } from '../../../web/js/surface.js';
 
 const kData = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../data');
 const kQuantileTolerance = 1e-8; // Acklam's approximation: relative error < 1.15e-9
@@ -21,34 +19,6 @@ function readCsv(name) {
   const header = lines[0].split(',');
   return lines.slice(1).map((l) => Object.fromEntries(l.split(',').map((v, i) => [header[i], Number(v)])));
 }
-
-test('Box-Behnken preview for 3 factors and 5 centre points is Table 2 of the seed paper, in std order', () => {
-  const factors = [
-    { key: 'omega', low: 2.62, high: 3.39 },
-    { key: 'theta', low: 140, high: 170 },
-    { key: 'lM', low: 40, high: 58 },
-  ];
-  const rows = readCsv('tea_bbd_midpoint.csv');
-  const { runs } = previewDesign({ type: 'box_behnken', centre_points: 5 }, 3);
-  assert.equal(runs.length, 17);
-  rows.forEach((row, n) => {
-    const expected = factors.map((f) => toCoded(f, row[f.key]));
-    runs[n].forEach((c, j) => assert.ok(Math.abs(c - expected[j]) < 1e-9, `std ${row.std} factor ${j}: expected ${expected[j]}, actual ${c}`));
-  });
-});
-
-test('design preview sizes: BBD k=4..7, factorials, CCD with rotatable alpha', () => {
-  // Box & Behnken (1960): 24, 40, 48, 56 non-centre runs for k = 4, 5, 6, 7.
-  assert.deepEqual([4, 5, 6, 7].map((k) => previewDesign({ type: 'box_behnken', centre_points: 0 }, k).runs.length), [24, 40, 48, 56]);
-  assert.equal(previewDesign({ type: 'factorial_2level', centre_points: 3 }, 3).runs.length, 11);
-  assert.equal(previewDesign({ type: 'factorial_3level', centre_points: 0 }, 3).runs.length, 27);
-  const ccd = previewDesign({ type: 'central_composite', centre_points: 6, alpha: 'rotatable' }, 3);
-  assert.equal(ccd.runs.length, 8 + 6 + 6);
-  assert.ok(Math.abs(ccd.alpha - 8 ** 0.25) < kTolerance, `alpha ${ccd.alpha}`); // 1.68179 (Montgomery)
-  assert.ok(Math.abs(previewDesign({ type: 'central_composite', alpha: 'spherical' }, 3).alpha - Math.sqrt(3)) < kTolerance);
-  assert.equal(previewDesign({ type: 'central_composite', alpha: 'orthogonal' }, 3).error, 'preview.alpha_server');
-  assert.equal(previewDesign({ type: 'box_behnken' }, 2).error, 'preview.bbd_k');
-});
 
 test('normal quantile matches R qnorm', () => {
   const cases = [
@@ -115,10 +85,10 @@ test('surface figures: the design points on the slice and the optimum marked; di
   ];
   const rows = readCsv('tea_bbd_midpoint.csv');
   const points = rows.map((r) => ({ settings: [r.omega, r.theta, r.lM], value: r.success }));
-  const analysis = { coefficients: [{ term: 'Intercept', estimate: 40.8 }, { term: 'A', estimate: 6.625 }] };
+  const grid = { x: [2.62, 3.005, 3.39], y: [140, 155, 170], z: [[1, 2, 3], [4, 40.8, 6], [7, 8, 9]] }; // as GET /surface gives
   const labels = { response: 'success', designPoints: 'design points', optimum: 'optimum', title: 't' };
   const optimum = { settings: [3.39, 140, 40], predicted: 88.7 };
-  const common = { analysis, factors, i: 0, j: 1, heldCoded: [0, 0, 0], points, optimum, labels, steps: 5 };
+  const common = { grid, factors, i: 0, j: 1, heldCoded: [0, 0, 0], points, optimum, labels };
   const surface = responseSurface({ ...common, kind: 'surface' });
   // Box-Behnken: on the l_M = 49 slice lie the 4 runs of the (ω, θ) pair and the 5 centre points.
   assert.equal(surface.slice.length, 9);
@@ -128,7 +98,8 @@ test('surface figures: the design points on the slice and the optimum marked; di
   assert.equal(contour.slice.length, 4, 'l_M = 40: the 4 runs of the pairs with l_M at its low level');
   assert.deepEqual(contour.data.map((d) => d.type), ['contour', 'scatter', 'scatter']);
   assert.equal(contour.data[1].x.length, 17, 'every design point is drawn on the contour');
-  assert.ok(Math.abs(contour.data[0].z[2][2] - 40.8) < kTolerance, 'centre of the grid = intercept (A = 0)');
+  assert.deepEqual([contour.data[0].x, contour.data[0].y, contour.data[0].z], [grid.x, grid.y, grid.z], 'the grid is drawn as the server gave it');
+  assert.deepEqual(surface.data[0].z, grid.z);
   const diagnostics = rows.map((r, n) => ({ run: n + 1, actual: r.success, predicted: r.success - 1, residual: 1, student_external: (n - 8) / 4 }));
   assert.equal(predictedVsActual(diagnostics, {}).data[0].x.length, 17);
   assert.deepEqual(normalPlot(diagnostics, {}).data[0].x, diagnostics.map((d) => d.student_external).sort((a, b) => a - b));

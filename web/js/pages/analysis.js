@@ -6,11 +6,13 @@ import { h, clear, put } from '../dom.js';
 import { fixed, modelWarnings, num, pValue, significance, termCount } from '../format.js';
 import { t } from '../i18n.js';
 import * as plots from '../plots.js';
-import { toActual, toCoded } from '../surface.js';
+import { plotGrid, surfacePath, toActual, toCoded } from '../surface.js';
 import { loadStudy } from '../study_data.js';
 import { emptyState, errorBox, factorName, field } from '../ui.js';
 
 const kPlotConfig = { responsive: true, displaylogo: false };
+const kSurfaceSteps = 41; // grid points per axis of GET /surface, for the contour and the 3D surface
+const kSurfaceDelayMs = 120; // a slider's drag asks the server again after this pause
 const kPlotlySrc = 'node_modules/plotly.js-dist-min/plotly.min.js'; // installed by npm ci in web/ (pinned)
 
 // Plotly (4.8 MB) is loaded only for this page, so the phone's run sheet never downloads it.
@@ -368,12 +370,40 @@ export async function render(ctx) {
       });
   }
 
+  // The surface grid comes from the server (GET /surface: the live model's predicted mean, by core); debounced while
+  // a slider moves, the latest request wins, and offline the plots say so.
+  let surfaceTimer = null;
+  let surfaceRequest = 0;
   function drawSurface(a, factors) {
+    clearTimeout(surfaceTimer);
+    surfaceTimer = setTimeout(() => fetchSurface(factors), kSurfaceDelayMs);
+  }
+
+  async function fetchSurface(factors) {
     if (!window.Plotly || !view.surface) return;
     const s = view.surface;
+    const request = ++surfaceRequest;
+    const c = document.getElementById('plot-contour');
+    const d = document.getElementById('plot-surface');
+    let grid;
+    try {
+      if (!navigator.onLine) throw new TypeError('offline');
+      const path = surfacePath(studyId, { response: view.response, factors, i: s.i, j: s.j, heldCoded: s.held, steps: kSurfaceSteps });
+      grid = plotGrid(await api.get(path));
+    } catch (error) {
+      if (request !== surfaceRequest) return;
+      for (const el of [c, d]) {
+        if (!el) continue;
+        if (window.Plotly.purge) window.Plotly.purge(el);
+        clear(el);
+        put(el, error instanceof api.ApiError ? errorBox(error) : h('p.notice', { dataset: { surface: 'offline' } }, t('analysis.surface_offline')));
+      }
+      return;
+    }
+    if (request !== surfaceRequest) return;
     const responseDef = view.study.responses.find((r) => r.key === view.response) || { key: view.response };
     const common = {
-      analysis: a,
+      grid,
       factors,
       i: s.i,
       j: s.j,
@@ -383,9 +413,8 @@ export async function render(ctx) {
       labels: { response: factorName(responseDef), designPoints: t('plot.design_points'), optimum: t('plot.optimum') },
     };
     const contour = plots.responseSurface({ ...common, kind: 'contour', labels: { ...common.labels, title: t('plot.contour') } });
-    const surface = plots.responseSurface({ ...common, kind: 'surface', steps: 31, labels: { ...common.labels, title: t('plot.surface') } });
-    const c = document.getElementById('plot-contour');
-    const d = document.getElementById('plot-surface');
+    const surface = plots.responseSurface({ ...common, kind: 'surface', labels: { ...common.labels, title: t('plot.surface') } });
+    for (const el of [c, d]) el?.querySelectorAll(':scope > .notice').forEach((n) => n.remove());
     if (c) window.Plotly.react(c, contour.data, contour.layout, kPlotConfig);
     if (d) window.Plotly.react(d, surface.data, surface.layout, kPlotConfig);
   }
@@ -405,7 +434,7 @@ export async function render(ctx) {
       window.Plotly.react('plot-resid-run', rr.data, rr.layout, kPlotConfig);
       window.Plotly.react('plot-normal', np.data, np.layout, kPlotConfig);
     }
-    if (factors.length >= 2) drawSurface(a, factors);
+    if (factors.length >= 2) fetchSurface(factors);
   }
 
   let reloadTimer = null;
@@ -423,5 +452,9 @@ export async function render(ctx) {
   };
   await loadPlotly().catch(() => null); // without it the tables still show, and the plots say what is missing
   await load();
-  return () => clearTimeout(reloadTimer);
+  return () => {
+    clearTimeout(reloadTimer);
+    clearTimeout(surfaceTimer);
+    surfaceRequest += 1; // an answer arriving after the page is left is dropped
+  };
 }

@@ -1,17 +1,16 @@
 // Studies page: the list (archive / restore), and the create form with factors, responses, design and a preview of
-// the run sheet. Browser only.
+// the run sheet (POST /designs:preview: the server's runs, exactly those the study will store). Browser only.
 import * as api from '../api.js';
-import { previewDesign } from '../design_preview.js';
 import { h, clear, put } from '../dom.js';
 import { t } from '../i18n.js';
 import { num } from '../format.js';
-import { toActual } from '../surface.js';
 import { emptyState, errorBox, field, factorName } from '../ui.js';
 
 const kGoals = ['maximize', 'minimize', 'target', 'in_range', 'none'];
 const kDesigns = ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level'];
 const kAlphas = ['rotatable', 'orthogonal', 'spherical', 'face_centred', 'custom'];
 const kModels = ['quadratic', '2fi', 'linear', 'cubic'];
+const kPreviewDelayMs = 400; // the preview follows the form's edits after this pause
 
 export async function render(ctx) {
   const { root } = ctx;
@@ -167,19 +166,42 @@ function readForm(form) {
   return { name: form.elements.name.value.trim(), notes: form.elements.notes.value, model: form.elements.model.value, factors, responses, design };
 }
 
-function previewTable(body) {
+// The run sheet the study will get, from the server (POST /designs:preview); a notice when the factors are not
+// complete yet, the server's problem, or "unavailable offline".
+async function previewTable(body) {
   const k = body.factors.length;
-  const result = previewDesign(body.design, k);
-  if (result.error) return h('p.notice', t(result.error, result.params));
-  const bad = body.factors.find((f) => !(Number.isFinite(f.low) && Number.isFinite(f.high) && f.low < f.high));
+  const bad = body.factors.find((f) => !f.key || !(Number.isFinite(f.low) && Number.isFinite(f.high) && f.low < f.high));
   if (bad) return h('p.notice.error', t('preview.limits', { key: bad.key || '?' }));
+  if (!navigator.onLine) return h('p.notice', { dataset: { preview: 'offline' } }, t('preview.offline'));
+  let result;
+  try {
+    result = await api.post('/designs:preview', { factors: body.factors, design: body.design });
+  } catch (error) {
+    if (!(error instanceof api.ApiError)) return h('p.notice', { dataset: { preview: 'offline' } }, t('preview.offline'));
+    return h('div', { dataset: { preview: 'problem' } }, errorBox(error), error.problem.pointer ? h('p.pointer', t('error.field', { pointer: error.problem.pointer })) : null);
+  }
+  const blocks = result.design.blocks > 1;
   return h(
     'div.preview',
-    h('p', t('preview.summary', { n: result.runs.length, k }), result.alpha ? ` α = ${num(result.alpha, 4)}` : ''),
+    { dataset: { preview: 'runs' } },
+    h('p', t('preview.summary', { n: result.n, k }), result.design.alpha ? ` α = ${num(result.design.alpha, 4)}` : ''),
+    result.outside_range ? h('p.notice', t('preview.outside', { n: result.outside_range })) : null,
     h(
       'table.data.compact',
-      h('thead', h('tr', h('th', t('runs.std')), body.factors.map((f) => h('th', factorName(f))))),
-      h('tbody', result.runs.map((coded, i) => h('tr', h('td', i + 1), coded.map((c, j) => h('td', num(toActual(body.factors[j], c), 5)))))),
+      h('thead', h('tr', h('th', t('runs.std')), h('th', t('runs.run')), blocks ? h('th', t('preview.block')) : null, body.factors.map((f) => h('th', factorName(f))))),
+      h(
+        'tbody',
+        result.runs.map((run) =>
+          h(
+            'tr',
+            { class: run.outside_range ? 'outside' : '', dataset: { std: run.std_order } },
+            h('td', run.std_order),
+            h('td', run.run_order),
+            blocks ? h('td', run.block) : null,
+            body.factors.map((f) => h('td', num(run.settings[f.key], 5))),
+          ),
+        ),
+      ),
     ),
   );
 }
@@ -229,15 +251,33 @@ function createForm() {
     ccdOnly,
     h(
       'div.row',
-      h('button.secondary', { type: 'button', name: 'preview', onclick: () => put(clear(preview), previewTable(readForm(form))) }, t('create.preview')),
+      h('button.secondary', { type: 'button', name: 'preview', onclick: () => showPreview() }, t('create.preview')),
       h('button', { type: 'submit', name: 'create' }, t('create.submit')),
     ),
     status,
     preview,
   );
+  // The latest request wins: an older answer arriving late is dropped.
+  let previewTimer = null;
+  let previewRequest = 0;
+  async function showPreview() {
+    clearTimeout(previewTimer);
+    const request = ++previewRequest;
+    if (!preview.childNodes.length) put(preview, h('p.muted', t('preview.loading')));
+    const table = await previewTable(readForm(form));
+    if (request === previewRequest) put(clear(preview), table);
+  }
+  const schedulePreview = (event) => {
+    if (event.target.closest('[data-row=response]') || ['name', 'notes', 'model'].includes(event.target.name)) return;
+    clearTimeout(previewTimer);
+    previewTimer = setTimeout(showPreview, kPreviewDelayMs);
+  };
+  form.addEventListener('input', schedulePreview);
+  form.addEventListener('change', schedulePreview);
   form.addEventListener('submit', async (event) => {
     event.preventDefault();
     clear(status);
+    clearTimeout(previewTimer);
     const body = readForm(form);
     try {
       const study = await api.post('/studies', body);
