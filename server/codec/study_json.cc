@@ -18,7 +18,6 @@ using nlohmann::json;
 namespace {
 
 constexpr double kRegionTolerance = 1e-9;
-constexpr double kMaxMagnitude = 1e15;  // natural values, limits
 constexpr std::size_t kMaxKeyLength = 64;
 
 json Opt(const std::optional<double>& v) { return v ? JsonNumber(*v) : json(nullptr); }
@@ -391,9 +390,7 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
       if (successes > attempts) {
         return Problem{ProblemKind::kOutOfRange, "successes must not exceed attempts", vp + "/successes", nullptr};
       }
-      value.successes = successes;
-      value.attempts = attempts;
-      value.value = 100.0 * static_cast<double>(successes) / static_cast<double>(attempts);
+      value = ResponseValue::FromCounts(successes, attempts);
     } else {
       return Problem{ProblemKind::kWrongType,
                      "'" + def.key + "' must be a number or {successes, attempts}, not " + JsonTypeName(*v), vp,

@@ -19,7 +19,6 @@ namespace {
 
 constexpr std::size_t kMaxImportRows = 10000;
 // The JSON decoders' limit on settings and response values (routes_json.cc): an import accepts what a POST does.
-constexpr double kMaxMagnitude = 1e15;
 
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
@@ -215,9 +214,7 @@ Outcome HandleImportCsv(Context& ctx) {
             error(n, line, def.key, "'" + cell + "' is not successes/attempts with 0 <= successes <= attempts");
             continue;
           }
-          value.successes = s;
-          value.attempts = a;
-          value.value = 100.0 * static_cast<double>(s) / static_cast<double>(a);
+          value = ResponseValue::FromCounts(s, a);
         } else if (!ParseCellNumber(cell, &value.value)) {
           error(n, line, def.key, "'" + cell + "' is not a number within +-1e15");
           continue;
