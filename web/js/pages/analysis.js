@@ -73,6 +73,7 @@ export async function render(ctx) {
       put(clear(body), errorBox(error));
       return;
     }
+    if (!body.isConnected) return; // the page was left (or re-rendered, e.g. a language switch) while loading
     drawHead();
     drawBody();
   }
@@ -400,7 +401,7 @@ export async function render(ctx) {
       }
       return;
     }
-    if (request !== surfaceRequest) return;
+    if (request !== surfaceRequest || !body.isConnected) return;
     const responseDef = view.study.responses.find((r) => r.key === view.response) || { key: view.response };
     const common = {
       grid,
@@ -420,6 +421,7 @@ export async function render(ctx) {
   }
 
   function drawPlots(a) {
+    if (!body.isConnected) return;
     if (!window.Plotly) {
       for (const el of body.querySelectorAll('.plot')) el.textContent = t('analysis.no_plotly');
       return;
