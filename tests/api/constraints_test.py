@@ -246,10 +246,14 @@ class MultiResponseSuggestionsTest(unittest.TestCase):
     def test_desirability_suggestions_equal_the_single_response_ones(self):
         server = Server(api_test.ARGS.binary).start()
         try:
-            _, _, single = server.json("POST", "/studies", SEED_STUDY, expect=201)
+            # Estimates and intervals stay inside physical bounds (D inside 0..1): the identity needs the single
+            # response bounded where the map sends 0 and 1, i.e. by the observed range 30..74 %.
+            seed = copy.deepcopy(SEED_STUDY)
+            seed["responses"] = [dict(SEED_STUDY["responses"][0], min_value=30, max_value=74)]
+            _, _, single = server.json("POST", "/studies", seed, expect=201)
             post_results(server, single)
-            two = copy.deepcopy(SEED_STUDY)
-            two["responses"] = [dict(SEED_STUDY["responses"][0]), dict(SEED_STUDY["responses"][0], key="success_copy")]
+            two = copy.deepcopy(seed)
+            two["responses"] = [dict(seed["responses"][0]), dict(seed["responses"][0], key="success_copy")]
             _, _, double = server.json("POST", "/studies", two, expect=201)
             _, _, before = server.json("GET", f"/studies/{double['id']}/suggestions?count=3", role="read",
                                        expect=200)
