@@ -59,8 +59,6 @@ StatusOr<AlphaKind> ParseAlphaKind(const std::string& name) {
                               "' (rotatable, orthogonal, spherical, face_centred or custom)");
 }
 
-const char* FractionName(Fraction fraction) { return fraction == Fraction::kHalf ? "half" : "full"; }
-
 StatusOr<Fraction> ParseFraction(const std::string& name) {
   if (name == "full") return Fraction::kFull;
   if (name == "half") return Fraction::kHalf;

@@ -36,7 +36,6 @@ enum class Fraction {
   kFull,  // "full"
   kHalf,  // "half": 2^(k-1) with the last factor = product of the others, defining relation I = AB...K
 };
-const char* FractionName(Fraction fraction);
 StatusOr<Fraction> ParseFraction(const std::string& name);
 
 enum class PointType {

@@ -290,7 +290,7 @@ class Searcher {
     std::vector<int> importance;
     std::vector<Goal> goals;
     for (size_t r = 0; r < responses_.size(); ++r) {
-      ResponseValue v;
+      SolutionResponse v;
       v.response = responses_[r].name;
       v.prediction = Predict(responses_[r].model, x, options_.m, options_.confidence);
       v.desirability = IndividualDesirability(goals_[r], v.prediction.mean);

@@ -47,7 +47,8 @@ struct SolutionFlags {
   bool desirability_capped = false;  // a maximize (minimize) limit lies below (above) what the model reaches
 };
 
-struct ResponseValue {
+// One response's predicted value and desirability at a solution.
+struct SolutionResponse {
   std::string response;
   Prediction prediction;      // mean, SE, CI and PI (mean of m runs) at the solution
   double desirability = 1.0;  // individual d of this response (1 for goal none)
@@ -56,7 +57,7 @@ struct ResponseValue {
 struct Solution {
   std::vector<double> coded;
   std::vector<double> actual;            // natural units
-  std::vector<ResponseValue> responses;  // one per input response, in input order
+  std::vector<SolutionResponse> responses;  // one per input response, in input order
   double desirability = 0.0;             // overall D
   double leverage = 0.0;                 // largest leverage over the response models
   SolutionFlags flags;

@@ -32,6 +32,10 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME include_rules
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/include_rules_check.py --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(include_rules PROPERTIES LABELS unit TIMEOUT 60)
+# One definition of each type in namespace fieldtune (what g++ -flto -Wodr reports), with a planted-duplicate self-test.
+add_test(NAME one_definition
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/odr_check.py --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(one_definition PROPERTIES LABELS unit TIMEOUT 60)
 
 add_subdirectory(cli)
 add_subdirectory(api)

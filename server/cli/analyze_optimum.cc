@@ -288,9 +288,9 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
   if (!constraints.ok()) return constraints.status();
   region.constraints = std::move(constraints).value();
 
-  std::vector<OptimumResponse> responses;
+  std::vector<ResponseGoal> responses;
   for (size_t i = 0; i < analyses.size(); ++i) {
-    OptimumResponse r;
+    ResponseGoal r;
     r.name = analyses[i].response;
     r.model = analyses[i].fitted;
     for (const Observation& o : data[i].runs) {
@@ -299,21 +299,21 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
     }
     responses.push_back(std::move(r));
   }
-  auto find = [&](const std::string& name) -> OptimumResponse* {
-    for (OptimumResponse& r : responses) {
+  auto find = [&](const std::string& name) -> ResponseGoal* {
+    for (ResponseGoal& r : responses) {
       if (r.name == name) return &r;
     }
     return nullptr;
   };
   for (const auto& [name, spec] : args.goals) {
-    OptimumResponse* r = find(name);
+    ResponseGoal* r = find(name);
     if (!r) return InvalidArgumentError("--goal: no response '" + name + "'");
     const int importance = r->desirability.importance;
     r->desirability = spec;
     r->desirability.importance = importance;
   }
   for (const auto& [name, importance] : args.importance) {
-    OptimumResponse* r = find(name);
+    ResponseGoal* r = find(name);
     if (!r) return InvalidArgumentError("--importance: no response '" + name + "'");
     r->desirability.importance = importance;
   }
@@ -331,7 +331,7 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
       StatusOr<std::vector<double>> natural = PredictPoint(factors, point);
       if (!natural.ok()) return natural.status();
       const std::vector<double> coded = ToCoded(factors, *natural);
-      for (const OptimumResponse& r : responses) predictions.push_back(PredictionJson(r.name, r.model, coded, 1, 0.95));
+      for (const ResponseGoal& r : responses) predictions.push_back(PredictionJson(r.name, r.model, coded, 1, 0.95));
     }
     out["predictions"] = std::move(predictions);
   }

@@ -4,5 +4,5 @@ file(GLOB FIELDTUNE_CODEC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(fieldtune_codec STATIC ${FIELDTUNE_CODEC_SOURCES})
 target_include_directories(fieldtune_codec PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fieldtune_codec
-  PUBLIC fieldtune_core fieldtune_base fieldtune_store nlohmann_json::nlohmann_json
+  PUBLIC fieldtune_core fieldtune_base fieldtune_store_types nlohmann_json::nlohmann_json
   PRIVATE fieldtune_warnings)

@@ -39,7 +39,7 @@ json FlagsJson(const SolutionFlags& f) {
 
 json SolutionJson(const std::vector<Factor>& factors, const Solution& s) {
   json responses = json::array();
-  for (const ResponseValue& v : s.responses) {
+  for (const SolutionResponse& v : s.responses) {
     json r = {{"response", v.response}};
     AddPrediction(v.prediction, &r);
     r["desirability"] = JsonNumber(v.desirability);
@@ -54,7 +54,7 @@ json SolutionJson(const std::vector<Factor>& factors, const Solution& s) {
 
 json ModelOptimumJson(const std::vector<Factor>& factors, const ModelOptimum& o) {
   json out = {{"response", o.response}, {"goal", GoalName(o.goal)}, {"settings", SettingsJson(factors, o.solution.coded)}};
-  for (const ResponseValue& v : o.solution.responses) {
+  for (const SolutionResponse& v : o.solution.responses) {
     if (v.response != o.response) continue;
     AddPrediction(v.prediction, &out);
     out["desirability"] = JsonNumber(v.desirability);
@@ -94,16 +94,12 @@ json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>&
   return {{"coded", std::move(c)}, {"actual", std::move(a)}};
 }
 
-StatusOr<json> OptimumJson(const std::vector<OptimumResponse>& responses, const OptimumRequest& request) {
-  std::vector<ResponseGoal> goals;
-  for (const OptimumResponse& r : responses) {
-    goals.push_back({r.name, r.model, r.desirability, r.observed_min, r.observed_max});
-  }
+StatusOr<json> OptimumJson(const std::vector<ResponseGoal>& responses, const OptimumRequest& request) {
   OptimizeOptions options;
   options.region = request.region;
   options.m = request.m;
   options.confidence = request.confidence;
-  StatusOr<OptimizationResult> result = Optimize(goals, options);
+  StatusOr<OptimizationResult> result = Optimize(responses, options);
   if (!result.ok()) return result.status();
   const std::vector<Factor>& factors = responses.front().model.factors;
   json optima = json::array(), solutions = json::array(), resolved = json::array();

@@ -1,7 +1,5 @@
 // JSON of the optimum, predictions and suggestions (core/optimize.h, core/fitted_model.h, core/suggest.h), shared by
 // the HTTP API and `fieldtune analyze`, so both emit the same fields. Pure functions; thread-safe.
-// The optimiser is called from here (not from files that include server/store/store.h): core/optimize.h and
-// server/store/store.h each define a fieldtune::ResponseValue, so no translation unit may include both.
 #pragma once
 
 #include <limits>
@@ -13,20 +11,12 @@
 #include "core/desirability.h"
 #include "core/factor.h"
 #include "core/fitted_model.h"
+#include "core/optimize.h"
 #include "core/region.h"
 #include "core/status.h"
 #include "core/suggest.h"
 
 namespace fieldtune {
-
-// One response to optimise, as the caller knows it (the same fields as core's ResponseGoal).
-struct OptimumResponse {
-  std::string name;
-  FittedModel model;
-  DesirabilitySpec desirability;  // unset limits default to the observed range (Design-Expert)
-  double observed_min = std::numeric_limits<double>::quiet_NaN();
-  double observed_max = std::numeric_limits<double>::quiet_NaN();
-};
 
 struct OptimumRequest {
   Region region;
@@ -37,7 +27,7 @@ struct OptimumRequest {
 // Runs Optimize and encodes its result as {region, model_optima[{response, goal, settings{coded, actual}, predicted,
 // se, ci, pi, m, leverage, desirability, flags}], desirability{solutions[{settings, desirability, leverage,
 // responses[...], flags}], capped, capped_responses, goals[...]}, starts, failed_starts}. Optimize's status on error.
-StatusOr<nlohmann::json> OptimumJson(const std::vector<OptimumResponse>& responses, const OptimumRequest& request);
+StatusOr<nlohmann::json> OptimumJson(const std::vector<ResponseGoal>& responses, const OptimumRequest& request);
 
 // {response, settings{coded, actual}, predicted, se, ci, pi, m, leverage, flags{on_boundary, outside_design_hull,
 // unvisited_corner}} of `model` at coded settings; on_boundary is a face of the coded cube.

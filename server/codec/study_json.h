@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/codec/problem.h"
-#include "server/store/store.h"
+#include "server/store/types.h"
 
 namespace fieldtune {
 

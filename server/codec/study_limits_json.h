@@ -10,7 +10,7 @@
 
 #include "core/region.h"
 #include "server/codec/problem.h"
-#include "server/store/store.h"
+#include "server/store/types.h"
 
 namespace fieldtune {
 

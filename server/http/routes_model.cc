@@ -96,7 +96,7 @@ Outcome HandleOptimum(Context& ctx) {
   if (auto p = ParseRegion(ctx, *snapshot->study, &request.region)) return p;
   if (auto p = ParseIntervalParams(ctx, &request)) return p;
   std::vector<std::string> missing;
-  StatusOr<std::vector<OptimumResponse>> responses = OptimumResponses(*snapshot, &missing);
+  StatusOr<std::vector<ResponseGoal>> responses = OptimumResponses(*snapshot, &missing);
   if (!responses.ok()) return ProblemFromStatus(responses.status());
   nlohmann::json body = {{"model_optima", nlohmann::json::array()},
                          {"desirability",

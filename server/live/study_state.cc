@@ -1,4 +1,4 @@
-// Study snapshot -> OptimumResponse / StudyState.
+// Study snapshot -> ResponseGoal / StudyState.
 #include "server/live/study_state.h"
 
 #include <algorithm>
@@ -24,9 +24,9 @@ StatusOr<DesirabilitySpec> DesirabilityOf(const ResponseDef& def) {
   return spec;
 }
 
-StatusOr<std::vector<OptimumResponse>> OptimumResponses(const ModelSnapshot& snapshot,
+StatusOr<std::vector<ResponseGoal>> OptimumResponses(const ModelSnapshot& snapshot,
                                                         std::vector<std::string>* not_estimable) {
-  std::vector<OptimumResponse> out;
+  std::vector<ResponseGoal> out;
   for (const ResponseModel& m : snapshot.responses) {
     if (!m.estimable) {
       not_estimable->push_back(m.key);
@@ -37,7 +37,7 @@ StatusOr<std::vector<OptimumResponse>> OptimumResponses(const ModelSnapshot& sna
     if (def == snapshot.study->responses.end()) continue;
     StatusOr<DesirabilitySpec> spec = DesirabilityOf(*def);
     if (!spec.ok()) return spec.status();
-    OptimumResponse r;
+    ResponseGoal r;
     r.name = m.key;
     r.model = m.analysis->fitted;
     r.desirability = *spec;

@@ -9,16 +9,16 @@
 #include "core/suggest.h"
 #include "server/codec/optimum_json.h"
 #include "server/live/model_cache.h"
-#include "server/store/store.h"
+#include "server/store/types.h"
 
 namespace fieldtune {
 
 // The desirability goal of a response definition (an unknown goal name is InvalidArgument naming it).
 StatusOr<DesirabilitySpec> DesirabilityOf(const ResponseDef& def);
 
-// One OptimumResponse per estimable response of `snapshot` (its fitted model, goal and observed range); the keys of
+// One ResponseGoal per estimable response of `snapshot` (its fitted model, goal and observed range); the keys of
 // the others go to `not_estimable`. InvalidArgument when a response's goal is unknown.
-StatusOr<std::vector<OptimumResponse>> OptimumResponses(const ModelSnapshot& snapshot,
+StatusOr<std::vector<ResponseGoal>> OptimumResponses(const ModelSnapshot& snapshot,
                                                         std::vector<std::string>* not_estimable);
 
 // The study's region: its shape (the sphere through the farthest planned run, as SphereThrough) and its linear

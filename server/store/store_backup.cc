@@ -1,4 +1,4 @@
-// Store::Backup: an online SQLite backup (sqlite3_backup_* in steps) of one read snapshot into a new file.
+// SqliteStore::Backup: an online SQLite backup (sqlite3_backup_* in steps) of one read snapshot into a new file.
 #include <fcntl.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -13,7 +13,7 @@
 
 #include "server/base/sha256.h"
 #include "server/store/migrations.h"
-#include "server/store/store.h"
+#include "server/store/sqlite_store.h"
 #include "server/store/store_backup.h"
 #include "server/store/store_sql.h"
 #include "server/store/store_tx.h"
@@ -140,7 +140,7 @@ StatusOr<DatabaseCheck> VerifyDatabaseFile(const std::string& path) {
   return check;
 }
 
-StatusOr<BackupInfo> Store::Backup(const std::string& dir, const std::string& actor) {
+StatusOr<BackupInfo> SqliteStore::Backup(const std::string& dir, const std::string& actor) {
   static std::mutex backup_mu;  // one backup at a time (names are picked, then created)
   std::lock_guard<std::mutex> lock(backup_mu);
   std::error_code ec;

@@ -1,9 +1,9 @@
-// Store::AddRun: a run appended to a study's plan (an adopted suggestion or a manual run).
+// SqliteStore::AddRun: a run appended to a study's plan (an adopted suggestion or a manual run).
 #include <algorithm>
 
 #include <nlohmann/json.hpp>
 
-#include "server/store/store.h"
+#include "server/store/sqlite_store.h"
 #include "server/store/store_sql.h"
 #include "server/store/store_tx.h"
 
@@ -29,7 +29,7 @@ StatusOr<std::int64_t> RunOfClientId(sqlite3* db, std::int64_t study_id, const s
 
 }  // namespace
 
-StatusOr<RunWrite> Store::AddRun(std::int64_t study_id, const NewRun& run, const std::string& actor) {
+StatusOr<RunWrite> SqliteStore::AddRun(std::int64_t study_id, const NewRun& run, const std::string& actor) {
   RunWrite written;
   Status s = Submit([&](Tx& tx) -> Status {
     written = RunWrite{};

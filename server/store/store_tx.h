@@ -1,4 +1,4 @@
-// The write transaction that Store::Submit hands to each write, and the store helpers that the store*.cc files
+// The write transaction that SqliteStore::Submit hands to each write, and the store helpers that the store*.cc files
 // share. Private to store*.cc. A Tx belongs to the writer thread while its write runs.
 #pragma once
 
@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "core/status.h"
-#include "server/store/store.h"
+#include "server/store/sqlite_store.h"
 
 namespace fieldtune {
 
-struct Store::Tx {
+struct SqliteStore::Tx {
   sqlite3* db;
   std::vector<Change> changes;
 };

@@ -23,6 +23,9 @@ ALLOWED = {
     "server/http": {"core", "schema", "server/base", "server/store", "server/codec", "server/live"},
     "server/cli": {"core", "server/base", "server/store", "server/codec", "server/live", "server/http"},
 }
+# Where a room may use only some headers of a room it may include: the codecs see the store's domain types, never
+# the Store itself.
+ONLY_HEADERS = {("server/codec", "server/store"): {"server/store/types.h"}}
 # A system header a room owns: no file of another room may reach it, directly or through a project header.
 OWNED = {"sqlite3.h": "server/store", "httplib.h": "server/http"}
 # Headers only core's .cc files may include (public core headers stay plain value types).
@@ -84,6 +87,9 @@ def check(root):
                     continue  # a generated header of the build tree (none today) or a bad path the compiler reports
                 if target != room and target not in ALLOWED[room]:
                     errors.append(f"{path}: includes {header} ({target}), which {room} may not use")
+                elif header not in ONLY_HEADERS.get((room, target), {header}):
+                    errors.append(f"{path}: includes {header}; {room} may use only "
+                                  f"{', '.join(sorted(ONLY_HEADERS[(room, target)]))} of {target}")
             elif room == "core" and path.endswith(".h") and header.startswith(CORE_CC_ONLY):
                 errors.append(f"{path}: a public core header includes <{header}> (keep it in the .cc file)")
         for header, via in system_closure(path, {path}).items():
@@ -96,17 +102,19 @@ def check(root):
 def self_test(root):
     """Plants a core file that includes the store and an http-free file that reaches httplib: both must be found."""
     with tempfile.TemporaryDirectory() as tmp:
-        for d in ("core", "server/http", "server/codec"):
+        for d in ("core", "server/http", "server/codec", "server/store"):
             os.makedirs(os.path.join(tmp, d))
         with open(os.path.join(tmp, "core/bad.cc"), "w") as f:
             f.write('#include "server/store/store.h"\n')
+        with open(os.path.join(tmp, "server/store/store.h"), "w") as f:
+            f.write("#include <sqlite3.h>\n")
         with open(os.path.join(tmp, "server/http/http.h"), "w") as f:
             f.write("#include <httplib.h>\n")
         with open(os.path.join(tmp, "server/codec/leak.cc"), "w") as f:
-            f.write('#include "server/http/http.h"\n')
+            f.write('#include "server/http/http.h"\n#include "server/store/store.h"\n')
         errors, _ = check(tmp)
     want = ["core/bad.cc: includes server/store/store.h", "server/codec/leak.cc: includes server/http/http.h",
-            "server/codec/leak.cc: reaches <httplib.h>"]
+            "server/codec/leak.cc: reaches <httplib.h>", "server/codec/leak.cc: includes server/store/store.h;"]
     missing = [w for w in want if not any(e.startswith(w) for e in errors)]
     for w in missing:
         print(f"self-test: the check missed '{w}'")

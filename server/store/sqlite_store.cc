@@ -1,5 +1,5 @@
 // Store: connections, the writer thread with group commit, and every query.
-#include "server/store/store.h"
+#include "server/store/sqlite_store.h"
 
 #include <sqlite3.h>
 
@@ -312,7 +312,7 @@ Status CheckRun(sqlite3* db, std::int64_t study_id, std::optional<std::int64_t> 
 // ---- lifecycle ---------------------------------------------------------------------------------------------------
 
 StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Options& options) {
-  std::unique_ptr<Store> store(new Store());
+  std::unique_ptr<SqliteStore> store(new SqliteStore());
   store->path_ = path;
   store->options_ = options;
   std::error_code ec;
@@ -337,10 +337,10 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
   store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
   store->checkpointer_ = std::thread([s = store.get()] { s->CheckpointLoop(); });
   store->publisher_ = std::thread([s = store.get()] { s->PublishLoop(); });
-  return store;
+  return std::unique_ptr<Store>(std::move(store));
 }
 
-Store::~Store() {
+SqliteStore::~SqliteStore() {
   {
     std::lock_guard<std::mutex> lock(queue_mu_);
     stopping_ = true;
@@ -360,17 +360,17 @@ Store::~Store() {
   if (writer_db_) sqlite3_close(writer_db_);
 }
 
-void Store::SetCommitListener(CommitListener listener) {
+void SqliteStore::SetCommitListener(CommitListener listener) {
   std::lock_guard<std::mutex> lock(queue_mu_);
   listener_ = std::move(listener);
 }
 
-StoreStats Store::Stats() {
+StoreStats SqliteStore::Stats() {
   std::lock_guard<std::mutex> lock(queue_mu_);
   return stats_;
 }
 
-void Store::CheckpointLoop() {
+void SqliteStore::CheckpointLoop() {
   constexpr auto kCheckpointInterval = std::chrono::milliseconds(500);
   std::unique_lock<std::mutex> lock(queue_mu_);
   while (!stopping_) {
@@ -385,7 +385,7 @@ void Store::CheckpointLoop() {
 
 // ---- the writer ------------------------------------------------------------------------------------------------------
 
-Status Store::Submit(std::function<Status(Tx&)> fn) {
+Status SqliteStore::Submit(std::function<Status(Tx&)> fn) {
   WriteOp op;
   op.fn = std::move(fn);
   std::unique_lock<std::mutex> lock(queue_mu_);
@@ -396,7 +396,7 @@ Status Store::Submit(std::function<Status(Tx&)> fn) {
   return op.result;
 }
 
-void Store::WriterLoop() {
+void SqliteStore::WriterLoop() {
   for (;;) {
     std::vector<WriteOp*> batch;
     {
@@ -450,7 +450,7 @@ void Store::WriterLoop() {
   }
 }
 
-void Store::PublishLoop() {
+void SqliteStore::PublishLoop() {
   for (;;) {
     // Every batch committed meanwhile is published together: one refit per study for all of them.
     std::deque<Committed> ready;
@@ -489,18 +489,18 @@ void Store::PublishLoop() {
 
 // ---- readers ---------------------------------------------------------------------------------------------------------
 
-class Store::ReadLease {
+class SqliteStore::ReadLease {
  public:
-  explicit ReadLease(Store* store) : store_(store), db_(store->AcquireReader()) {}
+  explicit ReadLease(SqliteStore* store) : store_(store), db_(store->AcquireReader()) {}
   ~ReadLease() { store_->ReleaseReader(db_); }
   sqlite3* db() const { return db_; }
 
  private:
-  Store* store_;
+  SqliteStore* store_;
   sqlite3* db_;
 };
 
-sqlite3* Store::AcquireReader() {
+sqlite3* SqliteStore::AcquireReader() {
   std::unique_lock<std::mutex> lock(readers_mu_);
   readers_cv_.wait(lock, [&] { return !idle_readers_.empty(); });
   sqlite3* db = idle_readers_.back();
@@ -508,7 +508,7 @@ sqlite3* Store::AcquireReader() {
   return db;
 }
 
-void Store::ReleaseReader(sqlite3* db) {
+void SqliteStore::ReleaseReader(sqlite3* db) {
   {
     std::lock_guard<std::mutex> lock(readers_mu_);
     idle_readers_.push_back(db);
@@ -516,7 +516,7 @@ void Store::ReleaseReader(sqlite3* db) {
   readers_cv_.notify_one();
 }
 
-StatusOr<std::vector<Study>> Store::ListStudies() {
+StatusOr<std::vector<Study>> SqliteStore::ListStudies() {
   ReadLease lease(this);
   std::vector<std::int64_t> ids;
   {
@@ -533,7 +533,7 @@ StatusOr<std::vector<Study>> Store::ListStudies() {
   return out;
 }
 
-StatusOr<Study> Store::GetStudy(std::int64_t study_id) {
+StatusOr<Study> SqliteStore::GetStudy(std::int64_t study_id) {
   ReadLease lease(this);
   return LoadStudy(lease.db(), study_id);
 }
@@ -548,12 +548,7 @@ StatusOr<std::vector<PlannedRun>> LoadRuns(sqlite3* db, std::int64_t study_id) {
 
 }  // namespace
 
-StatusOr<std::vector<PlannedRun>> Store::ListPlannedRuns(std::int64_t study_id) {
-  ReadLease lease(this);
-  return LoadRuns(lease.db(), study_id);
-}
-
-StatusOr<std::vector<PlannedRun>> Store::ListRuns(std::int64_t study_id) {
+StatusOr<std::vector<PlannedRun>> SqliteStore::ListRuns(std::int64_t study_id) {
   ReadLease lease(this);
   StatusOr<std::vector<PlannedRun>> planned = LoadRuns(lease.db(), study_id);
   if (!planned.ok()) return planned.status();
@@ -579,7 +574,7 @@ StatusOr<std::vector<PlannedRun>> Store::ListRuns(std::int64_t study_id) {
   return runs;
 }
 
-StatusOr<std::vector<Trial>> Store::ListTrials(std::int64_t study_id, std::int64_t after, std::int64_t* cursor) {
+StatusOr<std::vector<Trial>> SqliteStore::ListTrials(std::int64_t study_id, std::int64_t after, std::int64_t* cursor) {
   ReadLease lease(this);
   {
     StatusOr<Study> s = LoadStudy(lease.db(), study_id);
@@ -597,7 +592,7 @@ StatusOr<std::vector<Trial>> Store::ListTrials(std::int64_t study_id, std::int64
   return out;
 }
 
-StatusOr<std::vector<TokenRecord>> Store::ListTokens() {
+StatusOr<std::vector<TokenRecord>> SqliteStore::ListTokens() {
   ReadLease lease(this);
   Stmt q(lease.db(), "SELECT id, name, role, hash, created_at FROM tokens ORDER BY id");
   std::vector<TokenRecord> out;
@@ -615,21 +610,9 @@ StatusOr<std::vector<TokenRecord>> Store::ListTokens() {
   return out;
 }
 
-StatusOr<std::vector<AuditEntry>> Store::ListAudit(std::int64_t after, int limit) {
-  ReadLease lease(this);
-  Stmt q(lease.db(), "SELECT id, at, actor, action, study_id, detail FROM audit_log WHERE id > ?1 ORDER BY id LIMIT ?2");
-  q.Bind(1, after).Bind(2, limit);
-  std::vector<AuditEntry> out;
-  while (q.Step()) {
-    out.push_back({q.Int(0), q.Text(1), q.Text(2), q.Text(3), q.Text(5), q.OptInt(4)});
-  }
-  FIELDTUNE_RETURN_IF_ERROR(q.status());
-  return out;
-}
-
 // ---- writes ----------------------------------------------------------------------------------------------------------
 
-StatusOr<Study> Store::CreateStudy(const NewStudy& study, const std::string& actor) {
+StatusOr<Study> SqliteStore::CreateStudy(const NewStudy& study, const std::string& actor) {
   Study created;
   Status s = Submit([&](Tx& tx) -> Status {
     std::string now = NowUtc();
@@ -688,7 +671,7 @@ StatusOr<Study> Store::CreateStudy(const NewStudy& study, const std::string& act
   return created;
 }
 
-StatusOr<Study> Store::UpdateStudy(std::int64_t study_id, const StudyPatch& patch, const std::string& actor) {
+StatusOr<Study> SqliteStore::UpdateStudy(std::int64_t study_id, const StudyPatch& patch, const std::string& actor) {
   Study updated;
   Status s = Submit([&](Tx& tx) -> Status {
     StatusOr<Study> current = LoadStudy(tx.db, study_id);
@@ -712,7 +695,7 @@ StatusOr<Study> Store::UpdateStudy(std::int64_t study_id, const StudyPatch& patc
   return updated;
 }
 
-StatusOr<std::vector<TrialWrite>> Store::AddTrials(std::int64_t study_id, const std::vector<NewTrial>& trials,
+StatusOr<std::vector<TrialWrite>> SqliteStore::AddTrials(std::int64_t study_id, const std::vector<NewTrial>& trials,
                                                    const std::string& actor) {
   std::vector<TrialWrite> written;
   Status s = Submit([&](Tx& tx) -> Status {
@@ -766,7 +749,7 @@ StatusOr<std::vector<TrialWrite>> Store::AddTrials(std::int64_t study_id, const 
   return written;
 }
 
-StatusOr<Trial> Store::SetExcluded(std::int64_t study_id, std::int64_t trial_id, bool excluded,
+StatusOr<Trial> SqliteStore::SetExcluded(std::int64_t study_id, std::int64_t trial_id, bool excluded,
                                    const std::string& reason, const std::string& actor) {
   Trial result;
   Status s = Submit([&](Tx& tx) -> Status {
@@ -791,7 +774,7 @@ StatusOr<Trial> Store::SetExcluded(std::int64_t study_id, std::int64_t trial_id,
   return result;
 }
 
-StatusOr<Trial> Store::CorrectTrial(std::int64_t study_id, std::int64_t trial_id, int expected_version,
+StatusOr<Trial> SqliteStore::CorrectTrial(std::int64_t study_id, std::int64_t trial_id, int expected_version,
                                     const TrialData& data, const std::string& reason, const std::string& actor) {
   Trial result;
   Status s = Submit([&](Tx& tx) -> Status {
@@ -822,7 +805,7 @@ StatusOr<Trial> Store::CorrectTrial(std::int64_t study_id, std::int64_t trial_id
   return result;
 }
 
-StatusOr<TokenRecord> Store::CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
+StatusOr<TokenRecord> SqliteStore::CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
                                          const std::string& actor) {
   TokenRecord record;
   Status s = Submit([&](Tx& tx) -> Status {
