@@ -35,15 +35,19 @@ paths:
       security: []
       responses:
         '200':
-          description: The server is up.
+          description: >-
+            The server is up. status is degraded while the latest write failed for the storage's sake (disk full:
+            507, I/O error: 503, both with Retry-After); reads are still served and the next write that commits
+            clears it.
           content:
             application/json:
               schema:
                 type: object
                 required: [status, version]
                 properties:
-                  status: {type: string, const: ok}
+                  status: {type: string, enum: [ok, degraded]}
                   version: {type: string}
+                  fault_injection: {type: boolean, description: Only on a test server started with the fault VFS.}
   /metrics:
     get:
       tags: [system]
@@ -323,6 +327,8 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Problem'}
+        '507': {$ref: '#/components/responses/Problem'}
     get:
       tags: [trials]
       operationId: listTrials

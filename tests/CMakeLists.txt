@@ -24,6 +24,10 @@ foreach(test_source ${FIELDTUNE_UNIT_TESTS})
   target_link_libraries(${test_name} PRIVATE ${FIELDTUNE_ROOM_TARGET_${test_room}} fieldtune_warnings GTest::gtest_main)
   target_link_libraries(${test_name} PRIVATE Eigen3::Eigen)  # tests may build reference matrices with Eigen
   target_compile_definitions(${test_name} PRIVATE FIELDTUNE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  if(test_room STREQUAL "store")
+    # Store tests damage rows behind the store's back and call its SQLite helpers: they see SQLite too.
+    target_link_libraries(${test_name} PRIVATE SQLite::SQLite3)
+  endif()
   gtest_discover_tests(${test_name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endforeach()
 

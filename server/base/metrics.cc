@@ -73,4 +73,29 @@ std::string Metrics::Render(std::uint64_t trials_stored, std::uint64_t commits) 
   return out;
 }
 
+std::string RenderStorageMetrics(const StorageMetrics& m) {
+  std::string out;
+  out += "# HELP fieldtune_store_write_failures_total Writes that failed for the storage's sake, by kind (full: disk "
+         "or database full; io: I/O error or busy; other).\n";
+  out += "# TYPE fieldtune_store_write_failures_total counter\n";
+  out += "fieldtune_store_write_failures_total{kind=\"full\"} " + std::to_string(m.write_failures_full) + "\n";
+  out += "fieldtune_store_write_failures_total{kind=\"io\"} " + std::to_string(m.write_failures_io) + "\n";
+  out += "fieldtune_store_write_failures_total{kind=\"other\"} " + std::to_string(m.write_failures_other) + "\n";
+  out += "# HELP fieldtune_store_checkpoint_failures_total WAL checkpoints that failed (nothing is lost).\n";
+  out += "# TYPE fieldtune_store_checkpoint_failures_total counter\n";
+  out += "fieldtune_store_checkpoint_failures_total " + std::to_string(m.checkpoint_failures) + "\n";
+  out += "# HELP fieldtune_store_degraded 1 while the latest write failed for the storage's sake (reads are served).\n";
+  out += "# TYPE fieldtune_store_degraded gauge\n";
+  out += std::string("fieldtune_store_degraded ") + (m.degraded ? "1" : "0") + "\n";
+  if (m.fault_vfs) {
+    out += "# HELP fieldtune_fault_vfs_injected_total Faults injected by the test-only fault VFS, by operation.\n";
+    out += "# TYPE fieldtune_fault_vfs_injected_total counter\n";
+    out += "fieldtune_fault_vfs_injected_total{op=\"write\"} " + std::to_string(m.injected_write) + "\n";
+    out += "fieldtune_fault_vfs_injected_total{op=\"sync\"} " + std::to_string(m.injected_sync) + "\n";
+    out += "fieldtune_fault_vfs_injected_total{op=\"read\"} " + std::to_string(m.injected_read) + "\n";
+    out += "fieldtune_fault_vfs_injected_total{op=\"cap\"} " + std::to_string(m.injected_cap) + "\n";
+  }
+  return out;
+}
+
 }  // namespace fieldtune

@@ -12,6 +12,17 @@
 
 namespace fieldtune {
 
+// The storage's own counters (the store's StoreStats, and the fault VFS's when a test registered it), rendered by
+// RenderStorageMetrics after Metrics::Render.
+struct StorageMetrics {
+  std::uint64_t write_failures_full = 0, write_failures_io = 0, write_failures_other = 0;
+  std::uint64_t checkpoint_failures = 0;
+  bool degraded = false;
+  bool fault_vfs = false;  // the test-only fault VFS is on: the injected counts below are rendered
+  std::uint64_t injected_write = 0, injected_sync = 0, injected_read = 0, injected_cap = 0;
+};
+std::string RenderStorageMetrics(const StorageMetrics& m);
+
 class Metrics {
  public:
   static constexpr std::array<double, 12> kLatencyBuckets = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,

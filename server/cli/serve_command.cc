@@ -22,6 +22,7 @@
 #include "server/http/auth.h"
 #include "server/http/http_server.h"
 #include "server/live/model_cache.h"
+#include "server/store/fault_vfs.h"
 #include "server/store/store.h"
 
 namespace fieldtune {
@@ -35,6 +36,11 @@ struct ServeOptions {
   bool open_reads = false;
   bool print_routes = false;
   bool print_route_roles = false;  // a third column: the least role of the route
+  // Hidden, for the reliability tests only: the fault-injecting SQLite VFS under the store, controlled by this file
+  // (server/store/fault_vfs.h). A command-line flag and never an environment variable, so no deployment setting
+  // (compose file, Dockerfile ENV, a FIELDTUNE_* in a shell profile) can switch it on by accident; not in any help
+  // text; announced on stderr and in /health.
+  std::string fault_vfs_control;
   int auth_failure_limit = AuthRateLimit::Options{}.max_failures;
   int auth_failure_window_s = static_cast<int>(AuthRateLimit::Options{}.window.count());
   HttpOptions http;
@@ -85,6 +91,7 @@ std::string ParseOptions(const std::vector<std::string>& args, ServeOptions* o) 
     else if (a == "--request-timeout") ok = value(&request_timeout);
     else if (a == "--auth-failure-limit") ok = value(&auth_failures);
     else if (a == "--auth-failure-window") ok = value(&auth_window);
+    else if (a == "--fault-vfs") ok = value(&o->fault_vfs_control);
     else if (a == "--open-reads") o->open_reads = true;
     else if (a == "--print-routes") o->print_routes = true;
     else if (a == "--print-route-roles") o->print_routes = o->print_route_roles = true;
@@ -174,7 +181,18 @@ int ServeCommand(const std::vector<std::string>& args) {
   limit.max_failures = options.auth_failure_limit;
   limit.window = std::chrono::seconds(options.auth_failure_window_s);
   auth.failures().SetOptions(limit);
-  StatusOr<std::unique_ptr<Store>> opened = Store::Open(options.db, Store::Options{});
+  Store::Options store_options;
+  if (!options.fault_vfs_control.empty()) {
+    Status registered = RegisterFaultVfs(options.fault_vfs_control);
+    if (!registered.ok()) {
+      std::fprintf(stderr, "fieldtune serve: --fault-vfs: %s\n", registered.message().c_str());
+      return 1;
+    }
+    store_options.vfs = kFaultVfsName;
+    std::fprintf(stderr, "fieldtune serve: TEST MODE: storage faults are injected as %s says (--fault-vfs)\n",
+                 options.fault_vfs_control.c_str());
+  }
+  StatusOr<std::unique_ptr<Store>> opened = Store::Open(options.db, store_options);
   if (!opened.ok()) {
     std::fprintf(stderr, "fieldtune serve: %s\n", opened.status().message().c_str());
     return 1;

@@ -35,6 +35,8 @@ KindInfo Info(ProblemKind kind) {
     case ProblemKind::kRequestTimeout: return {408, "request-timeout", "Request not received in time"};
     case ProblemKind::kTooManyRequests: return {429, "too-many-requests", "Too many failed authentications"};
     case ProblemKind::kUnavailable: return {503, "unavailable", "Service unavailable"};
+    case ProblemKind::kStorageUnavailable: return {503, "storage-unavailable", "Storage unavailable"};
+    case ProblemKind::kInsufficientStorage: return {507, "insufficient-storage", "Insufficient storage"};
     case ProblemKind::kInternal: return {500, "internal", "Internal error"};
   }
   return {500, "internal", "Internal error"};
@@ -55,12 +57,21 @@ Problem ProblemFromStatus(const Status& status, std::string pointer) {
     case StatusCode::kAlreadyExists:
     case StatusCode::kFailedPrecondition: kind = ProblemKind::kConflict; break;
     case StatusCode::kAborted: kind = ProblemKind::kStaleVersion; break;
-    case StatusCode::kResourceExhausted: kind = ProblemKind::kPayloadTooLarge; break;
-    case StatusCode::kUnavailable: kind = ProblemKind::kUnavailable; break;
+    case StatusCode::kResourceExhausted: kind = ProblemKind::kInsufficientStorage; break;
+    case StatusCode::kUnavailable:
+      kind = status.message().rfind("storage unavailable", 0) == 0 ? ProblemKind::kStorageUnavailable
+                                                                   : ProblemKind::kUnavailable;
+      break;
     default: kind = ProblemKind::kInternal; break;
   }
   std::string detail = kind == ProblemKind::kInternal ? "the server could not complete the request" : status.message();
   return {kind, detail, std::move(pointer), nullptr};
+}
+
+int RetryAfterSeconds(ProblemKind kind) {
+  return kind == ProblemKind::kStorageUnavailable || kind == ProblemKind::kInsufficientStorage
+             ? kStorageRetryAfterSeconds
+             : 0;
 }
 
 std::string ProblemBody(const Problem& problem) {

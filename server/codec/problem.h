@@ -27,13 +27,15 @@ enum class ProblemKind {
   kNotFound,              // 404
   kMethodNotAllowed,      // 405
   kStaleVersion,          // 409: If-Match of an older version
-  kConflict,              // 409: already exists, or the study is archived
+  kConflict,              // 409: a real duplicate (already exists), or the study is archived
   kPayloadTooLarge,       // 413
   kUnsupportedMediaType,  // 415
   kPreconditionRequired,  // 428: a correction without If-Match
   kRequestTimeout,        // 408: the request did not arrive within the server's read deadline
   kTooManyRequests,       // 429: too many failed authentications from one client address (with Retry-After)
-  kUnavailable,           // 503
+  kUnavailable,           // 503: shutting down, busy, or a feature switched off
+  kStorageUnavailable,    // 503 with Retry-After: an I/O error of the storage failed this write (reads go on)
+  kInsufficientStorage,   // 507 with Retry-After: the disk or database is full; nothing of the write was stored
   kInternal,              // 500: says nothing of the internals
 };
 
@@ -44,13 +46,25 @@ struct Problem {
   nlohmann::json extra;  // extension members (object) or null
 };
 
+// Seconds a client is asked to wait (Retry-After) before retrying a write that failed for the storage's sake.
+inline constexpr int kStorageRetryAfterSeconds = 2;
+
 // The HTTP status of every problem kind: the only such mapping in the server.
 int HttpStatus(ProblemKind kind);
 const char* ProblemSlug(ProblemKind kind);   // "malformed-json", ...
 const char* ProblemTitle(ProblemKind kind);  // "Malformed JSON", ...
 
 // The problem for a core/store Status that is not OK. Internal errors keep their message out of `detail`.
+//   InvalidArgument -> invalid-value (422; also a CHECK / NOT NULL constraint the schema refused)
+//   NotFound -> not-found (404; also a FOREIGN KEY constraint: the row referred to does not exist)
+//   AlreadyExists -> conflict (409: a real duplicate, a UNIQUE constraint); FailedPrecondition -> conflict (409)
+//   ResourceExhausted -> insufficient-storage (507: disk or database full)
+//   Unavailable -> storage-unavailable (503) when its message starts with "storage unavailable", else unavailable
+// (Retry-After on both storage kinds: RetryAfterSeconds).
 Problem ProblemFromStatus(const Status& status, std::string pointer = "");
+
+// The Retry-After seconds for a problem kind, or 0 when the kind carries none.
+int RetryAfterSeconds(ProblemKind kind);
 
 // The application/problem+json body: {type, title, status, detail, pointer?, ...extra}.
 std::string ProblemBody(const Problem& problem);

@@ -47,7 +47,10 @@ int HealthcheckCommand(const std::vector<std::string>& args) {
     return 1;
   }
   nlohmann::json body = nlohmann::json::parse(res->body, nullptr, false);
-  bool ok = res->status == 200 && body.is_object() && body.contains("status") && body["status"] == "ok";
+  // "degraded" (a storage fault failed the latest write) is alive: reads are served and the server recovers by
+  // itself when the fault clears, so a restart would not help.
+  bool ok = res->status == 200 && body.is_object() && body.contains("status") &&
+            (body["status"] == "ok" || body["status"] == "degraded");
   if (!ok) {
     std::fprintf(stderr, "fieldtune healthcheck: %s answered %d\n", url.c_str(), res->status);
     return 1;

@@ -89,6 +89,7 @@ std::optional<std::int64_t> Context::Id(std::size_t i) const {
 void WriteProblem(httplib::Response& res, const Problem& problem) {
   res.status = HttpStatus(problem.kind);
   if (problem.kind == ProblemKind::kUnauthorized) res.set_header("WWW-Authenticate", "Bearer realm=\"fieldtune\"");
+  if (int seconds = RetryAfterSeconds(problem.kind); seconds > 0) res.set_header("Retry-After", std::to_string(seconds));
   res.set_content(ProblemBody(problem), "application/problem+json");
 }
 

@@ -5,17 +5,37 @@
 #include "server/base/version.h"
 #include "server/codec/json_request.h"
 #include "server/http/routes.h"
+#include "server/store/fault_vfs.h"
 
 namespace fieldtune {
 
+// 200 with status "ok", or "degraded" while the latest write failed for the storage's sake (disk full, I/O error):
+// the server still answers reads, and recovers by itself with the next write that commits. Says nothing more
+// (anonymous route): the kind of failure is in /metrics.
 Outcome HandleHealth(Context& ctx) {
-  ctx.res.set_content(std::string("{\"status\":\"ok\",\"version\":\"") + Version() + "\"}", kJsonContentType);
-  return std::nullopt;
+  StoreStats stats = ctx.app.store->Stats();
+  nlohmann::json body = {{"status", stats.degraded ? "degraded" : "ok"}, {"version", Version()}};
+  if (FaultVfsRegistered()) body["fault_injection"] = true;  // a test server (serve --fault-vfs)
+  return ReplyJson(ctx, 200, body);
 }
 
 Outcome HandleMetrics(Context& ctx) {
   StoreStats stats = ctx.app.store->Stats();
-  ctx.res.set_content(ctx.app.metrics->Render(stats.trials_written, stats.commits),
+  StorageMetrics storage;
+  storage.write_failures_full = stats.write_failures_full;
+  storage.write_failures_io = stats.write_failures_io;
+  storage.write_failures_other = stats.write_failures_other;
+  storage.checkpoint_failures = stats.checkpoint_failures;
+  storage.degraded = stats.degraded;
+  if (FaultVfsRegistered()) {
+    FaultVfsCounts faults = FaultVfsCountsNow();
+    storage.fault_vfs = true;
+    storage.injected_write = faults.write_faults;
+    storage.injected_sync = faults.sync_faults;
+    storage.injected_read = faults.read_faults;
+    storage.injected_cap = faults.cap_faults;
+  }
+  ctx.res.set_content(ctx.app.metrics->Render(stats.trials_written, stats.commits) + RenderStorageMetrics(storage),
                       "text/plain; version=0.0.4; charset=utf-8");
   return std::nullopt;
 }

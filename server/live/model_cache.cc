@@ -133,10 +133,10 @@ void ModelCache::Publish(Live& live) {
     metrics_->RecordRefit(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     snapshots_[live.study.id] = std::move(snapshot);
   }
-  changed_.notify_all();
+  changed_.SignalAll();
 }
 
 StatusOr<Analysis> ModelCache::Refit(Live& live, const std::string& key, const AnalysisOptions& options) {
@@ -167,34 +167,35 @@ StatusOr<Analysis> ModelCache::Refit(Live& live, const std::string& key, const A
 }
 
 std::shared_ptr<const ModelSnapshot> ModelCache::Get(std::int64_t study_id) const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   auto it = snapshots_.find(study_id);
   return it == snapshots_.end() ? nullptr : it->second;
 }
 
 std::shared_ptr<const ModelSnapshot> ModelCache::WaitNewer(std::int64_t study_id, std::int64_t version,
                                                            std::chrono::milliseconds timeout) const {
-  std::unique_lock<std::mutex> lock(mu_);
-  std::shared_ptr<const ModelSnapshot> found;
-  changed_.wait_for(lock, timeout, [&] {
-    if (stopped_) return true;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  MutexLock lock(&mu_);
+  for (;;) {
+    if (stopped_) return nullptr;
     auto it = snapshots_.find(study_id);
-    if (it != snapshots_.end() && it->second->version > version) found = it->second;
-    return found != nullptr;
-  });
-  return stopped_ ? nullptr : found;
+    if (it != snapshots_.end() && it->second->version > version) return it->second;
+    auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return nullptr;
+    changed_.WaitFor(&mu_, deadline - now);
+  }
 }
 
 void ModelCache::Stop() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     stopped_ = true;
   }
-  changed_.notify_all();
+  changed_.SignalAll();
 }
 
 bool ModelCache::stopped() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   return stopped_;
 }
 

@@ -4,17 +4,18 @@
 #pragma once
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
+#include <mutex>  // std::once_flag
 #include <string>
 #include <vector>
 
 #include "core/analysis.h"
 #include "core/fit_state.h"
 #include "server/base/metrics.h"
+#include "server/base/mutex.h"
+#include "server/base/thread_annotations.h"
 #include "server/store/store.h"
 
 namespace fieldtune {
@@ -61,12 +62,12 @@ class ModelCache {
   void Apply(const std::vector<Change>& changes);
 
   // The current snapshot, or null for an unknown study. Never blocks on a refit.
-  std::shared_ptr<const ModelSnapshot> Get(std::int64_t study_id) const;
+  std::shared_ptr<const ModelSnapshot> Get(std::int64_t study_id) const EXCLUDES(mu_);
   // Waits up to `timeout` for a snapshot newer than `version`; returns it, or null on timeout / Stop().
   std::shared_ptr<const ModelSnapshot> WaitNewer(std::int64_t study_id, std::int64_t version,
-                                                 std::chrono::milliseconds timeout) const;
-  void Stop();
-  bool stopped() const;
+                                                 std::chrono::milliseconds timeout) const EXCLUDES(mu_);
+  void Stop() EXCLUDES(mu_);
+  bool stopped() const EXCLUDES(mu_);
 
  private:
   struct Live {
@@ -89,17 +90,19 @@ class ModelCache {
   };
   // Applies one trial's new state to `live`, appending it to the datasets when it is a new active trial.
   static void ApplyTrial(Live& live, const Trial& trial);
-  void Publish(Live& live);  // refit and swap in a new snapshot
+  void Publish(Live& live) EXCLUDES(mu_);  // refit and swap in a new snapshot
   // The analysis of one response from its live fit state, brought up to date with the dataset first.
   static StatusOr<Analysis> Refit(Live& live, const std::string& key, const AnalysisOptions& options);
 
   Metrics* metrics_;
-  std::map<std::int64_t, Live> live_;  // touched only by the loading/writer thread
+  // Touched only by the one thread that calls Load/Apply (start-up, then the store's publisher): thread-confined,
+  // so no lock (and nothing for the analysis to check).
+  std::map<std::int64_t, Live> live_;
 
-  mutable std::mutex mu_;
-  mutable std::condition_variable changed_;
-  std::map<std::int64_t, std::shared_ptr<const ModelSnapshot>> snapshots_;
-  bool stopped_ = false;
+  mutable Mutex mu_;
+  mutable CondVar changed_;  // with mu_: a snapshot was published, or Stop()
+  std::map<std::int64_t, std::shared_ptr<const ModelSnapshot>> snapshots_ GUARDED_BY(mu_);
+  bool stopped_ GUARDED_BY(mu_) = false;
 };
 
 // The dataset of one response from a study's active (not excluded) trials that have that response.

@@ -13,14 +13,12 @@ using store_sql::Exec;
 
 
 StatusOr<int> UserVersion(sqlite3* db) {
-  sqlite3_stmt* stmt = nullptr;
-  if (sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &stmt, nullptr) != SQLITE_OK) {
-    return InternalError(sqlite3_errmsg(db));
+  store_sql::Stmt q(db, "PRAGMA user_version");
+  if (!q.Step()) {
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+    return InternalError("cannot read user_version");
   }
-  int version = sqlite3_step(stmt) == SQLITE_ROW ? sqlite3_column_int(stmt, 0) : -1;
-  sqlite3_finalize(stmt);
-  if (version < 0) return InternalError("cannot read user_version");
-  return version;
+  return static_cast<int>(q.Int(0));
 }
 
 }  // namespace
@@ -44,8 +42,11 @@ Status ApplyMigrations(sqlite3* db) {
     if (step.ok()) step = Exec(db, ("PRAGMA user_version = " + std::to_string(m.version)).c_str());
     if (step.ok()) step = Exec(db, "COMMIT");
     if (!step.ok()) {
-      (void)Exec(db, "ROLLBACK");
-      return InternalError(std::string("migration ") + m.name + " failed: " + step.message());
+      // The migration's own failure is the one to report; a failed ROLLBACK (SQLite may have rolled back already)
+      // is added to it.
+      Status rollback = sqlite3_get_autocommit(db) ? Status::Ok() : Exec(db, "ROLLBACK");
+      return Status(step.code(), std::string("migration ") + m.name + " failed: " + step.message() +
+                                     (rollback.ok() ? "" : "; rollback: " + rollback.message()));
     }
   }
   return Status::Ok();

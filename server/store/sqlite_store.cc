@@ -34,29 +34,6 @@ std::string NowUtc() {
   return buf;
 }
 
-Status Configure(sqlite3* db, int busy_timeout_ms) {
-  sqlite3_busy_timeout(db, busy_timeout_ms);
-  FIELDTUNE_RETURN_IF_ERROR(Exec(db, "PRAGMA foreign_keys = ON"));
-  FIELDTUNE_RETURN_IF_ERROR(Exec(db, "PRAGMA synchronous = FULL"));
-  return Status::Ok();
-}
-
-StatusOr<sqlite3*> OpenConnection(const std::string& path, bool writer, int busy_timeout_ms) {
-  sqlite3* db = nullptr;
-  int flags = SQLITE_OPEN_NOMUTEX | (writer ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READONLY);
-  if (sqlite3_open_v2(path.c_str(), &db, flags, nullptr) != SQLITE_OK) {
-    std::string message = db ? sqlite3_errmsg(db) : "out of memory";
-    sqlite3_close(db);
-    return UnavailableError("cannot open database " + path + ": " + message);
-  }
-  Status s = Configure(db, busy_timeout_ms);
-  if (!s.ok()) {
-    sqlite3_close(db);
-    return s;
-  }
-  return db;
-}
-
 std::string SettingsJson(const std::vector<double>& settings) { return json(settings).dump(); }
 
 std::string ResponsesJson(const std::map<std::string, ResponseValue>& responses) {
@@ -71,31 +48,74 @@ std::string ResponsesJson(const std::map<std::string, ResponseValue>& responses)
   return out.dump();
 }
 
-std::map<std::string, ResponseValue> ParseResponses(const std::string& text) {
+// A stored column that does not read back as what the store wrote: DataLoss-like, reported as Internal naming the
+// table, the row and the column (never a silent 0).
+Status CorruptRow(const char* table, std::int64_t id, const char* column, const std::string& what) {
+  return InternalError("corrupt row: " + std::string(table) + " row " + std::to_string(id) + ", column " + column +
+                       ": " + what);
+}
+
+StatusOr<std::map<std::string, ResponseValue>> ParseResponses(const std::string& text, const char* table,
+                                                             std::int64_t id) {
   std::map<std::string, ResponseValue> out;
   json j = json::parse(text, nullptr, false);
-  if (!j.is_object()) return out;
+  if (!j.is_object()) return CorruptRow(table, id, "responses", "not a JSON object");
   for (const auto& [key, v] : j.items()) {
     ResponseValue r;
     if (v.is_object()) {
-      r.successes = v.value("successes", std::int64_t{0});
-      r.attempts = v.value("attempts", std::int64_t{1});
-      r.value = *r.attempts > 0 ? 100.0 * static_cast<double>(*r.successes) / static_cast<double>(*r.attempts) : 0;
+      auto s = v.find("successes"), a = v.find("attempts");
+      if (v.size() != 2 || s == v.end() || a == v.end() || !s->is_number_integer() || !a->is_number_integer() ||
+          s->get<std::int64_t>() < 0 || a->get<std::int64_t>() < 1 || s->get<std::int64_t>() > a->get<std::int64_t>()) {
+        return CorruptRow(table, id, "responses", "'" + key + "' is not {successes, attempts} with 0 <= successes <= attempts");
+      }
+      r.successes = s->get<std::int64_t>();
+      r.attempts = a->get<std::int64_t>();
+      r.value = 100.0 * static_cast<double>(*r.successes) / static_cast<double>(*r.attempts);
     } else if (v.is_number()) {
       r.value = v.get<double>();
+    } else {
+      return CorruptRow(table, id, "responses", "'" + key + "' is neither a number nor {successes, attempts}");
     }
     out[key] = r;
   }
   return out;
 }
 
-std::vector<double> ParseSettings(const std::string& text) {
+StatusOr<std::vector<double>> ParseSettings(const std::string& text, const char* table, std::int64_t id) {
   json j = json::parse(text, nullptr, false);
+  if (!j.is_array()) return CorruptRow(table, id, "settings", "not a JSON array");
   std::vector<double> out;
-  if (j.is_array()) {
-    for (const auto& v : j) out.push_back(v.is_number() ? v.get<double>() : 0.0);
+  for (const auto& v : j) {
+    if (!v.is_number()) return CorruptRow(table, id, "settings", "element " + std::to_string(out.size()) + " is not a number");
+    out.push_back(v.get<double>());
   }
   return out;
+}
+
+StatusOr<std::map<std::string, double>> ParseTerms(const std::string& text, std::int64_t id) {
+  json j = json::parse(text, nullptr, false);
+  if (!j.is_object()) return CorruptRow("study_constraints", id, "coefficients", "not a JSON object");
+  std::map<std::string, double> out;
+  for (const auto& [key, v] : j.items()) {
+    if (!v.is_number()) return CorruptRow("study_constraints", id, "coefficients", "'" + key + "' is not a number");
+    out[key] = v.get<double>();
+  }
+  return out;
+}
+
+// Reads the data columns (run_id 4, settings 5, responses 6, outside 7, operator 8, notes 9) of a trials row.
+Status ReadTrialData(const Stmt& row, std::int64_t id, TrialData* data) {
+  StatusOr<std::vector<double>> settings = ParseSettings(row.Text(5), "trials", id);
+  if (!settings.ok()) return settings.status();
+  StatusOr<std::map<std::string, ResponseValue>> responses = ParseResponses(row.Text(6), "trials", id);
+  if (!responses.ok()) return responses.status();
+  data->run_id = row.OptInt(4);
+  data->settings = std::move(settings).value();
+  data->responses = std::move(responses).value();
+  data->outside = row.Int(7) != 0;
+  data->operator_name = row.Text(8);
+  data->notes = row.Text(9);
+  return Status::Ok();
 }
 
 constexpr const char* kTrialColumns =
@@ -105,7 +125,7 @@ constexpr const char* kTrialColumns =
 // Folds trial rows (in id order) into current trial states, in original-id order.
 class TrialFolder {
  public:
-  void Add(const Stmt& row) {
+  Status Add(const Stmt& row) {
     std::int64_t id = row.Int(0);
     std::string kind = row.Text(2);
     if (kind == "result") {
@@ -113,37 +133,28 @@ class TrialFolder {
       t.id = id;
       t.study_id = row.Int(1);
       t.cursor = id;
-      t.data.run_id = row.OptInt(4);
-      t.data.settings = ParseSettings(row.Text(5));
-      t.data.responses = ParseResponses(row.Text(6));
-      t.data.outside = row.Int(7) != 0;
-      t.data.operator_name = row.Text(8);
-      t.data.notes = row.Text(9);
+      FIELDTUNE_RETURN_IF_ERROR(ReadTrialData(row, id, &t.data));
       t.client_id = row.Text(11);
       t.created_by = row.Text(12);
       t.created_at = t.updated_at = row.Text(13);
       index_[id] = trials_.size();
       trials_.push_back(std::move(t));
-      return;
+      return Status::Ok();
     }
     auto it = index_.find(row.Int(3));
-    if (it == index_.end()) return;
+    if (it == index_.end()) return CorruptRow("trials", id, "target_id", "names no earlier result row");
     Trial& t = trials_[it->second];
     t.version += 1;
     t.cursor = id;
     t.updated_at = row.Text(13);
     if (kind == "correction") {
-      t.data.run_id = row.OptInt(4);
-      t.data.settings = ParseSettings(row.Text(5));
-      t.data.responses = ParseResponses(row.Text(6));
-      t.data.outside = row.Int(7) != 0;
-      t.data.operator_name = row.Text(8);
-      t.data.notes = row.Text(9);
+      FIELDTUNE_RETURN_IF_ERROR(ReadTrialData(row, id, &t.data));
       t.correction_reason = row.Text(10);
     } else {
       t.excluded = kind == "exclude";
       t.exclusion_reason = t.excluded ? row.Text(10) : "";
     }
+    return Status::Ok();
   }
   std::vector<Trial>& trials() { return trials_; }
 
@@ -154,7 +165,7 @@ class TrialFolder {
 
 StatusOr<std::vector<Trial>> Fold(Stmt& q) {
   TrialFolder folder;
-  while (q.Step()) folder.Add(q);
+  while (q.Step()) FIELDTUNE_RETURN_IF_ERROR(folder.Add(q));
   FIELDTUNE_RETURN_IF_ERROR(q.status());
   return std::move(folder.trials());
 }
@@ -188,7 +199,9 @@ StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id
     r.std_order = static_cast<int>(q.Int(1));
     r.run_order = static_cast<int>(q.Int(2));
     r.block = static_cast<int>(q.Int(3));
-    r.settings = ParseSettings(q.Text(4));
+    StatusOr<std::vector<double>> settings = ParseSettings(q.Text(4), "runs", r.id);
+    if (!settings.ok()) return settings.status();
+    r.settings = std::move(settings).value();
     r.source = q.Text(5);
     r.reason = q.Text(6);
     runs.push_back(std::move(r));
@@ -236,14 +249,13 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
     FIELDTUNE_RETURN_IF_ERROR(q.status());
   }
   {
-    Stmt q(db, "SELECT coefficients, op, rhs FROM study_constraints WHERE study_id = ?1 ORDER BY position");
+    Stmt q(db, "SELECT coefficients, op, rhs, rowid FROM study_constraints WHERE study_id = ?1 ORDER BY position");
     q.Bind(1, study_id);
     while (q.Step()) {
       StudyConstraint c;
-      json terms = json::parse(q.Text(0), nullptr, false);
-      if (terms.is_object()) {
-        for (const auto& [key, v] : terms.items()) c.terms[key] = v.is_number() ? v.get<double>() : 0.0;
-      }
+      StatusOr<std::map<std::string, double>> terms = ParseTerms(q.Text(0), q.Int(3));
+      if (!terms.ok()) return terms.status();
+      c.terms = std::move(terms).value();
       c.op = q.Text(1);
       c.rhs = q.Double(2);
       s.limits.constraints.push_back(std::move(c));
@@ -311,7 +323,23 @@ Status CheckRun(sqlite3* db, std::int64_t study_id, std::optional<std::int64_t> 
 
 // ---- lifecycle ---------------------------------------------------------------------------------------------------
 
+Status Store::Options::Validate() const {
+  auto range = [](const char* field, int value, int low, int high) -> Status {
+    if (value >= low && value <= high) return Status::Ok();
+    return InvalidArgumentError("store options: " + std::string(field) + " must be in " + std::to_string(low) + ".." +
+                                std::to_string(high) + ", not " + std::to_string(value));
+  };
+  FIELDTUNE_RETURN_IF_ERROR(range("busy_timeout_ms", busy_timeout_ms, 0, 3600000));
+  FIELDTUNE_RETURN_IF_ERROR(range("max_batch", max_batch, 1, 65536));
+  FIELDTUNE_RETURN_IF_ERROR(range("read_connections", read_connections, 1, 256));
+  if (!vfs.empty() && sqlite3_vfs_find(vfs.c_str()) == nullptr) {
+    return InvalidArgumentError("store options: vfs '" + vfs + "' is not a registered SQLite VFS");
+  }
+  return Status::Ok();
+}
+
 StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Options& options) {
+  FIELDTUNE_RETURN_IF_ERROR(options.Validate());
   std::unique_ptr<SqliteStore> store(new SqliteStore());
   store->path_ = path;
   store->options_ = options;
@@ -319,19 +347,20 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
   std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
   if (ec) return UnavailableError("cannot create folder " + parent.string() + ": " + ec.message());
-  StatusOr<sqlite3*> writer = OpenConnection(path, true, options.busy_timeout_ms);
+  StatusOr<sqlite3*> writer = store_sql::OpenDatabase(path, true, options);
   if (!writer.ok()) return writer.status();
   store->writer_db_ = *writer;
   FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA journal_mode = WAL"));
   FIELDTUNE_RETURN_IF_ERROR(ApplyMigrations(store->writer_db_));
   FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA wal_autocheckpoint = 0"));
-  StatusOr<sqlite3*> checkpoint = OpenConnection(path, true, options.busy_timeout_ms);
+  StatusOr<sqlite3*> checkpoint = store_sql::OpenDatabase(path, true, options);
   if (!checkpoint.ok()) return checkpoint.status();
   store->checkpoint_db_ = *checkpoint;
   for (int i = 0; i < options.read_connections; ++i) {
-    StatusOr<sqlite3*> reader = OpenConnection(path, false, options.busy_timeout_ms);
+    StatusOr<sqlite3*> reader = store_sql::OpenDatabase(path, false, options);
     if (!reader.ok()) return reader.status();
     store->all_readers_.push_back(*reader);
+    MutexLock lock(&store->readers_mu_);
     store->idle_readers_.push_back(*reader);
   }
   store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
@@ -342,149 +371,32 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
 
 SqliteStore::~SqliteStore() {
   {
-    std::lock_guard<std::mutex> lock(queue_mu_);
+    MutexLock lock(&queue_mu_);
     stopping_ = true;
   }
-  queue_cv_.notify_all();
-  checkpoint_cv_.notify_all();
+  queue_cv_.SignalAll();
+  checkpoint_cv_.SignalAll();
   if (checkpointer_.joinable()) checkpointer_.join();
   if (writer_.joinable()) writer_.join();
   {
-    std::lock_guard<std::mutex> lock(publish_mu_);
+    MutexLock lock(&publish_mu_);
     publish_stopping_ = true;
   }
-  publish_cv_.notify_all();
+  publish_cv_.SignalAll();
   if (publisher_.joinable()) publisher_.join();
-  if (checkpoint_db_) sqlite3_close(checkpoint_db_);
-  for (sqlite3* db : all_readers_) sqlite3_close(db);
-  if (writer_db_) sqlite3_close(writer_db_);
+  if (checkpoint_db_) store_sql::CloseDatabase(checkpoint_db_);
+  for (sqlite3* db : all_readers_) store_sql::CloseDatabase(db);
+  if (writer_db_) store_sql::CloseDatabase(writer_db_);
 }
 
 void SqliteStore::SetCommitListener(CommitListener listener) {
-  std::lock_guard<std::mutex> lock(queue_mu_);
+  MutexLock lock(&queue_mu_);
   listener_ = std::move(listener);
 }
 
 StoreStats SqliteStore::Stats() {
-  std::lock_guard<std::mutex> lock(queue_mu_);
+  MutexLock lock(&queue_mu_);
   return stats_;
-}
-
-void SqliteStore::CheckpointLoop() {
-  constexpr auto kCheckpointInterval = std::chrono::milliseconds(500);
-  std::unique_lock<std::mutex> lock(queue_mu_);
-  while (!stopping_) {
-    checkpoint_cv_.wait_for(lock, kCheckpointInterval, [&] { return stopping_; });
-    if (stopping_) break;
-    lock.unlock();
-    int wal_frames = 0, checkpointed = 0;
-    sqlite3_wal_checkpoint_v2(checkpoint_db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &wal_frames, &checkpointed);
-    lock.lock();
-  }
-}
-
-// ---- the writer ------------------------------------------------------------------------------------------------------
-
-Status SqliteStore::Submit(std::function<Status(Tx&)> fn) {
-  WriteOp op;
-  op.fn = std::move(fn);
-  std::unique_lock<std::mutex> lock(queue_mu_);
-  if (stopping_) return UnavailableError("the server is shutting down");
-  queue_.push_back(&op);
-  queue_cv_.notify_one();
-  op.done_cv.wait(lock, [&] { return op.done; });
-  return op.result;
-}
-
-void SqliteStore::WriterLoop() {
-  for (;;) {
-    std::vector<WriteOp*> batch;
-    {
-      std::unique_lock<std::mutex> lock(queue_mu_);
-      queue_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-      if (queue_.empty()) return;  // stopping and drained
-      while (!queue_.empty() && static_cast<int>(batch.size()) < options_.max_batch) {
-        batch.push_back(queue_.front());
-        queue_.pop_front();
-      }
-    }
-    Tx tx{writer_db_, {}};
-    Status begin = Exec(writer_db_, "BEGIN IMMEDIATE");
-    std::size_t ok_ops = 0;
-    for (WriteOp* op : batch) {
-      if (!begin.ok()) {
-        op->result = InternalError("database unavailable");
-        continue;
-      }
-      (void)Exec(writer_db_, "SAVEPOINT op");
-      Tx op_tx{writer_db_, {}};
-      Status s = op->fn(op_tx);
-      if (s.ok()) {
-        (void)Exec(writer_db_, "RELEASE op");
-        for (Change& c : op_tx.changes) tx.changes.push_back(std::move(c));
-        ++ok_ops;
-      } else {
-        (void)Exec(writer_db_, "ROLLBACK TO op");
-        (void)Exec(writer_db_, "RELEASE op");
-      }
-      op->result = s;
-    }
-    if (begin.ok()) {
-      Status commit = Exec(writer_db_, "COMMIT");
-      if (!commit.ok()) {
-        (void)Exec(writer_db_, "ROLLBACK");
-        for (WriteOp* op : batch) {
-          if (op->result.ok()) op->result = InternalError("commit failed");
-        }
-        tx.changes.clear();
-        ok_ops = 0;
-      }
-    }
-    // Hand the committed batch to the publisher (refit, then acknowledge) and start on the next batch at once,
-    // so the next commit's fsync overlaps this batch's refit.
-    {
-      std::lock_guard<std::mutex> lock(publish_mu_);
-      published_.push_back(Committed{std::move(batch), std::move(tx.changes), begin.ok(), ok_ops});
-    }
-    publish_cv_.notify_one();
-  }
-}
-
-void SqliteStore::PublishLoop() {
-  for (;;) {
-    // Every batch committed meanwhile is published together: one refit per study for all of them.
-    std::deque<Committed> ready;
-    {
-      std::unique_lock<std::mutex> lock(publish_mu_);
-      publish_cv_.wait(lock, [&] { return publish_stopping_ || !published_.empty(); });
-      if (published_.empty()) return;  // stopping and drained
-      ready.swap(published_);
-    }
-    CommitListener listener;
-    {
-      std::lock_guard<std::mutex> lock(queue_mu_);
-      listener = listener_;
-    }
-    std::vector<Change> changes;
-    for (Committed& c : ready) {
-      for (Change& change : c.changes) changes.push_back(std::move(change));
-    }
-    if (listener && !changes.empty()) listener(changes);
-    std::uint64_t trials = 0;
-    for (const Change& change : changes) trials += change.trials.size();
-    {
-      std::lock_guard<std::mutex> lock(queue_mu_);
-      stats_.trials_written += trials;
-      for (const Committed& c : ready) {
-        stats_.commits += c.committed ? 1 : 0;
-        stats_.writes += c.ok_ops;
-        for (WriteOp* op : c.batch) {
-          op->done = true;
-          op->done_cv.notify_one();  // under the lock: the op lives on its caller's stack until it sees done
-        }
-      }
-    }
-  }
 }
 
 // ---- readers ---------------------------------------------------------------------------------------------------------
@@ -501,8 +413,8 @@ class SqliteStore::ReadLease {
 };
 
 sqlite3* SqliteStore::AcquireReader() {
-  std::unique_lock<std::mutex> lock(readers_mu_);
-  readers_cv_.wait(lock, [&] { return !idle_readers_.empty(); });
+  MutexLock lock(&readers_mu_);
+  while (idle_readers_.empty()) readers_cv_.Wait(&readers_mu_);
   sqlite3* db = idle_readers_.back();
   idle_readers_.pop_back();
   return db;
@@ -510,10 +422,10 @@ sqlite3* SqliteStore::AcquireReader() {
 
 void SqliteStore::ReleaseReader(sqlite3* db) {
   {
-    std::lock_guard<std::mutex> lock(readers_mu_);
+    MutexLock lock(&readers_mu_);
     idle_readers_.push_back(db);
   }
-  readers_cv_.notify_one();
+  readers_cv_.Signal();
 }
 
 StatusOr<std::vector<Study>> SqliteStore::ListStudies() {

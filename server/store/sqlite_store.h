@@ -5,16 +5,16 @@
 // Thread-safe.
 #pragma once
 
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "server/base/mutex.h"
+#include "server/base/thread_annotations.h"
 #include "server/store/store.h"
 
 struct sqlite3;
@@ -55,55 +55,67 @@ class SqliteStore final : public Store {
   struct Tx;
   struct WriteOp {
     std::function<Status(Tx&)> fn;
-    Status result;
-    bool done = false;
-    std::condition_variable done_cv;  // its caller waits here (only the callers of a finished batch wake)
+    Status result;     // set by the writer thread before the op is handed to the publisher
+    bool done = false;  // under queue_mu_ (a member of the enclosing store: not expressible as GUARDED_BY here)
+    CondVar done_cv;    // its caller waits here (only the callers of a finished batch wake)
+  };
+  // A batch the writer finished: what committed (changes, in commit order) and every op with its exact result.
+  struct Committed {
+    std::vector<WriteOp*> batch;
+    std::vector<Change> changes;
+    std::uint64_t commits = 0;  // transactions committed for this batch (1 as a group; up to one per op alone)
+    std::size_t ok_ops = 0;
   };
   class ReadLease;
 
   friend class Store;  // Store::Open constructs it
   SqliteStore() = default;
-  Status Submit(std::function<Status(Tx&)> fn);
-  void WriterLoop();
-  void CheckpointLoop();
-  void PublishLoop();
-  sqlite3* AcquireReader();
-  void ReleaseReader(sqlite3* db);
+  Status Submit(std::function<Status(Tx&)> fn) EXCLUDES(queue_mu_);
+  void WriterLoop() EXCLUDES(queue_mu_, publish_mu_);
+  // The writer thread's work on one batch (store_writer.cc): the group in one transaction with a SAVEPOINT per op;
+  // when the group cannot commit (a storage fault, or SQLite rolled the transaction back), nothing of it is on disk
+  // and every op runs again alone in its own transaction, so each caller gets the exact fate of its own write.
+  Committed RunBatch(std::vector<WriteOp*> batch) EXCLUDES(queue_mu_);
+  bool RunGroup(const std::vector<WriteOp*>& batch, Committed* out) EXCLUDES(queue_mu_);
+  Status RunAlone(WriteOp& op, std::vector<Change>* changes) EXCLUDES(queue_mu_);
+  // Ends the writer's open transaction, if any; reopens the writer connection when SQLite cannot roll it back.
+  void RollbackWriter() EXCLUDES(queue_mu_);
+  // Counts a failed write by kind (full, io, other) and marks the store degraded until the next commit.
+  void RecordWriteFailure(const Status& failure) EXCLUDES(queue_mu_);
+  void RecordCommit() EXCLUDES(queue_mu_);  // clears degraded
+  void CheckpointLoop() EXCLUDES(queue_mu_);
+  void PublishLoop() EXCLUDES(queue_mu_, publish_mu_);
+  sqlite3* AcquireReader() EXCLUDES(readers_mu_);
+  void ReleaseReader(sqlite3* db) EXCLUDES(readers_mu_);
 
   std::string path_;
   Options options_;
-  sqlite3* writer_db_ = nullptr;
+  sqlite3* writer_db_ = nullptr;  // the writer thread's alone (and Open/the destructor before/after it runs)
 
-  std::mutex queue_mu_;
-  std::condition_variable queue_cv_;   // the writer waits for work
-  std::deque<WriteOp*> queue_;
-  bool stopping_ = false;
-  StoreStats stats_;
-  CommitListener listener_;
+  Mutex queue_mu_;
+  CondVar queue_cv_;  // the writer waits for work
+  std::deque<WriteOp*> queue_ GUARDED_BY(queue_mu_);
+  bool stopping_ GUARDED_BY(queue_mu_) = false;
+  StoreStats stats_ GUARDED_BY(queue_mu_);
+  CommitListener listener_ GUARDED_BY(queue_mu_);
   std::thread writer_;
   // WAL checkpoints run here (PASSIVE, every kCheckpointInterval), not inside a writer's COMMIT, so a checkpoint's
   // fsyncs never stall a group commit.
-  sqlite3* checkpoint_db_ = nullptr;
-  // Committed batches wait here for the publisher thread, which runs the commit listener (in commit order) and then
+  sqlite3* checkpoint_db_ = nullptr;  // the checkpoint thread's alone
+  CondVar checkpoint_cv_;             // with queue_mu_
+  // Finished batches wait here for the publisher thread, which runs the commit listener (in commit order) and then
   // wakes the batch's callers.
-  struct Committed {
-    std::vector<WriteOp*> batch;
-    std::vector<Change> changes;
-    bool committed = false;
-    std::size_t ok_ops = 0;
-  };
-  std::mutex publish_mu_;
-  std::condition_variable publish_cv_;
-  std::deque<Committed> published_;
-  bool publish_stopping_ = false;
+  Mutex publish_mu_ ACQUIRED_BEFORE(queue_mu_);
+  CondVar publish_cv_;
+  std::deque<Committed> published_ GUARDED_BY(publish_mu_);
+  bool publish_stopping_ GUARDED_BY(publish_mu_) = false;
   std::thread publisher_;
   std::thread checkpointer_;
-  std::condition_variable checkpoint_cv_;
 
-  std::mutex readers_mu_;
-  std::condition_variable readers_cv_;
-  std::vector<sqlite3*> idle_readers_;
-  std::vector<sqlite3*> all_readers_;
+  Mutex readers_mu_;
+  CondVar readers_cv_;
+  std::vector<sqlite3*> idle_readers_ GUARDED_BY(readers_mu_);
+  std::vector<sqlite3*> all_readers_;  // filled by Open, then only read (closed by the destructor)
 };
 
 }  // namespace fieldtune

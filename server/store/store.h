@@ -17,13 +17,18 @@ namespace fieldtune {
 class Store {
  public:
   struct Options {
-    int busy_timeout_ms = 5000;
-    int max_batch = 256;
-    int read_connections = 8;
+    int busy_timeout_ms = 5000;  // how long a connection waits for a lock held elsewhere: 0..3600000
+    int max_batch = 256;         // writes committed together at most (group commit): 1..65536
+    int read_connections = 8;    // the read pool (every read holds one while it runs): 1..256
+    std::string vfs;             // the SQLite VFS by name (empty: SQLite's default); must be registered
+
+    // OK when every field is usable; otherwise InvalidArgument naming the field, its value and the allowed range
+    // (ceres' Options::IsValid, core's OptimizeOptions::Validate). Open() refuses options that do not validate.
+    Status Validate() const;
   };
   using CommitListener = std::function<void(const std::vector<Change>&)>;
 
-  // Opens (creating) the database at `path` (":memory:" not supported: readers need the file), applies the
+  // Validates `options`, then opens (creating) the database at `path` (":memory:" not supported: readers need the file), applies the
   // migrations, sets WAL, synchronous=FULL, foreign keys and the busy timeout, and starts the writer thread.
   // The SQLite implementation (sqlite_store.h).
   static StatusOr<std::unique_ptr<Store>> Open(const std::string& path, const Options& options);

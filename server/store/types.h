@@ -138,6 +138,13 @@ struct Change {
 
 struct StoreStats {
   std::uint64_t commits = 0, writes = 0, trials_written = 0;
+  // Writes that failed for the storage's sake, by kind: full (disk or database full), io (I/O error, busy, cannot
+  // open) and other (corruption, misuse, ...). A write refused for its content (not found, duplicate, ...) is none.
+  std::uint64_t write_failures_full = 0, write_failures_io = 0, write_failures_other = 0;
+  std::uint64_t checkpoint_failures = 0;  // WAL checkpoints that failed (harmless: the WAL keeps the pages)
+  // Set by a write that failed for the storage's sake, cleared by the next commit: reads are served, writes may fail.
+  bool degraded = false;
+  std::string last_write_failure;  // the message of the latest such failure ("" when none)
 };
 
 // What one online backup wrote (Store::Backup).

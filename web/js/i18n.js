@@ -47,6 +47,8 @@ export const kMessages = {
   'problem.request-timeout': { en: 'The request did not arrive in time; check the network and try again.', zh: '请求未能及时送达，请检查网络后重试。' },
   'problem.too-many-requests': { en: 'Too many attempts; wait a moment and try again.', zh: '尝试次数过多，请稍候再试。' },
   'problem.unavailable': { en: 'The server is busy or unavailable; try again.', zh: '服务器繁忙或不可用，请重试。' },
+  'problem.storage-unavailable': { en: 'The server could not store this (a storage error); nothing was saved. Try again in a moment.', zh: '服务器存储出错，未保存任何数据，请稍后重试。' },
+  'problem.insufficient-storage': { en: 'The server\'s disk is full; nothing was saved. Try again once space is freed.', zh: '服务器磁盘已满，未保存任何数据，请释放空间后重试。' },
   'problem.internal': { en: 'The server could not complete the request.', zh: '服务器无法完成该请求。' },
   'problem.field': { en: ' (field {name})', zh: '（字段 {name}）' },
   'action.remove': { en: 'Remove', zh: '删除' },

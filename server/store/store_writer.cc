@@ -1,0 +1,241 @@
+// SqliteStore's writer, publisher and checkpoint threads: group commit with every storage fault isolated to the
+// writes it hit, every SQLite result checked.
+//
+// A batch first runs as one transaction with a SAVEPOINT per write; a write that fails for its content (not found,
+// archived, a duplicate) is rolled back to its savepoint alone and the others commit together. When the group cannot
+// commit (SQLITE_FULL, an I/O error, or SQLite rolled the whole transaction back on its own), nothing of it is on
+// disk — SQLite commits a transaction entirely or not at all — and each write of the batch runs again alone in its
+// own transaction: a write is then acknowledged only after its own COMMIT returned SQLITE_OK, a caller told of a
+// failure has nothing on disk, and the commit listener hears of exactly the writes that committed. (One caveat, the
+// same for every SQLite application: when the fsync of a COMMIT fails, its frames may already be in the WAL file
+// unindexed; the next write overwrites them or restarts the WAL with new salts, so they never become visible while
+// the server runs, and a retry with the same client_id is answered as a replay even if a crash revives them.)
+#include <sqlite3.h>
+
+#include <chrono>
+
+#include "server/store/sqlite_store.h"
+#include "server/store/store_sql.h"
+#include "server/store/store_tx.h"
+
+namespace fieldtune {
+
+using store_sql::Exec;
+using store_sql::IsStorageFault;
+
+Status SqliteStore::Submit(std::function<Status(Tx&)> fn) {
+  WriteOp op;
+  op.fn = std::move(fn);
+  MutexLock lock(&queue_mu_);
+  if (stopping_) return UnavailableError("the server is shutting down");
+  queue_.push_back(&op);
+  queue_cv_.Signal();
+  while (!op.done) op.done_cv.Wait(&queue_mu_);
+  return op.result;
+}
+
+void SqliteStore::WriterLoop() {
+  for (;;) {
+    std::vector<WriteOp*> batch;
+    {
+      MutexLock lock(&queue_mu_);
+      while (!stopping_ && queue_.empty()) queue_cv_.Wait(&queue_mu_);
+      if (queue_.empty()) return;  // stopping and drained
+      while (!queue_.empty() && static_cast<int>(batch.size()) < options_.max_batch) {
+        batch.push_back(queue_.front());
+        queue_.pop_front();
+      }
+    }
+    Committed done = RunBatch(std::move(batch));
+    // Hand the finished batch to the publisher (refit, then acknowledge) and start on the next batch at once,
+    // so the next commit's fsync overlaps this batch's refit.
+    {
+      MutexLock lock(&publish_mu_);
+      published_.push_back(std::move(done));
+    }
+    publish_cv_.Signal();
+  }
+}
+
+SqliteStore::Committed SqliteStore::RunBatch(std::vector<WriteOp*> batch) {
+  Committed out;
+  out.batch = std::move(batch);
+  if (out.batch.size() > 1 && RunGroup(out.batch, &out)) return out;
+  // One write, or a group that could not commit (nothing of it is on disk): each write alone, in batch order.
+  out.changes.clear();
+  out.commits = 0;
+  out.ok_ops = 0;
+  for (WriteOp* op : out.batch) {
+    std::vector<Change> changes;
+    op->result = RunAlone(*op, &changes);
+    if (!op->result.ok()) continue;
+    out.commits += 1;
+    out.ok_ops += 1;
+    for (Change& c : changes) out.changes.push_back(std::move(c));
+  }
+  return out;
+}
+
+bool SqliteStore::RunGroup(const std::vector<WriteOp*>& batch, Committed* out) {
+  if (!Exec(writer_db_, "BEGIN IMMEDIATE").ok()) {
+    RollbackWriter();
+    return false;  // each write alone reports its own failure
+  }
+  std::vector<Change> changes;
+  std::size_t ok_ops = 0;
+  for (WriteOp* op : batch) {
+    if (!Exec(writer_db_, "SAVEPOINT op").ok()) {
+      RollbackWriter();
+      return false;
+    }
+    Tx op_tx{writer_db_, {}};
+    Status s = op->fn(op_tx);
+    if (s.ok()) {
+      if (!Exec(writer_db_, "RELEASE op").ok()) {
+        RollbackWriter();
+        return false;
+      }
+      for (Change& c : op_tx.changes) changes.push_back(std::move(c));
+      ++ok_ops;
+    } else if (IsStorageFault(s) || sqlite3_get_autocommit(writer_db_)) {
+      // The storage failed under this write, or SQLite already rolled the whole transaction back: the group is
+      // lost and every write runs again alone (this one may then succeed, or fail on its own).
+      RollbackWriter();
+      return false;
+    } else {
+      // A write refused for its content: undo it alone, keep the group.
+      if (!Exec(writer_db_, "ROLLBACK TO op").ok() || !Exec(writer_db_, "RELEASE op").ok()) {
+        RollbackWriter();
+        return false;
+      }
+    }
+    op->result = s;
+  }
+  Status commit = Exec(writer_db_, "COMMIT");
+  if (!commit.ok()) {
+    RecordWriteFailure(commit);
+    RollbackWriter();
+    return false;
+  }
+  RecordCommit();
+  out->changes = std::move(changes);
+  out->commits = 1;
+  out->ok_ops = ok_ops;
+  return true;
+}
+
+Status SqliteStore::RunAlone(WriteOp& op, std::vector<Change>* changes) {
+  Status begin = Exec(writer_db_, "BEGIN IMMEDIATE");
+  if (!begin.ok()) {
+    RecordWriteFailure(begin);
+    RollbackWriter();
+    return begin;
+  }
+  Tx tx{writer_db_, {}};
+  Status s = op.fn(tx);
+  if (!s.ok()) {
+    if (IsStorageFault(s)) RecordWriteFailure(s);
+    RollbackWriter();  // nothing of this write stays
+    return s;
+  }
+  Status commit = Exec(writer_db_, "COMMIT");
+  if (!commit.ok()) {
+    RecordWriteFailure(commit);
+    RollbackWriter();
+    return commit;
+  }
+  RecordCommit();
+  *changes = std::move(tx.changes);
+  return Status::Ok();
+}
+
+void SqliteStore::RollbackWriter() {
+  if (sqlite3_get_autocommit(writer_db_)) return;  // no transaction open (SQLite may have rolled it back itself)
+  Status rollback = Exec(writer_db_, "ROLLBACK");
+  if (rollback.ok() || sqlite3_get_autocommit(writer_db_)) return;
+  // SQLite could not roll back (it keeps the transaction open): a fresh connection starts clean, and the rollback
+  // journal of the stuck one is discarded with it (in WAL mode an uncommitted transaction was never visible).
+  RecordWriteFailure(rollback);
+  sqlite3* stuck = writer_db_;
+  StatusOr<sqlite3*> fresh = store_sql::OpenDatabase(path_, true, options_);
+  if (!fresh.ok()) return;  // keep the old one; the next write reports the failure
+  if (!Exec(*fresh, "PRAGMA wal_autocheckpoint = 0").ok()) {
+    store_sql::CloseDatabase(*fresh);
+    return;
+  }
+  writer_db_ = *fresh;
+  store_sql::CloseDatabase(stuck);
+}
+
+void SqliteStore::RecordWriteFailure(const Status& failure) {
+  MutexLock lock(&queue_mu_);
+  switch (failure.code()) {
+    case StatusCode::kResourceExhausted: stats_.write_failures_full += 1; break;
+    case StatusCode::kUnavailable: stats_.write_failures_io += 1; break;
+    default: stats_.write_failures_other += 1; break;
+  }
+  stats_.degraded = true;
+  stats_.last_write_failure = failure.message();
+}
+
+void SqliteStore::RecordCommit() {
+  MutexLock lock(&queue_mu_);
+  stats_.degraded = false;  // the storage takes writes again
+}
+
+void SqliteStore::PublishLoop() {
+  for (;;) {
+    // Every batch finished meanwhile is published together: one refit per study for all of them.
+    std::deque<Committed> ready;
+    {
+      MutexLock lock(&publish_mu_);
+      while (!publish_stopping_ && published_.empty()) publish_cv_.Wait(&publish_mu_);
+      if (published_.empty()) return;  // stopping and drained
+      ready.swap(published_);
+    }
+    CommitListener listener;
+    {
+      MutexLock lock(&queue_mu_);
+      listener = listener_;
+    }
+    std::vector<Change> changes;
+    for (Committed& c : ready) {
+      for (Change& change : c.changes) changes.push_back(std::move(change));
+    }
+    if (listener && !changes.empty()) listener(changes);
+    std::uint64_t trials = 0;
+    for (const Change& change : changes) trials += change.trials.size();
+    {
+      MutexLock lock(&queue_mu_);
+      stats_.trials_written += trials;
+      for (const Committed& c : ready) {
+        stats_.commits += c.commits;
+        stats_.writes += c.ok_ops;
+        for (WriteOp* op : c.batch) {
+          op->done = true;
+          op->done_cv.Signal();  // under the lock: the op lives on its caller's stack until it sees done
+        }
+      }
+    }
+  }
+}
+
+void SqliteStore::CheckpointLoop() {
+  constexpr auto kCheckpointInterval = std::chrono::milliseconds(500);
+  for (;;) {
+    {
+      MutexLock lock(&queue_mu_);
+      if (!stopping_) checkpoint_cv_.WaitFor(&queue_mu_, kCheckpointInterval);
+      if (stopping_) return;
+    }
+    int wal_frames = 0, checkpointed = 0;
+    int rc = sqlite3_wal_checkpoint_v2(checkpoint_db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, &wal_frames, &checkpointed);
+    // A failed checkpoint loses nothing (the WAL keeps every page; the next one copies them); it is only counted.
+    if (rc != SQLITE_OK && rc != SQLITE_BUSY) {
+      MutexLock lock(&queue_mu_);
+      stats_.checkpoint_failures += 1;
+    }
+  }
+}
+
+}  // namespace fieldtune
