@@ -7,7 +7,7 @@ FIELDTUNE := $(BUILD_DIR)/server/fieldtune
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 10
 
-.PHONY: deps deps-bench build run test sanitize fuzz bench sim clean
+.PHONY: deps deps-bench build run test sanitize tsan fuzz bench sim clean
 
 deps:
 	@bash scripts/install-deps.sh test
@@ -24,18 +24,29 @@ run: build
 	$(FIELDTUNE) serve --db data/fieldtune.db --tokens data/tokens.txt --demo tests/data/tea_bbd_midpoint.csv \
 	  $(if $(wildcard web/index.html),--web web,)
 
-# Three stages: the release tests, the unit and API tests under ASan + UBSan (build/sanitize), a fuzz smoke run.
+# Four stages: the release tests, the unit, API and reliability tests under ASan + UBSan (build/sanitize) and under
+# ThreadSanitizer (build/tsan), a fuzz smoke run.
 test:
-	@echo "==== make test [1/3]: $(PRESET) build, ctest --preset $(PRESET) ===="
+	@echo "==== make test [1/4]: $(PRESET) build, ctest --preset $(PRESET) ===="
 	@$(MAKE) --no-print-directory build
 	ctest --preset $(PRESET)
-	@echo "==== make test [2/3]: AddressSanitizer + UndefinedBehaviorSanitizer, ctest --preset sanitize ===="
+	@echo "==== make test [2/4]: AddressSanitizer + UndefinedBehaviorSanitizer, ctest --preset sanitize ===="
 	@$(MAKE) --no-print-directory sanitize
-	@echo "==== make test [3/3]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target ===="
+	@echo "==== make test [3/4]: ThreadSanitizer, ctest --preset tsan ===="
+	@$(MAKE) --no-print-directory tsan
+	@echo "==== make test [4/4]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target ===="
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS)
-	@echo "==== make test: all three stages passed ===="
+	@echo "==== make test: all four stages passed ===="
 
-# Unit and API tests (labels unit, integration; not browser or sim) built with ASan + UBSan in build/sanitize.
+# Unit, API and reliability tests (labels unit, integration, reliability; not browser, sim or the RSS-sensitive
+# memory test) built with ThreadSanitizer in build/tsan (clang 16, which also checks the thread-safety annotations).
+tsan: deps
+	@cmake --preset tsan >/dev/null
+	@cmake --build --preset tsan
+	ctest --preset tsan
+
+# Unit, API and reliability tests (labels unit, integration, reliability; not browser, sim or the RSS-sensitive
+# memory test) built with ASan + UBSan in build/sanitize.
 sanitize: deps
 	@cmake --preset sanitize >/dev/null
 	@cmake --build --preset sanitize

@@ -1,8 +1,9 @@
-# tests/reliability: crash safety (SIGKILL during concurrent submissions), readers + writers together, and the memory
-# kept after large answers on many threads; python3 stdlib against the real `fieldtune serve` binary. Label
-# reliability (not integration: the sanitizer run filters unit|integration and these are timing/RSS sensitive).
+# tests/reliability: crash safety (SIGKILL during concurrent submissions), readers + writers together, the memory
+# kept after large answers on many threads, and storage faults (the fault VFS: random write/fsync faults, a full
+# disk); python3 stdlib against the real `fieldtune serve` binary. Label reliability: the sanitize and tsan presets
+# run them too, except the RSS-sensitive memory test.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-foreach(test_name crash_safety concurrency memory)
+foreach(test_name crash_safety concurrency memory storage_faults)
   add_test(NAME reliability_${test_name}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}_test.py
                    --binary $<TARGET_FILE:fieldtune>

@@ -115,6 +115,44 @@ def cli_analysis(binary, csv_text, folder):
     return json.loads(done.stdout), len(rows) - 1
 
 
+def assert_model_matches_cli(test, port, sid, trials, stored, binary, folder):
+    """The live model of study `sid` (served by the server on `port`) against `fieldtune analyze` on the study's CSV
+    export: n, version, every coefficient, ANOVA row and fit statistic within MODEL_REL_TOL. Returns (numbers
+    compared, largest coefficient difference, the model with its 'intercept')."""
+    status, model = once_json(port, "GET", f"/studies/{sid}/model", role="read")
+    test.assertEqual(status, 200)
+    test.assertTrue(model["estimable"])
+    test.assertEqual(model["n"], stored)
+    test.assertEqual(model["version"], max(t["id"] for t in trials))
+    status, export = once(port, "GET", f"/studies/{sid}/export.csv", role="read")
+    test.assertEqual(status, 200)
+    offline, rows = cli_analysis(binary, export.decode(), folder)
+    test.assertEqual(rows, stored)
+    test.assertEqual(offline["n"], model["n"])
+    compared = 0
+    live_coefs = {c["term"]: c for c in model["coefficients"]}
+    test.assertEqual([c["term"] for c in offline["coefficients"]], list(live_coefs))
+    for c in offline["coefficients"]:
+        for field in ("estimate", "std_error", "t", "p"):
+            test.assertTrue(close_enough(c[field], live_coefs[c["term"]][field]),
+                            f"{c['term']} {field}: analyze {c[field]} live {live_coefs[c['term']][field]}")
+            compared += 1
+    live_anova = {r["source"]: r for r in model["anova"]}
+    test.assertEqual([r["source"] for r in offline["anova"]], list(live_anova))
+    for r in offline["anova"]:
+        test.assertEqual(r["df"], live_anova[r["source"]]["df"], r["source"])
+        for field in ("ss", "ms", "f", "p"):
+            test.assertTrue(close_enough(r[field], live_anova[r["source"]][field]),
+                            f"{r['source']} {field}: analyze {r[field]} live {live_anova[r['source']][field]}")
+            compared += 1
+    for field in ("r2", "adj_r2", "std_dev"):
+        test.assertTrue(close_enough(offline["fit"][field], model["fit"][field]), field)
+        compared += 1
+    worst = max(abs(c["estimate"] - live_coefs[c["term"]]["estimate"]) for c in offline["coefficients"])
+    model["intercept"] = live_coefs["Intercept"]["estimate"]
+    return compared, worst, model
+
+
 class CrashSafetyTest(unittest.TestCase):
 
     def check_stored(self, ledger, trials):
@@ -183,39 +221,11 @@ class CrashSafetyTest(unittest.TestCase):
             self.assertGreater(retried, 0, "no kill hit a submission in flight: the test proved nothing")
 
             # The model after restart against a fresh analysis of the stored trials (export -> fieldtune analyze).
-            status, model = once_json(server.port, "GET", f"/studies/{sid}/model", role="read")
-            self.assertEqual(status, 200)
-            self.assertTrue(model["estimable"])
-            self.assertEqual(model["n"], stored)
-            self.assertEqual(model["version"], max(t["id"] for t in trials))
-            status, export = once(server.port, "GET", f"/studies/{sid}/export.csv", role="read")
-            self.assertEqual(status, 200)
-            offline, rows = cli_analysis(ARGS.binary, export.decode(), folder)
-            self.assertEqual(rows, stored)
-            self.assertEqual(offline["n"], model["n"])
-            compared = 0
-            live_coefs = {c["term"]: c for c in model["coefficients"]}
-            self.assertEqual([c["term"] for c in offline["coefficients"]], list(live_coefs))
-            for c in offline["coefficients"]:
-                for field in ("estimate", "std_error", "t", "p"):
-                    self.assertTrue(close_enough(c[field], live_coefs[c["term"]][field]),
-                                    f"{c['term']} {field}: analyze {c[field]} live {live_coefs[c['term']][field]}")
-                    compared += 1
-            live_anova = {r["source"]: r for r in model["anova"]}
-            self.assertEqual([r["source"] for r in offline["anova"]], list(live_anova))
-            for r in offline["anova"]:
-                self.assertEqual(r["df"], live_anova[r["source"]]["df"], r["source"])
-                for field in ("ss", "ms", "f", "p"):
-                    self.assertTrue(close_enough(r[field], live_anova[r["source"]][field]),
-                                    f"{r['source']} {field}: analyze {r[field]} live {live_anova[r['source']][field]}")
-                    compared += 1
-            for field in ("r2", "adj_r2", "std_dev"):
-                self.assertTrue(close_enough(offline["fit"][field], model["fit"][field]), field)
-                compared += 1
-            worst = max(abs(c["estimate"] - live_coefs[c["term"]]["estimate"]) for c in offline["coefficients"])
+            compared, worst, model = assert_model_matches_cli(self, server.port, sid, trials, stored, ARGS.binary,
+                                                              folder)
             print(f"  model after restart: n {model['n']}, version {model['version']}; {compared} coefficient/ANOVA/"
                   f"fit numbers equal to `fieldtune analyze` on the export within {MODEL_REL_TOL} (relative); "
-                  f"largest coefficient difference {worst:.3g}; intercept {live_coefs['Intercept']['estimate']:.6f}")
+                  f"largest coefficient difference {worst:.3g}; intercept {model['intercept']:.6f}")
         finally:
             if server.proc is not None:
                 self.assertEqual(server.stop(), 0)
