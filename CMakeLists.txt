@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-# ccache where it is installed (scripts/install-deps.sh installs it): the release, sanitize and fuzz trees and every
+# ccache where it is installed (scripts/install-deps.sh installs it): the release and sanitize trees and every
 # rebuild after a small change reuse objects. Paths below the source folder are hashed relative to it, so two
 # checkouts of the same commit share the cache.
 find_program(FIELDTUNE_CCACHE ccache)
@@ -27,14 +27,14 @@ if(FIELDTUNE_TSAN AND (FIELDTUNE_SANITIZE OR FIELDTUNE_FUZZ))
   message(FATAL_ERROR "FIELDTUNE_TSAN cannot be combined with AddressSanitizer (FIELDTUNE_SANITIZE, FIELDTUNE_FUZZ)")
 endif()
 if(FIELDTUNE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(FATAL_ERROR "FIELDTUNE_FUZZ needs clang (libFuzzer): configure with CXX=clang++-16 or the fuzz preset")
+  message(FATAL_ERROR "FIELDTUNE_FUZZ needs clang (libFuzzer): configure with CXX=clang++-16 or the sanitize preset")
 endif()
 
 # Warnings as an INTERFACE target (cpp-best-practices cmake_template).
 add_library(fieldtune_warnings INTERFACE)
 target_compile_options(fieldtune_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 # clang checks the thread-safety annotations (server/base/thread_annotations.h): GUARDED_BY members touched without
-# their mutex, EXCLUDES violated, ... are errors in every clang tree (tsan, fuzz, and sanitize when built with clang).
+# their mutex, EXCLUDES violated, ... are errors in every clang tree (build/sanitize and build/tsan).
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(fieldtune_warnings INTERFACE -Wthread-safety -Werror=thread-safety)
 endif()
