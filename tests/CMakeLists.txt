@@ -40,6 +40,10 @@ set_tests_properties(include_rules PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME one_definition
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/odr_check.py --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(one_definition PROPERTIES LABELS unit TIMEOUT 60)
+# clang's thread-safety analysis on the store and the model cache (clean), with planted violations that must be found.
+add_test(NAME thread_safety
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/thread_safety_check.py --root ${PROJECT_SOURCE_DIR})
+set_tests_properties(thread_safety PROPERTIES LABELS unit TIMEOUT 300)
 
 add_subdirectory(cli)
 add_subdirectory(api)

@@ -30,7 +30,7 @@ from reliability_support import (Client, Server, create_study, once, once_json, 
 ARGS = None
 WRITERS = 4
 MIN_FAULTS = 200          # issue 14: at least 200 injected faults over the run
-MAX_STORM_S = 120         # the storm ends earlier once MIN_FAULTS were injected
+MAX_STORM_S = 180         # the storm ends earlier once MIN_FAULTS were injected (slower under the sanitizers)
 WRITE_PROBABILITY = 0.03  # per write of the database or WAL
 SYNC_PROBABILITY = 0.15   # per fsync
 RETRY_PAUSE_S = 0.01
