@@ -43,8 +43,8 @@ sanitize-build: deps
 	@cmake --preset sanitize >/dev/null
 	@cmake --build --preset sanitize
 
-# Unit, API and reliability tests (labels unit, integration, reliability; not browser, sim or the RSS-sensitive
-# memory test) under ASan + UBSan.
+# Unit, API and reliability tests (labels unit, integration, reliability; not browser, sim or the timing- and
+# RSS-sensitive connections and memory tests) under ASan + UBSan.
 sanitize: sanitize-build
 	ctest --preset sanitize
 

@@ -20,7 +20,7 @@ import threading
 import time
 import unittest
 
-from fieldtune_server import Server, run_unittests
+from fieldtune_server import Server, read_reply, run_unittests
 from security_test import route_table
 
 ARGS = None
@@ -120,8 +120,11 @@ class Fixture:
     """A server with one study, three trials and the ids the endpoints need."""
 
     def __init__(self, extra_args=()):
+        # --min-body-rate 1: a body at a byte a second keeps its rate, so the request deadline is what cuts it
+        # (the rate itself is tested in tests/reliability/connections_test.py).
         self.server = Server(ARGS.binary, extra_args=["--request-timeout", str(REQUEST_TIMEOUT_S),
-                                                      "--read-timeout", str(READ_TIMEOUT_S)] + list(extra_args))
+                                                      "--read-timeout", str(READ_TIMEOUT_S),
+                                                      "--min-body-rate", "1"] + list(extra_args))
         self.server.start()
         s = self.server
         _, _, self.study = s.json("POST", "/studies", STUDY, expect=201)
@@ -537,23 +540,6 @@ def raw_exchange(port, data, timeout=30):
     with socket.create_connection(("127.0.0.1", port), timeout=timeout) as sock:
         sock.sendall(data)
         return read_reply(sock)
-
-
-def read_reply(sock):
-    out = b""
-    while True:
-        try:
-            chunk = sock.recv(65536)
-        except (ConnectionResetError, socket.timeout):
-            break
-        if not chunk:
-            break
-        out += chunk
-        head, sep, body = out.partition(b"\r\n\r\n")
-        m = re.search(rb"(?i)content-length: *(\d+)", head)
-        if sep and m and len(body) >= int(m.group(1)):
-            break
-    return out
 
 
 def slow_send(port, first, rest, pause, timeout):
