@@ -14,7 +14,7 @@ import sys
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fieldtune_server import Server, run_unittests  # noqa: E402
+from fieldtune_server import Server, run_unittests, start_demo  # noqa: E402
 
 ARGS = None
 
@@ -138,10 +138,7 @@ class DesignPreviewTest(unittest.TestCase):
 class SurfaceTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        csv_path = os.path.join(ARGS.data, "tea_bbd_midpoint.csv")
-        cls.server = Server(ARGS.binary, extra_args=["--demo", csv_path]).start()
-        _, _, studies = cls.server.json("GET", "/studies", role="read", expect=200)
-        cls.sid = studies["studies"][0]["id"]
+        cls.server, cls.sid = start_demo(ARGS.binary, ARGS.data)
 
     @classmethod
     def tearDownClass(cls):

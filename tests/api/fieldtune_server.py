@@ -138,3 +138,11 @@ def run_unittests(module_globals, required=(), **options):
         parser.add_argument("--" + name, type=kind, default=default)
     module_globals["ARGS"], rest = parser.parse_known_args()
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
+
+
+def start_demo(binary, data_dir):
+    """A server on a fresh database with the seed study loaded (serve --demo tests/data/tea_bbd_midpoint.csv, as
+    `make run`): returns (server, study id). The caller stops the server."""
+    server = Server(binary, extra_args=["--demo", os.path.join(data_dir, "tea_bbd_midpoint.csv")]).start()
+    _, _, studies = server.json("GET", "/studies", role="read", expect=200)
+    return server, studies["studies"][0]["id"]

@@ -15,7 +15,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import unittest  # noqa: E402
 
-from fieldtune_server import Server, run_unittests  # noqa: E402
+from fieldtune_server import run_unittests, start_demo  # noqa: E402
 
 ARGS = None
 LOW, HIGH = 0.0, 100.0  # the seed response's physical bounds (server/cli/serve_demo.cc)
@@ -32,10 +32,7 @@ def inside(testcase, what, interval):
 class RecommendationTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        csv_path = os.path.join(ARGS.data, "tea_bbd_midpoint.csv")
-        cls.server = Server(ARGS.binary, extra_args=["--demo", csv_path]).start()
-        _, _, studies = cls.server.json("GET", "/studies", role="read", expect=200)
-        cls.sid = studies["studies"][0]["id"]
+        cls.server, cls.sid = start_demo(ARGS.binary, ARGS.data)
 
     @classmethod
     def tearDownClass(cls):
