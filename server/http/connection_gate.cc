@@ -8,6 +8,7 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <sys/epoll.h>
+#include <sys/ioctl.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -214,9 +215,9 @@ void ConnectionGate::AcceptAll(GateClock::time_point now) {
       if (errno == EINTR || errno == ECONNABORTED) continue;
       if (errno == EMFILE || errno == ENFILE) {
         // Out of descriptors: close the oldest idle connection, or take this one into the spare and refuse it.
-        if (!idle_.empty()) {
+        if (GateConnection* oldest = OldestIdle("", now)) {
           ConnectionEvent evicted = ConnectionEvent::kIdleEvicted;
-          Close(idle_.front(), &evicted);
+          Close(oldest, &evicted);
           continue;
         }
         if (spare_fd_ >= 0) {
@@ -231,7 +232,7 @@ void ConnectionGate::AcceptAll(GateClock::time_point now) {
     }
     std::string address = AddressOf(addr);
     ConnectionEvent refusal = ConnectionEvent::kRefusedTotal;
-    if (!MakeRoom(address, &refusal)) {
+    if (!MakeRoom(address, now, &refusal)) {
       Refuse(fd, refusal);
       continue;
     }
@@ -256,24 +257,44 @@ void ConnectionGate::AcceptAll(GateClock::time_point now) {
   }
 }
 
-bool ConnectionGate::MakeRoom(const std::string& address, ConnectionEvent* refusal) {
+bool ConnectionGate::MakeRoom(const std::string& address, GateClock::time_point now, ConnectionEvent* refusal) {
   ConnectionEvent evicted = ConnectionEvent::kIdleEvicted;
   if (auto it = addresses_.find(address);
       it != addresses_.end() && it->second.open >= options_.max_connections_per_address) {
-    if (it->second.idle.empty()) {
+    GateConnection* oldest = OldestIdle(address, now);
+    if (!oldest) {
       *refusal = ConnectionEvent::kRefusedPerAddress;
       return false;
     }
-    Close(it->second.idle.front(), &evicted);
+    Close(oldest, &evicted);
   }
   if (static_cast<int>(connections_.size()) >= options_.max_connections) {
-    if (idle_.empty()) {
+    GateConnection* oldest = OldestIdle("", now);
+    if (!oldest) {
       *refusal = ConnectionEvent::kRefusedTotal;
       return false;
     }
-    Close(idle_.front(), &evicted);
+    Close(oldest, &evicted);
   }
   return true;
+}
+
+GateConnection* ConnectionGate::OldestIdle(const std::string& address, GateClock::time_point now) {
+  // Looked up afresh each time: reading a connection that then turns out closed can erase its address's entry.
+  auto list = [&]() -> std::list<GateConnection*>* {
+    if (address.empty()) return &idle_;
+    auto it = addresses_.find(address);
+    return it == addresses_.end() ? nullptr : &it->second.idle;
+  };
+  for (std::list<GateConnection*>* idle = list(); idle && !idle->empty(); idle = list()) {
+    GateConnection* c = idle->front();
+    int waiting = 0;
+    if (::ioctl(c->fd, FIONREAD, &waiting) != 0 || waiting == 0) return c;
+    OnReadable(c, now);  // its request arrived in the same wake-up as this accept: it is receiving, not idle
+    std::list<GateConnection*>* after = list();
+    if (after && !after->empty() && after->front() == c) return c;  // still idle after all
+  }
+  return nullptr;
 }
 
 void ConnectionGate::Refuse(int fd, ConnectionEvent refusal) {

@@ -98,7 +98,10 @@ class ConnectionGate {
 
   void AcceptAll(GateClock::time_point now);
   // Closes an idle connection when a limit is reached; false when the new connection must be refused.
-  bool MakeRoom(const std::string& address, ConnectionEvent* refusal);
+  bool MakeRoom(const std::string& address, GateClock::time_point now, ConnectionEvent* refusal);
+  // The oldest connection of `address`'s idle list (or of all, for "") that has sent nothing yet; one whose
+  // request has already arrived is read first and leaves the list. nullptr when none is idle.
+  GateConnection* OldestIdle(const std::string& address, GateClock::time_point now);
   void Refuse(int fd, ConnectionEvent refusal);
   void OnReadable(GateConnection* c, GateClock::time_point now);
   // Dispatches `c` when its request has arrived; true when dispatched.

@@ -332,8 +332,7 @@ class LimitsTest(unittest.TestCase):
             # A full address of idle connections: a new one closes the oldest of them and is served.
             idle = [connect(port, "127.0.0.3") for _ in range(self.PER_ADDRESS)]
             time.sleep(0.2)
-            ms, status = timed_get(port, "/health", source="127.0.0.3")
-            self.assertEqual(status, 200)
+            self.assertTrue(get_until_closed(port, "127.0.0.3").startswith(b"HTTP/1.1 200"))
             self.assertEqual(read_all_now(idle[0]), b"", "the oldest idle connection was not closed")
             self.assertEqual(still_open(idle[1:]), self.PER_ADDRESS - 1)
             # A full address of connections that are sending a request (none idle): a new one is refused (503).
@@ -345,8 +344,7 @@ class LimitsTest(unittest.TestCase):
             # The server full (7 idle on .3, 8 receiving on .4, 1 more): a new address closes the oldest idle one.
             extra = connect(port, "127.0.0.5")
             time.sleep(0.2)
-            _, status = timed_get(port, "/health", source="127.0.0.6")
-            self.assertEqual(status, 200)
+            self.assertTrue(get_until_closed(port, "127.0.0.6").startswith(b"HTTP/1.1 200"))
             self.assertEqual(read_all_now(idle[1]), b"", "the oldest idle connection was not closed")
             # Nothing idle left to close: the rest of .3 and the extra one start requests, then a new one is refused.
             start_requests(idle[2:] + [extra])
@@ -465,6 +463,18 @@ def exchange(port, source):
     with connect(port, source) as sock:
         sock.sendall(b"GET /api/v1/health HTTP/1.1\r\nHost: fieldtune\r\n\r\n")
         return read_reply(sock)
+
+
+def get_until_closed(port, source):
+    """GET /health (Connection: close) from `source`, read until the server closes the connection: once this
+    returns, the server no longer counts it among its open connections."""
+    with connect(port, source) as sock:
+        sock.sendall(f"GET /api/v1/health HTTP/1.1\r\nHost: fieldtune\r\nAuthorization: Bearer {TOKENS['read']}\r\n"
+                     "Connection: close\r\n\r\n".encode())
+        out = b""
+        while chunk := sock.recv(65536):
+            out += chunk
+        return out
 
 
 def send_at(port, head, body, speed):
