@@ -55,6 +55,7 @@ const std::vector<Route>& Routes() {
       {"GET", "/tokens", Role::kAdmin, HandleListTokens},
       {"POST", "/studies", Role::kAdmin, HandleCreateStudy},
       {"GET", "/studies", Role::kRead, HandleListStudies},
+      {"POST", "/designs:preview", Role::kRead, HandlePreviewDesign},  // stores nothing
       {"GET", "/studies/{id}", Role::kRead, HandleGetStudy},
       {"PATCH", "/studies/{id}", Role::kAdmin, HandlePatchStudy},
       {"GET", "/studies/{id}/runs", Role::kRead, HandleListRuns},
@@ -68,6 +69,7 @@ const std::vector<Route>& Routes() {
       {"GET", "/studies/{id}/optimum", Role::kRead, HandleOptimum},
       {"GET", "/studies/{id}/suggestions", Role::kRead, HandleSuggestions},
       {"POST", "/studies/{id}/predict", Role::kRead, HandlePredict},
+      {"GET", "/studies/{id}/surface", Role::kRead, HandleSurface},
       {"GET", "/studies/{id}/events", Role::kRead, HandleEvents},
       {"GET", "/studies/{id}/export.csv", Role::kRead, HandleExportCsv},
       {"POST", "/studies/{id}/import", Role::kField, HandleImportCsv},
@@ -89,6 +91,7 @@ std::optional<std::int64_t> Context::Id(std::size_t i) const {
 void WriteProblem(httplib::Response& res, const Problem& problem) {
   res.status = HttpStatus(problem.kind);
   if (problem.kind == ProblemKind::kUnauthorized) res.set_header("WWW-Authenticate", "Bearer realm=\"fieldtune\"");
+  if (int seconds = RetryAfterSeconds(problem.kind); seconds > 0) res.set_header("Retry-After", std::to_string(seconds));
   res.set_content(ProblemBody(problem), "application/problem+json");
 }
 

@@ -1,8 +1,8 @@
-// GET /studies/{id}/model, /optimum, /suggestions, POST /predict, GET /events (server-sent events).
+// GET /studies/{id}/model, /optimum, /suggestions, POST /predict, GET /surface, GET /events (server-sent events).
 // Everything is answered from the live model snapshot alone (no SQL): /model from its rendered (and gzip) bodies,
-// optimum, suggestions and predictions by the core (Optimize, Suggest, Predict) on its complete analysis and trials,
-// encoded by server/codec/optimum_json (the same fields as `fieldtune analyze`); /optimum and /suggestions answers are
-// kept per snapshot and options.
+// optimum, suggestions, predictions and surfaces by the core (Optimize, Recommend, Suggest, Predict, SurfaceGrid) on
+// its complete analysis and trials, encoded by server/codec/optimum_json (the same fields as `fieldtune analyze`);
+// /optimum and /suggestions answers are kept per snapshot and options.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/suggest.h"
+#include "core/surface_grid.h"
 #include "server/base/decimal_text.h"
 #include "server/codec/analysis_json.h"
 #include "server/codec/csv_reader.h"
@@ -90,6 +91,97 @@ Outcome ReplyAndRemember(Context& ctx, const ModelSnapshot& snapshot, const std:
   return std::nullopt;
 }
 
+// GET /optimum's `recommended`: Recommend on the study's suggestion target, the state GET /suggestions builds (null
+// when the study has no response or no surrogate can be fitted yet).
+StatusOr<nlohmann::json> RecommendedJson(const ModelSnapshot& snapshot, double confidence) {
+  StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot.study);
+  if (!target.ok()) return target.status();
+  if (target->responses.empty()) return nlohmann::json(nullptr);
+  StatusOr<StudyState> state = TargetState(snapshot, *target);
+  if (!state.ok()) return state.status();
+  SuggestOptions options;
+  options.confidence = confidence;
+  StatusOr<Recommendation> recommendation = Recommend(*state, options);
+  if (!recommendation.ok()) return recommendation.status();
+  return RecommendationJson(snapshot.study->factors, *recommendation);
+}
+
+Problem BadParameter(std::string detail) { return Problem{ProblemKind::kInvalidParameter, std::move(detail), "", nullptr}; }
+
+// ?response= as GET /model takes it: required when the study has several responses.
+Outcome FindResponse(Context& ctx, const ModelSnapshot& snapshot, const ResponseModel** out) {
+  std::string key = ctx.req.get_param_value("response");
+  if (key.empty()) {
+    if (snapshot.responses.size() != 1) return BadParameter("this study has several responses: give ?response=KEY");
+    key = snapshot.responses[0].key;
+  }
+  *out = snapshot.Find(key);
+  if (!*out) return NotFound("study " + std::to_string(snapshot.study_id) + " has no response '" + key + "'");
+  return std::nullopt;
+}
+
+std::optional<int> FactorIndex(const std::vector<Factor>& factors, const std::string& key) {
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    if (factors[i].key == key) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
+// ?x=KEY&y=KEY (default the first two factors), ?fixed=KEY:coded,... (others at 0), ?n= and ?range= into `options`.
+Outcome ParseSurfaceParams(Context& ctx, const std::vector<Factor>& factors, SurfaceGridOptions* options) {
+  const int k = static_cast<int>(factors.size());
+  if (k < 2) return BadParameter("a surface needs two factors; this study has " + std::to_string(k));
+  for (const char* axis : {"x", "y"}) {
+    if (!ctx.req.has_param(axis)) continue;
+    std::optional<int> index = FactorIndex(factors, ctx.req.get_param_value(axis));
+    if (!index) return BadParameter(std::string(axis) + " must be a factor key of the study");
+    (axis[0] == 'x' ? options->x : options->y) = *index;
+  }
+  if (ctx.req.has_param("x") && !ctx.req.has_param("y") && options->x == options->y) options->y = options->x == 0 ? 1 : 0;
+  if (options->x == options->y) return BadParameter("x and y must be different factors");
+  options->held.assign(k, 0.0);
+  const std::string fixed = ctx.req.get_param_value("fixed");
+  std::size_t start = 0;
+  while (!fixed.empty() && start <= fixed.size()) {
+    std::size_t end = std::min(fixed.find(',', start), fixed.size());
+    const std::string item = fixed.substr(start, end - start);
+    const std::size_t colon = item.find(':');
+    std::optional<int> index = colon == std::string::npos ? std::nullopt : FactorIndex(factors, item.substr(0, colon));
+    double coded = 0;
+    if (!index || !ParseFiniteNumber(item.substr(colon + 1), &coded)) {
+      return BadParameter("fixed must be KEY:coded,... with factor keys of the study, not '" + item + "'");
+    }
+    if (*index == options->x || *index == options->y) {
+      return BadParameter("fixed names '" + factors[*index].key + "', a factor on an axis");
+    }
+    if (std::abs(coded) > 10) return BadParameter("fixed values are coded, from -10 to 10");
+    options->held[*index] = coded;
+    start = end + 1;
+  }
+  if (ctx.req.has_param("n")) {
+    std::int64_t n = 0;
+    if (!ParseDecimalDigits(ctx.req.get_param_value("n"), 3, &n) || n < SurfaceGridOptions::kMinPoints ||
+        n > SurfaceGridOptions::kMaxPoints) {
+      return BadParameter("n must be an integer from 2 to 101");
+    }
+    options->points = static_cast<int>(n);
+  }
+  if (ctx.req.has_param("range")) {
+    double range = 0;
+    if (!ParseFiniteNumber(ctx.req.get_param_value("range"), &range) || !(range > 0 && range <= 10)) {
+      return BadParameter("range must be a coded half-width above 0 and at most 10");
+    }
+    options->range = range;
+  }
+  return std::nullopt;
+}
+
+nlohmann::json AxisJson(const Factor& f, const std::vector<double>& coded) {
+  nlohmann::json actual = nlohmann::json::array();
+  for (double c : coded) actual.push_back(f.ToNatural(c));
+  return {{"key", f.key}, {"coded", coded}, {"actual", actual}};
+}
+
 }  // namespace
 
 Outcome HandleGetModel(Context& ctx) {
@@ -150,6 +242,7 @@ Outcome HandleOptimum(Context& ctx) {
                            {"capped", false},
                            {"capped_responses", nlohmann::json::array()},
                            {"goals", nlohmann::json::array()}}}};
+  for (const ResponseDef& r : snapshot->study->responses) request.bounds[r.key] = {r.min_value, r.max_value};
   if (!responses->empty()) {
     StatusOr<nlohmann::json> optimum = OptimumJson(*responses, request);
     if (!optimum.ok()) return ProblemFromStatus(optimum.status());
@@ -159,6 +252,10 @@ Outcome HandleOptimum(Context& ctx) {
   body["version"] = snapshot->version;
   body["method"] = "NLopt SLSQP multi-start from the design points and a fixed Halton set";
   body["not_estimable"] = missing;
+  // The recommendation: the surrogate's best setting (the same object as GET /suggestions' `recommended`).
+  StatusOr<nlohmann::json> recommended = RecommendedJson(*snapshot, request.confidence);
+  if (!recommended.ok()) return ProblemFromStatus(recommended.status());
+  body["recommended"] = std::move(recommended).value();
   return ReplyAndRemember(ctx, *snapshot, answer_key, body);
 }
 
@@ -173,15 +270,16 @@ Outcome HandleSuggestions(Context& ctx) {
     }
   }
   const Study& study = *snapshot->study;
-  const ResponseDef* response = SuggestResponse(study);
-  if (!response) return Problem{ProblemKind::kInvalidParameter, "this study has no response", "", nullptr};
+  StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(study);
+  if (!target.ok()) return ProblemFromStatus(target.status());
+  if (target->responses.empty()) {
+    return Problem{ProblemKind::kInvalidParameter, "this study has no response", "", nullptr};
+  }
   const std::string answer_key = "suggestions count=" + std::to_string(count);
   if (auto cached = snapshot->Answer(answer_key)) return ReplyCachedJson(ctx, *cached);
   // Several responses with goals: Suggest works on the trials' overall desirability; else on the one response. Both
   // from the snapshot: the trials its models were fitted on, never a newer state of them.
-  const std::vector<const ResponseDef*> goals = GoalResponses(study);
-  StatusOr<StudyState> state = goals.size() >= 2 ? DesirabilitySuggestState(*snapshot, goals)
-                                                 : StatusOr<StudyState>(SuggestState(*snapshot, *response));
+  StatusOr<StudyState> state = TargetState(*snapshot, *target);
   if (!state.ok()) return ProblemFromStatus(state.status());
   StatusOr<SuggestResult> result = Suggest(*state, static_cast<int>(count));
   if (!result.ok()) return ProblemFromStatus(result.status());
@@ -200,11 +298,7 @@ Outcome HandleSuggestions(Context& ctx) {
   body["version"] = snapshot->version;
   body["response"] = state->response;
   body["responses"] = nlohmann::json::array();
-  if (goals.size() >= 2) {
-    for (const ResponseDef* g : goals) body["responses"].push_back(g->key);
-  } else {
-    body["responses"].push_back(response->key);
-  }
+  for (const ResponseDef* r : target->responses) body["responses"].push_back(r->key);
   body["suggestions"] = std::move(out);
   return ReplyAndRemember(ctx, *snapshot, answer_key, body);
 }
@@ -226,7 +320,7 @@ Outcome HandlePredict(Context& ctx) {
   std::vector<double> natural;
   for (const Factor& f : study.factors) {
     double x = 0;
-    sr.Number(f.key.c_str(), &x, true, -1e15, 1e15);
+    sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
     natural.push_back(x);
   }
   if (!sr.Finish()) return sr.problem();
@@ -237,13 +331,52 @@ Outcome HandlePredict(Context& ctx) {
       missing.push_back(rm.key);
       continue;
     }
-    predictions.push_back(PredictionJson(rm.key, rm.Full()->fitted, coded, static_cast<int>(m), confidence));
+    ResponseBounds bounds;
+    for (const ResponseDef& r : study.responses) {
+      if (r.key == rm.key) bounds = {r.min_value, r.max_value};
+    }
+    predictions.push_back(PredictionJson(rm.key, rm.Full()->fitted, coded, static_cast<int>(m), confidence, bounds));
   }
   return ReplyJson(ctx, 200,
                    {{"study_id", snapshot->study_id},
                     {"version", snapshot->version},
                     {"predictions", predictions},
                     {"not_estimable", missing}});
+}
+
+Outcome HandleSurface(Context& ctx) {
+  std::shared_ptr<const ModelSnapshot> snapshot;
+  if (auto p = LoadSnapshot(ctx, &snapshot)) return p;
+  const ResponseModel* m = nullptr;
+  if (auto p = FindResponse(ctx, *snapshot, &m)) return p;
+  const std::vector<Factor>& factors = snapshot->study->factors;
+  SurfaceGridOptions options;
+  if (auto p = ParseSurfaceParams(ctx, factors, &options)) return p;
+  if (!m->estimable) {
+    return Problem{ProblemKind::kConflict, "the model of '" + m->key + "' cannot be fitted yet: " + m->detail, "",
+                   nullptr};
+  }
+  ctx.res.set_header("ETag", m->etag);
+  ctx.res.set_header("Cache-Control", "no-cache");
+  if (ctx.req.get_header_value("If-None-Match") == m->etag) {
+    ctx.res.status = 304;
+    return std::nullopt;
+  }
+  StatusOr<SurfaceGrid> grid = PredictSurfaceGrid(m->Full()->fitted, options);
+  if (!grid.ok()) return ProblemFromStatus(grid.status());
+  nlohmann::json held = nlohmann::json::object();
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    if (static_cast<int>(i) == options.x || static_cast<int>(i) == options.y) continue;
+    held[factors[i].key] = {{"coded", options.held[i]}, {"actual", factors[i].ToNatural(options.held[i])}};
+  }
+  return ReplyJson(ctx, 200,
+                   {{"study_id", snapshot->study_id},
+                    {"version", snapshot->version},
+                    {"response", m->key},
+                    {"x", AxisJson(factors[options.x], grid->x_coded)},
+                    {"y", AxisJson(factors[options.y], grid->y_coded)},
+                    {"held", held},
+                    {"z", grid->mean}});
 }
 
 Outcome HandleEvents(Context& ctx) {

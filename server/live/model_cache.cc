@@ -20,13 +20,13 @@ const ResponseModel* ModelSnapshot::Find(const std::string& key) const {
 }
 
 std::shared_ptr<const std::string> ModelSnapshot::Answer(const std::string& key) const {
-  std::lock_guard<std::mutex> lock(answers_->mu);
+  MutexLock lock(&answers_->mu);
   auto it = answers_->by_key.find(key);
   return it == answers_->by_key.end() ? nullptr : it->second;
 }
 
 void ModelSnapshot::RememberAnswer(const std::string& key, std::string body) const {
-  std::lock_guard<std::mutex> lock(answers_->mu);
+  MutexLock lock(&answers_->mu);
   if (answers_->by_key.size() >= kMaxAnswers) return;
   answers_->by_key.emplace(key, std::make_shared<const std::string>(std::move(body)));
 }
@@ -58,6 +58,17 @@ const std::string& ResponseModel::Body(bool with_diagnostics) const {
   return r.text;
 }
 
+namespace {
+
+// Successes out of attempts stay data down to core's observation.
+void SetCounts(const ResponseValue& value, Observation* obs) {
+  if (!value.successes || !value.attempts) return;
+  obs->successes = static_cast<double>(*value.successes);
+  obs->attempts = static_cast<double>(*value.attempts);
+}
+
+}  // namespace
+
 const std::string& ResponseModel::GzipBody(bool with_diagnostics) const {
   Lazy::Rendered& r = lazy_->bodies[with_diagnostics ? 1 : 0];
   const std::string& text = Body(with_diagnostics);
@@ -81,6 +92,7 @@ std::optional<Observation> TrialObservation(const Study& study, const Trial& t, 
   obs.coded = ToCoded(study.factors, t.data.settings);
   obs.y = it->second.value;
   obs.run = static_cast<int>(t.id);
+  SetCounts(it->second, &obs);
   return obs;
 }
 
@@ -220,41 +232,42 @@ void ModelCache::Publish(Live& live) {
     metrics_->RecordRefit(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     snapshots_[live.study.id] = std::move(snapshot);
   }
-  changed_.notify_all();
+  changed_.SignalAll();
 }
 
 std::shared_ptr<const ModelSnapshot> ModelCache::Get(std::int64_t study_id) const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   auto it = snapshots_.find(study_id);
   return it == snapshots_.end() ? nullptr : it->second;
 }
 
 std::shared_ptr<const ModelSnapshot> ModelCache::WaitNewer(std::int64_t study_id, std::int64_t version,
                                                            std::chrono::milliseconds timeout) const {
-  std::unique_lock<std::mutex> lock(mu_);
-  std::shared_ptr<const ModelSnapshot> found;
-  changed_.wait_for(lock, timeout, [&] {
-    if (stopped_) return true;
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  MutexLock lock(&mu_);
+  for (;;) {
+    if (stopped_) return nullptr;
     auto it = snapshots_.find(study_id);
-    if (it != snapshots_.end() && it->second->version > version) found = it->second;
-    return found != nullptr;
-  });
-  return stopped_ ? nullptr : found;
+    if (it != snapshots_.end() && it->second->version > version) return it->second;
+    auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return nullptr;
+    changed_.WaitFor(&mu_, deadline - now);
+  }
 }
 
 void ModelCache::Stop() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     stopped_ = true;
   }
-  changed_.notify_all();
+  changed_.SignalAll();
 }
 
 bool ModelCache::stopped() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   return stopped_;
 }
 

@@ -9,11 +9,10 @@
 #pragma once
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
+#include <mutex>  // std::once_flag
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -22,6 +21,8 @@
 #include "core/analysis.h"
 #include "core/incremental_analysis.h"
 #include "server/base/metrics.h"
+#include "server/base/mutex.h"
+#include "server/base/thread_annotations.h"
 #include "server/live/trial_log.h"
 #include "server/store/store.h"
 
@@ -89,8 +90,8 @@ struct ModelSnapshot {
 
  private:
   struct Answers {
-    std::mutex mu;
-    std::map<std::string, std::shared_ptr<const std::string>> by_key;
+    Mutex mu;
+    std::map<std::string, std::shared_ptr<const std::string>> by_key GUARDED_BY(mu);
   };
   std::shared_ptr<Answers> answers_ = std::make_shared<Answers>();
 };
@@ -105,12 +106,12 @@ class ModelCache {
   void Apply(const std::vector<Change>& changes);
 
   // The current snapshot, or null for an unknown study. Never blocks on a refit.
-  std::shared_ptr<const ModelSnapshot> Get(std::int64_t study_id) const;
+  std::shared_ptr<const ModelSnapshot> Get(std::int64_t study_id) const EXCLUDES(mu_);
   // Waits up to `timeout` for a snapshot newer than `version`; returns it, or null on timeout / Stop().
   std::shared_ptr<const ModelSnapshot> WaitNewer(std::int64_t study_id, std::int64_t version,
-                                                 std::chrono::milliseconds timeout) const;
-  void Stop();
-  bool stopped() const;
+                                                 std::chrono::milliseconds timeout) const EXCLUDES(mu_);
+  void Stop() EXCLUDES(mu_);
+  bool stopped() const EXCLUDES(mu_);
 
  private:
   struct Live {
@@ -134,15 +135,17 @@ class ModelCache {
   static void ApplyTrial(Live& live, const Trial& trial);
   static void SetStudy(Live& live, const Study& study);
   static void RebuildFits(Live& live);
-  void Publish(Live& live);  // refit and swap in a new snapshot
+  void Publish(Live& live) EXCLUDES(mu_);  // refit and swap in a new snapshot
 
   Metrics* metrics_;
-  std::map<std::int64_t, Live> live_;  // touched only by the loading/writer thread
+  // Touched only by the one thread that calls Load/Apply (start-up, then the store's publisher): thread-confined,
+  // so no lock (and nothing for the analysis to check).
+  std::map<std::int64_t, Live> live_;
 
-  mutable std::mutex mu_;
-  mutable std::condition_variable changed_;
-  std::map<std::int64_t, std::shared_ptr<const ModelSnapshot>> snapshots_;
-  bool stopped_ = false;
+  mutable Mutex mu_;
+  mutable CondVar changed_;  // with mu_: a snapshot was published, or Stop()
+  std::map<std::int64_t, std::shared_ptr<const ModelSnapshot>> snapshots_ GUARDED_BY(mu_);
+  bool stopped_ GUARDED_BY(mu_) = false;
 };
 
 // The observation of `trial` for `response` (coded settings, value, run = trial id), or nullopt when the trial is

@@ -6,7 +6,8 @@
 #include <map>
 
 #include "server/codec/study_limits_json.h"
-#include "server/codec/trial_desirability.h"
+#include "core/suggestion_target.h"
+#include "core/trial_desirability.h"
 
 namespace fieldtune {
 
@@ -68,11 +69,18 @@ Region StudyRegion(const Study& study) {
   return StudyRegion(study, study.limits.region == "sphere" ? RegionShape::kSphere : RegionShape::kCube);
 }
 
-const ResponseDef* SuggestResponse(const Study& study) {
+StatusOr<StudySuggestionTarget> SuggestionTargetOf(const Study& study) {
+  std::vector<Goal> goals;
   for (const ResponseDef& r : study.responses) {
-    if (r.goal == "maximize" || r.goal == "minimize") return &r;
+    StatusOr<Goal> goal = ParseGoal(r.goal);
+    if (!goal.ok()) return InvalidArgumentError("response '" + r.key + "': " + goal.status().message());
+    goals.push_back(*goal);
   }
-  return study.responses.empty() ? nullptr : &study.responses.front();
+  const SuggestionTarget target = ChooseSuggestionTarget(goals);
+  StudySuggestionTarget out;
+  out.desirability = target.desirability;
+  for (int i : target.responses) out.responses.push_back(&study.responses[i]);
+  return out;
 }
 
 namespace {
@@ -118,7 +126,9 @@ void FillResponseState(const ModelSnapshot& snapshot, const ResponseDef& respons
                        StudyState* state) {
   state->response = response.key;
   state->goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
-  for (const Observation& o : data.runs) state->trials.push_back({o.coded, o.y, false});
+  state->min_value = response.min_value;
+  state->max_value = response.max_value;
+  for (const Observation& o : data.runs) state->trials.push_back({o.coded, o.y, false, static_cast<int>(o.attempts)});
   const ResponseModel* m = snapshot.Find(response.key);
   if (m && m->estimable && m->n == static_cast<int>(state->trials.size())) state->analysis = *m->Full();
 }
@@ -183,17 +193,17 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot,
   StudyState state = CommonState(*snapshot.study, RunsWithStatus(snapshot));
   state.response = "desirability";
   state.goal = Goal::kMaximize;
+  state.min_value = 0.0;  // an overall desirability lies in [0, 1]
+  state.max_value = 1.0;
   FIELDTUNE_RETURN_IF_ERROR(FillDesirabilityTrials(
       *snapshot.study, goals, [&](auto&& f) { snapshot.trials.ForEach(f); }, &state));
   return state;
 }
 
-std::vector<const ResponseDef*> GoalResponses(const Study& study) {
-  std::vector<const ResponseDef*> out;
-  for (const ResponseDef& r : study.responses) {
-    if (r.goal != "none") out.push_back(&r);
-  }
-  return out;
+StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target) {
+  if (target.responses.empty()) return InvalidArgumentError("this study has no response");
+  if (target.desirability) return DesirabilitySuggestState(snapshot, target.responses);
+  return SuggestState(snapshot, *target.responses.front());
 }
 
 }  // namespace fieldtune

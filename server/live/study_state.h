@@ -28,8 +28,14 @@ Region StudyRegion(const Study& study);
 // The region of `shape` (instead of the study's own) with the study's constraints.
 Region StudyRegion(const Study& study, RegionShape shape);
 
-// The response Suggest works on: the first with a maximize or minimize goal, else the first response.
-const ResponseDef* SuggestResponse(const Study& study);
+// What the suggestions work on (core/suggestion_target.h, the rule `fieldtune analyze --suggest` follows too): the
+// responses with goals when two or more have one (their overall desirability), else the one response Suggest works
+// on. Empty `responses` for a study without responses; InvalidArgument for an unknown goal name.
+struct StudySuggestionTarget {
+  bool desirability = false;
+  std::vector<const ResponseDef*> responses;
+};
+StatusOr<StudySuggestionTarget> SuggestionTargetOf(const Study& study);
 
 // The study's planned runs with their status and trial ids from the snapshot's trials, as Store::ListRuns gives them
 // for the same trials ("done" with an active trial, "excluded" with only excluded ones, else "pending").
@@ -42,17 +48,18 @@ std::vector<PlannedRun> RunsWithStatus(const ModelSnapshot& snapshot);
 // on), and its complete analysis.
 StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response);
 
-// The responses whose goal is not none, in study order.
-std::vector<const ResponseDef*> GoalResponses(const Study& study);
-
 // Suggest's state on the overall desirability of several responses (GET /suggestions when two or more responses have
 // goals), from the snapshot alone: the region, limits and design runs as SuggestState; response "desirability",
 // maximised; one trial per active trial that has every response of `goals`, its y the overall D
-// (server/codec/trial_desirability.h: the importance-weighted geometric mean of each response's d under its goal,
+// (core/trial_desirability.h: the importance-weighted geometric mean of each response's d under its goal,
 // unset limits = the observed range of the response over these trials, as /optimum). No trials (only planned runs and
 // augmentation) while some response has no range yet. InvalidArgument when a goal is unknown or its limits are
 // inconsistent.
 StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot,
                                               const std::vector<const ResponseDef*>& goals);
+
+// Suggest's (and Recommend's) state for `target`: DesirabilitySuggestState over its responses, or SuggestState of its
+// one response (physical bounds and attempts included). InvalidArgument for a target without responses.
+StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target);
 
 }  // namespace fieldtune

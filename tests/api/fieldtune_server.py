@@ -5,6 +5,7 @@ import json
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -97,6 +98,35 @@ class Server:
         return status, headers, (json.loads(out) if out else None)
 
 
+def read_reply(sock):
+    """Reads from a raw socket until the server closes it or a whole response (by its Content-Length) arrived."""
+    out = b""
+    while True:
+        try:
+            chunk = sock.recv(65536)
+        except (ConnectionResetError, socket.timeout):
+            break
+        if not chunk:
+            break
+        out += chunk
+        head, sep, body = out.partition(b"\r\n\r\n")
+        m = re.search(rb"(?i)content-length: *(\d+)", head)
+        if sep and m and len(body) >= int(m.group(1)):
+            break
+    return out
+
+
+def next_sse_event(resp):
+    """The data (JSON) of the next server-sent event on an http.client response."""
+    data = None
+    while True:
+        line = resp.fp.readline().decode()
+        if line.startswith("data: "):
+            data = json.loads(line[6:])
+        if line in ("\n", "\r\n") and data is not None:
+            return data
+
+
 def run_unittests(module_globals, required=(), **options):
     """The `main()` of every test script: parses --binary, the `required` options (strings) and the optional ones
     (name -> (type, default)) into module_globals["ARGS"], and passes the rest of the command line to unittest."""
@@ -108,3 +138,11 @@ def run_unittests(module_globals, required=(), **options):
         parser.add_argument("--" + name, type=kind, default=default)
     module_globals["ARGS"], rest = parser.parse_known_args()
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
+
+
+def start_demo(binary, data_dir):
+    """A server on a fresh database with the seed study loaded (serve --demo tests/data/tea_bbd_midpoint.csv, as
+    `make run`): returns (server, study id). The caller stops the server."""
+    server = Server(binary, extra_args=["--demo", os.path.join(data_dir, "tea_bbd_midpoint.csv")]).start()
+    _, _, studies = server.json("GET", "/studies", role="read", expect=200)
+    return server, studies["studies"][0]["id"]
