@@ -151,7 +151,7 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
   // The fit summary's pass over the settings also evaluates the model when it is one of the nested orders.
   SettingValues model_values;
   if (options.fit_summary) {
-    out.fit_summary = FitSummary(state, &eval->full, &model_values, options.run_statistics);
+    out.fit_summary = FitSummary(state, &*eval, &model_values, options.run_statistics);
   }
   if (options.run_statistics) FillRunStatistics(state, *eval, options.diagnostics, &out, &model_values);
   out.fitted.factors = factors;

@@ -66,7 +66,8 @@ LackOfFit ComputeLackOfFit(const FitState& state, double sse, int df_residual) {
   return lof;
 }
 
-StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices) {
+StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices,
+                                        const ModelEvaluation* earlier) {
   if (state.n() == 0) return FailedPreconditionError("there are no runs to fit");
   const int nbc = state.num_block_columns();
   std::vector<int> base_columns;
@@ -85,8 +86,8 @@ StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector
   for (int t : requested) {
     (eval.Position(state.TermColumn(t)) >= 0 ? eval.estimable_terms : eval.aliased_terms).push_back(t);
   }
-  eval.base = FitColumns(state, base_columns);
-  eval.mean = FitColumns(state, {0});
+  eval.base = earlier ? earlier->base : FitColumns(state, base_columns);
+  eval.mean = earlier ? earlier->mean : FitColumns(state, {0});
   eval.df_residual = state.n() - eval.full.rank();
   eval.mse = eval.df_residual > 0 ? eval.full.sse / eval.df_residual : kNaN;
   return eval;

@@ -25,8 +25,10 @@ struct ModelEvaluation {
 };
 
 // Fits the terms `term_indices` (indices into state.terms(); the intercept, index 0, is always included).
-// FailedPrecondition when there are no trials or the intercept is not estimable.
-StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices);
+// FailedPrecondition when there are no trials or the intercept is not estimable. `earlier`, an evaluation on the same
+// state, lends its base and mean fits (they depend on the state alone) instead of fitting them again.
+StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices,
+                                        const ModelEvaluation* earlier = nullptr);
 
 // Fills out->terms, term_list, coefficients (with VIF), anova, fit (std_dev, mean, cv_pct, r2, adj_r2; pred_r2,
 // press and adeq_precision are NaN here), aliased, fitted (except max_design_leverage and design_points) and the

@@ -14,11 +14,14 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Boost reports domain errors by returning NaN under this policy instead of throwing.
+// Boost reports domain errors by returning NaN under this policy instead of throwing, and works in double rather than
+// promoting to long double (x87 pow/exp in the incomplete beta made the p-values a third of an analysis' time; double
+// keeps about 15 significant digits, beyond what any table or R output here is compared to).
 using NoThrowPolicy = boost::math::policies::policy<
     boost::math::policies::domain_error<boost::math::policies::ignore_error>,
     boost::math::policies::overflow_error<boost::math::policies::ignore_error>,
-    boost::math::policies::evaluation_error<boost::math::policies::ignore_error>>;
+    boost::math::policies::evaluation_error<boost::math::policies::ignore_error>,
+    boost::math::policies::promote_double<false>>;
 
 }  // namespace
 

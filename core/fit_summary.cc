@@ -46,7 +46,7 @@ std::vector<Term> FitSummaryTerms(int k) {
   return out;
 }
 
-std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresFit* model,
+std::vector<FitSummaryRow> FitSummary(const FitState& state, const ModelEvaluation* model,
                                       SettingValues* model_values, bool run_pass) {
   std::vector<FitSummaryRow> rows;
   std::vector<ModelEvaluation> evals;
@@ -64,7 +64,7 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
       indices.push_back(static_cast<int>(it - terms.begin()));
     }
     if (!complete) break;
-    StatusOr<ModelEvaluation> eval = EvaluateModel(state, indices);
+    StatusOr<ModelEvaluation> eval = EvaluateModel(state, indices, evals.empty() ? model : &evals.back());
     if (!eval.ok()) break;
     FitSummaryRow row;
     row.model = ModelOrderName(order);
@@ -118,9 +118,9 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
     ranks.push_back(e.full.rank());
   }
   if (nested) {
-    const bool with_model = model != nullptr && model_values != nullptr && IsLeadingFit(*model, evals.back().full);
+    const bool with_model = model != nullptr && model_values != nullptr && IsLeadingFit(model->full, evals.back().full);
     std::vector<int> all_ranks = ranks;
-    if (with_model) all_ranks.push_back(model->rank());
+    if (with_model) all_ranks.push_back(model->full.rank());
     std::vector<int> order(all_ranks.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all_ranks[a] < all_ranks[b]; });

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/anova.h"
 #include "core/diagnostics.h"
 #include "core/fit_state.h"
 #include "core/least_squares.h"
@@ -20,11 +21,12 @@ std::vector<Term> FitSummaryTerms(int k);
 
 // One row per order whose terms are all in state.terms() (use a state built with FitSummaryTerms).
 // suggested: the highest order that is not aliased and whose sequential p-value is below 0.05 (mean when none is).
-// When `model` is given and is a leading (nested) fit of the largest order, its fitted values and leverages at the
-// settings come out of the same pass into *model_values (left empty otherwise).
+// When `model` (an evaluation on the same state) is given, its base and mean fits are reused, and when its fit is a
+// leading (nested) fit of the largest order, its fitted values and leverages at the settings come out of the same
+// pass into *model_values (left empty otherwise).
 // Without `run_pass` the pass over the settings (O(d p^2)) is skipped: press and pred_r2 are NaN, the rest is the same
 // and costs O(p^3) per order whatever the number of runs.
-std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresFit* model = nullptr,
+std::vector<FitSummaryRow> FitSummary(const FitState& state, const ModelEvaluation* model = nullptr,
                                       SettingValues* model_values = nullptr, bool run_pass = true);
 
 }  // namespace fieldtune

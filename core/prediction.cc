@@ -1,9 +1,9 @@
 // Prediction from a FittedModel: mean, SE, confidence interval and prediction interval for the mean of m new runs.
-#include <boost/math/distributions/students_t.hpp>
 #include <cassert>
 #include <cmath>
 #include <limits>
 
+#include "core/distributions.h"
 #include "core/fitted_model.h"
 
 namespace fieldtune {
@@ -12,8 +12,7 @@ namespace {
 // Two-sided t quantile for `confidence`, or NaN when it is undefined (no residual df, bad confidence).
 double TwoSidedT(double confidence, int df) {
   if (df <= 0 || !(confidence > 0.0 && confidence < 1.0)) return std::numeric_limits<double>::quiet_NaN();
-  boost::math::students_t dist(static_cast<double>(df));
-  return boost::math::quantile(dist, 0.5 + 0.5 * confidence);
+  return TQuantile(0.5 + 0.5 * confidence, static_cast<double>(df));
 }
 
 }  // namespace
