@@ -1,10 +1,12 @@
-# tests/: unit tests (one executable per *_test.cc), API tests against the real binary, benchmarks.
+# tests/: unit tests (one executable per room), API tests against the real binary, benchmarks.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Every tests/unit/<area>/<name>_test.cc becomes its own executable, labelled "unit". It links the target of the
-# room it tests and nothing above it: tests/unit/core/ links fieldtune_core alone, tests/unit/server/<room>/ the
-# room's target (server/<room>/CMakeLists.txt), so a core test never waits for the server to build.
+# The tests/unit/<room>/*_test.cc of one room make one executable, unit_<room>_tests, labelled "unit" (each test case
+# still its own ctest test, run in its own process). It links the target of the room it tests and nothing above it:
+# tests/unit/core/ links fieldtune_core alone, tests/unit/server/<room>/ the room's target
+# (server/<room>/CMakeLists.txt), so a core test never waits for the server to build. One executable per room rather
+# than per file: seven links per build tree instead of fifty.
 set(FIELDTUNE_ROOM_TARGET_core fieldtune_core)
 set(FIELDTUNE_ROOM_TARGET_base fieldtune_base)
 set(FIELDTUNE_ROOM_TARGET_store fieldtune_store)
@@ -13,14 +15,20 @@ set(FIELDTUNE_ROOM_TARGET_live fieldtune_live)
 set(FIELDTUNE_ROOM_TARGET_http fieldtune_http_internal)
 set(FIELDTUNE_ROOM_TARGET_cli fieldtune_cli)
 file(GLOB_RECURSE FIELDTUNE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cc)
+set(FIELDTUNE_UNIT_ROOMS "")
 foreach(test_source ${FIELDTUNE_UNIT_TESTS})
-  get_filename_component(test_name ${test_source} NAME_WE)
   get_filename_component(test_dir ${test_source} DIRECTORY)
   get_filename_component(test_room ${test_dir} NAME)
   if(NOT DEFINED FIELDTUNE_ROOM_TARGET_${test_room})
     message(FATAL_ERROR "${test_source}: tests/unit/<room>/ must name a room (core, or one of server/'s)")
   endif()
-  add_executable(${test_name} ${test_source})
+  list(APPEND FIELDTUNE_UNIT_SOURCES_${test_room} ${test_source})
+  list(APPEND FIELDTUNE_UNIT_ROOMS ${test_room})
+endforeach()
+list(REMOVE_DUPLICATES FIELDTUNE_UNIT_ROOMS)
+foreach(test_room ${FIELDTUNE_UNIT_ROOMS})
+  set(test_name unit_${test_room}_tests)
+  add_executable(${test_name} ${FIELDTUNE_UNIT_SOURCES_${test_room}})
   target_link_libraries(${test_name} PRIVATE ${FIELDTUNE_ROOM_TARGET_${test_room}} fieldtune_warnings GTest::gtest_main)
   target_link_libraries(${test_name} PRIVATE Eigen3::Eigen)  # tests may build reference matrices with Eigen
   target_compile_definitions(${test_name} PRIVATE FIELDTUNE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -28,7 +36,7 @@ foreach(test_source ${FIELDTUNE_UNIT_TESTS})
     # Store tests damage rows behind the store's back and call its SQLite helpers: they see SQLite too.
     target_link_libraries(${test_name} PRIVATE SQLite::SQLite3)
   endif()
-  gtest_discover_tests(${test_name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${test_name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 120)
 endforeach()
 
 # The rooms' include rules (server/CMakeLists.txt), with a self-test that a planted violation is found.
