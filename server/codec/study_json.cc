@@ -327,20 +327,6 @@ json DesignPreviewJson(const DesignPreview& preview) {
   return {{"design", design}, {"n", preview.runs.size()}, {"outside_range", outside}, {"runs", runs}};
 }
 
-std::optional<Problem> CheckResponseValue(const ResponseDef& def, const ResponseValue& value,
-                                          const std::string& pointer) {
-  bool below = def.min_value && value.value < *def.min_value;
-  bool above = def.max_value && value.value > *def.max_value;
-  if (below || above) {
-    std::string range = "[" + (def.min_value ? std::to_string(*def.min_value) : std::string("-inf")) + ", " +
-                        (def.max_value ? std::to_string(*def.max_value) : std::string("inf")) + "]";
-    return Problem{ProblemKind::kOutsideBounds,
-                   "'" + def.key + "' = " + std::to_string(value.value) + " is outside its physical bounds " + range,
-                   pointer, nullptr};
-  }
-  return std::nullopt;
-}
-
 std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, const std::string& pointer,
                                           TrialRequest* out) {
   JsonReader r(body, pointer);
@@ -348,9 +334,9 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
   r.Integer("run_id", &run_id, false, 1, INT64_MAX);
   const json* settings = r.Object("settings", false);
   const json* responses = r.Object("responses", true);
-  r.String("operator", &out->trial.data.operator_name, false, 200);
+  r.String("operator", &out->trial.data.operator_name, false, kMaxOperatorLength);
   r.String("notes", &out->trial.data.notes, false);
-  r.String("client_id", &out->trial.client_id, false, 200);
+  r.String("client_id", &out->trial.client_id, false, kMaxClientIdLength);
   r.Bool("allow_outside", &out->allow_outside, false);
   if (!r.Finish()) return r.problem();
   if (run_id > 0) out->trial.data.run_id = run_id;
@@ -378,28 +364,22 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
     const json* v = rr.Any(def.key.c_str(), false);
     if (!v) continue;
     std::string vp = JsonPointerAppend(rp, def.key);
-    ResponseValue value;
+    ResponseInput input;
     if (v->is_number()) {
-      value.value = v->get<double>();
+      input.number = v->get<double>();
     } else if (v->is_object()) {
       JsonReader cr(*v, vp);
-      std::int64_t successes = 0, attempts = 0;
-      cr.Integer("successes", &successes, true, 0, 1000000000);
-      cr.Integer("attempts", &attempts, true, 1, 1000000000);
+      input.counts = true;
+      cr.Integer("successes", &input.successes, true, 0, kMaxAttempts);
+      cr.Integer("attempts", &input.attempts, true, 1, kMaxAttempts);
       if (!cr.Finish()) return cr.problem();
-      if (successes > attempts) {
-        return Problem{ProblemKind::kOutOfRange, "successes must not exceed attempts", vp + "/successes", nullptr};
-      }
-      value = ResponseValue::FromCounts(successes, attempts);
     } else {
       return Problem{ProblemKind::kWrongType,
                      "'" + def.key + "' must be a number or {successes, attempts}, not " + JsonTypeName(*v), vp,
                      nullptr};
     }
-    if (std::abs(value.value) > kMaxMagnitude) {
-      return Problem{ProblemKind::kOutOfRange, "'" + def.key + "' is too large", vp, nullptr};
-    }
-    if (auto p = CheckResponseValue(def, value, vp)) return p;
+    ResponseValue value;
+    if (auto p = DecodeResponseValue(def, input, vp, &value)) return p;
     out->trial.data.responses[def.key] = value;
   }
   if (!rr.Finish()) return rr.problem();

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/codec/problem.h"
+#include "server/codec/trial_values.h"
 #include "server/store/types.h"
 
 namespace fieldtune {
@@ -54,9 +55,5 @@ std::optional<Problem> DecodeTrialRequest(const nlohmann::json& body, const Stud
 // flag.
 std::optional<Problem> ResolveTrial(const Study& study, const std::vector<PlannedRun>& runs,
                                     const std::string& pointer, TrialRequest* request);
-
-// Checks one response value against its definition (physical bounds). `pointer` names the field.
-std::optional<Problem> CheckResponseValue(const ResponseDef& def, const ResponseValue& value,
-                                          const std::string& pointer);
 
 }  // namespace fieldtune

@@ -206,20 +206,20 @@ Outcome HandleImportCsv(Context& ctx) {
         int col = table->ColumnIndex(def.key);
         if (col < 0 || Trim(row[col]).empty()) continue;
         std::string cell = Trim(row[col]);
-        ResponseValue value;
+        ResponseInput input;
         std::size_t slash = cell.find('/');
-        std::int64_t s = 0, a = 0;
         if (slash != std::string::npos) {
-          if (!ParseInt(cell.substr(0, slash), &s) || !ParseInt(cell.substr(slash + 1), &a) || a < 1 || s > a) {
-            error(n, line, def.key, "'" + cell + "' is not successes/attempts with 0 <= successes <= attempts");
+          input.counts = true;
+          if (!ParseInt(cell.substr(0, slash), &input.successes) || !ParseInt(cell.substr(slash + 1), &input.attempts)) {
+            error(n, line, def.key, "'" + cell + "' is not successes/attempts (two whole numbers)");
             continue;
           }
-          value = ResponseValue::FromCounts(s, a);
-        } else if (!ParseCellNumber(cell, &value.value)) {
+        } else if (!ParseCellNumber(cell, &input.number)) {
           error(n, line, def.key, "'" + cell + "' is not a number within +-1e15");
           continue;
         }
-        if (auto p = CheckResponseValue(def, value, "")) {
+        ResponseValue value;
+        if (auto p = DecodeResponseValue(def, input, "", &value)) {
           error(n, line, def.key, p->detail);
           continue;
         }
@@ -228,7 +228,7 @@ Outcome HandleImportCsv(Context& ctx) {
       if (request.trial.data.responses.empty() && errors.size() == before) {
         error(n, line, "", "the row has no response value");
       }
-      // The limits of the JSON fields (DecodeTrialRequest).
+      // The limits of the JSON fields (server/codec/trial_values.h).
       auto text = [&](const char* name, std::size_t max_length, std::string* out) {
         int col = table->ColumnIndex(name);
         if (col < 0) return;
@@ -238,9 +238,9 @@ Outcome HandleImportCsv(Context& ctx) {
           *out = row[col];
         }
       };
-      text("operator", 200, &request.trial.data.operator_name);
+      text("operator", kMaxOperatorLength, &request.trial.data.operator_name);
       text("notes", kMaxStringLength, &request.trial.data.notes);
-      text("client_id", 200, &request.trial.client_id);
+      text("client_id", kMaxClientIdLength, &request.trial.client_id);
       if (errors.size() == before) {
         if (auto p = ResolveTrial(study, *runs, "", &request)) {
           error(n, line, p->pointer.empty() ? "" : p->pointer.substr(p->pointer.rfind('/') + 1), p->detail);
