@@ -81,6 +81,23 @@ paths:
           content:
             application/yaml:
               schema: {type: string}
+  /me:
+    get:
+      tags: [system]
+      operationId: getMe
+      summary: The calling token's name and role (the dashboard's "signed in as" and which controls it shows). Role read.
+      responses:
+        '200':
+          description: The token's name and role; with --open-reads and no token, name and role are anonymous.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [name, role]
+                properties:
+                  name: {type: string}
+                  role: {type: string, enum: [admin, field, read, anonymous]}
+        '401': {$ref: '#/components/responses/Problem'}
   /tokens:
     post:
       tags: [system]

@@ -5,9 +5,10 @@
 file(GLOB FIELDTUNE_HTTP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_library(fieldtune_http STATIC ${FIELDTUNE_HTTP_SOURCES})
 target_include_directories(fieldtune_http PUBLIC ${PROJECT_SOURCE_DIR})
+find_package(ZLIB REQUIRED)  # gzip of the dashboard's scripts (static_files.cc); httplib itself links it too
 target_link_libraries(fieldtune_http
   PUBLIC fieldtune_core fieldtune_base fieldtune_store fieldtune_codec fieldtune_live Threads::Threads
-  PRIVATE fieldtune_schema PkgConfig::HTTPLIB fieldtune_warnings)
+  PRIVATE fieldtune_schema PkgConfig::HTTPLIB ZLIB::ZLIB fieldtune_warnings)
 
 # For tests and fuzz targets that drive the route handlers directly (tests/unit/server/http/, tests/fuzz/): the
 # room plus httplib's headers with the defines Debian's library was built with.

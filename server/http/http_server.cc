@@ -16,6 +16,7 @@
 #include "server/http/connection_gate.h"
 #include "server/http/raw_response.h"
 #include "server/http/routes.h"
+#include "server/http/static_files.h"
 
 namespace fieldtune {
 namespace {
@@ -339,8 +340,13 @@ HttpServer::HttpServer(App* app, HttpOptions options)
       }));
   // A decoded path with a ".." segment (or a NUL or backslash) is refused before the static mount or the API
   // see it; httplib would not serve it either, but this says why.
-  s.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (!EscapesRoot(req.path)) return httplib::Server::HandlerResponse::Unhandled;
+  // Dashboard files are answered here (precompressed gzip, immutable hashed names, ETag and 304: static_files.h);
+  // what is not a regular file goes on to httplib's mount and the API.
+  s.set_pre_routing_handler([web_dir = options_.web_dir](const httplib::Request& req, httplib::Response& res) {
+    if (!EscapesRoot(req.path)) {
+      if (ServeStaticFile(web_dir, req, res)) return httplib::Server::HandlerResponse::Handled;
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
     res.set_header("Connection", "close");  // any body is left unread
     WriteProblem(res, {ProblemKind::kInvalidParameter,
                        "the path may not contain a '..' segment, a backslash or a NUL byte", "", nullptr});

@@ -51,6 +51,7 @@ const std::vector<Route>& Routes() {
       {"GET", "/health", Role::kAnonymous, HandleHealth},
       {"GET", "/metrics", Role::kRead, HandleMetrics},
       {"GET", "/openapi.yaml", Role::kAnonymous, HandleOpenApi},
+      {"GET", "/me", Role::kRead, HandleMe},
       {"POST", "/tokens", Role::kAdmin, HandleCreateToken},
       {"GET", "/tokens", Role::kAdmin, HandleListTokens},
       {"POST", "/studies", Role::kAdmin, HandleCreateStudy},

@@ -65,6 +65,7 @@ Problem NotFound(std::string what);
 Outcome HandleHealth(Context& ctx);
 Outcome HandleMetrics(Context& ctx);
 Outcome HandleOpenApi(Context& ctx);
+Outcome HandleMe(Context& ctx);
 Outcome HandleCreateToken(Context& ctx);
 Outcome HandleListTokens(Context& ctx);
 Outcome HandleCreateStudy(Context& ctx);

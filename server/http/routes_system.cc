@@ -1,4 +1,4 @@
-// GET /health, GET /metrics, GET /openapi.yaml, POST/GET /tokens.
+// GET /health, GET /metrics, GET /openapi.yaml, GET /me, POST/GET /tokens.
 #include <string>
 
 #include "schema/embedded.h"
@@ -44,6 +44,12 @@ Outcome HandleOpenApi(Context& ctx) {
   std::string_view yaml = schema::OpenApiYaml();
   ctx.res.set_content(yaml.data(), yaml.size(), "application/yaml");
   return std::nullopt;
+}
+
+// The token's own name and role, so the dashboard shows "signed in as" and hides what the role may not do. With
+// --open-reads and no token: the anonymous principal.
+Outcome HandleMe(Context& ctx) {
+  return ReplyJson(ctx, 200, {{"name", ctx.who.name}, {"role", RoleName(ctx.who.role)}});
 }
 
 Outcome HandleCreateToken(Context& ctx) {

@@ -31,6 +31,8 @@ fieldtune_api_test(api_designs_surface designs_surface_test.py ARGS ${FIELDTUNE_
 fieldtune_api_test(api_bad_input bad_input_test.py)
 # Role matrix of every route, token secrecy (responses, database, logs), security headers, CORS, failed-auth limit.
 fieldtune_api_test(api_security security_test.py)
+# The dashboard's static files: precompressed gzip, immutable hashed names, ETag and 304 (static_files.cc).
+fieldtune_api_test(api_static_files static_files_test.py)
 # Online backup while writers go on, and fieldtune restore (round trip, bad inputs, a held target).
 fieldtune_api_test(backup_restore backup_restore_test.py)
 

@@ -655,7 +655,7 @@ class ErrorTest(unittest.TestCase):
 # (method, path template, role needed, body) for every route; {s} is a study id, {t} a trial id.
 ROUTE_ROLES = [
     ("GET", "/health", None, None), ("GET", "/openapi.yaml", None, None), ("GET", "/metrics", "read", None),
-    ("POST", "/tokens", "admin", {}), ("GET", "/tokens", "admin", None),
+    ("GET", "/me", "read", None), ("POST", "/tokens", "admin", {}), ("GET", "/tokens", "admin", None),
     ("POST", "/studies", "admin", {}), ("GET", "/studies", "read", None), ("GET", "/studies/{s}", "read", None),
     ("PATCH", "/studies/{s}", "admin", {"bogus": 1}), ("GET", "/studies/{s}/runs", "read", None),
     ("POST", "/studies/{s}/trials", "field", {}), ("GET", "/studies/{s}/trials", "read", None),
@@ -708,6 +708,9 @@ class RoleMatrixTest(unittest.TestCase):
             self.assertEqual(status, 200)
             status, _, body = server.request("GET", "/tokens", role="admin")
             self.assertNotIn(tok["token"], body.decode())
+            # GET /me answers the token's own name and role (the dashboard's "signed in as", its role-aware UI).
+            status, _, body = server.request("GET", "/me", role=None, headers={"Authorization": "Bearer " + tok["token"]})
+            self.assertEqual((status, json.loads(body)), (200, {"name": "phone-2", "role": "field"}))
         finally:
             server.stop()
 

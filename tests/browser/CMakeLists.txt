@@ -18,3 +18,12 @@ set_tests_properties(browser_empty_states PROPERTIES
   LABELS browser
   TIMEOUT 600
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts")
+
+# The second pass (issue 12): every page at phone and desktop size in both languages without sideways scroll and
+# with zero critical/serious axe-core violations, run-sheet tap targets, save/undo, refused and unusual values, a
+# field token's view, the server-down banner (`fieldtune serve --demo`, the seed study).
+add_test(NAME browser_phone COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/phone.test.mjs)
+set_tests_properties(browser_phone PROPERTIES
+  LABELS browser
+  TIMEOUT 300
+  ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")

@@ -29,55 +29,58 @@ function freePort() {
   });
 }
 
-// Starts fieldtune serve; resolves to {url, token, stop(), dir}.
-export async function startServer({ binary, web }) {
+// Starts fieldtune serve; resolves to {url, token, stop(), kill(), restart(), dir}. `args`: more serve flags
+// (e.g. ['--demo', csv]). kill() stops the process and keeps its database; restart() starts it again on the same
+// port and database (the dashboard's "server down" banner, tested against a real outage).
+export async function startServer({ binary, web, args = [] }) {
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'fieldtune-browser-'));
   const port = await freePort();
-  const child = spawn(binary, ['serve', '--db', path.join(dir, 'test.db'), '--port', String(port), '--web', web], {
-    stdio: ['ignore', 'pipe', 'pipe'],
-  });
-  let output = '';
-  child.stdout.on('data', (chunk) => {
-    output += chunk;
-  });
-  child.stderr.on('data', (chunk) => {
-    output += chunk;
-  });
   const url = `http://127.0.0.1:${port}`;
-  const deadline = Date.now() + kStartTimeoutMs;
+  let child = null;
+  let output = '';
   let token = '';
-  for (;;) {
-    if (child.exitCode !== null) throw new Error(`fieldtune serve exited with ${child.exitCode}:\n${output}`);
-    const match = /admin token[^:]*:\s*(\S+)/.exec(output);
-    if (match) token = match[1];
-    if (token) {
-      try {
-        const health = await fetch(`${url}/api/v1/health`);
-        if (health.ok) break;
-      } catch {
-        // not listening yet
+  async function spawnServer(extra) {
+    child = spawn(binary, ['serve', '--db', path.join(dir, 'test.db'), '--port', String(port), '--web', web, ...extra], {
+      stdio: ['ignore', 'pipe', 'pipe'],
+    });
+    const collect = (chunk) => {
+      output += chunk;
+    };
+    child.stdout.on('data', collect);
+    child.stderr.on('data', collect);
+    const deadline = Date.now() + kStartTimeoutMs;
+    for (;;) {
+      if (child.exitCode !== null) throw new Error(`fieldtune serve exited with ${child.exitCode}:\n${output}`);
+      const match = /admin token[^:]*:\s*(\S+)/.exec(output);
+      if (match) token = match[1];
+      if (token) {
+        try {
+          const health = await fetch(`${url}/api/v1/health`);
+          if (health.ok) break;
+        } catch {
+          // not listening yet
+        }
       }
+      if (Date.now() > deadline) throw new Error(`fieldtune serve did not start in ${kStartTimeoutMs} ms:\n${output}`);
+      await new Promise((r) => setTimeout(r, 100));
     }
-    if (Date.now() > deadline) throw new Error(`fieldtune serve did not start in ${kStartTimeoutMs} ms:\n${output}`);
-    await new Promise((r) => setTimeout(r, 100));
   }
+  async function kill() {
+    if (!child || child.exitCode !== null) return;
+    const exited = new Promise((resolve) => child.on('exit', resolve));
+    child.kill('SIGTERM');
+    const timer = setTimeout(() => child.kill('SIGKILL'), 5000);
+    await exited;
+    clearTimeout(timer);
+  }
+  await spawnServer(args);
   async function stop() {
-    if (child.exitCode === null) {
-      child.kill('SIGTERM');
-      await new Promise((resolve) => {
-        const timer = setTimeout(() => {
-          child.kill('SIGKILL');
-          resolve();
-        }, 5000);
-        child.on('exit', () => {
-          clearTimeout(timer);
-          resolve();
-        });
-      });
-    }
+    await kill();
     fs.rmSync(dir, { recursive: true, force: true });
   }
-  return { url, token, stop, output: () => output };
+  // The demo flag loads the seed study once; a restart opens the same database without it.
+  const restart = () => spawnServer(args.filter((a, i) => a !== '--demo' && args[i - 1] !== '--demo'));
+  return { url, get token() { return token; }, stop, kill, restart, output: () => output };
 }
 
 // A fresh Chromium profile; returns the persistent context (one per test file).
@@ -107,9 +110,9 @@ export async function launchBrowser() {
 
 // The server, an API client, a browser and one page signed in with the admin token: what every browser test starts
 // from. `watch(page)` attaches listeners before the first page load. Artifacts (screenshots) go to `artifacts`.
-export async function startDashboard({ binary, web, artifacts, timeoutMs, watch = () => {} }) {
+export async function startDashboard({ binary, web, artifacts, timeoutMs, watch = () => {}, args = [] }) {
   fs.mkdirSync(artifacts, { recursive: true });
-  const server = await startServer({ binary, web });
+  const server = await startServer({ binary, web, args });
   const api = apiClient(server.url, server.token);
   const browser = await launchBrowser();
   const page = await browser.context.newPage();
@@ -141,4 +144,15 @@ export function readCsv(file) {
   const lines = fs.readFileSync(file, 'utf8').split('\n').filter((l) => l.trim() && !l.startsWith('#'));
   const header = lines[0].split(',');
   return lines.slice(1).map((l) => Object.fromEntries(l.split(',').map((v, i) => [header[i], Number(v)])));
+}
+
+// Collects a page's uncaught errors and console errors into `sink`. Chromium logs every failed request (a 4xx, a
+// refused connection) as "Failed to load resource" without its URL: those are checked by the tests themselves.
+export function collectPageErrors(sink) {
+  return (p) => {
+    p.on('pageerror', (error) => sink.push(`pageerror: ${error.message}`));
+    p.on('console', (m) => {
+      if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) sink.push(`console.error: ${m.text()}`);
+    });
+  };
 }

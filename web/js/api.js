@@ -1,4 +1,5 @@
-// HTTP client for /api/v1: bearer token from sessionStorage, RFC 9457 problems turned into ApiError. Browser only.
+// HTTP client for /api/v1: bearer token from sessionStorage (or localStorage when "remember this device" was
+// chosen), RFC 9457 problems turned into ApiError. Browser only.
 
 import { problemText } from './i18n.js';
 
@@ -15,11 +16,20 @@ export class ApiError extends Error {
 }
 
 export function getToken() {
-  return sessionStorage.getItem(kTokenKey) || '';
+  return sessionStorage.getItem(kTokenKey) || localStorage.getItem(kTokenKey) || '';
 }
-export function setToken(token) {
-  if (token) sessionStorage.setItem(kTokenKey, token);
-  else sessionStorage.removeItem(kTokenKey);
+// remember: keep the token in localStorage (every tab, after a restart of the browser) instead of this tab only.
+export function setToken(token, { remember = false } = {}) {
+  sessionStorage.removeItem(kTokenKey);
+  localStorage.removeItem(kTokenKey);
+  if (token) (remember ? localStorage : sessionStorage).setItem(kTokenKey, token);
+}
+
+// listener(error) whenever a request gets no answer at all (network down or the server stopped).
+const networkErrorListeners = new Set();
+export function onNetworkError(listener) {
+  networkErrorListeners.add(listener);
+  return () => networkErrorListeners.delete(listener);
 }
 
 export function authHeaders(extra = {}) {
@@ -40,7 +50,13 @@ export async function request(method, path, { body, headers = {}, contentType } 
       init.headers['Content-Type'] = 'application/json';
     }
   }
-  const response = await fetch(kApiBase + path, init);
+  let response;
+  try {
+    response = await fetch(kApiBase + path, init);
+  } catch (error) {
+    for (const listener of networkErrorListeners) listener(error);
+    throw error;
+  }
   const type = response.headers.get('Content-Type') || '';
   let data = null;
   if (response.status !== 204 && response.status !== 304) {

@@ -1,10 +1,13 @@
-// Dashboard entry: hash router, session token, language switch, network state, live events. Browser only.
+// Dashboard entry: hash router, sign-in (who and which role, GET /me), the header's menu, language switch, network
+// and server state (the server-down banner), live events. Browser only.
 import * as api from './api.js';
 import { h, clear, put } from './dom.js';
 import { subscribe } from './events.js';
 import { applyStatic, getLang, setLang, t } from './i18n.js';
 import { SubmissionQueue } from './queue.js';
 import { rememberAdopted } from './study_data.js';
+import { watchHealth } from './health.js';
+import { currentMe, forgetMe, refreshMe } from './session.js';
 import { errorBox, showBanner } from './ui.js';
 import * as studiesPage from './pages/studies.js';
 import * as runSheetPage from './pages/run_sheet.js';
@@ -29,7 +32,7 @@ queue.onSent(({ study_id: studyId, stored }) => {
   if (stored && stored.std_order !== undefined && stored.reason) rememberAdopted(studyId, stored.id, stored.reason);
 });
 
-const state = { cleanup: null, page: null, stopEvents: null, eventsStudy: null, liveState: '' };
+const state = { cleanup: null, page: null, stopEvents: null, eventsStudy: null, liveState: '', server: 'up', downSince: null };
 
 function parseRoute() {
   const parts = location.hash.replace(/^#\/?/, '').split('/').filter(Boolean);
@@ -39,7 +42,14 @@ function parseRoute() {
 
 function renderNav(route) {
   const nav = clear(document.getElementById('nav'));
-  const link = (href, key, active) => h('a', { href, class: active ? 'active' : '', dataset: { nav: key } }, t(`nav.${key}`));
+  // A phone shows the short label (the long one would not fit five across; the title has it).
+  const link = (href, key, active) =>
+    h(
+      'a',
+      { href, class: active ? 'active' : '', dataset: { nav: key }, 'aria-current': active ? 'page' : null, title: t(`nav.${key}`) },
+      h('span.long', t(`nav.${key}`)),
+      h('span.short', t(`nav.${key}_short`)),
+    );
   put(nav, link('#/studies', 'studies', route.page === 'studies'));
   if (route.studyId) {
     for (const key of Object.keys(kStudyPages)) put(nav, link(`#/s/${route.studyId}/${key}`, key, route.page === key));
@@ -50,8 +60,49 @@ function renderNetState() {
   const el = document.getElementById('net-state');
   const online = navigator.onLine;
   const live = state.liveState === 'live';
-  el.textContent = online ? (live ? t('net.live') : t('net.online')) : t('net.offline');
-  el.className = `net ${online ? (live ? 'live' : 'online') : 'offline'}`;
+  const down = online && state.server === 'down';
+  el.textContent = !online ? t('net.offline') : down ? t('net.down') : live ? t('net.live') : t('net.online');
+  el.className = `net ${!online ? 'offline' : down ? 'down' : live ? 'live' : 'online'}`;
+  renderServerBanner();
+}
+
+// The server-down (or offline) banner: since when, what still works, and a retry.
+function renderServerBanner() {
+  const banner = document.getElementById('server-banner');
+  const online = navigator.onLine;
+  const show = !online || state.server === 'down';
+  banner.hidden = !show;
+  clear(banner);
+  if (!show) return;
+  const since = state.downSince ? state.downSince.toLocaleTimeString(getLang() === 'zh' ? 'zh-CN' : 'en-GB', { hour: '2-digit', minute: '2-digit' }) : '';
+  banner.dataset.state = online ? 'down' : 'offline';
+  put(
+    banner,
+    h('strong', online ? t('banner.down', { since }) : t('banner.offline', { since })),
+    ' ',
+    t('banner.kept'),
+    h('button.secondary.retry', { type: 'button', name: 'retry', onclick: () => health.check() }, t('banner.retry')),
+  );
+}
+
+// The header: "signed in as" and sign out when a token is kept, else the token box; the menu (phones) opens by
+// itself when nobody is signed in.
+function renderSession() {
+  const me = currentMe();
+  const signedIn = Boolean(api.getToken());
+  const who = document.getElementById('whoami');
+  who.hidden = !signedIn;
+  who.textContent = signedIn ? t('login.signed_in_as', { name: me ? me.name : '…', role: me ? t(`role.${me.role}`) : '' }) : '';
+  who.dataset.role = me ? me.role : '';
+  document.getElementById('logout').hidden = !signedIn;
+  document.getElementById('login').hidden = signedIn;
+  document.body.dataset.role = me && signedIn ? me.role : '';
+  if (!signedIn) setMenu(true);
+}
+
+function setMenu(open) {
+  document.querySelector('.topbar').classList.toggle('menu-open', open);
+  document.getElementById('menu-button').setAttribute('aria-expanded', String(open));
 }
 
 function ensureEvents(studyId) {
@@ -68,6 +119,7 @@ function ensureEvents(studyId) {
     },
     (s) => {
       state.liveState = s;
+      if (s === 'retrying') health.check(); // the stream broke: is the server gone?
       renderNetState();
     },
   );
@@ -92,6 +144,19 @@ async function route() {
   }
 }
 
+let health = null;
+
+async function signIn(token, remember) {
+  api.setToken(token, { remember });
+  forgetMe();
+  state.eventsStudy = null;
+  await refreshMe();
+  renderSession();
+  if (api.getToken()) setMenu(false);
+  queue.flush();
+  route();
+}
+
 function boot() {
   const lang = document.getElementById('lang');
   lang.value = getLang();
@@ -99,32 +164,53 @@ function boot() {
     setLang(lang.value);
     applyStatic(document);
     renderNetState();
+    renderSession();
     route();
   });
   const token = document.getElementById('token');
-  token.value = api.getToken();
   document.getElementById('login').addEventListener('submit', (event) => {
     event.preventDefault();
-    api.setToken(token.value.trim());
-    state.eventsStudy = null;
-    queue.flush();
-    route();
+    const value = token.value.trim();
+    token.value = '';
+    signIn(value, document.getElementById('remember').checked);
+  });
+  document.getElementById('logout').addEventListener('click', () => signIn('', false));
+  document.getElementById('menu-button').addEventListener('click', () => setMenu(!document.querySelector('.topbar').classList.contains('menu-open')));
+  health = watchHealth((serverState, since) => {
+    const wasDown = state.server !== 'up';
+    state.server = serverState;
+    state.downSince = since;
+    renderNetState();
+    if (serverState === 'up' && wasDown) {
+      state.eventsStudy = null; // reconnect the live stream at once
+      ensureEvents(parseRoute().studyId);
+      queue.flush();
+      // A page that shows an error or a saved copy is drawn afresh; one being typed into is left as it is.
+      if (document.querySelector('#main .notice.error, #main [data-cached]')) route();
+    }
   });
   window.addEventListener('online', () => {
     renderNetState();
     queue.flush();
   });
   window.addEventListener('offline', renderNetState);
-  window.addEventListener('hashchange', route);
+  window.addEventListener('hashchange', () => {
+    setMenu(!api.getToken());
+    route();
+  });
   setInterval(() => {
     if (navigator.onLine && queue.items().some((item) => item.state !== 'rejected')) queue.flush();
   }, 10000);
   applyStatic(document);
   renderNetState();
+  renderSession();
   // Offline reloads of the run sheet (service workers need a secure context: https or localhost).
   if ('serviceWorker' in navigator && window.isSecureContext) navigator.serviceWorker.register('sw.js').catch(() => {});
   if (!location.hash) location.hash = '#/studies';
-  route();
+  refreshMe().then(() => {
+    renderSession();
+    route();
+  });
   queue.flush();
 }
 

@@ -4,25 +4,38 @@ import * as api from './api.js';
 
 const cacheKey = (what, id) => `fieldtune.cache.${what}.${id}`;
 
-// GET path; on success the answer is cached, on a network failure the cached copy is returned with .cached = true.
+// GET path; on success the answer is cached with its time, on a network failure (no network, or the server
+// down) the cached copy is returned with .cached = true and .at (ms since the epoch) for "saved 5 min ago".
 export async function cachedGet(what, id, path) {
   try {
     const data = await api.get(path);
     try {
-      localStorage.setItem(cacheKey(what, id), JSON.stringify(data));
+      localStorage.setItem(cacheKey(what, id), JSON.stringify({ v: 2, at: Date.now(), data }));
     } catch {
       // storage full: the page still works online
     }
-    return { data, cached: false };
+    return { data, cached: false, at: Date.now() };
   } catch (error) {
     const copy = localStorage.getItem(cacheKey(what, id));
-    if (error instanceof TypeError && copy) return { data: JSON.parse(copy), cached: true };
+    if (error instanceof TypeError && copy) {
+      const parsed = JSON.parse(copy);
+      // v1 copies were the bare answer, without a time.
+      return parsed && parsed.v === 2 ? { data: parsed.data, cached: true, at: parsed.at } : { data: parsed, cached: true, at: null };
+    }
     throw error;
   }
 }
 
 export const loadStudy = (id) => cachedGet('study', id, `/studies/${id}`);
 export const loadRuns = (id) => cachedGet('runs', id, `/studies/${id}/runs`).then((r) => ({ ...r, runs: api.listOf(r.data, 'runs') }));
+export const loadTrials = (id) => cachedGet('trials', id, `/studies/${id}/trials`).then((r) => ({ ...r, trials: api.listOf(r.data, 'trials') }));
+
+// The oldest time of the cached answers among `results` (null when all are fresh): what a page's notice shows.
+export function cachedSince(...results) {
+  const cached = results.filter((r) => r && r.cached);
+  if (!cached.length) return null;
+  return Math.min(...cached.map((r) => r.at ?? 0)); // 0: a copy of unknown age
+}
 
 // Natural settings of a run or trial as an array in factor order.
 export function settingsOf(item, factors) {

@@ -92,12 +92,20 @@ test('surface figures: the design points on the slice and the optimum marked; di
   const surface = responseSurface({ ...common, kind: 'surface' });
   // Box-Behnken: on the l_M = 49 slice lie the 4 runs of the (ω, θ) pair and the 5 centre points.
   assert.equal(surface.slice.length, 9);
-  assert.deepEqual(surface.data.map((d) => d.type), ['surface', 'scatter3d', 'scatter3d']);
-  assert.deepEqual(surface.data[2].z, [88.7]);
+  // The optimum (l_M = 40, coded -1) is not on the l_M = 49 slice: no marker floating there.
+  assert.deepEqual(surface.data.map((d) => d.type), ['surface', 'scatter3d']);
+  const surfaceLow = responseSurface({ ...common, kind: 'surface', heldCoded: [0, 0, -1] });
+  assert.deepEqual(surfaceLow.data.map((d) => d.type), ['surface', 'scatter3d', 'scatter3d']);
+  assert.deepEqual(surfaceLow.data[2].z, [88.7], 'on its own slice the optimum is marked');
   const contour = responseSurface({ ...common, kind: 'contour', heldCoded: [0, 0, -1] });
   assert.equal(contour.slice.length, 4, 'l_M = 40: the 4 runs of the pairs with l_M at its low level');
   assert.deepEqual(contour.data.map((d) => d.type), ['contour', 'scatter', 'scatter']);
-  assert.equal(contour.data[1].x.length, 17, 'every design point is drawn on the contour');
+  assert.equal(contour.data[1].x.length, 4, 'only the design points on the slice are drawn on the contour');
+  const centre = responseSurface({ ...common, kind: 'contour' });
+  assert.deepEqual(centre.data.map((d) => d.type), ['contour', 'scatter'], 'no optimum marker off its slice');
+  assert.equal(centre.data[1].x.length, 9);
+  const phone = responseSurface({ ...common, kind: 'contour', compact: true });
+  assert.equal(phone.data[0].colorbar.orientation, 'h', 'a phone: the colour bar lies under the contour');
   assert.deepEqual([contour.data[0].x, contour.data[0].y, contour.data[0].z], [grid.x, grid.y, grid.z], 'the grid is drawn as the server gave it');
   assert.deepEqual(surface.data[0].z, grid.z);
   const diagnostics = rows.map((r, n) => ({ run: n + 1, actual: r.success, predicted: r.success - 1, residual: 1, student_external: (n - 8) / 4 }));

@@ -51,13 +51,14 @@ test('every literal key used in web/js and index.html exists', () => {
     }
   }
   const html = fs.readFileSync(path.join(kWeb, 'index.html'), 'utf8');
-  for (const m of html.matchAll(/data-i18n(?:-placeholder)?="([^"]+)"/g)) if (!(m[1] in kMessages)) missing.push(`index.html: ${m[1]}`);
+  for (const m of html.matchAll(/data-i18n(?:-placeholder|-label)?="([^"]+)"/g)) if (!(m[1] in kMessages)) missing.push(`index.html: ${m[1]}`);
   assert.deepEqual(missing, []);
 });
 
 test('key families built at run time are complete', () => {
   const families = {
-    nav: ['studies', 'run', 'results', 'analysis', 'optimum'],
+    nav: ['studies', 'run', 'results', 'analysis', 'optimum', 'studies_short', 'run_short', 'results_short', 'analysis_short', 'optimum_short'],
+    role: ['admin', 'field', 'read', 'anonymous'],
     status: ['done', 'pending', 'excluded', 'queued', 'suggested'],
     design: ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level', 'custom'],
     goal: ['maximize', 'minimize', 'target', 'in_range', 'none'],
@@ -118,6 +119,8 @@ test('the service worker keeps every file of the dashboard for offline use', () 
   const shell = JSON.parse(`[${/const kShell = \[([^\]]*)\]/.exec(sw)[1].replace(/'/g, '"').replace(/,\s*$/, '')}]`);
   const files = [
     'index.html',
+    'manifest.webmanifest',
+    'icon.svg',
     ...fs.readdirSync(path.join(kWeb, 'css')).map((f) => `css/${f}`),
     ...sources(path.join(kWeb, 'js')).map((f) => path.relative(kWeb, f).split(path.sep).join('/')),
   ];

@@ -7,29 +7,47 @@ import { fixed, modelWarnings, num, pValue, significance, termCount } from '../f
 import { t } from '../i18n.js';
 import * as plots from '../plots.js';
 import { plotGrid, surfacePath, toActual, toCoded } from '../surface.js';
-import { loadStudy } from '../study_data.js';
-import { emptyState, errorBox, factorName, field } from '../ui.js';
+import { cachedGet, cachedSince, loadStudy, loadTrials } from '../study_data.js';
+import { cachedNotice, emptyState, errorBox, factorName, field, scrollBox } from '../ui.js';
 
 const kPlotConfig = { responsive: true, displaylogo: false };
 const kSurfaceSteps = 41; // grid points per axis of GET /surface, for the contour and the 3D surface
 const kSurfaceDelayMs = 120; // a slider's drag asks the server again after this pause
-const kPlotlySrc = 'node_modules/plotly.js-dist-min/plotly.min.js'; // installed by npm ci in web/ (pinned)
+// Plotly from web/vendor/ under a content-hashed name (scripts/install-web.sh; served gzip-precompressed and
+// immutable), named by vendor/assets.json; the npm path when the vendor copy is missing.
+const kAssets = 'vendor/assets.json';
+const kPlotlyFallback = 'node_modules/plotly.js-dist-min/plotly.min.js'; // installed by npm ci in web/ (pinned)
 
-// Plotly (4.8 MB) is loaded only for this page, so the phone's run sheet never downloads it.
+async function plotlySrc() {
+  try {
+    const response = await fetch(kAssets);
+    if (response.ok) return (await response.json()).plotly || kPlotlyFallback;
+  } catch {
+    // offline without a cached copy: the fallback path may still be in the service worker's cache
+  }
+  return kPlotlyFallback;
+}
+
+// Plotly (4.8 MB, 1.5 MB gzipped) is loaded only for a model that has plots, so the phone's run sheet and a new
+// study's analysis never download it.
 let plotlyLoading = null;
 function loadPlotly() {
   if (window.Plotly) return Promise.resolve(window.Plotly);
   if (!plotlyLoading) {
-    plotlyLoading = new Promise((resolve, reject) => {
-      const script = document.createElement('script');
-      script.src = kPlotlySrc;
-      script.onload = () => resolve(window.Plotly);
-      script.onerror = () => {
-        plotlyLoading = null;
-        reject(new Error(`cannot load ${kPlotlySrc}`));
-      };
-      document.head.append(script);
-    });
+    plotlyLoading = plotlySrc().then(
+      (src) =>
+        new Promise((resolve, reject) => {
+          const script = document.createElement('script');
+          script.src = src;
+          script.onload = () => resolve(window.Plotly);
+          script.onerror = () => {
+            plotlyLoading = null;
+            script.remove();
+            reject(new Error(`cannot load ${src}`));
+          };
+          document.head.append(script);
+        }),
+    );
   }
   return plotlyLoading;
 }
@@ -58,19 +76,21 @@ export async function render(ctx) {
 
   async function load() {
     try {
-      const study = (await loadStudy(studyId)).data;
+      const studyResult = await loadStudy(studyId);
+      const study = studyResult.data;
       view.study = study;
       if (!view.response || !study.responses.some((r) => r.key === view.response)) view.response = study.responses[0].key;
       const [analysis, trials, optimum] = await Promise.all([
-        api.get(`/studies/${studyId}/model?response=${encodeURIComponent(view.response)}`),
-        api.get(`/studies/${studyId}/trials`),
-        api.get(`/studies/${studyId}/optimum`).catch(() => null),
+        cachedGet(`model.${view.response}`, studyId, `/studies/${studyId}/model?response=${encodeURIComponent(view.response)}`),
+        loadTrials(studyId),
+        cachedGet('optimum', studyId, `/studies/${studyId}/optimum`).catch(() => null),
       ]);
-      view.analysis = analysis;
-      view.trials = api.listOf(trials, 'trials');
-      view.optimum = optimum;
+      view.analysis = analysis.data;
+      view.trials = trials.trials;
+      view.optimum = optimum && optimum.data;
+      view.cachedAt = cachedSince(studyResult, analysis, trials);
     } catch (error) {
-      put(clear(body), errorBox(error));
+      put(clear(body), errorBox(error), h('button.secondary', { type: 'button', name: 'retry-load', onclick: () => load() }, t('cache.retry')));
       return;
     }
     if (!body.isConnected) return; // the page was left (or re-rendered, e.g. a language switch) while loading
@@ -95,6 +115,7 @@ export async function render(ctx) {
         view.study.responses.length > 1 ? field('analysis.response', select) : null,
       ),
       h('p.muted', { dataset: { modelVersion: view.analysis.version } }, t('analysis.version', { version: view.analysis.version, n: view.analysis.n ?? 0 })),
+      view.cachedAt !== null ? cachedNotice(view.cachedAt, () => load()) : null,
     );
   }
 
@@ -151,8 +172,8 @@ export async function render(ctx) {
       { dataset: { section: 'anova' } },
       h('h2', t('analysis.anova')),
       h('p.muted', t('analysis.anova_note')),
-      h(
-        'div.scroll',
+      scrollBox(
+        t('analysis.anova'),
         h(
           'table.data.anova',
           h('thead', h('tr', ['anova.source', 'anova.ss', 'anova.df', 'anova.ms', 'anova.f', 'anova.p', 'anova.significance'].map((k) => h('th', t(k))))),
@@ -204,8 +225,8 @@ export async function render(ctx) {
       'section.card',
       { dataset: { section: 'coefficients' } },
       h('h2', t('analysis.coefficients')),
-      h(
-        'div.scroll',
+      scrollBox(
+        t('analysis.coefficients'),
         h(
           'table.data',
           h('thead', h('tr', ['coef.term', 'coef.estimate', 'coef.se', 'coef.ci', 'coef.t', 'coef.p', 'coef.vif'].map((k) => h('th', t(k))))),
@@ -258,7 +279,7 @@ export async function render(ctx) {
       h('h2', t('analysis.contribution')),
       rows.length
         ? h(
-            'table.data.compact',
+            'table.data.compact.wrap-cells',
             h('thead', h('tr', h('th', t('contribution.rank')), h('th', t('contribution.factor')), h('th', 'K'))),
             h('tbody', rows.map((c) => h('tr', { dataset: { factor: c.factor } }, h('td', c.rank), h('td', nameOf(c.factor)), h('td.num', fixed(c.k, 2))))),
           )
@@ -412,6 +433,7 @@ export async function render(ctx) {
       points: trialPoints(factors),
       optimum: optimumPoint(factors),
       labels: { response: factorName(responseDef), designPoints: t('plot.design_points'), optimum: t('plot.optimum') },
+      compact: (c ? c.clientWidth : 0) < 480, // a phone: the colour bar goes under the contour, thin
     };
     const contour = plots.responseSurface({ ...common, kind: 'contour', labels: { ...common.labels, title: t('plot.contour') } });
     const surface = plots.responseSurface({ ...common, kind: 'surface', labels: { ...common.labels, title: t('plot.surface') } });
@@ -420,12 +442,23 @@ export async function render(ctx) {
     if (d) window.Plotly.react(d, surface.data, surface.layout, kPlotConfig);
   }
 
-  function drawPlots(a) {
+  // Tables are drawn at once; the plots say "loading plots…" until Plotly (loaded only for an estimable model) is
+  // there, and a model that changed meanwhile (a live event) is drawn instead of a stale one.
+  let plotGeneration = 0;
+  async function drawPlots(a) {
     if (!body.isConnected) return;
-    if (!window.Plotly) {
-      for (const el of body.querySelectorAll('.plot')) el.textContent = t('analysis.no_plotly');
+    const generation = ++plotGeneration;
+    const plotEls = [...body.querySelectorAll('.plot')];
+    if (!window.Plotly) for (const el of plotEls) put(clear(el), h('p.muted.plot-loading', { dataset: { plots: 'loading' } }, t('analysis.loading_plots')));
+    try {
+      await loadPlotly();
+    } catch {
+      if (generation !== plotGeneration || !body.isConnected) return;
+      for (const el of plotEls) put(clear(el), h('p.notice', { dataset: { plots: 'missing' } }, t('analysis.no_plotly')));
       return;
     }
+    if (generation !== plotGeneration || !body.isConnected) return; // left, or a newer model is being drawn
+    for (const el of plotEls) el.querySelector(':scope > .plot-loading')?.remove();
     const diagnostics = a.diagnostics || [];
     const factors = a.factors && a.factors.length ? a.factors : view.study.factors;
     if (diagnostics.length) {
@@ -452,8 +485,7 @@ export async function render(ctx) {
     clearTimeout(reloadTimer);
     reloadTimer = setTimeout(() => load(), 150);
   };
-  await loadPlotly().catch(() => null); // without it the tables still show, and the plots say what is missing
-  await load();
+  await load(); // Plotly is loaded by drawPlots, after the tables are on screen
   return () => {
     clearTimeout(reloadTimer);
     clearTimeout(surfaceTimer);

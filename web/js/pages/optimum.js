@@ -5,8 +5,9 @@ import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { getLang, t } from '../i18n.js';
 import { newClientId } from '../queue.js';
-import { loadStudy, rememberAdopted, selectRunOnSheet } from '../study_data.js';
-import { emptyState, errorBox, factorName } from '../ui.js';
+import { cachedGet, cachedSince, loadStudy, rememberAdopted, selectRunOnSheet } from '../study_data.js';
+import { canField } from '../session.js';
+import { cachedNotice, emptyState, errorBox, factorName } from '../ui.js';
 
 const interval = (pair) => (Array.isArray(pair) ? `${num(pair[0], 4)} … ${num(pair[1], 4)}` : '—');
 const actualOf = (settings) => (settings && settings.actual ? settings.actual : settings || {});
@@ -36,14 +37,19 @@ export async function render(ctx) {
 
   async function load() {
     try {
-      study = (await loadStudy(studyId)).data;
-      put(clear(head), h('h1', t('optimum.title'), ' · ', study.name));
-      const [optimum, suggestions] = await Promise.all([api.get(`/studies/${studyId}/optimum`), api.get(`/studies/${studyId}/suggestions?count=5`)]);
-      drawOptimum(optimum);
-      drawSuggestions(api.listOf(suggestions, 'suggestions'));
+      const studyResult = await loadStudy(studyId);
+      study = studyResult.data;
+      const [optimum, suggestions] = await Promise.all([
+        cachedGet('optimum', studyId, `/studies/${studyId}/optimum`),
+        cachedGet('suggestions', studyId, `/studies/${studyId}/suggestions?count=5`),
+      ]);
+      const at = cachedSince(studyResult, optimum, suggestions);
+      put(clear(head), h('h1', t('optimum.title'), ' · ', study.name), at !== null ? cachedNotice(at, () => load()) : null);
+      drawOptimum(optimum.data);
+      drawSuggestions(api.listOf(suggestions.data, 'suggestions'));
       if (!predictBox.childNodes.length) drawPredict();
     } catch (error) {
-      put(clear(optimumBox), errorBox(error));
+      put(clear(optimumBox), errorBox(error), h('button.secondary', { type: 'button', name: 'retry-load', onclick: () => load() }, t('cache.retry')));
     }
   }
 
@@ -116,7 +122,7 @@ export async function render(ctx) {
             s.predicted !== undefined ? h('span', ` · ${t('optimum.predicted_short', { value: num(s.predicted, 4) })}`) : null,
             s.pi ? h('span', ` · ${t('optimum.pi')} ${interval(s.pi)}`) : null,
             s.explanation ? h('p.muted', { title: s.explanation }, explanationOf(s)) : null,
-            h('button', { type: 'button', name: 'use-suggestion', onclick: (event) => use(s, event.target.closest('li')) }, t('optimum.use')),
+            canField() ? h('button', { type: 'button', name: 'use-suggestion', onclick: (event) => use(s, event.target.closest('li')) }, t('optimum.use')) : null,
           ),
         ),
       ),

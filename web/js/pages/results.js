@@ -4,8 +4,9 @@ import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
-import { loadRuns, loadStudy } from '../study_data.js';
-import { emptyState, errorBox, factorName, field } from '../ui.js';
+import { cachedSince, loadRuns, loadStudy, loadTrials } from '../study_data.js';
+import { canField } from '../session.js';
+import { cachedNotice, emptyState, errorBox, factorName, field, scrollBox } from '../ui.js';
 
 const responseText = (v) => (v && typeof v === 'object' ? `${v.successes}/${v.attempts} (${num(v.value, 4)})` : num(v, 6));
 const responseNumber = (v) => (v && typeof v === 'object' ? v.value : v);
@@ -20,18 +21,21 @@ export async function render(ctx) {
 
   async function load() {
     try {
-      const [study, runs, trials] = await Promise.all([loadStudy(studyId), loadRuns(studyId), api.get(`/studies/${studyId}/trials`)]);
+      const [study, runs, trials] = await Promise.all([loadStudy(studyId), loadRuns(studyId), loadTrials(studyId)]);
       view.study = study.data;
       view.runs = runs.runs;
-      view.trials = api.listOf(trials, 'trials');
+      view.trials = trials.trials;
+      view.cachedAt = cachedSince(study, runs, trials);
     } catch (error) {
-      put(clear(head), errorBox(error));
+      put(clear(head), errorBox(error), retryButton());
       return;
     }
-    put(clear(head), h('h1', t('results.title'), ' · ', view.study.name));
+    put(clear(head), h('h1', t('results.title'), ' · ', view.study.name), view.cachedAt !== null ? cachedNotice(view.cachedAt, () => load()) : null);
     if (!tools.childNodes.length) drawTools(); // once: a live reload must not wipe an import report or a typed filter
     drawTable();
   }
+
+  const retryButton = () => h('button.secondary', { type: 'button', name: 'retry-load', onclick: () => load() }, t('cache.retry'));
 
   const runOrder = (id) => (view.runs.find((r) => r.id === id) || {}).run_order;
 
@@ -48,7 +52,7 @@ export async function render(ctx) {
         show: (_, tr) => (tr.responses[r.key] === undefined ? '—' : responseText(tr.responses[r.key])),
       })),
       { key: 'operator', label: t('run.operator'), value: (tr) => tr.operator || '' },
-      { key: 'notes', label: t('run.notes'), value: (tr) => tr.notes || '' },
+      { key: 'notes', label: t('run.notes'), value: (tr) => tr.notes || '', cls: 'notes' },
       { key: 'created_at', label: t('results.time'), value: (tr) => tr.created_at || '' },
       { key: 'state', label: t('runs.status'), value: (tr) => (tr.excluded ? 'excluded' : 'active') },
     ];
@@ -152,26 +156,37 @@ export async function render(ctx) {
     const excluded = view.trials.filter((tr) => tr.excluded).length;
     put(table, h('p', t('results.count', { n: view.trials.length, excluded, shown: rows.length })));
     if (excluded === view.trials.length) put(table, h('p.notice.warn', t('results.all_excluded')));
+    // Sort headers are buttons (keyboard and screen readers), with aria-sort on the sorted column.
     const sortHead = (c) =>
       h(
         'th',
         {
           class: 'sortable',
+          scope: 'col',
           dataset: { sort: c.key },
-          onclick: () => {
-            view.sort = { key: c.key, dir: view.sort.key === c.key ? -view.sort.dir : 1 };
-            drawTable();
-          },
+          'aria-sort': view.sort.key === c.key ? (view.sort.dir > 0 ? 'ascending' : 'descending') : null,
         },
-        c.label,
-        view.sort.key === c.key ? (view.sort.dir > 0 ? ' ▲' : ' ▼') : '',
+        h(
+          'button',
+          {
+            type: 'button',
+            onclick: () => {
+              view.sort = { key: c.key, dir: view.sort.key === c.key ? -view.sort.dir : 1 };
+              drawTable();
+              table.querySelector(`th[data-sort="${CSS.escape(c.key)}"] button`)?.focus();
+            },
+          },
+          c.label,
+          view.sort.key === c.key ? (view.sort.dir > 0 ? ' ▲' : ' ▼') : '',
+        ),
       );
-    put(table, 
-      h(
-        'div.scroll',
+    const field = canField(); // exclude, include and correct need the field role
+    put(table,
+      scrollBox(
+        t('results.table'),
         h(
           'table.data.trial-table',
-          h('thead', h('tr', cols.map(sortHead), h('th', ''))),
+          h('thead', h('tr', cols.map(sortHead), field ? h('th.pin', { scope: 'col' }, t('results.actions')) : null)),
           h(
             'tbody',
             rows.map((tr) => [
@@ -179,13 +194,18 @@ export async function render(ctx) {
                 'tr',
                 { dataset: { trialId: tr.id, excluded: tr.excluded ? 'true' : 'false' }, class: tr.excluded ? 'excluded' : '' },
                 cols.map((c) =>
-                  h('td', { dataset: { col: c.key } }, c.key === 'state' ? stateCell(tr) : c.show ? c.show(c.value(tr), tr) : c.value(tr)),
+                  h('td', { dataset: { col: c.key }, class: c.cls || null, title: c.cls === 'notes' && tr.notes ? tr.notes : null }, c.key === 'state' ? stateCell(tr) : c.show ? c.show(c.value(tr), tr) : c.value(tr)),
                 ),
-                h(
-                  'td.actions',
-                  h('button.secondary', { type: 'button', name: tr.excluded ? 'include' : 'exclude', onclick: () => openForm(tr.id, tr.excluded ? 'include' : 'exclude') }, t(tr.excluded ? 'results.include' : 'results.exclude')),
-                  h('button.secondary', { type: 'button', name: 'correct', onclick: () => openForm(tr.id, 'correct') }, t('results.correct')),
-                ),
+                field
+                  ? h(
+                      'td.pin',
+                      h(
+                        'div.actions',
+                        h('button.secondary', { type: 'button', name: tr.excluded ? 'include' : 'exclude', onclick: () => openForm(tr.id, tr.excluded ? 'include' : 'exclude') }, t(tr.excluded ? 'results.include' : 'results.exclude')),
+                        h('button.secondary', { type: 'button', name: 'correct', onclick: () => openForm(tr.id, 'correct') }, t('results.correct')),
+                      ),
+                    )
+                  : null,
               ),
               view.open && view.open.id === tr.id ? h('tr.edit', h('td', { colspan: cols.length + 1 }, editForm(tr, view.open.kind))) : null,
             ]),

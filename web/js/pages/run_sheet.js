@@ -1,14 +1,29 @@
 // Run sheet (phone first): the next planned run (design runs, then runs added from suggestions) in big type, the
 // result form, the offline queue (results, and suggestions adopted without network), and the state of every run.
 // Submissions go through the SubmissionQueue, so nothing entered is lost offline.
+import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
 import { newClientId } from '../queue.js';
-import { adoptedReasons, isRunItem, loadRuns, loadStudy, settingsOf, takeSelectedRun } from '../study_data.js';
-import { emptyState, errorBox, factorName, field } from '../ui.js';
+import { adoptedReasons, cachedSince, isRunItem, loadRuns, loadStudy, settingsOf, takeSelectedRun } from '../study_data.js';
+import { cachedNotice, emptyState, errorBox, factorName, field, scrollBox, showToast } from '../ui.js';
 
 const kOperatorKey = 'fieldtune.operator';
+const kPredictWaitMs = 3000; // a submit waits this long for the run's prediction interval, then saves without it
+
+// "45 %" or "45/100 (45 %)": a response as the toast and the messages print it.
+function responseShown(resp, v) {
+  const unit = resp.unit ? ` ${resp.unit}` : '';
+  if (v && typeof v === 'object') return `${v.successes}/${v.attempts} (${num((100 * v.successes) / v.attempts, 4)}${unit})`;
+  return `${num(v, 6)}${unit}`;
+}
+
+// The value a response's bounds and interval are checked on (a count as its percentage when the unit is %).
+function comparable(resp, v) {
+  if (v && typeof v === 'object') return resp.unit === '%' || resp.max_value === 100 ? (100 * v.successes) / v.attempts : null;
+  return v;
+}
 
 export async function render(ctx) {
   const { root, studyId, queue } = ctx;
@@ -19,13 +34,16 @@ export async function render(ctx) {
   const runsBox = h('section.card.runs');
   const messageSlot = h('div.message', { 'aria-live': 'polite' });
   put(root, top, card, queueBox, runsBox);
+  const intervals = new Map(); // run id -> promise of POST /predict's answer at the run
 
   async function load() {
+    intervals.clear(); // a new result changes the model, and with it the intervals
     try {
       const [study, runs] = await Promise.all([loadStudy(studyId), loadRuns(studyId)]);
       view.study = study.data;
       view.runs = runs.runs;
       view.cached = study.cached || runs.cached;
+      view.cachedAt = cachedSince(study, runs);
     } catch (error) {
       put(clear(top), errorBox(error));
       return;
@@ -69,7 +87,7 @@ export async function render(ctx) {
     put(clear(top), 
       h('h1', study.name, study.archived ? h('span.tag', t('studies.archived')) : null),
       h('p.progress', { dataset: { done, total: view.runs.length } }, t('run.progress', { done, total: view.runs.length })),
-      view.cached ? h('p.notice', t('run.cached')) : null,
+      view.cached ? cachedNotice(view.cachedAt, () => load()) : null,
       excluded ? h('p.notice.warn', { dataset: { excludedRuns: excluded } }, t('run.excluded_runs', { n: excluded })) : null,
     );
     drawCard();
@@ -86,6 +104,7 @@ export async function render(ctx) {
     if (force || !sameRun) {
       clear(card);
       card.dataset.runId = id;
+      card.dataset.runOrder = run ? run.run_order : '';
       card.dataset.kind = run ? run.kind : '';
       if (!run) {
         put(card, emptyState('run.all_done', 'run.all_done_detail'), messageSlot);
@@ -120,7 +139,15 @@ export async function render(ctx) {
   }
 
   function responseInput(resp) {
-    const valueInput = h('input', { name: `value-${resp.key}`, type: 'number', step: 'any', inputmode: 'decimal', required: true });
+    const valueInput = h('input', {
+      name: `value-${resp.key}`,
+      type: 'number',
+      step: 'any',
+      inputmode: 'decimal',
+      required: true,
+      min: Number.isFinite(resp.min_value) ? resp.min_value : null,
+      max: Number.isFinite(resp.max_value) ? resp.max_value : null,
+    });
     const successes = h('input', { name: `successes-${resp.key}`, type: 'number', min: 0, step: 1, inputmode: 'numeric' });
     const attempts = h('input', { name: `attempts-${resp.key}`, type: 'number', min: 1, step: 1, inputmode: 'numeric', value: 100 });
     const mode = h(
@@ -137,7 +164,7 @@ export async function render(ctx) {
     };
     mode.addEventListener('change', sync);
     sync();
-    return h('fieldset.response', { dataset: { response: resp.key } }, h('legend', factorName(resp)), mode, valueBox, countBox);
+    return h('fieldset.response', { dataset: { response: resp.key } }, h('legend', factorName(resp)), field('run.mode', mode), valueBox, countBox);
   }
 
   function readResponses(form) {
@@ -158,9 +185,72 @@ export async function render(ctx) {
     return out;
   }
 
+  // A plain reason when a value is outside its response's physical bounds (or a count is impossible), else ''.
+  function boundsProblem(responses) {
+    for (const resp of view.study.responses) {
+      const v = responses[resp.key];
+      if (v === undefined) continue;
+      const name = resp.label || resp.key;
+      if (typeof v === 'object') {
+        if (!(Number.isInteger(v.successes) && Number.isInteger(v.attempts) && v.attempts >= 1 && v.successes >= 0 && v.successes <= v.attempts)) {
+          return t('run.bad_count', { name, successes: v.successes, attempts: v.attempts });
+        }
+        continue;
+      }
+      if (!Number.isFinite(v)) return t('run.not_a_number', { name });
+      const lo = Number.isFinite(resp.min_value) ? resp.min_value : -Infinity;
+      const hi = Number.isFinite(resp.max_value) ? resp.max_value : Infinity;
+      if (v < lo || v > hi) {
+        return t('run.out_of_bounds', { name, value: num(v, 6), min: Number.isFinite(lo) ? num(lo, 6) : '−∞', max: Number.isFinite(hi) ? num(hi, 6) : '∞', unit: resp.unit || '' });
+      }
+    }
+    return '';
+  }
+
+  // The current model's 95 % prediction interval at a run (POST /predict), asked once per run and model version.
+  function intervalsFor(run) {
+    const key = String(run.id);
+    if (!intervals.has(key)) {
+      const settings = Object.fromEntries(view.study.factors.map((f, i) => [f.key, settingsOf(run, view.study.factors)[i]]));
+      intervals.set(
+        key,
+        api.post(`/studies/${studyId}/predict`, { settings }).then((r) => r.predictions || []).catch(() => []),
+      );
+    }
+    return intervals.get(key);
+  }
+
+  // Values outside the model's prediction interval at this run: [{name, value, lo, hi}] for "unusual — save anyway?".
+  async function unusualValues(run, responses) {
+    if (!navigator.onLine) return [];
+    const timeout = new Promise((resolve) => setTimeout(() => resolve([]), kPredictWaitMs));
+    const predictions = await Promise.race([intervalsFor(run), timeout]);
+    const out = [];
+    for (const resp of view.study.responses) {
+      const p = predictions.find((x) => x.response === resp.key);
+      const v = comparable(resp, responses[resp.key]);
+      if (!p || !Array.isArray(p.pi) || v === null || v === undefined) continue;
+      if (v < p.pi[0] || v > p.pi[1]) out.push({ name: resp.label || resp.key, value: num(v, 6), lo: num(p.pi[0], 3), hi: num(p.pi[1], 3), unit: resp.unit || '' });
+    }
+    return out;
+  }
+
+  // Undo of a save (this session): the trial is excluded with a reason (nothing is ever deleted).
+  async function undo(trialId, run) {
+    try {
+      await api.post(`/studies/${studyId}/trials/${trialId}:exclude`, { reason: t('run.undo_reason') });
+      showToast(t('run.undone_toast', { run: run.run_order }), { state: 'undone', data: { trialId } });
+      view.selected = run.id;
+      await load();
+    } catch (error) {
+      showToast(t('run.undo_failed', { detail: error.message }), { state: 'undo-failed', kind: 'error' });
+    }
+  }
+
   function resultForm(run) {
     const operator = h('input', { name: 'operator', value: localStorage.getItem(kOperatorKey) || '', autocomplete: 'name' });
     const notes = h('textarea', { name: 'notes', rows: 2 });
+    intervalsFor(run); // asked now, so the check on submit does not wait
     const form = h(
       'form.result',
       { name: 'result', novalidate: true },
@@ -168,6 +258,10 @@ export async function render(ctx) {
       h('div.row', field('run.operator', operator), field('run.notes', notes)),
       h('button.big', { type: 'submit', name: 'submit-result' }, t('run.submit')),
     );
+    let confirmed = false; // "save anyway" was chosen for these values
+    form.addEventListener('input', () => {
+      confirmed = false;
+    });
     form.addEventListener('submit', async (event) => {
       event.preventDefault();
       const responses = readResponses(form);
@@ -176,29 +270,67 @@ export async function render(ctx) {
         showMessage();
         return;
       }
+      // Outside the response's physical bounds: refused here, in plain words, and never queued.
+      const refusal = boundsProblem(responses);
+      if (refusal) {
+        view.message = h('p.notice.error', { role: 'alert', dataset: { state: 'refused' } }, refusal);
+        showMessage();
+        return;
+      }
+      const button = form.querySelector('button[type=submit]');
+      button.disabled = true;
+      const unusual = confirmed ? [] : await unusualValues(run, responses);
+      button.disabled = false;
+      if (unusual.length) {
+        view.message = h(
+          'div.notice.warn',
+          { role: 'alert', dataset: { state: 'unusual' } },
+          h('p', unusual.map((u) => t('run.unusual', u)).join(' ')),
+          h('p', h('strong', t('run.unusual_ask'))),
+          h('div.row',
+            h('button', { type: 'button', name: 'save-anyway', onclick: () => { confirmed = true; form.requestSubmit(); } }, t('run.save_anyway')),
+            h('button.secondary', { type: 'button', name: 'change-value', onclick: () => { view.message = null; showMessage(); [...form.querySelectorAll('input[type=number]')].find((el) => el.offsetParent)?.focus(); } }, t('run.change_value')),
+          ),
+        );
+        showMessage();
+        return;
+      }
+      confirmed = false;
       localStorage.setItem(kOperatorKey, operator.value.trim());
       const body = { responses, operator: operator.value.trim(), notes: notes.value.trim(), client_id: newClientId() };
       view.lastClientId = body.client_id;
       body.run_id = run.id;
-      view.selected = null;
       const label = t('run.run_short', { run: run.run_order });
       view.message = h('p.notice', { dataset: { state: 'sending' } }, t('run.sending', { label }));
       // The queue keeps the client_id and the body until the server has it.
-      form.querySelector('button[type=submit]').disabled = true;
+      button.disabled = true;
       showMessage();
       const result = await queue.add(studyId, body);
+      button.disabled = false; // when the same form stays on screen
       const mine = result.results.find((r) => r.client_id === body.client_id);
       if (mine && mine.stored) {
-        view.message = h('p.notice.ok', { dataset: { state: 'saved', trialId: mine.stored.id } }, t('run.saved', { label, id: mine.stored.id }));
+        view.selected = null;
+        view.message = null;
+        const shown = view.study.responses.filter((r) => responses[r.key] !== undefined).map((r) => responseShown(r, responses[r.key])).join(', ');
+        const trialId = mine.stored.id;
+        showToast(t('run.saved_toast', { run: run.run_order, value: shown }), {
+          state: 'saved',
+          data: { trialId, runId: run.id },
+          ms: 15000,
+          action: { name: 'undo', label: t('run.undo'), onclick: () => undo(trialId, run) },
+        });
         await load();
       } else if (mine && mine.error) {
-        view.message = h('p.notice.error', { dataset: { state: 'rejected' } }, t('run.rejected', { label, detail: mine.error.message }));
-        draw();
+        // Refused by the server: out of the queue, the form and the typed value stay, the reason in plain words.
+        queue.discard(body.client_id);
+        view.selected = run.id;
+        view.message = h('p.notice.error', { role: 'alert', dataset: { state: 'refused' } }, t('run.refused', { label, detail: mine.error.message }));
+        showMessage();
       } else {
+        view.selected = null;
         view.message = h('p.notice.warn', { dataset: { state: 'queued' } }, t('run.queued', { label }));
         draw();
       }
-      form.querySelector('button[type=submit]').disabled = false; // when the same form stays on screen
     });
     return form;
   }
@@ -252,16 +384,20 @@ export async function render(ctx) {
       put(runsBox, emptyState('run.no_runs', 'run.no_runs_detail'));
       return;
     }
+    const head = [t('runs.run'), t('runs.std'), ...factors.map(factorName), t('runs.status')];
+    // A phone's run card names a factor by its letter and unit (the full names are on the card above).
+    const short = [t('runs.run'), t('runs.std'), ...factors.map((f, i) => `${f.letter || String.fromCharCode(65 + i)}${f.unit ? ` (${f.unit})` : ''}`), t('runs.status')];
     const row = (plain) => {
       const r = withKind(plain);
       const status = queued.has(r.id) ? 'queued' : r.status || 'pending';
       return h(
         'tr',
         { dataset: { runId: r.id, status, kind: r.kind }, class: view.selected === r.id ? 'selected' : '', onclick: () => select(r.id) },
-        h('td', r.kind === 'suggested' ? `★ ${r.run_order}` : r.run_order),
-        h('td', r.kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
-        settingsOf(r, factors).map((x) => h('td', num(x, 5))),
-        h('td', h(`span.status.${status}`, t(`status.${status}`))),
+        // A button, so a keyboard or a screen reader picks the run too (the row's click is the mouse's shortcut).
+        h('td', { dataset: { label: short[0] } }, h('button.row-pick', { type: 'button', name: 'pick-run', 'aria-label': t('run.pick', { run: r.run_order }) }, r.kind === 'suggested' ? `★ ${r.run_order}` : String(r.run_order))),
+        h('td', { dataset: { label: short[1] } }, r.kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
+        settingsOf(r, factors).map((x, i) => h('td', { dataset: { label: short[2 + i] } }, num(x, 5))),
+        h('td', { dataset: { label: short[short.length - 1] } }, h(`span.status.${status}`, t(`status.${status}`))),
       );
     };
     // An adopted suggestion still in the queue: shown, not yet a run (it has no id before the server adds it).
@@ -269,17 +405,17 @@ export async function render(ctx) {
       h(
         'tr',
         { dataset: { clientId: item.body.client_id, status: 'queued', kind: 'suggested' } },
-        h('td', '★'),
-        h('td', t(`reason.${item.body.reason}`)),
-        factors.map((f) => h('td', num(item.body.settings[f.key], 5))),
-        h('td', h('span.status.queued', t('status.queued'))),
+        h('td', { dataset: { label: short[0] } }, '★'),
+        h('td', { dataset: { label: short[1] } }, t(`reason.${item.body.reason}`)),
+        factors.map((f, i) => h('td', { dataset: { label: short[2 + i] } }, num(item.body.settings[f.key], 5))),
+        h('td', { dataset: { label: short[short.length - 1] } }, h('span.status.queued', t('status.queued'))),
       );
-    put(runsBox, 
-      h(
-        'div.scroll',
+    put(runsBox,
+      scrollBox(
+        t('run.all_runs'),
         h(
-          'table.data.runs-table',
-          h('thead', h('tr', h('th', t('runs.run')), h('th', t('runs.std')), factors.map((f) => h('th', factorName(f))), h('th', t('runs.status')))),
+          'table.data.runs-table.cards',
+          h('thead', h('tr', head.map((label) => h('th', { scope: 'col' }, label)))),
           h('tbody', [...view.runs].sort((a, b) => a.run_order - b.run_order).map(row), waiting.map(waitingRow)),
         ),
       ),

@@ -4,7 +4,8 @@ import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { t } from '../i18n.js';
 import { num } from '../format.js';
-import { emptyState, errorBox, field, factorName } from '../ui.js';
+import { canAdmin } from '../session.js';
+import { emptyState, errorBox, field, factorName, scrollBox } from '../ui.js';
 
 const kGoals = ['maximize', 'minimize', 'target', 'in_range', 'none'];
 const kDesigns = ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level'];
@@ -18,7 +19,7 @@ export async function render(ctx) {
   const list = h('div.study-list');
   put(root, 
     h('section.card', h('div.row.between', h('h1', t('studies.title')), field('studies.show_archived', showArchived, 'inline')), list),
-    createForm(),
+    canAdmin() ? createForm() : null, // a field or read token may not create studies: no form to fail with
   );
   async function load() {
     clear(list);
@@ -35,39 +36,43 @@ export async function render(ctx) {
 }
 
 function studyTable(studies, reload) {
+  const admin = canAdmin();
+  const head = ['studies.name', 'studies.factors', 'studies.design', 'studies.state'].map((k) => t(k));
   return h(
-    'table.data',
-    h('thead', h('tr', ['studies.name', 'studies.factors', 'studies.design', 'studies.state', ''].map((k) => h('th', k ? t(k) : '')))),
+    'table.data.cards.study-table',
+    h('thead', h('tr', head.map((label) => h('th', { scope: 'col' }, label)), admin ? h('th', { scope: 'col' }, t('results.actions')) : null)),
     h(
       'tbody',
       studies.map((s) =>
         h(
           'tr',
           { dataset: { studyId: s.id } },
-          h('td', h('a', { href: `#/s/${s.id}/run` }, s.name)),
-          h('td', (s.factors || []).map((f) => `${f.letter || ''} ${factorName(f)}`).join(', ')),
-          h('td', t(`design.${s.design && s.design.type}`)),
-          h('td', s.archived ? t('studies.archived') : t('studies.active')),
-          h(
-            'td',
-            h(
-              'button.secondary',
-              {
-                type: 'button',
-                name: s.archived ? 'restore' : 'archive',
-                onclick: async (event) => {
-                  event.target.disabled = true;
-                  try {
-                    await api.patch(`/studies/${s.id}`, { archived: !s.archived });
-                    reload();
-                  } catch (error) {
-                    event.target.replaceWith(errorBox(error));
-                  }
-                },
-              },
-              s.archived ? t('studies.restore') : t('studies.archive'),
-            ),
-          ),
+          h('td.wide', { dataset: { label: head[0] } }, h('a', { href: `#/s/${s.id}/run` }, s.name)),
+          h('td.wide.wrap', { dataset: { label: head[1] } }, (s.factors || []).map((f) => `${f.letter || ''} ${factorName(f)}`).join(', ')),
+          h('td', { dataset: { label: head[2] } }, t(`design.${s.design && s.design.type}`)),
+          h('td', { dataset: { label: head[3] } }, s.archived ? t('studies.archived') : t('studies.active')),
+          admin
+            ? h(
+                'td.wide',
+                h(
+                  'button.secondary',
+                  {
+                    type: 'button',
+                    name: s.archived ? 'restore' : 'archive',
+                    onclick: async (event) => {
+                      event.target.disabled = true;
+                      try {
+                        await api.patch(`/studies/${s.id}`, { archived: !s.archived });
+                        reload();
+                      } catch (error) {
+                        event.target.replaceWith(errorBox(error));
+                      }
+                    },
+                  },
+                  s.archived ? t('studies.restore') : t('studies.archive'),
+                ),
+              )
+            : null,
         ),
       ),
     ),
@@ -98,7 +103,7 @@ function factorRow(remove) {
     namedFields('factor', 'omega'),
     field('factor.low', input('low', { type: 'number', step: 'any', required: true })),
     field('factor.high', input('high', { type: 'number', step: 'any', required: true })),
-    h('button.icon', { type: 'button', title: t('action.remove'), onclick: remove }, '×'),
+    h('button.icon', { type: 'button', title: t('action.remove'), 'aria-label': t('action.remove'), onclick: remove }, '×'),
   );
 }
 
@@ -116,7 +121,7 @@ function responseRow(remove) {
     field('response.max_value', optional('max_value')),
     field('response.weight', input('weight', { type: 'number', step: 'any', min: 0.1, max: 10, value: 1 })),
     field('response.importance', input('importance', { type: 'number', step: 1, min: 1, max: 5, value: 3 })),
-    h('button.icon', { type: 'button', title: t('action.remove'), onclick: remove }, '×'),
+    h('button.icon', { type: 'button', title: t('action.remove'), 'aria-label': t('action.remove'), onclick: remove }, '×'),
   );
 }
 
@@ -186,7 +191,7 @@ async function previewTable(body) {
     { dataset: { preview: 'runs' } },
     h('p', t('preview.summary', { n: result.n, k }), result.design.alpha ? ` α = ${num(result.design.alpha, 4)}` : ''),
     result.outside_range ? h('p.notice', t('preview.outside', { n: result.outside_range })) : null,
-    h(
+    scrollBox(t('create.preview'), h(
       'table.data.compact',
       h('thead', h('tr', h('th', t('runs.std')), h('th', t('runs.run')), blocks ? h('th', t('preview.block')) : null, body.factors.map((f) => h('th', factorName(f))))),
       h(
@@ -202,7 +207,7 @@ async function previewTable(body) {
           ),
         ),
       ),
-    ),
+    )),
   );
 }
 
