@@ -32,6 +32,8 @@ constexpr int kCorsMaxAgeS = 600;
 // How long a worker waits for a keep-alive connection's next request before giving the connection back to the front.
 constexpr int kNextRequestWaitMs = 10;
 
+constexpr std::size_t kGzipApiMinBytes = 1024;  // smaller answers fit a packet or two as they are
+
 bool IsApiPath(const std::string& path) { return path.rfind(kApiPrefix, 0) == 0; }
 
 // Whether a (percent-decoded) request path has a ".." segment, a backslash or a NUL.
@@ -365,6 +367,20 @@ HttpServer::HttpServer(App* app, HttpOptions options)
     }
     res.set_header("Referrer-Policy", "no-referrer");
     res.set_header("X-Frame-Options", "DENY");
+    // API answers are JSON with a charset, which httplib never compresses (it would pick brotli at quality 11):
+    // gzip them here, after httplib set Content-Length for the plain body (it writes the headers after this).
+    if (is_api && res.status == 200 && res.body.size() >= kGzipApiMinBytes && !res.has_header("Content-Encoding") &&
+        res.get_header_value("Content-Type").find("json") != std::string::npos &&
+        AcceptsGzip(req.get_header_value("Accept-Encoding"))) {
+      std::string packed;
+      if (GzipCompress(res.body, &packed)) {
+        res.body = std::move(packed);
+        res.headers.erase("Content-Length");
+        res.set_header("Content-Length", std::to_string(res.body.size()));
+        res.set_header("Content-Encoding", "gzip");
+        res.set_header("Vary", "Accept-Encoding");
+      }
+    }
     if (is_api && !cors_origin.empty()) {
       res.set_header("Vary", "Origin");
       if (req.get_header_value("Origin") == cors_origin) {

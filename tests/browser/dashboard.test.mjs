@@ -166,6 +166,9 @@ test('enter the 17 results through the run-sheet form on a phone-sized page', as
     await card.locator('[name=value-success]').fill(String(value));
     await card.locator('[name=operator]').fill('Li Hua');
     await card.locator('button[name=submit-result]').click();
+    // A paper value outside the partial model's prediction interval is asked about first (issue 12): save it.
+    await page.waitForSelector(`p.progress[data-done="${i + 1}"], [data-state=unusual]`).catch(() => null);
+    if (await page.locator('[data-state=unusual]').count()) await page.locator('[data-state=unusual] button[name=save-anyway]').click();
     await page.waitForSelector(`p.progress[data-done="${i + 1}"]`).catch(async (error) => {
       throw new Error(`${error.message}\npage shows:\n${await page.locator('main').innerText()}`);
     });
@@ -202,7 +205,8 @@ test("the analysis page shows the paper's ANOVA (model F 5.87, p 0.0146) and R²
     assert.ok(Math.abs(shown - printed) <= kTruncatedPrintTolerance, `contribution ${factor}: paper ${printed}, shown ${shown}`);
   }
   assert.match(await page.locator('[data-section=contribution]').textContent(), /ω 主动手指角速度 > l_M 磁铁距离 > θ 转动角度/);
-  assert.equal(await page.evaluate(() => typeof window.Plotly), 'object');
+  // The tables are drawn first (issue 12); Plotly follows for the plots.
+  await page.waitForFunction(() => typeof window.Plotly === 'object');
   await page.waitForSelector('#plot-contour .main-svg');
   await page.waitForSelector('#plot-surface .main-svg');
   await page.waitForSelector('#plot-normal .main-svg');
@@ -252,7 +256,7 @@ test('offline: a result entered without network is queued with its client_id and
   // and the queued result is still there.
   await page.reload();
   await page.waitForSelector('[data-section=queue][data-count="1"]');
-  await page.waitForSelector('text=Offline: showing the run sheet saved on this phone.');
+  await page.waitForSelector('[data-cached=true]'); // the last good copy, with its age (issue 12)
   assert.equal(await page.locator(`[data-section=queue] li[data-client-id="${clientId}"]`).count(), 1);
   await browser.context.setOffline(false);
   await page.waitForSelector('[data-section=queue][data-count="0"]');
@@ -278,7 +282,7 @@ test('中文: labels and messages switch, factor labels stay as typed', async ()
   assert.equal(await page.evaluate(() => document.documentElement.lang), 'zh-CN');
   await page.screenshot({ path: path.join(kArtifacts, 'analysis-desktop-zh.png') });
   await page.selectOption('#lang', 'en');
-  await page.waitForSelector('#nav a[data-nav=run]:text("Run sheet")');
+  await page.waitForSelector('#nav a[data-nav=run]:has-text("Run sheet")');
 });
 
 test('results: sort, filter, correct a value (If-Match), CSV export and import', async () => {

@@ -176,7 +176,7 @@ test('enough trials but a model that cannot be fitted (12 centre replicates): ea
   await page.selectOption('#lang', 'zh');
   assert.match(await emptyText('analysis.not_estimable'), /模型暂时无法拟合。.*当前 12 条记录参与建模；二次模型有 10 项/);
   await page.selectOption('#lang', 'en');
-  await page.waitForSelector('#nav a[data-nav=run]:text("Run sheet")');
+  await page.waitForSelector('#nav a[data-nav=run]:has-text("Run sheet")');
 });
 
 test('a server problem in 中文: adopting a suggestion on an archived study shows the conflict in Chinese', async () => {

@@ -84,28 +84,35 @@ export async function startServer({ binary, web, args = [] }) {
 }
 
 // A fresh Chromium profile; returns the persistent context (one per test file).
+const kChromiumArgs = [
+  '--headless',
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-quic',
+  '--no-first-run',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+];
+
 export async function launchBrowser() {
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'fieldtune-chromium-'));
   const context = await chromium.launchPersistentContext(profile, {
     executablePath: kChromium,
     headless: true,
     viewport: { width: 1280, height: 900 },
-    args: [
-      '--headless',
-      '--no-sandbox',
-      '--disable-gpu',
-      '--disable-quic',
-      '--no-first-run',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--disable-sync',
-    ],
+    args: kChromiumArgs,
   });
   const close = async () => {
     await context.close();
     fs.rmSync(profile, { recursive: true, force: true });
   };
   return { context, close };
+}
+
+// A Chromium without a profile, for a context with its own options (e.g. service workers blocked); close() it.
+export function launchPlainBrowser() {
+  return chromium.launch({ executablePath: kChromium, headless: true, args: kChromiumArgs });
 }
 
 // The server, an API client, a browser and one page signed in with the admin token: what every browser test starts

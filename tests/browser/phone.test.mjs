@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, afterEach, before, test } from 'node:test';
 import AxeBuilder from '@axe-core/playwright';
-import { collectPageErrors, requiredEnv, startDashboard } from './harness.mjs';
+import { collectPageErrors, launchPlainBrowser, requiredEnv, startDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -18,7 +18,9 @@ const kSizes = { phone: { width: 390, height: 844 }, desktop: { width: 1440, hei
 const kNarrowest = { width: 360, height: 740 }; // the issue's range is 360-430 px
 const kUiTimeoutMs = 30000; // generous: CI shares two cores with the C++ build and other tests
 const kMinTapPx = 44; // WCAG 2.5.5 (AAA) target size, the issue's bar for the run sheet
-const kBannerWaitMs = 15000; // the banner must follow the server within this (health is polled every 2 s when down)
+const kBannerWaitMs = 15000;
+const kFirstLoadMaxBytes = 1.6e6; // the issue's budget for the Analysis page's first load (1.6 MB, decimal)
+const kReloadMaxBytes = 50e3; // and for its reload (50 KB) // the banner must follow the server within this (health is polled every 2 s when down)
 // Each page and the element that says it has drawn (its data, not a spinner).
 const kPages = {
   studies: { hash: () => '#/studies', ready: '.study-list [data-study-id]' },
@@ -242,6 +244,57 @@ test('a field token sees no admin controls and the header says who is signed in'
     }
   } finally {
     await field.close();
+  }
+});
+
+// Bytes on the wire (headers and bodies, as Chromium counts them) for every request a page makes until `ready`.
+async function transferred(p, cdp, action, ready) {
+  const sizes = new Map();
+  const onData = (e) => sizes.set(e.requestId, (sizes.get(e.requestId) || 0) + e.encodedDataLength);
+  const onDone = (e) => sizes.set(e.requestId, Math.max(sizes.get(e.requestId) || 0, e.encodedDataLength));
+  const onHeaders = (e) => {
+    if (e.headersText) sizes.set(`${e.requestId}:h`, e.headersText.length);
+  };
+  const urls = new Map();
+  const onRequest = (e) => urls.set(e.requestId, e.request.url.replace(server.url, ''));
+  cdp.on('Network.requestWillBeSent', onRequest);
+  cdp.on('Network.dataReceived', onData);
+  cdp.on('Network.loadingFinished', onDone);
+  cdp.on('Network.responseReceivedExtraInfo', onHeaders);
+  await action();
+  await p.waitForSelector(ready);
+  await p.waitForTimeout(500); // late requests (the surface grid after the slider defaults)
+  cdp.off('Network.dataReceived', onData);
+  cdp.off('Network.loadingFinished', onDone);
+  cdp.off('Network.responseReceivedExtraInfo', onHeaders);
+  cdp.off('Network.requestWillBeSent', onRequest);
+  if (process.env.FIELDTUNE_WEIGHT_DEBUG) for (const [id, n] of sizes) console.log(`  ${n} ${urls.get(id.replace(/:h$/, '')) || id}${id.endsWith(':h') ? ' (headers)' : ''}`);
+  return [...sizes.values()].reduce((a, b) => a + b, 0);
+}
+
+test('page weight: the Analysis page\'s first load is at most 1.6 MB with gzip, a reload at most 50 KB', async () => {
+  // Service workers blocked: the browser's HTTP cache alone (immutable Plotly, ETags) must keep the reload small.
+  const plain = await launchPlainBrowser();
+  try {
+    const context = await plain.newContext({ serviceWorkers: 'block', viewport: kSizes.desktop });
+    const token = (await api('POST', '/tokens', { name: 'weight-check', role: 'read' })).token;
+    await context.addInitScript((t) => sessionStorage.setItem('fieldtune.token', t), token);
+    const p = await context.newPage();
+    watch(p);
+    const cdp = await context.newCDPSession(p);
+    await cdp.send('Network.enable');
+    const ready = '#plot-contour .main-svg';
+    const first = await transferred(p, cdp, () => p.goto(`${server.url}/${kPages.analysis.hash(studyId)}`), ready);
+    const again = await transferred(p, cdp, () => p.reload(), ready);
+    console.log(`analysis page weight: first load ${first} bytes, reload ${again} bytes`);
+    assert.ok(first <= kFirstLoadMaxBytes, `first load ${first} bytes > ${kFirstLoadMaxBytes}`);
+    assert.ok(again <= kReloadMaxBytes, `reload ${again} bytes > ${kReloadMaxBytes}`);
+    const plotly = await (await fetch(`${server.url}/vendor/assets.json`)).json();
+    const head = await fetch(`${server.url}/${plotly.plotly}`, { headers: { 'Accept-Encoding': 'gzip' } });
+    assert.match(head.headers.get('cache-control'), /immutable/);
+    await context.close();
+  } finally {
+    await plain.close();
   }
 });
 

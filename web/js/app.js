@@ -8,7 +8,7 @@ import { SubmissionQueue } from './queue.js';
 import { rememberAdopted } from './study_data.js';
 import { watchHealth } from './health.js';
 import { currentMe, forgetMe, refreshMe } from './session.js';
-import { errorBox, showBanner } from './ui.js';
+import { errorBox, hideToast, showBanner } from './ui.js';
 import * as studiesPage from './pages/studies.js';
 import * as runSheetPage from './pages/run_sheet.js';
 import * as resultsPage from './pages/results.js';
@@ -42,13 +42,12 @@ function parseRoute() {
 
 function renderNav(route) {
   const nav = clear(document.getElementById('nav'));
-  // A phone shows the short label (the long one would not fit five across; the title has it).
+  // A phone shows the short label (data-short, drawn by CSS: the long one would not fit five across).
   const link = (href, key, active) =>
     h(
       'a',
-      { href, class: active ? 'active' : '', dataset: { nav: key }, 'aria-current': active ? 'page' : null, title: t(`nav.${key}`) },
+      { href, class: active ? 'active' : '', dataset: { nav: key, short: t(`nav.${key}_short`) }, 'aria-current': active ? 'page' : null, title: t(`nav.${key}`) },
       h('span.long', t(`nav.${key}`)),
-      h('span.short', t(`nav.${key}_short`)),
     );
   put(nav, link('#/studies', 'studies', route.page === 'studies'));
   if (route.studyId) {
@@ -129,6 +128,8 @@ async function route() {
   const r = parseRoute();
   if (state.cleanup) state.cleanup();
   state.cleanup = null;
+  if (state.routeKey !== `${r.studyId}/${r.page}`) hideToast(); // a toast belongs to the page that showed it
+  state.routeKey = `${r.studyId}/${r.page}`;
   showBanner('');
   renderNav(r);
   ensureEvents(r.studyId);

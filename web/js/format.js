@@ -23,6 +23,22 @@ export function num(value, significant = 5) {
   return String(Number(v.toFixed(decimals)));
 }
 
+// Decimals for a factor's settings: its resolution `step` when the study has one, else a hundredth of its range
+// (omega 2.62..3.39 rad/s -> 3 decimals: 3.236, not 3.23585 on the card and 3.2358 in the table).
+export function settingDecimals(factor) {
+  const step = Number(factor && factor.step);
+  const unit = step > 0 ? step : Math.abs(Number(factor.high) - Number(factor.low)) / 100;
+  if (!(unit > 0) || !Number.isFinite(unit)) return 4;
+  return Math.min(8, Math.max(0, Math.ceil(-Math.log10(unit) - 1e-9)));
+}
+
+// One factor setting, the same everywhere in the UI: rounded to the factor's decimals, trailing zeros dropped.
+export function settingText(factor, value) {
+  if (value === null || value === undefined || !Number.isFinite(Number(value))) return '—';
+  const text = String(Number(Number(value).toFixed(settingDecimals(factor))));
+  return text === '-0' ? '0' : text;
+}
+
 // Significance class of a p-value: 'highly' (< 0.01), 'significant' (< 0.05), 'marginal' (< 0.10), 'not'.
 export function significance(p) {
   if (p === null || p === undefined || !Number.isFinite(p)) return null;
@@ -77,4 +93,15 @@ export function termCount(order, k) {
     default:
       return 1 + 2 * k + pairs;
   }
+}
+
+// An equation as the server writes it ("+0.100000*theta*lM", "A^2") for reading: squares and cubes as ² and ³,
+// coefficients to 5 significant digits without float noise, products with a middle dot.
+export function equationText(text) {
+  if (!text) return '—';
+  return text
+    .replace(/\^2/g, '²')
+    .replace(/\^3/g, '³')
+    .replace(/\d+\.\d+(?:[eE][-+]?\d+)?/g, (m) => num(Number(m), 5))
+    .replace(/\s*\*\s*/g, '·');
 }

@@ -19,7 +19,8 @@ export function errorBox(error) {
     { role: 'alert', dataset: { problem: (error.problem && error.problem.type) || '' } },
     h('strong', t(key)),
     ' ',
-    error.message || String(error),
+    // A request with no answer says so in the page's language, not the browser's "Failed to fetch".
+    error instanceof TypeError ? t('error.network_detail') : error.message || String(error),
     detail && detail !== error.message ? h('small.server-detail', { lang: 'en' }, ` (${detail})`) : null,
   );
 }

@@ -112,3 +112,24 @@ test('surface figures: the design points on the slice and the optimum marked; di
   assert.equal(predictedVsActual(diagnostics, {}).data[0].x.length, 17);
   assert.deepEqual(normalPlot(diagnostics, {}).data[0].x, diagnostics.map((d) => d.student_external).sort((a, b) => a - b));
 });
+
+test('factor settings: one rounding everywhere, from the step or a hundredth of the range (issue 12)', async () => {
+  const { settingDecimals, settingText } = await import('../../../web/js/format.js');
+  const omega = { key: 'omega', low: 2.62, high: 3.39 }; // range 0.77: a hundredth is 0.0077 -> 3 decimals
+  assert.equal(settingDecimals(omega), 3);
+  assert.equal(settingText(omega, 3.23585), '3.236', 'the issue: 3.236, not 3.23585 on the card and 3.2358 below');
+  assert.equal(settingText(omega, 3.005), '3.005');
+  assert.equal(settingText({ low: 140, high: 170 }, 155.0000001), '155');
+  assert.equal(settingText({ low: 40, high: 58 }, 48.99), '49');
+  assert.equal(settingText({ low: 2.62, high: 3.39, step: 0.01 }, 3.23585), '3.24', 'a step of 0.01 rad/s');
+  assert.equal(settingText({ low: -1, high: 1 }, -0.0001), '0');
+  assert.equal(settingText(omega, null), '—');
+});
+
+test('equations read as the analysis page shows them: no A^2 beside A², no six-decimal noise (issue 12)', async () => {
+  const { equationText } = await import('../../../web/js/format.js');
+  assert.equal(equationText('y = 40.800000 +6.625000*A -3.125000*B +7.975000*A^2'), 'y = 40.8 +6.625·A -3.125·B +7.975·A²');
+  assert.equal(equationText('+0.100000*theta*lM'), '+0.1·theta·lM');
+  assert.equal(equationText('+0.0003358999999*omega^2'), '+0.0003359·omega²');
+  assert.equal(equationText(''), '—');
+});

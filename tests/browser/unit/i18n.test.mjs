@@ -36,7 +36,7 @@ test('every key has a non-empty English and Chinese text with the same placehold
 test('Chinese texts are Chinese (except symbols and names kept as is)', () => {
   const same = Object.entries(kMessages).filter(([, e]) => e.en === e.zh).map(([k]) => k);
   // Statistical symbols read the same in both languages.
-  assert.deepEqual(same.sort(), ['coef.vif', 'fit.press', 'fit.r2'].sort());
+  assert.deepEqual(same.sort(), ['coef.vif', 'fit.r2'].sort());
   const noHan = Object.entries(kMessages).filter(([k, e]) => !kHan.test(e.zh) && !same.includes(k)).map(([k]) => k);
   assert.deepEqual(noHan, ['run.of'], 'only the "of" separator may be a symbol');
 });

@@ -3,7 +3,7 @@
 // pair of factors with the others on sliders. Updates live on model events. Browser only.
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
-import { fixed, modelWarnings, num, pValue, significance, termCount } from '../format.js';
+import { equationText, fixed, modelWarnings, num, pValue, settingText, significance, termCount } from '../format.js';
 import { t } from '../i18n.js';
 import * as plots from '../plots.js';
 import { plotGrid, surfacePath, toActual, toCoded } from '../surface.js';
@@ -74,7 +74,9 @@ export async function render(ctx) {
   const body = h('div.analysis');
   put(root, head, body);
 
+  let loading = false;
   async function load() {
+    loading = true;
     try {
       const studyResult = await loadStudy(studyId);
       const study = studyResult.data;
@@ -89,7 +91,9 @@ export async function render(ctx) {
       view.trials = trials.trials;
       view.optimum = optimum && optimum.data;
       view.cachedAt = cachedSince(studyResult, analysis, trials);
+      loading = false;
     } catch (error) {
+      loading = false;
       put(clear(body), errorBox(error), h('button.secondary', { type: 'button', name: 'retry-load', onclick: () => load() }, t('cache.retry')));
       return;
     }
@@ -258,9 +262,9 @@ export async function render(ctx) {
       { dataset: { section: 'equation' } },
       h('h2', t('analysis.equations')),
       h('h3', t('analysis.coded')),
-      h('pre.equation', { dataset: { equation: 'coded' } }, eq.coded || '—'),
+      h('pre.equation', { dataset: { equation: 'coded' }, title: eq.coded || '' }, equationText(eq.coded)),
       h('h3', t('analysis.actual')),
-      h('pre.equation', { dataset: { equation: 'actual' } }, eq.actual || '—'),
+      h('pre.equation', { dataset: { equation: 'actual' }, title: eq.actual || '' }, equationText(eq.actual)),
       h('p.muted', t('analysis.equation_note')),
     );
   }
@@ -298,7 +302,7 @@ export async function render(ctx) {
       h(
         'table.data.compact',
         h('thead', h('tr', h('th', t('canonical.factor')), h('th', t('canonical.coded')), h('th', t('canonical.actual')))),
-        h('tbody', factors.map((f, i) => h('tr', h('td', factorName(f)), h('td.num', num(c.stationary_point.coded[i], 4)), h('td.num', num(c.stationary_point.actual[i], 5))))),
+        h('tbody', factors.map((f, i) => h('tr', h('td', factorName(f)), h('td.num', num(c.stationary_point.coded[i], 4)), h('td.num', settingText(f, c.stationary_point.actual[i]))))),
       ),
       h('p', t('canonical.predicted', { value: num(c.predicted, 5) })),
       h('p', t('canonical.eigenvalues', { values: (c.eigenvalues || []).map((v) => num(v, 5)).join(', ') })),
@@ -333,11 +337,11 @@ export async function render(ctx) {
       clear(sliders);
       factors.forEach((f, m) => {
         if (m === s.i || m === s.j) return;
-        const out = h('output', `${num(toActual(f, s.held[m]), 5)} ${f.unit || ''}`);
+        const out = h('output', `${settingText(f, toActual(f, s.held[m]))} ${f.unit || ''}`);
         const slider = h('input', { type: 'range', min: -1, max: 1, step: 0.05, value: s.held[m], name: `hold-${f.key}` });
         slider.addEventListener('input', () => {
           s.held[m] = Number(slider.value);
-          out.textContent = `${num(toActual(f, s.held[m]), 5)} ${f.unit || ''}`;
+          out.textContent = `${settingText(f, toActual(f, s.held[m]))} ${f.unit || ''}`;
           drawSurface(a, factors);
         });
         put(sliders, h('label.slider', h('span', t('analysis.hold', { factor: factorName(f) })), slider, out));
@@ -482,6 +486,7 @@ export async function render(ctx) {
       // keep-alive or malformed: reload anyway
     }
     if (view.analysis && version === view.analysis.version) return;
+    if (!view.analysis && loading) return; // the first load, under way, reads the current model
     clearTimeout(reloadTimer);
     reloadTimer = setTimeout(() => load(), 150);
   };

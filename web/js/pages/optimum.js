@@ -2,7 +2,7 @@
 // the server offers one, a prediction form, and the suggestion list; one click puts a suggestion on the run sheet.
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
-import { num } from '../format.js';
+import { num, settingText } from '../format.js';
 import { getLang, t } from '../i18n.js';
 import { newClientId } from '../queue.js';
 import { cachedGet, cachedSince, loadStudy, rememberAdopted, selectRunOnSheet } from '../study_data.js';
@@ -22,7 +22,7 @@ function settingsTable(factors, settings) {
   const actual = actualOf(settings);
   return h(
     'table.data.compact',
-    h('tbody', factors.map((f) => h('tr', { dataset: { factor: f.key } }, h('th', factorName(f)), h('td.num', num(actual[f.key], 5))))),
+    h('tbody', factors.map((f) => h('tr', { dataset: { factor: f.key } }, h('th', factorName(f)), h('td.num', settingText(f, actual[f.key]))))),
   );
 }
 
@@ -118,7 +118,7 @@ export async function render(ctx) {
             { dataset: { reason: s.reason, index } },
             h('strong', t(`reason.${s.reason}`)),
             ' — ',
-            study.factors.map((f) => `${f.label || f.key} ${num(actualOf(s.settings)[f.key], 5)}`).join(', '),
+            study.factors.map((f) => `${f.label || f.key} ${settingText(f, actualOf(s.settings)[f.key])}`).join(', '),
             s.predicted !== undefined ? h('span', ` · ${t('optimum.predicted_short', { value: num(s.predicted, 4) })}`) : null,
             s.pi ? h('span', ` · ${t('optimum.pi')} ${interval(s.pi)}`) : null,
             s.explanation ? h('p.muted', { title: s.explanation }, explanationOf(s)) : null,
@@ -177,7 +177,7 @@ export async function render(ctx) {
         const rows = result.predictions || [];
         if (!rows.length) put(out, h('p.muted', t('optimum.none')));
         for (const p of rows) {
-          put(out, h('p', { dataset: { response: p.response } }, `${p.response}: ${num(p.predicted, 5)} · ${t('optimum.ci')} ${interval(p.ci)} · ${t('optimum.pi')} ${interval(p.pi)}`, flagList(p.flags)));
+          put(out, h('p', { dataset: { response: p.response } }, `${p.response}: ${num(p.predicted, 5)} · ${t('optimum.ci')} ${interval(p.ci)} · ${t('optimum.pi')} ${interval(p.pi)} · `, flagList(p.flags)));
         }
       } catch (error) {
         put(out, errorBox(error));

@@ -2,7 +2,7 @@
 // and import with the server's per-row report. Browser only.
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
-import { num } from '../format.js';
+import { num, settingText } from '../format.js';
 import { t } from '../i18n.js';
 import { cachedSince, loadRuns, loadStudy, loadTrials } from '../study_data.js';
 import { canField } from '../session.js';
@@ -44,7 +44,7 @@ export async function render(ctx) {
     return [
       { key: 'id', label: '#', value: (tr) => tr.id },
       { key: 'run', label: t('runs.run'), value: (tr) => runOrder(tr.run_id) ?? '—' },
-      ...s.factors.map((f) => ({ key: `f:${f.key}`, label: factorName(f), value: (tr) => tr.settings[f.key], show: (v) => num(v, 5) })),
+      ...s.factors.map((f) => ({ key: `f:${f.key}`, label: factorName(f), value: (tr) => tr.settings[f.key], show: (v) => settingText(f, v) })),
       ...s.responses.map((r) => ({
         key: `r:${r.key}`,
         label: factorName(r),

@@ -3,7 +3,7 @@
 // Submissions go through the SubmissionQueue, so nothing entered is lost offline.
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
-import { num } from '../format.js';
+import { num, settingText } from '../format.js';
 import { t } from '../i18n.js';
 import { newClientId } from '../queue.js';
 import { adoptedReasons, cachedSince, isRunItem, loadRuns, loadStudy, settingsOf, takeSelectedRun } from '../study_data.js';
@@ -124,7 +124,7 @@ export async function render(ctx) {
         h(
           'dl.settings',
           factors.map((f, i) =>
-            h('div.setting', { dataset: { factor: f.key, value: settings[i] } }, h('dt', factorName(f)), h('dd', num(settings[i], 6), h('small', f.unit || ''))),
+            h('div.setting', { dataset: { factor: f.key, value: settings[i] } }, h('dt', factorName(f)), h('dd', settingText(f, settings[i]), h('small', f.unit || ''))),
           ),
         ),
         resultForm(run),
@@ -229,7 +229,7 @@ export async function render(ctx) {
     for (const resp of view.study.responses) {
       const p = predictions.find((x) => x.response === resp.key);
       const v = comparable(resp, responses[resp.key]);
-      if (!p || !Array.isArray(p.pi) || v === null || v === undefined) continue;
+      if (!p || !Array.isArray(p.pi) || !Number.isFinite(p.pi[0]) || !Number.isFinite(p.pi[1]) || !Number.isFinite(v)) continue; // no model yet
       if (v < p.pi[0] || v > p.pi[1]) out.push({ name: resp.label || resp.key, value: num(v, 6), lo: num(p.pi[0], 3), hi: num(p.pi[1], 3), unit: resp.unit || '' });
     }
     return out;
@@ -320,6 +320,7 @@ export async function render(ctx) {
           action: { name: 'undo', label: t('run.undo'), onclick: () => undo(trialId, run) },
         });
         await load();
+        card.scrollIntoView({ block: 'start' }); // the next run's title and settings, under the toast
       } else if (mine && mine.error) {
         // Refused by the server: out of the queue, the form and the typed value stay, the reason in plain words.
         queue.discard(body.client_id);
@@ -396,7 +397,7 @@ export async function render(ctx) {
         // A button, so a keyboard or a screen reader picks the run too (the row's click is the mouse's shortcut).
         h('td', { dataset: { label: short[0] } }, h('button.row-pick', { type: 'button', name: 'pick-run', 'aria-label': t('run.pick', { run: r.run_order }) }, r.kind === 'suggested' ? `★ ${r.run_order}` : String(r.run_order))),
         h('td', { dataset: { label: short[1] } }, r.kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
-        settingsOf(r, factors).map((x, i) => h('td', { dataset: { label: short[2 + i] } }, num(x, 5))),
+        settingsOf(r, factors).map((x, i) => h('td', { dataset: { label: short[2 + i] } }, settingText(factors[i], x))),
         h('td', { dataset: { label: short[short.length - 1] } }, h(`span.status.${status}`, t(`status.${status}`))),
       );
     };
@@ -407,7 +408,7 @@ export async function render(ctx) {
         { dataset: { clientId: item.body.client_id, status: 'queued', kind: 'suggested' } },
         h('td', { dataset: { label: short[0] } }, '★'),
         h('td', { dataset: { label: short[1] } }, t(`reason.${item.body.reason}`)),
-        factors.map((f, i) => h('td', { dataset: { label: short[2 + i] } }, num(item.body.settings[f.key], 5))),
+        factors.map((f, i) => h('td', { dataset: { label: short[2 + i] } }, settingText(f, item.body.settings[f.key]))),
         h('td', { dataset: { label: short[short.length - 1] } }, h('span.status.queued', t('status.queued'))),
       );
     put(runsBox,

@@ -3,7 +3,7 @@
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { t } from '../i18n.js';
-import { num } from '../format.js';
+import { num, settingText } from '../format.js';
 import { canAdmin } from '../session.js';
 import { emptyState, errorBox, field, factorName, scrollBox } from '../ui.js';
 
@@ -190,7 +190,7 @@ async function previewTable(body) {
     'div.preview',
     { dataset: { preview: 'runs' } },
     h('p', t('preview.summary', { n: result.n, k }), result.design.alpha ? ` α = ${num(result.design.alpha, 4)}` : ''),
-    result.outside_range ? h('p.notice', t('preview.outside', { n: result.outside_range })) : null,
+    result.outside_range ? outsideNotice(result, body.factors) : null,
     scrollBox(t('create.preview'), h(
       'table.data.compact',
       h('thead', h('tr', h('th', t('runs.std')), h('th', t('runs.run')), blocks ? h('th', t('preview.block')) : null, body.factors.map((f) => h('th', factorName(f))))),
@@ -208,6 +208,27 @@ async function previewTable(body) {
         ),
       ),
     )),
+  );
+}
+
+// A rotatable (or orthogonal, spherical) CCD puts its axial runs at ±α beyond the typed low–high: say how far, per
+// factor, before the study is created, and offer the face-centred design that stays inside (α = 1).
+function outsideNotice(result, factors) {
+  const spans = factors
+    .map((f) => {
+      const xs = result.runs.map((r) => r.settings[f.key]).filter(Number.isFinite);
+      const lo = Math.min(...xs);
+      const hi = Math.max(...xs);
+      if (lo >= f.low - 1e-12 && hi <= f.high + 1e-12) return null;
+      return t('preview.outside_factor', { name: factorName(f), lo: settingText(f, lo), hi: settingText(f, hi), low: settingText(f, f.low), high: settingText(f, f.high) });
+    })
+    .filter(Boolean);
+  return h(
+    'div.notice.warn',
+    { dataset: { preview: 'outside' } },
+    h('p', t('preview.outside', { n: result.outside_range }), ' ', t('preview.outside_why', { alpha: num(result.design.alpha, 4) })),
+    spans.length ? h('ul', spans.map((text) => h('li', text))) : null,
+    h('button.secondary', { type: 'button', name: 'use-face-centred', dataset: { action: 'face-centred' } }, t('preview.use_face_centred')),
   );
 }
 
@@ -277,6 +298,11 @@ function createForm() {
     clearTimeout(previewTimer);
     previewTimer = setTimeout(showPreview, kPreviewDelayMs);
   };
+  preview.addEventListener('click', (event) => {
+    if (!event.target.closest('[data-action=face-centred]')) return;
+    form.elements.alpha.value = 'face_centred';
+    showPreview();
+  });
   form.addEventListener('input', schedulePreview);
   form.addEventListener('change', schedulePreview);
   form.addEventListener('submit', async (event) => {
