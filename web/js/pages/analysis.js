@@ -164,7 +164,7 @@ export async function render(ctx) {
     if (!own.length && !server.length) put(card, h('p.ok', t('analysis.no_warnings')));
     put(card, 
       h('ul', own.map((w) => h('li.warn', { dataset: { warning: w.key } }, t(w.key, w.params)))),
-      server.length ? h('details', h('summary', t('analysis.server_notes', { n: server.length })), h('ul', server.map((w) => h('li', w)))) : null,
+      server.length ? h('details', h('summary', t('analysis.server_notes', { n: server.length })), h('ul', { lang: 'en' }, server.map((w) => h('li', w)))) : null, // the server's own sentences
     );
     return card;
   }
@@ -405,7 +405,27 @@ export async function render(ctx) {
     surfaceTimer = setTimeout(() => fetchSurface(factors), kSurfaceDelayMs);
   }
 
+  // One surface request and redraw at a time: slider moves during one are coalesced into a single next one.
+  let surfaceBusy = false;
+  let surfaceAgain = false;
   async function fetchSurface(factors) {
+    if (surfaceBusy) {
+      surfaceAgain = true;
+      return;
+    }
+    surfaceBusy = true;
+    try {
+      await fetchSurfaceOnce(factors);
+    } finally {
+      surfaceBusy = false;
+    }
+    if (surfaceAgain) {
+      surfaceAgain = false;
+      fetchSurface(factors);
+    }
+  }
+
+  async function fetchSurfaceOnce(factors) {
     if (!window.Plotly || !view.surface) return;
     const s = view.surface;
     const request = ++surfaceRequest;

@@ -94,7 +94,7 @@ export async function render(ctx) {
           : h('p.muted', t('optimum.no_desirability')),
       ),
     );
-    put(optimumBox, columns, optimum.method ? h('p.muted', t('optimum.method', { method: optimum.method })) : null);
+    put(optimumBox, columns, optimum.method ? h('p.muted', t('optimum.method', { method: '' }), h('span', { lang: 'en' }, optimum.method)) : null); // the server's English
   }
 
   // English shows the server's sentence; other languages a sentence built from the suggestion's own fields.
