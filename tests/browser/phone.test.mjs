@@ -91,7 +91,7 @@ const widths = (p) => p.evaluate(() => ({ scroll: document.documentElement.scrol
 
 // Critical and serious axe-core violations (WCAG 2.x A/AA and best practices), as "rule xN (first target)".
 async function axeProblems(p) {
-  const result = await new AxeBuilder({ page: p }).analyze();
+  const result = await new AxeBuilder({ page: p }).options({ resultTypes: ['violations'] }).analyze(); // passes not listed: faster
   return result.violations
     .filter((v) => v.impact === 'critical' || v.impact === 'serious')
     .map((v) => `${v.id} (${v.impact}) x${v.nodes.length}: ${v.nodes[0].target.join(' ')}`);
@@ -107,9 +107,10 @@ test('every page at 390x844 and 1440x900, English and 中文: no sideways page s
         await go(page, name);
         if (name === 'analysis') await page.waitForSelector('#plot-contour .main-svg');
         const w = await widths(page);
-        console.log(`${size} ${lang} ${name}: scrollWidth ${w.scroll} innerWidth ${w.inner}`);
+        const started = Date.now();
         if (w.scroll > w.inner) failures.push(`${size} ${lang} ${name}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
         for (const problem of await axeProblems(page)) failures.push(`${size} ${lang} ${name}: axe ${problem}`);
+        console.log(`${size} ${lang} ${name}: scrollWidth ${w.scroll} innerWidth ${w.inner}, axe ${Date.now() - started} ms`);
         if (lang === 'en' || size === 'phone') await page.screenshot({ path: path.join(kArtifacts, `phone-pass-${name}-${size}-${lang}.png`), fullPage: true });
         if (lang === 'en') await page.screenshot({ path: path.join(kArtifacts, `phone-pass-${name}-${size}-${lang}-top.png`) });
         if (lang === 'en' && name === 'analysis') await page.locator('[data-section=surface]').screenshot({ path: path.join(kArtifacts, `phone-pass-surface-${size}.png`) });
