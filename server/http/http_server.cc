@@ -16,6 +16,7 @@
 #include "server/http/connection_gate.h"
 #include "server/http/raw_response.h"
 #include "server/http/routes.h"
+#include "server/codec/gzip.h"
 #include "server/http/static_files.h"
 
 namespace fieldtune {
@@ -372,8 +373,8 @@ HttpServer::HttpServer(App* app, HttpOptions options)
     if (is_api && res.status == 200 && res.body.size() >= kGzipApiMinBytes && !res.has_header("Content-Encoding") &&
         res.get_header_value("Content-Type").find("json") != std::string::npos &&
         AcceptsGzip(req.get_header_value("Accept-Encoding"))) {
-      std::string packed;
-      if (GzipCompress(res.body, &packed)) {
+      std::string packed = GzipCompress(res.body);
+      if (!packed.empty()) {
         res.body = std::move(packed);
         res.headers.erase("Content-Length");
         res.set_header("Content-Length", std::to_string(res.body.size()));

@@ -2,12 +2,13 @@
 #include "server/http/static_files.h"
 
 #include <sys/stat.h>
-#include <zlib.h>
 
 #include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+
+#include "server/codec/gzip.h"
 
 namespace fieldtune {
 namespace {
@@ -55,20 +56,6 @@ bool IsScript(std::string_view path) {
 
 }  // namespace
 
-bool GzipCompress(std::string_view in, std::string* out) {
-  z_stream z{};
-  if (deflateInit2(&z, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK) return false;  // 15 + 16: gzip header
-  out->resize(deflateBound(&z, in.size()) + 32);
-  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
-  z.avail_in = static_cast<uInt>(in.size());
-  z.next_out = reinterpret_cast<Bytef*>(out->data());
-  z.avail_out = static_cast<uInt>(out->size());
-  int r = deflate(&z, Z_FINISH);
-  out->resize(z.total_out);
-  deflateEnd(&z);
-  return r == Z_STREAM_END;
-}
-
 std::string StaticContentType(std::string_view path) {
   std::string_view ext = Extension(path);
   if (ext == "html") return "text/html; charset=utf-8";
@@ -111,25 +98,6 @@ bool AnyListItem(std::string_view header, F item) {
   return false;
 }
 
-bool AcceptsGzip(std::string_view header) {
-  return AnyListItem(header, [](std::string_view item) {
-    std::size_t semi = item.find(';');
-    std::string_view token = item.substr(0, semi);
-    while (!token.empty() && token.back() == ' ') token.remove_suffix(1);
-    if (token != "gzip" && token != "*") return false;
-    std::string_view params = semi == std::string_view::npos ? std::string_view{} : item.substr(semi + 1);
-    std::size_t q = params.find("q=");
-    if (q == std::string_view::npos) return true;
-    std::string_view value = params.substr(q + 2);
-    // q=0, q=0.0, q=0.00 ... refuse; anything else accepts.
-    bool zero = !value.empty() && value[0] == '0';
-    for (std::size_t i = 1; zero && i < value.size() && value[i] != ' ' && value[i] != ';'; ++i) {
-      if (value[i] != '.' && value[i] != '0') zero = false;
-    }
-    return !zero;
-  });
-}
-
 bool ETagMatches(std::string_view header, std::string_view etag) {
   return AnyListItem(header, [etag](std::string_view item) {
     if (item.rfind("W/", 0) == 0) item.remove_prefix(2);
@@ -145,13 +113,13 @@ bool ServeStaticFile(const std::string& web_dir, const httplib::Request& req, ht
   std::string file = web_dir + relative;
   struct stat st {};
   if (!RegularFile(file, &st)) return false;
+  const bool accepts_gzip = AcceptsGzip(req.get_header_value("Accept-Encoding"));
   bool gzip = false;
   struct stat gz {};
-  if (AcceptsGzip(req.get_header_value("Accept-Encoding")) && RegularFile(file + ".gz", &gz)) {  // precompressed
+  if (accepts_gzip && RegularFile(file + ".gz", &gz)) {  // precompressed
     gzip = true;
     st = gz;
   }
-  bool accepts_gzip = AcceptsGzip(req.get_header_value("Accept-Encoding"));
   bool gzip_now = !gzip && accepts_gzip && IsScript(relative) && static_cast<std::size_t>(st.st_size) <= kGzipOnTheFlyMax;
   std::string etag = ETagOf(st, gzip || gzip_now);
   res.set_header("ETag", etag);
@@ -164,8 +132,8 @@ bool ServeStaticFile(const std::string& web_dir, const httplib::Request& req, ht
   std::string body;
   if (!ReadFile(gzip ? file + ".gz" : file, &body)) return false;
   if (gzip_now) {
-    std::string packed;
-    if (GzipCompress(body, &packed)) {
+    std::string packed = GzipCompress(body);
+    if (!packed.empty()) {
       body = std::move(packed);
       gzip = true;
     } else {

@@ -18,14 +18,8 @@ std::string StaticContentType(std::string_view path);
 // A name with a content hash before its extensions: "-" then 8 or more lowercase hex digits, then ".".
 bool IsContentHashedName(std::string_view path);
 
-// Whether an Accept-Encoding header accepts gzip (a "gzip" token without q=0).
-bool AcceptsGzip(std::string_view accept_encoding);
-
 // Whether an If-None-Match header names `etag` (or is "*").
 bool ETagMatches(std::string_view if_none_match, std::string_view etag);
-
-// Gzip (RFC 1952) of `in` at zlib level 6; false on a zlib failure.
-bool GzipCompress(std::string_view in, std::string* out);
 
 // Answers a GET or HEAD for a regular file under `web_dir` ("/" is index.html): true when `res` is filled (200 or
 // 304), false to leave the request to httplib's mount and the API (not a file, an API path, another method).

@@ -83,7 +83,8 @@ export async function render(ctx) {
       view.study = study;
       if (!view.response || !study.responses.some((r) => r.key === view.response)) view.response = study.responses[0].key;
       const [analysis, trials, optimum] = await Promise.all([
-        cachedGet(`model.${view.response}`, studyId, `/studies/${studyId}/model?response=${encodeURIComponent(view.response)}`),
+        // The per-run diagnostics (residual plots) are only in the body when asked for (computed once per version).
+        cachedGet(`model.${view.response}`, studyId, `/studies/${studyId}/model?response=${encodeURIComponent(view.response)}&include=diagnostics`),
         loadTrials(studyId),
         cachedGet('optimum', studyId, `/studies/${studyId}/optimum`).catch(() => null),
       ]);
