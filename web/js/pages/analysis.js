@@ -3,33 +3,51 @@
 // pair of factors with the others on sliders. Updates live on model events. Browser only.
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
-import { fixed, modelWarnings, num, pValue, significance, termCount } from '../format.js';
+import { equationText, fixed, modelWarnings, num, pValue, settingText, significance, termCount } from '../format.js';
 import { t } from '../i18n.js';
 import * as plots from '../plots.js';
 import { plotGrid, surfacePath, toActual, toCoded } from '../surface.js';
-import { loadStudy } from '../study_data.js';
-import { emptyState, errorBox, factorName, field } from '../ui.js';
+import { cachedGet, cachedSince, loadStudy, loadTrials } from '../study_data.js';
+import { cachedNotice, emptyState, errorBox, factorName, field, scrollBox } from '../ui.js';
 
 const kPlotConfig = { responsive: true, displaylogo: false };
 const kSurfaceSteps = 41; // grid points per axis of GET /surface, for the contour and the 3D surface
 const kSurfaceDelayMs = 120; // a slider's drag asks the server again after this pause
-const kPlotlySrc = 'node_modules/plotly.js-dist-min/plotly.min.js'; // installed by npm ci in web/ (pinned)
+// Plotly from web/vendor/ under a content-hashed name (scripts/install-web.sh; served gzip-precompressed and
+// immutable), named by vendor/assets.json; the npm path when the vendor copy is missing.
+const kAssets = 'vendor/assets.json';
+const kPlotlyFallback = 'node_modules/plotly.js-dist-min/plotly.min.js'; // installed by npm ci in web/ (pinned)
 
-// Plotly (4.8 MB) is loaded only for this page, so the phone's run sheet never downloads it.
+async function plotlySrc() {
+  try {
+    const response = await fetch(kAssets);
+    if (response.ok) return (await response.json()).plotly || kPlotlyFallback;
+  } catch {
+    // offline without a cached copy: the fallback path may still be in the service worker's cache
+  }
+  return kPlotlyFallback;
+}
+
+// Plotly (4.8 MB, 1.5 MB gzipped) is loaded only for a model that has plots, so the phone's run sheet and a new
+// study's analysis never download it.
 let plotlyLoading = null;
 function loadPlotly() {
   if (window.Plotly) return Promise.resolve(window.Plotly);
   if (!plotlyLoading) {
-    plotlyLoading = new Promise((resolve, reject) => {
-      const script = document.createElement('script');
-      script.src = kPlotlySrc;
-      script.onload = () => resolve(window.Plotly);
-      script.onerror = () => {
-        plotlyLoading = null;
-        reject(new Error(`cannot load ${kPlotlySrc}`));
-      };
-      document.head.append(script);
-    });
+    plotlyLoading = plotlySrc().then(
+      (src) =>
+        new Promise((resolve, reject) => {
+          const script = document.createElement('script');
+          script.src = src;
+          script.onload = () => resolve(window.Plotly);
+          script.onerror = () => {
+            plotlyLoading = null;
+            script.remove();
+            reject(new Error(`cannot load ${src}`));
+          };
+          document.head.append(script);
+        }),
+    );
   }
   return plotlyLoading;
 }
@@ -56,22 +74,28 @@ export async function render(ctx) {
   const body = h('div.analysis');
   put(root, head, body);
 
+  let loading = false;
   async function load() {
+    loading = true;
     try {
-      const study = (await loadStudy(studyId)).data;
+      const studyResult = await loadStudy(studyId);
+      const study = studyResult.data;
       view.study = study;
       if (!view.response || !study.responses.some((r) => r.key === view.response)) view.response = study.responses[0].key;
       const [analysis, trials, optimum] = await Promise.all([
         // The per-run diagnostics (residual plots) are only in the body when asked for (computed once per version).
-        api.get(`/studies/${studyId}/model?response=${encodeURIComponent(view.response)}&include=diagnostics`),
-        api.get(`/studies/${studyId}/trials`),
-        api.get(`/studies/${studyId}/optimum`).catch(() => null),
+        cachedGet(`model.${view.response}`, studyId, `/studies/${studyId}/model?response=${encodeURIComponent(view.response)}&include=diagnostics`),
+        loadTrials(studyId),
+        cachedGet('optimum', studyId, `/studies/${studyId}/optimum`).catch(() => null),
       ]);
-      view.analysis = analysis;
-      view.trials = api.listOf(trials, 'trials');
-      view.optimum = optimum;
+      view.analysis = analysis.data;
+      view.trials = trials.trials;
+      view.optimum = optimum && optimum.data;
+      view.cachedAt = cachedSince(studyResult, analysis, trials);
+      loading = false;
     } catch (error) {
-      put(clear(body), errorBox(error));
+      loading = false;
+      put(clear(body), errorBox(error), h('button.secondary', { type: 'button', name: 'retry-load', onclick: () => load() }, t('cache.retry')));
       return;
     }
     if (!body.isConnected) return; // the page was left (or re-rendered, e.g. a language switch) while loading
@@ -96,6 +120,7 @@ export async function render(ctx) {
         view.study.responses.length > 1 ? field('analysis.response', select) : null,
       ),
       h('p.muted', { dataset: { modelVersion: view.analysis.version } }, t('analysis.version', { version: view.analysis.version, n: view.analysis.n ?? 0 })),
+      view.cachedAt !== null ? cachedNotice(view.cachedAt, () => load()) : null,
     );
   }
 
@@ -140,7 +165,7 @@ export async function render(ctx) {
     if (!own.length && !server.length) put(card, h('p.ok', t('analysis.no_warnings')));
     put(card, 
       h('ul', own.map((w) => h('li.warn', { dataset: { warning: w.key } }, t(w.key, w.params)))),
-      server.length ? h('details', h('summary', t('analysis.server_notes', { n: server.length })), h('ul', server.map((w) => h('li', w)))) : null,
+      server.length ? h('details', h('summary', t('analysis.server_notes', { n: server.length })), h('ul', { lang: 'en' }, server.map((w) => h('li', w)))) : null, // the server's own sentences
     );
     return card;
   }
@@ -152,8 +177,8 @@ export async function render(ctx) {
       { dataset: { section: 'anova' } },
       h('h2', t('analysis.anova')),
       h('p.muted', t('analysis.anova_note')),
-      h(
-        'div.scroll',
+      scrollBox(
+        t('analysis.anova'),
         h(
           'table.data.anova',
           h('thead', h('tr', ['anova.source', 'anova.ss', 'anova.df', 'anova.ms', 'anova.f', 'anova.p', 'anova.significance'].map((k) => h('th', t(k))))),
@@ -205,8 +230,8 @@ export async function render(ctx) {
       'section.card',
       { dataset: { section: 'coefficients' } },
       h('h2', t('analysis.coefficients')),
-      h(
-        'div.scroll',
+      scrollBox(
+        t('analysis.coefficients'),
         h(
           'table.data',
           h('thead', h('tr', ['coef.term', 'coef.estimate', 'coef.se', 'coef.ci', 'coef.t', 'coef.p', 'coef.vif'].map((k) => h('th', t(k))))),
@@ -238,9 +263,9 @@ export async function render(ctx) {
       { dataset: { section: 'equation' } },
       h('h2', t('analysis.equations')),
       h('h3', t('analysis.coded')),
-      h('pre.equation', { dataset: { equation: 'coded' } }, eq.coded || '—'),
+      h('pre.equation', { dataset: { equation: 'coded' }, title: eq.coded || '' }, equationText(eq.coded)),
       h('h3', t('analysis.actual')),
-      h('pre.equation', { dataset: { equation: 'actual' } }, eq.actual || '—'),
+      h('pre.equation', { dataset: { equation: 'actual' }, title: eq.actual || '' }, equationText(eq.actual)),
       h('p.muted', t('analysis.equation_note')),
     );
   }
@@ -259,7 +284,7 @@ export async function render(ctx) {
       h('h2', t('analysis.contribution')),
       rows.length
         ? h(
-            'table.data.compact',
+            'table.data.compact.wrap-cells',
             h('thead', h('tr', h('th', t('contribution.rank')), h('th', t('contribution.factor')), h('th', 'K'))),
             h('tbody', rows.map((c) => h('tr', { dataset: { factor: c.factor } }, h('td', c.rank), h('td', nameOf(c.factor)), h('td.num', fixed(c.k, 2))))),
           )
@@ -278,7 +303,7 @@ export async function render(ctx) {
       h(
         'table.data.compact',
         h('thead', h('tr', h('th', t('canonical.factor')), h('th', t('canonical.coded')), h('th', t('canonical.actual')))),
-        h('tbody', factors.map((f, i) => h('tr', h('td', factorName(f)), h('td.num', num(c.stationary_point.coded[i], 4)), h('td.num', num(c.stationary_point.actual[i], 5))))),
+        h('tbody', factors.map((f, i) => h('tr', h('td', factorName(f)), h('td.num', num(c.stationary_point.coded[i], 4)), h('td.num', settingText(f, c.stationary_point.actual[i]))))),
       ),
       h('p', t('canonical.predicted', { value: num(c.predicted, 5) })),
       h('p', t('canonical.eigenvalues', { values: (c.eigenvalues || []).map((v) => num(v, 5)).join(', ') })),
@@ -313,11 +338,11 @@ export async function render(ctx) {
       clear(sliders);
       factors.forEach((f, m) => {
         if (m === s.i || m === s.j) return;
-        const out = h('output', `${num(toActual(f, s.held[m]), 5)} ${f.unit || ''}`);
+        const out = h('output', `${settingText(f, toActual(f, s.held[m]))} ${f.unit || ''}`);
         const slider = h('input', { type: 'range', min: -1, max: 1, step: 0.05, value: s.held[m], name: `hold-${f.key}` });
         slider.addEventListener('input', () => {
           s.held[m] = Number(slider.value);
-          out.textContent = `${num(toActual(f, s.held[m]), 5)} ${f.unit || ''}`;
+          out.textContent = `${settingText(f, toActual(f, s.held[m]))} ${f.unit || ''}`;
           drawSurface(a, factors);
         });
         put(sliders, h('label.slider', h('span', t('analysis.hold', { factor: factorName(f) })), slider, out));
@@ -381,7 +406,27 @@ export async function render(ctx) {
     surfaceTimer = setTimeout(() => fetchSurface(factors), kSurfaceDelayMs);
   }
 
+  // One surface request and redraw at a time: slider moves during one are coalesced into a single next one.
+  let surfaceBusy = false;
+  let surfaceAgain = false;
   async function fetchSurface(factors) {
+    if (surfaceBusy) {
+      surfaceAgain = true;
+      return;
+    }
+    surfaceBusy = true;
+    try {
+      await fetchSurfaceOnce(factors);
+    } finally {
+      surfaceBusy = false;
+    }
+    if (surfaceAgain) {
+      surfaceAgain = false;
+      fetchSurface(factors);
+    }
+  }
+
+  async function fetchSurfaceOnce(factors) {
     if (!window.Plotly || !view.surface) return;
     const s = view.surface;
     const request = ++surfaceRequest;
@@ -413,6 +458,7 @@ export async function render(ctx) {
       points: trialPoints(factors),
       optimum: optimumPoint(factors),
       labels: { response: factorName(responseDef), designPoints: t('plot.design_points'), optimum: t('plot.optimum') },
+      compact: (c ? c.clientWidth : 0) < 480, // a phone: the colour bar goes under the contour, thin
     };
     const contour = plots.responseSurface({ ...common, kind: 'contour', labels: { ...common.labels, title: t('plot.contour') } });
     const surface = plots.responseSurface({ ...common, kind: 'surface', labels: { ...common.labels, title: t('plot.surface') } });
@@ -421,12 +467,23 @@ export async function render(ctx) {
     if (d) window.Plotly.react(d, surface.data, surface.layout, kPlotConfig);
   }
 
-  function drawPlots(a) {
+  // Tables are drawn at once; the plots say "loading plots…" until Plotly (loaded only for an estimable model) is
+  // there, and a model that changed meanwhile (a live event) is drawn instead of a stale one.
+  let plotGeneration = 0;
+  async function drawPlots(a) {
     if (!body.isConnected) return;
-    if (!window.Plotly) {
-      for (const el of body.querySelectorAll('.plot')) el.textContent = t('analysis.no_plotly');
+    const generation = ++plotGeneration;
+    const plotEls = [...body.querySelectorAll('.plot')];
+    if (!window.Plotly) for (const el of plotEls) put(clear(el), h('p.muted.plot-loading', { dataset: { plots: 'loading' } }, t('analysis.loading_plots')));
+    try {
+      await loadPlotly();
+    } catch {
+      if (generation !== plotGeneration || !body.isConnected) return;
+      for (const el of plotEls) put(clear(el), h('p.notice', { dataset: { plots: 'missing' } }, t('analysis.no_plotly')));
       return;
     }
+    if (generation !== plotGeneration || !body.isConnected) return; // left, or a newer model is being drawn
+    for (const el of plotEls) el.querySelector(':scope > .plot-loading')?.remove();
     const diagnostics = a.diagnostics || [];
     const factors = a.factors && a.factors.length ? a.factors : view.study.factors;
     if (diagnostics.length) {
@@ -450,11 +507,11 @@ export async function render(ctx) {
       // keep-alive or malformed: reload anyway
     }
     if (view.analysis && version === view.analysis.version) return;
+    if (!view.analysis && loading) return; // the first load, under way, reads the current model
     clearTimeout(reloadTimer);
     reloadTimer = setTimeout(() => load(), 150);
   };
-  await loadPlotly().catch(() => null); // without it the tables still show, and the plots say what is missing
-  await load();
+  await load(); // Plotly is loaded by drawPlots, after the tables are on screen
   return () => {
     clearTimeout(reloadTimer);
     clearTimeout(surfaceTimer);
