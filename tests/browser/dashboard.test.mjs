@@ -338,15 +338,29 @@ test('results: sort, filter, correct a value (If-Match), CSV export and import',
   assert.equal((await api('GET', `/studies/${studyId}/trials`)).trials.length, 20, 'a bad CSV imports nothing');
 });
 
-test('optimum and next runs: the model optimum with CI/PI and flags; one click puts a suggestion on the run sheet', async () => {
+test('optimum and next runs: the recommendation headlined, the model optimum below with CI/PI and flags; one click puts a suggestion on the run sheet', async () => {
   await page.goto(`${server.url}/#/s/${studyId}/optimum`);
+  // One headline answer, the first section: GET /optimum's `recommended`, the same object GET /suggestions gives.
+  const recommended = page.locator('[data-section=recommended] .optimum.recommended');
+  await recommended.waitFor();
+  const served = await api('GET', `/studies/${studyId}/optimum`);
+  const fromSuggestions = (await api('GET', `/studies/${studyId}/suggestions?count=1`)).recommended;
+  assert.deepEqual(served.recommended, fromSuggestions, '/optimum and /suggestions recommend the same setting');
+  assert.equal(Number(await recommended.locator('[data-predicted]').getAttribute('data-predicted')), served.recommended.predicted);
+  for (const f of kFactors) {
+    const shown = await recommended.locator(`tr[data-factor="${f.key}"] td`).textContent();
+    assert.ok(Math.abs(Number(shown) - served.recommended.settings.actual[f.key]) < 0.01, `${f.key}: ${shown}`);
+  }
+  const sections = await page.$$eval('main section.card[data-section]', (els) => els.map((e) => e.dataset.section));
+  assert.equal(sections[0], 'recommended', `the recommendation comes first (${sections.join(', ')})`);
+  assert.ok(served.recommended.pi[1] <= 100 && served.recommended.pi[0] >= 0, 'its interval stays within 0..100 %');
   const optimum = page.locator('[data-section=optimum] .optimum[data-response=success]');
   await optimum.waitFor();
   const predicted = Number(await optimum.locator('[data-predicted]').getAttribute('data-predicted'));
-  const served = (await api('GET', `/studies/${studyId}/optimum`)).model_optima[0];
-  assert.equal(predicted, served.predicted, 'the page shows what the server computed');
+  const model = served.model_optima[0];
+  assert.equal(predicted, model.predicted, 'the page shows what the server computed');
   assert.match(await optimum.textContent(), /95 % PI/);
-  for (const [flag, on] of Object.entries(served.flags)) {
+  for (const [flag, on] of Object.entries(model.flags)) {
     assert.equal(await optimum.locator(`[data-flag="${flag}"]`).count(), on ? 1 : 0, `flag ${flag}`);
   }
   await page.waitForSelector('[data-section=suggestions] li[data-reason]');

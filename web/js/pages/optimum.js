@@ -1,5 +1,7 @@
-// Optimum and next runs: the model's own optimum per response with CI/PI and flags, the desirability answer when
-// the server offers one, a prediction form, and the suggestion list; one click puts a suggestion on the run sheet.
+// Optimum and next runs: one headline answer — the recommendation (the surrogate's best setting, the same object as
+// GET /suggestions' `recommended`) with its CI/PI and flags — then, for comparison, the quadratic model's own optimum
+// per response as Design-Expert reports it and the desirability answer, a prediction form, and the suggestion list;
+// one click puts a suggestion on the run sheet.
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { num, settingText } from '../format.js';
@@ -29,10 +31,11 @@ function settingsTable(factors, settings) {
 export async function render(ctx) {
   const { root, studyId, queue } = ctx;
   const head = h('div');
+  const recommendedBox = h('section.card.headline', { dataset: { section: 'recommended' } });
   const optimumBox = h('section.card', { dataset: { section: 'optimum' } });
   const predictBox = h('section.card', { dataset: { section: 'predict' } });
   const suggestBox = h('section.card', { dataset: { section: 'suggestions' } });
-  put(root, head, optimumBox, suggestBox, predictBox);
+  put(root, head, recommendedBox, suggestBox, optimumBox, predictBox);
   let study = null;
 
   async function load() {
@@ -45,6 +48,7 @@ export async function render(ctx) {
       ]);
       const at = cachedSince(studyResult, optimum, suggestions);
       put(clear(head), h('h1', t('optimum.title'), ' · ', study.name), at !== null ? cachedNotice(at, () => load()) : null);
+      drawRecommended(optimum.data.recommended);
       drawOptimum(optimum.data);
       drawSuggestions(api.listOf(suggestions.data, 'suggestions'));
       if (!predictBox.childNodes.length) drawPredict();
@@ -53,8 +57,46 @@ export async function render(ctx) {
     }
   }
 
+  // The one answer to act on: what the surrogate (the quadratic trend plus a smooth residual, fitted to every trial)
+  // predicts best now. Its intervals come from the same model as the next runs.
+  function drawRecommended(r) {
+    put(clear(recommendedBox), h('h2', t('optimum.recommended')));
+    if (!r) {
+      put(recommendedBox, emptyState('optimum.no_recommendation', 'optimum.no_recommendation_detail'));
+      return;
+    }
+    const def = targetResponse();
+    const unit = def ? def.unit || '' : '';
+    put(
+      recommendedBox,
+      h(
+        'div.optimum.recommended',
+        { dataset: { rule: r.rule } },
+        settingsTable(study.factors, r.settings),
+        h('p.big-number', { dataset: { predicted: r.predicted } }, num(r.predicted, 4), h('small', ` ${unit}`)),
+        h(
+          'dl.stats',
+          h('div', h('dt', t('optimum.se')), h('dd', num(r.se, 4))),
+          h('div', h('dt', t('optimum.ci')), h('dd', interval(r.ci))),
+          h('div', h('dt', t('optimum.pi')), h('dd', interval(r.pi))),
+        ),
+        r.clipped ? h('p.muted', t('optimum.clipped')) : null,
+        flagList(r.flags),
+        h('p.muted', t('optimum.recommended_basis', { trend: r.trend || '' })),
+        r.explanation && getLang() === 'en' ? h('p.muted', r.explanation) : null,
+      ),
+    );
+  }
+
+  // The response the recommendation is about: the study's only response, or the first with a goal.
+  function targetResponse() {
+    const withGoal = study.responses.filter((r) => r.goal && r.goal !== 'none');
+    if (withGoal.length >= 2) return { key: 'desirability', unit: '' };
+    return withGoal[0] || study.responses[0];
+  }
+
   function drawOptimum(optimum) {
-    put(clear(optimumBox), h('h2', t('optimum.model_optimum')));
+    put(clear(optimumBox), h('h2', t('optimum.model_optimum')), h('p.muted', t('optimum.model_optimum_note')));
     const optima = optimum.model_optima || [];
     if (!optima.length) {
       put(optimumBox, emptyState('optimum.none', 'optimum.none_detail', { responses: (optimum.not_estimable || []).join(', ') }));
