@@ -56,6 +56,7 @@ paths:
                   status: {type: string, enum: [ok, degraded]}
                   version: {type: string}
                   fault_injection: {type: boolean, description: Only on a test server started with the fault VFS.}
+        default: {$ref: '#/components/responses/Default'}
   /metrics:
     get:
       tags: [system]
@@ -69,6 +70,7 @@ paths:
               schema: {type: string}
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /openapi.yaml:
     get:
       tags: [system]
@@ -81,6 +83,7 @@ paths:
           content:
             application/yaml:
               schema: {type: string}
+        default: {$ref: '#/components/responses/Default'}
   /tokens:
     post:
       tags: [system]
@@ -114,6 +117,7 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     get:
       tags: [system]
       operationId: listTokens
@@ -132,6 +136,7 @@ paths:
                     items: {$ref: '#/components/schemas/Token'}
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies:
     post:
       tags: [studies]
@@ -146,7 +151,7 @@ paths:
         '201':
           description: The study with its planned runs.
           headers:
-            Location: {schema: {type: string}}
+            Location: {$ref: '#/components/headers/Location'}
           content:
             application/json:
               schema:
@@ -163,6 +168,7 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     get:
       tags: [studies]
       operationId: listStudies
@@ -184,6 +190,7 @@ paths:
                     type: array
                     items: {$ref: '#/components/schemas/Study'}
         '401': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /designs:preview:
     post:
       tags: [studies]
@@ -245,6 +252,7 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -266,6 +274,7 @@ paths:
                       active_trials: {type: integer}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     patch:
       tags: [studies]
       operationId: patchStudy
@@ -292,6 +301,7 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/runs:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -314,6 +324,7 @@ paths:
                     items: {$ref: '#/components/schemas/Run'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     post:
       tags: [studies]
       operationId: addRun
@@ -338,11 +349,16 @@ paths:
       responses:
         '201':
           description: The added run.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/AddedRun'}
         '200':
           description: A retry; the run added the first time, with its current status.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+            Idempotent-Replayed: {$ref: '#/components/headers/IdempotentReplayed'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/AddedRun'}
@@ -354,6 +370,7 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -362,8 +379,9 @@ paths:
       operationId: addTrial
       summary: Submit a result. Durable when answered; the model is refitted before the answer. Role field.
       description: |
-        The same client_id (or Idempotency-Key header) again stores nothing and returns the first trial (200, header
-        Idempotent-Replayed: true). Settings outside the design region, or violating one of the study's constraints,
+        The same client_id (or Idempotency-Key header) with the same body again stores nothing and returns the first
+        trial (200, header Idempotent-Replayed: true); with a different body it stores nothing and answers 422
+        idempotency-key-reused, the problem's trial_id naming the first trial. Settings outside the design region, or violating one of the study's constraints,
         need allow_outside: true and are flagged.
       parameters:
         - name: Idempotency-Key
@@ -378,13 +396,17 @@ paths:
         '201':
           description: The stored trial.
           headers:
-            ETag: {description: The trial's version, schema: {type: string}}
-            Location: {schema: {type: string}}
+            ETag: {$ref: '#/components/headers/TrialETag'}
+            Location: {$ref: '#/components/headers/Location'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
         '200':
-          description: A retry; the trial stored the first time.
+          description: A retry with the same body; the trial stored the first time.
+          headers:
+            ETag: {$ref: '#/components/headers/TrialETag'}
+            Location: {$ref: '#/components/headers/Location'}
+            Idempotent-Replayed: {$ref: '#/components/headers/IdempotentReplayed'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -398,6 +420,7 @@ paths:
         '422': {$ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Problem'}
         '507': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     get:
       tags: [trials]
       operationId: listTrials
@@ -424,6 +447,7 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials/{tid}:exclude:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -440,6 +464,8 @@ paths:
       responses:
         '200':
           description: The trial's new state.
+          headers:
+            ETag: {$ref: '#/components/headers/TrialETag'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -447,7 +473,10 @@ paths:
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials/{tid}:include:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -464,6 +493,8 @@ paths:
       responses:
         '200':
           description: The trial's new state.
+          headers:
+            ETag: {$ref: '#/components/headers/TrialETag'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -471,7 +502,10 @@ paths:
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials/{tid}:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -489,18 +523,12 @@ paths:
         required: true
         content:
           application/json:
-            schema:
-              allOf:
-                - $ref: '#/components/schemas/TrialRequest'
-                - type: object
-                  required: [reason]
-                  properties:
-                    reason: {type: string, minLength: 1}
+            schema: {$ref: '#/components/schemas/TrialCorrection'}
       responses:
         '200':
           description: The corrected trial.
           headers:
-            ETag: {schema: {type: string}}
+            ETag: {$ref: '#/components/headers/TrialETag'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -509,9 +537,11 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '412': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
         '428': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/model:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -531,15 +561,18 @@ paths:
         '200':
           description: The analysis, or estimable false with what is missing.
           headers:
-            ETag: {schema: {type: string}}
+            ETag: {$ref: '#/components/headers/ModelETag'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Model'}
         '304':
           description: Not modified since the given ETag.
+          headers:
+            ETag: {$ref: '#/components/headers/ModelETag'}
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/optimum:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -597,6 +630,7 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/suggestions:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -631,7 +665,7 @@ paths:
                     type: array
                     description: The responses the suggestions serve.
                     items: {type: string}
-                  model: {type: string, enum: [none, quadratic, local_gp]}
+                  model: {type: string, enum: [none, quadratic, local_gp, surrogate]}
                   quadratic_adequate: {type: boolean}
                   adequacy_note: {type: string}
                   recommended:
@@ -654,6 +688,7 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/predict:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -693,7 +728,10 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/surface:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -734,7 +772,7 @@ paths:
         '200':
           description: The grid.
           headers:
-            ETag: {schema: {type: string}}
+            ETag: {$ref: '#/components/headers/ModelETag'}
           content:
             application/json:
               schema:
@@ -757,11 +795,15 @@ paths:
                   z:
                     type: array
                     items: {type: array, items: {type: number}}
-        '304': {description: Not modified (If-None-Match matched the model version).}
+        '304':
+          description: Not modified (If-None-Match matched the model version).
+          headers:
+            ETag: {$ref: '#/components/headers/ModelETag'}
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/events:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -777,6 +819,7 @@ paths:
               schema: {type: string}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/export.csv:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -792,6 +835,7 @@ paths:
               schema: {type: string}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/import:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -828,9 +872,11 @@ paths:
                     type: array
                     items: {type: integer}
                   model_version: {type: integer}
+        '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422':
@@ -851,6 +897,7 @@ paths:
                             line: {type: integer}
                             column: {type: string}
                             detail: {type: string}
+        default: {$ref: '#/components/responses/Default'}
   /admin/backup:
     post:
       tags: [system]
@@ -890,6 +937,7 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
 components:
   securitySchemes:
     bearer:
@@ -906,9 +954,46 @@ components:
       in: path
       required: true
       schema: {type: integer, minimum: 1}
+  headers:
+    Location:
+      description: The path of the created (or, on a replay, the first) resource.
+      required: true
+      schema: {type: string, pattern: '^/api/v1/'}
+    TrialETag:
+      description: The trial's version as an entity tag, e.g. "3" (the If-Match of a correction).
+      required: true
+      schema: {type: string, pattern: '^"[0-9]+"$'}
+    ModelETag:
+      description: The model snapshot's entity tag (for If-None-Match).
+      required: true
+      schema: {type: string, pattern: '^(W/)?"[^"]*"$'}
+    IdempotentReplayed:
+      description: true when the answer is the replay of an earlier request with the same client_id or Idempotency-Key.
+      required: true
+      schema: {type: string, enum: ['true']}
+    RetryAfter:
+      description: Seconds to wait before retrying (429, 503, 507).
+      schema: {type: string, pattern: '^[0-9]+$'}
   responses:
     Problem:
-      description: An RFC 9457 problem.
+      description: >-
+        An RFC 9457 problem. 400 - the request is not JSON, not UTF-8, or not of the schema's shape (a wrong type, an
+        unknown field, a missing required field, a bad query parameter); 422 - well-formed and of the right shape but
+        invalid (a value out of range, settings outside the region, a reused idempotency key with another body);
+        409 - conflicts with the stored state; 412 - If-Match failed; 428 - If-Match missing.
+      headers:
+        Retry-After: {$ref: '#/components/headers/RetryAfter'}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Default:
+      description: >-
+        Any other problem: 401 (no or bad token), 403 (role too low), 404 (no such resource), 405 (method not allowed
+        on the path, with Allow), 408 (the request did not arrive in time), 413 (body over 1 MiB), 429 (too many
+        failed tokens, with Retry-After), 500, 503 (storage unavailable or too many connections, with Retry-After),
+        507 (disk full, with Retry-After).
+      headers:
+        Retry-After: {$ref: '#/components/headers/RetryAfter'}
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
@@ -919,9 +1004,21 @@ components:
       properties:
         type: {type: string, description: 'urn:fieldtune:problem:<slug>, e.g. unknown-field, outside-region'}
         title: {type: string}
-        status: {type: integer}
+        status: {type: integer, minimum: 400, maximum: 599}
         detail: {type: string}
         pointer: {type: string, description: JSON pointer (RFC 6901) of the offending field}
+        trial_id: {type: integer, description: 'idempotency-key-reused: the trial stored with that key.'}
+        errors:
+          type: array
+          description: Every problem found in the body (row errors of an import), the first one also as detail and pointer.
+          items:
+            type: object
+            properties:
+              pointer: {type: string}
+              detail: {type: string}
+              row: {type: integer, description: 1-based data row (0 for the header)}
+              line: {type: integer}
+              column: {type: string}
     Role:
       type: string
       enum: [admin, field, read]
@@ -1107,6 +1204,7 @@ components:
           properties:
             successes: {type: integer, minimum: 0}
             attempts: {type: integer, minimum: 1}
+            value: {type: number, description: 100 * successes / attempts (as a trial returns it; checked when sent).}
     TrialRequest:
       type: object
       additionalProperties: false
@@ -1123,6 +1221,23 @@ components:
         notes: {type: string}
         client_id: {type: string, maxLength: 200}
         allow_outside: {type: boolean, default: false}
+    TrialCorrection:
+      type: object
+      additionalProperties: false
+      required: [responses, reason]
+      description: A TrialRequest and the reason for the correction. Exactly one of run_id or settings.
+      properties:
+        run_id: {type: integer, minimum: 1}
+        settings: {$ref: '#/components/schemas/Settings'}
+        responses:
+          type: object
+          minProperties: 1
+          additionalProperties: {$ref: '#/components/schemas/ResponseValue'}
+        operator: {type: string, maxLength: 200}
+        notes: {type: string}
+        client_id: {type: string, maxLength: 200}
+        allow_outside: {type: boolean, default: false}
+        reason: {type: string, minLength: 1, maxLength: 2000}
     Reason:
       type: object
       additionalProperties: false
@@ -1139,7 +1254,10 @@ components:
         cursor: {type: integer}
         run_id: {type: [integer, 'null']}
         settings: {$ref: '#/components/schemas/Settings'}
-        responses: {type: object}
+        responses:
+          type: object
+          description: Per response key, the number, or successes out of attempts with their value (accepted back as given).
+          additionalProperties: {$ref: '#/components/schemas/ResponseValue'}
         outside_region: {type: boolean}
         operator: {type: string}
         notes: {type: string}
@@ -1152,26 +1270,184 @@ components:
         updated_at: {type: string, format: date-time}
         model_version: {type: integer, description: The model version after this write (write responses only)}
     Model:
-      type: object
-      required: [response, estimable, study_id, version]
       description: |
-        When estimable, the analysis object of `fieldtune analyze --format json` (response, model, n, factors, terms,
-        coefficients, anova, fit, equation, contribution, canonical, diagnostics, fit_summary, aliased, removed,
-        warnings); otherwise n and a detail saying what is missing.
+        The live analysis of one response: when estimable, the analysis object of `fieldtune analyze --format json`
+        plus estimable, study_id and version; otherwise response, n and a detail saying what is missing.
+        Numbers that are not finite (an F with no residual degrees of freedom, say) are null.
+      type: object
+      required: [estimable]
+      if:
+        properties:
+          estimable: {const: true}
+      then: {$ref: '#/components/schemas/EstimableModel'}
+      else: {$ref: '#/components/schemas/NotEstimableModel'}
+    ModelVersion:
+      type: integer
+      description: |
+        The id of the latest trial row of the study when this model was built (0: none; the trials listing's
+        cursor). The model is a consistent snapshot: n counts the active trials with that response up to it.
+    NotEstimableModel:
+      type: object
+      additionalProperties: false
+      required: [response, estimable, study_id, version, n, detail]
       properties:
         response: {type: string}
-        estimable: {type: boolean}
+        estimable: {const: false}
         study_id: {type: integer}
-        version:
-          type: integer
-          description: |
-            The id of the latest trial row of the study when this model was built (0: none; the trials listing's
-            cursor). The model is a consistent snapshot: n counts the active trials with that response up to it.
-        n: {type: integer}
+        version: {$ref: '#/components/schemas/ModelVersion'}
+        n: {type: integer, minimum: 0}
         detail: {type: string}
-        coefficients: {type: array, items: {type: object}}
-        anova: {type: array, items: {type: object}}
-        fit: {type: object}
+    EstimableModel:
+      type: object
+      additionalProperties: false
+      required: [response, estimable, study_id, version, model, n, factors, terms, coefficients, anova, fit, equation,
+                 contribution, canonical, diagnostics, fit_summary, aliased, removed, warnings]
+      properties:
+        response: {type: string}
+        estimable: {const: true}
+        study_id: {type: integer}
+        version: {$ref: '#/components/schemas/ModelVersion'}
+        model: {type: string, enum: [mean, linear, 2fi, quadratic, cubic]}
+        n: {type: integer, minimum: 1}
+        factors:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [letter, key, label, unit, low, high]
+            properties:
+              letter: {type: string}
+              key: {type: string}
+              label: {type: string}
+              unit: {type: string}
+              low: {type: number}
+              high: {type: number}
+        terms: {type: array, items: {type: string}, description: 'The fitted terms in coded letters, e.g. Intercept, A, AB, A^2.'}
+        coefficients:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [term, estimate, std_error, t, p, ci_low, ci_high, vif]
+            properties:
+              term: {type: string}
+              estimate: {$ref: '#/components/schemas/NumberOrNull'}
+              std_error: {$ref: '#/components/schemas/NumberOrNull'}
+              t: {$ref: '#/components/schemas/NumberOrNull'}
+              p: {$ref: '#/components/schemas/NumberOrNull'}
+              ci_low: {$ref: '#/components/schemas/NumberOrNull'}
+              ci_high: {$ref: '#/components/schemas/NumberOrNull'}
+              vif: {$ref: '#/components/schemas/NumberOrNull'}
+        anova:
+          type: array
+          description: 'Rows model, each term, residual, lack_of_fit, pure_error (when replicated) and total.'
+          items:
+            type: object
+            additionalProperties: false
+            required: [source, ss, df, ms, f, p]
+            properties:
+              source: {type: string}
+              ss: {$ref: '#/components/schemas/NumberOrNull'}
+              df: {type: integer}
+              ms: {$ref: '#/components/schemas/NumberOrNull'}
+              f: {$ref: '#/components/schemas/NumberOrNull'}
+              p: {$ref: '#/components/schemas/NumberOrNull'}
+        fit:
+          type: object
+          additionalProperties: false
+          required: [std_dev, mean, cv_pct, r2, adj_r2, pred_r2, press, adeq_precision]
+          properties:
+            std_dev: {$ref: '#/components/schemas/NumberOrNull'}
+            mean: {$ref: '#/components/schemas/NumberOrNull'}
+            cv_pct: {$ref: '#/components/schemas/NumberOrNull'}
+            r2: {$ref: '#/components/schemas/NumberOrNull'}
+            adj_r2: {$ref: '#/components/schemas/NumberOrNull'}
+            pred_r2: {$ref: '#/components/schemas/NumberOrNull'}
+            press: {$ref: '#/components/schemas/NumberOrNull'}
+            adeq_precision: {$ref: '#/components/schemas/NumberOrNull'}
+        equation:
+          type: object
+          additionalProperties: false
+          required: [coded, actual]
+          properties:
+            coded: {type: string}
+            actual: {type: string}
+        contribution:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [factor, k, rank]
+            properties:
+              factor: {type: string}
+              k: {$ref: '#/components/schemas/NumberOrNull'}
+              rank: {type: integer}
+        canonical:
+          description: The stationary point and eigen-analysis of a quadratic model; null for other models.
+          oneOf:
+            - type: 'null'
+            - type: object
+              additionalProperties: false
+              required: [stationary_point, predicted, eigenvalues, eigenvectors, nature, inside_region]
+              properties:
+                stationary_point:
+                  type: object
+                  additionalProperties: false
+                  required: [coded, actual]
+                  properties:
+                    coded: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                    actual: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                predicted: {$ref: '#/components/schemas/NumberOrNull'}
+                eigenvalues: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                eigenvectors: {type: array, items: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}}
+                nature: {type: string}
+                inside_region: {type: boolean}
+        diagnostics:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [run, actual, predicted, residual, leverage, student_internal, student_external, cooks_distance,
+                       dffits]
+            properties:
+              run: {type: integer, description: The trial id.}
+              actual: {$ref: '#/components/schemas/NumberOrNull'}
+              predicted: {$ref: '#/components/schemas/NumberOrNull'}
+              residual: {$ref: '#/components/schemas/NumberOrNull'}
+              leverage: {$ref: '#/components/schemas/NumberOrNull'}
+              student_internal: {$ref: '#/components/schemas/NumberOrNull'}
+              student_external: {$ref: '#/components/schemas/NumberOrNull'}
+              cooks_distance: {$ref: '#/components/schemas/NumberOrNull'}
+              dffits: {$ref: '#/components/schemas/NumberOrNull'}
+        fit_summary:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [model, seq_ss, seq_df, seq_f, seq_p, lof_ss, lof_df, lof_f, lof_p, r2, adj_r2, pred_r2, press,
+                       aliased, suggested]
+            properties:
+              model: {type: string}
+              seq_ss: {$ref: '#/components/schemas/NumberOrNull'}
+              seq_df: {type: integer}
+              seq_f: {$ref: '#/components/schemas/NumberOrNull'}
+              seq_p: {$ref: '#/components/schemas/NumberOrNull'}
+              lof_ss: {$ref: '#/components/schemas/NumberOrNull'}
+              lof_df: {type: integer}
+              lof_f: {$ref: '#/components/schemas/NumberOrNull'}
+              lof_p: {$ref: '#/components/schemas/NumberOrNull'}
+              r2: {$ref: '#/components/schemas/NumberOrNull'}
+              adj_r2: {$ref: '#/components/schemas/NumberOrNull'}
+              pred_r2: {$ref: '#/components/schemas/NumberOrNull'}
+              press: {$ref: '#/components/schemas/NumberOrNull'}
+              aliased: {type: boolean}
+              suggested: {type: boolean}
+        aliased: {type: array, items: {type: string}}
+        removed: {type: array, items: {type: string}}
+        warnings: {type: array, items: {type: string}}
+    NumberOrNull:
+      type: [number, 'null']
+      description: A number; null where it is not finite (or not defined).
     SurfaceAxis:
       type: object
       required: [key, coded, actual]
@@ -1194,10 +1470,25 @@ components:
         se: {type: [number, 'null']}
         ci: {type: array, items: {type: [number, 'null']}}
         pi: {type: array, items: {type: [number, 'null']}}
+        clipped: {type: boolean, description: An interval end was clipped to the response's physical bounds.}
         m: {type: integer}
         leverage: {type: [number, 'null']}
         desirability: {type: [number, 'null']}
         flags: {$ref: '#/components/schemas/SolutionFlags'}
+    ResponsePrediction:
+      type: object
+      required: [response, predicted, se, ci, pi, m, leverage]
+      description: One response's prediction at a desirability solution.
+      properties:
+        response: {type: string}
+        predicted: {type: [number, 'null']}
+        se: {type: [number, 'null']}
+        ci: {type: array, items: {type: [number, 'null']}}
+        pi: {type: array, items: {type: [number, 'null']}}
+        clipped: {type: boolean, description: An interval end was clipped to the response's physical bounds.}
+        m: {type: integer}
+        leverage: {type: [number, 'null']}
+        desirability: {type: [number, 'null']}
     CodedActualSettings:
       type: object
       properties:
@@ -1224,7 +1515,8 @@ components:
               leverage: {type: [number, 'null']}
               responses:
                 type: array
-                items: {$ref: '#/components/schemas/Prediction'}
+                description: Each response's prediction at the solution's settings (the settings and flags are the solution's).
+                items: {$ref: '#/components/schemas/ResponsePrediction'}
               flags: {$ref: '#/components/schemas/SolutionFlags'}
         capped: {type: boolean}
         capped_responses: {type: array, items: {type: string}}

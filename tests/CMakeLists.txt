@@ -45,6 +45,14 @@ add_test(NAME thread_safety
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/thread_safety_check.py --root ${PROJECT_SOURCE_DIR})
 set_tests_properties(thread_safety PROPERTIES LABELS unit TIMEOUT 300)
 
+# The Python tests that start the real binary (tests/api, reliability, deploy) run on the system interpreter, whose
+# Debian packages (python3-yaml, python3-jsonschema: scripts/install-deps.sh test) check every exchange against
+# schema/openapi.yaml (tests/api/openapi_contract.py).
+find_program(FIELDTUNE_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT FIELDTUNE_SYSTEM_PYTHON3)
+  set(FIELDTUNE_SYSTEM_PYTHON3 ${Python3_EXECUTABLE})
+endif()
+
 add_subdirectory(cli)
 add_subdirectory(api)
 add_subdirectory(deploy)

@@ -18,6 +18,7 @@ using nlohmann::json;
 namespace {
 
 constexpr double kRegionTolerance = 1e-9;
+constexpr double kCountValueTolerance = 1e-9;  // relative: a returned value is 100 * s / a printed to 17 digits
 constexpr std::size_t kMaxKeyLength = 64;
 
 json Opt(const std::optional<double>& v) { return v ? JsonNumber(*v) : json(nullptr); }
@@ -386,11 +387,17 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
       std::int64_t successes = 0, attempts = 0;
       cr.Integer("successes", &successes, true, 0, 1000000000);
       cr.Integer("attempts", &attempts, true, 1, 1000000000);
+      std::optional<double> given;  // a trial's own `value`, as GET /trials returns it, may come back as it is
+      cr.OptionalNumber("value", &given);
       if (!cr.Finish()) return cr.problem();
       if (successes > attempts) {
         return Problem{ProblemKind::kOutOfRange, "successes must not exceed attempts", vp + "/successes", nullptr};
       }
       value = ResponseValue::FromCounts(successes, attempts);
+      if (given && std::abs(*given - value.value) > kCountValueTolerance * std::max(1.0, std::abs(value.value))) {
+        return Problem{ProblemKind::kInvalidValue, "value must be 100 * successes / attempts (or be left out)",
+                       vp + "/value", nullptr};
+      }
     } else {
       return Problem{ProblemKind::kWrongType,
                      "'" + def.key + "' must be a number or {successes, attempts}, not " + JsonTypeName(*v), vp,

@@ -58,6 +58,7 @@ Outcome HandleAddRun(Context& ctx) {
       if (now.id == added.id) added = now;
     }
   }
+  ctx.res.set_header("Location", std::string(kApiPrefix) + "/studies/" + std::to_string(study.id) + "/runs");
   nlohmann::json out = RunJson(study, added);
   out["study_id"] = study.id;
   out["outside_region"] = check.trial.data.outside;

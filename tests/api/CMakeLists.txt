@@ -9,7 +9,7 @@ function(fieldtune_api_test name script)
     set(API_TIMEOUT 300)
   endif()
   if(NOT API_PYTHON)
-    set(API_PYTHON ${Python3_EXECUTABLE})
+    set(API_PYTHON ${FIELDTUNE_SYSTEM_PYTHON3})
   endif()
   add_test(NAME ${name}
            COMMAND ${API_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} --binary $<TARGET_FILE:fieldtune> ${API_ARGS}
@@ -34,10 +34,7 @@ fieldtune_api_test(api_security security_test.py)
 # Online backup while writers go on, and fieldtune restore (round trip, bad inputs, a held target).
 fieldtune_api_test(backup_restore backup_restore_test.py)
 
-# Prefer the system interpreter for the OpenAPI check (Debian python3-yaml); any python3 works with the fallback.
-find_program(FIELDTUNE_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(NOT FIELDTUNE_SYSTEM_PYTHON3)
-  set(FIELDTUNE_SYSTEM_PYTHON3 ${Python3_EXECUTABLE})
-endif()
-fieldtune_api_test(openapi_check openapi_check.py TIMEOUT 120 PYTHON ${FIELDTUNE_SYSTEM_PYTHON3}
+# The contract check every exchange above passes (tests/api/openapi_contract.py) fails on deliberately broken answers.
+fieldtune_api_test(api_contract contract_test.py TIMEOUT 120 ARGS ${FIELDTUNE_TEST_DATA_ARGS})
+fieldtune_api_test(openapi_check openapi_check.py TIMEOUT 120
                    ARGS --yaml ${PROJECT_SOURCE_DIR}/schema/openapi.yaml)

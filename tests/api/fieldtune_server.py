@@ -12,6 +12,8 @@ import tempfile
 import time
 import unittest
 
+from openapi_contract import ContractError, contract
+
 STARTUP_TIMEOUT_S = 20
 SHUTDOWN_TIMEOUT_S = 20
 
@@ -38,6 +40,7 @@ class Server:
         self.proc = None
         self.port = None
         self.stdout_lines = []
+        self.check_contract = True  # every exchange of request() against schema/openapi.yaml
 
     def start(self):
         args = [self.binary, "serve", "--db", self.db, "--port", "0", "--tokens", self.tokens_file,
@@ -72,7 +75,8 @@ class Server:
 
     def request(self, method, path, body=None, role="admin", headers=None, content_type="application/json",
                 raw=None):
-        """Returns (status, headers dict (lower-case keys), body bytes). body: JSON-able; raw: bytes/str as is."""
+        """Returns (status, headers dict (lower-case keys), body bytes). body: JSON-able; raw: bytes/str as is.
+        Every exchange is checked against schema/openapi.yaml (openapi_contract.py): a breach raises ContractError."""
         conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=30)
         h = dict(headers or {})
         if role and role in TOKENS:
@@ -89,6 +93,17 @@ class Server:
         out = resp.read()
         result = (resp.status, {k.lower(): v for k, v in resp.getheaders()}, out)
         conn.close()
+        if self.check_contract:
+            try:
+                contract().check(method, "/api/v1" + path, result[0], result[1], out,
+                                 request_content_type=h.get("Content-Type") if data is not None else None,
+                                 request_body=data)
+            except ContractError as e:
+                survey = os.environ.get("FIELDTUNE_CONTRACT_SURVEY")  # a file: list every breach, fail none
+                if not survey:
+                    raise
+                with open(survey, "a") as f:
+                    f.write(str(e) + "\n")
         return result
 
     def json(self, method, path, body=None, role="admin", expect=None, **kw):

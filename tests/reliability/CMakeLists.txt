@@ -6,7 +6,7 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 foreach(test_name crash_safety concurrency memory connections storage_faults)
   add_test(NAME reliability_${test_name}
-           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}_test.py
+           COMMAND ${FIELDTUNE_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/${test_name}_test.py
                    --binary $<TARGET_FILE:fieldtune>
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(reliability_${test_name} PROPERTIES LABELS reliability TIMEOUT 300)
