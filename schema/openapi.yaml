@@ -622,6 +622,7 @@ paths:
                     type: array
                     items: {$ref: '#/components/schemas/Prediction'}
                   desirability: {$ref: '#/components/schemas/Desirability'}
+                  recommended: {$ref: '#/components/schemas/Recommendation'}
                   starts: {type: integer}
                   failed_starts: {type: integer}
                   not_estimable:
@@ -668,12 +669,7 @@ paths:
                   model: {type: string, enum: [none, quadratic, local_gp, surrogate]}
                   quadratic_adequate: {type: boolean}
                   adequacy_note: {type: string}
-                  recommended:
-                    type: [object, 'null']
-                    properties:
-                      settings: {$ref: '#/components/schemas/CodedActualSettings'}
-                      predicted: {type: [number, 'null']}
-                      on_boundary: {type: boolean}
+                  recommended: {$ref: '#/components/schemas/Recommendation'}
                   confirmation:
                     type: [object, 'null']
                     properties:
@@ -1489,6 +1485,26 @@ components:
         m: {type: integer}
         leverage: {type: [number, 'null']}
         desirability: {type: [number, 'null']}
+    Recommendation:
+      description: >-
+        The surrogate's best setting on the study's suggestion target (the same object in GET /optimum and GET
+        /suggestions); null when the study has no response or no surrogate can be fitted yet.
+      oneOf:
+        - type: 'null'
+        - type: object
+          required: [settings, predicted, se, ci, pi, m, leverage, flags, rule, trend, explanation]
+          properties:
+            settings: {$ref: '#/components/schemas/CodedActualSettings'}
+            predicted: {type: [number, 'null']}
+            se: {type: [number, 'null']}
+            ci: {type: array, items: {type: [number, 'null']}}
+            pi: {type: array, items: {type: [number, 'null']}}
+            m: {type: integer}
+            leverage: {type: [number, 'null']}
+            flags: {$ref: '#/components/schemas/SolutionFlags'}
+            rule: {type: string, description: 'How the setting was chosen, e.g. posterior_mean.'}
+            trend: {type: string, description: 'The surrogate''s trend, e.g. quadratic.'}
+            explanation: {type: string}
     CodedActualSettings:
       type: object
       properties:
@@ -1501,6 +1517,7 @@ components:
         outside_design_hull: {type: boolean}
         unvisited_corner: {type: boolean}
         desirability_capped: {type: boolean}
+        extrapolated: {type: boolean, description: 'Leverage above the largest of the design points (predict, recommendation).'}
     Desirability:
       type: object
       required: [solutions, capped]

@@ -5,7 +5,8 @@ Rules (each failure raises ContractError naming the operation and what broke):
 - the path and method match a documented operation (else the answer must be a 404/405 problem);
 - the status is listed for the operation, or it is a 4xx/5xx and the operation has a `default` response;
 - the Content-Type (without parameters) is one the response declares; a response declaring no content has no body;
-- a JSON body is valid against the declared schema; a problem body always against Problem;
+- a JSON body is valid against the declared schema (a problem body against Problem), and declares every key it has
+  (complete schemas: a key no properties/additionalProperties along its path names is a breach);
 - the API's own headers (ETag, Location, Idempotent-Replayed, Retry-After) are declared where they are sent, and a
   header declared `required` is sent;
 - a JSON request body that is invalid against the operation's request schema must be refused (4xx): the server may
@@ -94,6 +95,57 @@ class Contract:
                 lines.append(f"  /{'/'.join(str(p) for p in e.absolute_path)}: {e.message[:300]}")
             raise ContractError(f"{what} does not match the document:\n" + "\n".join(lines))
 
+    def _applicable(self, schema, instance, parts):
+        """The schema and every subschema that applies to `instance` through $ref, allOf, the oneOf/anyOf branches
+        it matches and if/then/else, flattened."""
+        schema = self.deref(schema)
+        if not isinstance(schema, dict):
+            return parts
+        parts.append(schema)
+        for sub in schema.get("allOf", []):
+            self._applicable(sub, instance, parts)
+        for key in ("oneOf", "anyOf"):
+            for sub in schema.get(key, []):
+                if self.validator(self.deref(sub)).is_valid(instance):
+                    self._applicable(sub, instance, parts)
+        if "if" in schema:
+            branch = "then" if self.validator(schema["if"]).is_valid(instance) else "else"
+            if branch in schema:
+                self._applicable(schema[branch], instance, parts)
+        return parts
+
+    def undeclared(self, schema, instance, path="", out=None):
+        """JSON pointers of the object keys in `instance` that no schema along its path declares (properties,
+        additionalProperties or patternProperties), following $ref, allOf, the matching oneOf/anyOf branches and
+        if/then/else: a response schema must be complete, not merely not contradicted."""
+        out = [] if out is None else out
+        parts = self._applicable(schema, instance, [])
+        if isinstance(instance, dict):
+            declared, open_schemas = {}, []
+            for part in parts:
+                for k, v in part.get("properties", {}).items():
+                    declared.setdefault(k, []).append(v)
+                if part.get("additionalProperties", False) is not False:
+                    open_schemas.append(part["additionalProperties"])
+                if "patternProperties" in part:
+                    open_schemas.append(True)
+            for k, v in instance.items():
+                pointer = path + "/" + str(k)
+                if k in declared:
+                    for sub in declared[k]:
+                        self.undeclared(sub, v, pointer, out)
+                elif open_schemas:
+                    for sub in open_schemas:
+                        self.undeclared(sub, v, pointer, out)
+                else:
+                    out.append(pointer)
+        elif isinstance(instance, list):
+            for part in parts:
+                if "items" in part:
+                    for i, v in enumerate(instance):
+                        self.undeclared(part["items"], v, f"{path}/{i}", out)
+        return out
+
     # ---- the check
     def check_request(self, method, path, content_type, body):
         """Returns an error text when a JSON request body breaks the operation's request schema, else None."""
@@ -165,6 +217,9 @@ class Contract:
             except (ValueError, UnicodeDecodeError, RecursionError) as e:
                 raise ContractError(f"{where}: {ctype} body is not JSON ({e})")
             self._validate(schema, instance, f"{where} body")
+            extra = self.undeclared(schema, instance)
+            if extra:
+                raise ContractError(f"{where}: keys the document does not declare: {', '.join(extra[:8])}")
         else:
             try:
                 body.decode("utf-8")
