@@ -31,9 +31,13 @@ security:
   - bearer: []
 tags:
   - name: system
+    description: Health, metrics, this document, tokens and backups.
   - name: studies
+    description: Studies, their designs and run sheets.
   - name: trials
+    description: Results - submitted, corrected, excluded, imported and exported.
   - name: model
+    description: The live model - analysis, optimum, suggestions, predictions, surfaces and events.
 paths:
   /health:
     get:
@@ -661,7 +665,7 @@ paths:
                 properties:
                   study_id: {type: integer}
                   version: {type: integer}
-                  response: {type: string, description: The response key, or "desirability".}
+                  response: {type: string, description: 'The response key, or "desirability".'}
                   responses:
                     type: array
                     description: The responses the suggestions serve.
@@ -1246,7 +1250,7 @@ components:
       properties:
         id: {type: integer}
         study_id: {type: integer}
-        version: {type: integer, description: 1 + the number of corrections, exclusions and inclusions}
+        version: {type: integer, description: '1 + the number of corrections, exclusions and inclusions'}
         cursor: {type: integer}
         run_id: {type: [integer, 'null']}
         settings: {$ref: '#/components/schemas/Settings'}
