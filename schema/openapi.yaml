@@ -6,6 +6,10 @@ info:
   description: |
     Every path is under /api/v1. Requests and responses are JSON (CSV for import/export, text for metrics).
     Errors are RFC 9457 problem details (application/problem+json) with the offending field as a JSON pointer.
+    HTTP: every GET also answers HEAD (the same status and headers, no body; 405 answers list both in Allow). A
+    request with neither Content-Length nor Transfer-Encoding has an empty body (RFC 9112 section 6.3), answered at
+    once. Conditional requests follow RFC 9110: If-Match compares strongly (a weak tag never matches; `*` matches
+    the current version; a failed one is 412), If-None-Match weakly (W/"x" matches "x"; `*` and lists work).
     Authentication is a bearer token with a role: admin (studies, tokens) > field (submit and correct trials) > read.
     Reads can be opened to anyone with `fieldtune serve --open-reads`; writes never are.
     Connections: an idle or slow connection holds no worker. The request line and headers must arrive within
@@ -522,7 +526,10 @@ paths:
         - name: If-Match
           in: header
           required: true
-          schema: {type: string, examples: ['"1"']}
+          description: >-
+            The trial's ETag ("3"), a list of them, or * for whatever version is current. Strong comparison - a weak
+            W/"3" never matches; no current version listed is 412 stale-version, none at all 428.
+          schema: {type: string, examples: ['"1"', '*']}
       requestBody:
         required: true
         content:
@@ -560,6 +567,7 @@ paths:
           schema: {type: string}
         - name: If-None-Match
           in: header
+          description: An ETag of this model (weak comparison), a list, or *; a match is 304.
           schema: {type: string}
       responses:
         '200':
@@ -826,7 +834,12 @@ paths:
     get:
       tags: [trials]
       operationId: exportCsv
-      summary: 'All trials as CSV: trial_id, run_id, std, one column per factor and response, excluded, outside_region, operator, notes, client_id, created_at. Role read.'
+      summary: 'All trials as CSV: trial_id, run_id, std, source, one column per factor and response, excluded, exclusion_reason, outside_region, operator, notes, client_id, version, correction_reason, created_at. Role read.'
+      description: >-
+        Each trial's current state (corrections applied; version and the last correction_reason say so); source is
+        the run's provenance (design, or added by POST /runs), empty for a trial given by settings. The export
+        imports back (POST /import) and is read by `fieldtune analyze export.csv` (excluded rows left out, rows
+        numbered by trial_id).
       responses:
         '200':
           description: CSV with a header row; a proportion is written successes/attempts.
@@ -845,8 +858,14 @@ paths:
       summary: Import trials from CSV - all rows or none, with a per-row error report. Role field.
       description: |
         Columns: std (standard order of a planned run; optional when factor columns are given), one per factor key,
-        one per response key (a number or successes/attempts), optional operator, notes, client_id. The export's extra
-        columns are accepted and ignored. ?allow_outside=true accepts settings outside the region (flagged).
+        one per response key (a number or successes/attempts), optional operator, notes, client_id, and the export's
+        trial_id, source, excluded and exclusion_reason (run_id, outside_region, version, correction_reason and
+        created_at are accepted and ignored). A row whose trial_id is a trial of this study with the same result, or
+        whose client_id is stored with the same result, is replayed (stores nothing): a study's own export imports
+        into it as 0 new trials; the same trial_id or client_id with another result refuses the whole import (422
+        idempotency-key-reused). An excluded row is stored excluded with its reason. A row of an added run
+        (source added) keeps its std only when this study has that added run at the same settings, else it is
+        imported by its settings. ?allow_outside=true accepts settings outside the region (flagged).
       parameters:
         - name: allow_outside
           in: query

@@ -39,8 +39,11 @@ int Run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& e
     out << AnalyzeUsage();
     return kExitOk;
   }
-  StatusOr<CsvTable> table = ReadCsvFile(args->csv_path);
-  if (!table.ok()) return Fail(err, kExitDataError, table.status().message());
+  StatusOr<CsvTable> read = ReadCsvFile(args->csv_path);
+  if (!read.ok()) return Fail(err, kExitDataError, read.status().message());
+  int excluded = 0;  // an export's excluded trials, which the live model leaves out too
+  StatusOr<CsvTable> table = WithoutExcludedRows(*read, &excluded);
+  if (excluded > 0) err << kPrefix << excluded << " row(s) with excluded = true left out\n";
 
   // One dataset and analysis per response, in --response order.
   std::vector<Dataset> data;

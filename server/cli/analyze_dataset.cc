@@ -30,9 +30,10 @@ StatusOr<int> FindColumn(const CsvTable& table, const std::string& column, const
   return index;
 }
 
-// The "std" or "run" column (in that order of preference), or -1.
+// The "trial_id", "std" or "run" column (in that order of preference), or -1. An export of the server
+// (GET /studies/{id}/export.csv) numbers its rows by trial_id, as GET /model's diagnostics do.
 int RunColumn(const CsvTable& table) {
-  for (const char* name : {"std", "run"}) {
+  for (const char* name : {"trial_id", "std", "run"}) {
     for (size_t i = 0; i < table.header.size(); ++i) {
       if (Lower(table.header[i]) == name) return static_cast<int>(i);
     }
@@ -47,6 +48,26 @@ std::string Fixed(double v) {
 }
 
 }  // namespace
+
+CsvTable WithoutExcludedRows(const CsvTable& table, int* dropped) {
+  *dropped = 0;
+  int col = -1;
+  for (size_t i = 0; i < table.header.size(); ++i) {
+    if (Lower(table.header[i]) == "excluded") col = static_cast<int>(i);
+  }
+  if (col < 0) return table;
+  CsvTable out;
+  out.header = table.header;
+  for (size_t r = 0; r < table.rows.size(); ++r) {
+    if (Lower(table.rows[r][col]) == "true") {
+      ++*dropped;
+      continue;
+    }
+    out.rows.push_back(table.rows[r]);
+    out.lines.push_back(table.lines[r]);
+  }
+  return out;
+}
 
 StatusOr<Dataset> BuildDataset(const CsvTable& table, const AnalyzeArgs& args) {
   Dataset data;

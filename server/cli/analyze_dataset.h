@@ -18,6 +18,10 @@ namespace fieldtune {
 // integer.
 StatusOr<Dataset> BuildDataset(const CsvTable& table, const AnalyzeArgs& args);
 
+// The table less the rows whose "excluded" column (case-insensitive; the server's export has one) is "true", the
+// trials the live model leaves out; `*dropped` gets their number. The table itself when it has no such column.
+CsvTable WithoutExcludedRows(const CsvTable& table, int* dropped);
+
 // The runs of `base` (BuildDataset's, same rows) as successes out of attempts for --family binomial: attempts from the
 // --attempts column, or that number for every run when no column has the name; successes from the --successes
 // column (BuildDataset read it as the response), or the response (a rate in %) x attempts / 100. With --successes,

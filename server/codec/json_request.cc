@@ -170,7 +170,7 @@ bool JsonReader::Number(const char* key, double* out, bool required, double min,
 
 bool JsonReader::OptionalNumber(const char* key, std::optional<double>* out, double min, double max) {
   const nlohmann::json* v = Find(key, false);
-  if (!v) return ok();
+  if (!v || v->is_null()) return ok();  // null is unset, as a study's GET returns it (the document's [number, null])
   if (!v->is_number()) {
     Fail(ProblemKind::kWrongType, key, std::string("'") + key + "' must be a number, not " + JsonTypeName(*v));
     return false;

@@ -39,6 +39,7 @@ class JsonReader {
   // Required fields fail with kMissingField when absent; optional ones leave `*out` unchanged.
   bool String(const char* key, std::string* out, bool required, std::size_t max_length = kMaxStringLength);
   bool Number(const char* key, double* out, bool required, double min = -1e300, double max = 1e300);
+  // Absent or null: *out untouched (unset).
   bool OptionalNumber(const char* key, std::optional<double>* out, double min = -1e300, double max = 1e300);
   bool Integer(const char* key, std::int64_t* out, bool required, std::int64_t min, std::int64_t max);
   bool Bool(const char* key, bool* out, bool required);

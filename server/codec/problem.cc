@@ -23,11 +23,13 @@ KindInfo Info(ProblemKind kind) {
     case ProblemKind::kOutsideRegion: return {422, "outside-region", "Settings outside the design region"};
     case ProblemKind::kInvalidValue: return {422, "invalid-value", "Invalid value"};
     case ProblemKind::kInvalidCsv: return {422, "invalid-csv", "CSV rows rejected"};
+    case ProblemKind::kIdempotencyKeyReused:
+      return {422, "idempotency-key-reused", "Idempotency key reused with another request"};
     case ProblemKind::kUnauthorized: return {401, "unauthorized", "Authentication required"};
     case ProblemKind::kForbidden: return {403, "forbidden", "Role not allowed"};
     case ProblemKind::kNotFound: return {404, "not-found", "Not found"};
     case ProblemKind::kMethodNotAllowed: return {405, "method-not-allowed", "Method not allowed"};
-    case ProblemKind::kStaleVersion: return {409, "stale-version", "Stale version"};
+    case ProblemKind::kStaleVersion: return {412, "stale-version", "Precondition failed: stale version"};
     case ProblemKind::kConflict: return {409, "conflict", "Conflict"};
     case ProblemKind::kPayloadTooLarge: return {413, "payload-too-large", "Request body too large"};
     case ProblemKind::kUnsupportedMediaType: return {415, "unsupported-media-type", "Unsupported media type"};
@@ -47,6 +49,13 @@ KindInfo Info(ProblemKind kind) {
 int HttpStatus(ProblemKind kind) { return Info(kind).status; }
 const char* ProblemSlug(ProblemKind kind) { return Info(kind).slug; }
 const char* ProblemTitle(ProblemKind kind) { return Info(kind).title; }
+
+Problem IdempotencyKeyReused(const std::string& client_id, std::int64_t trial_id) {
+  return {ProblemKind::kIdempotencyKeyReused,
+          "client_id (or Idempotency-Key) '" + client_id + "' was used for trial " + std::to_string(trial_id) +
+              " with another request; nothing was stored (send a new key for a new result, PUT to correct it)",
+          "/client_id", nlohmann::json{{"trial_id", trial_id}}};
+}
 
 Problem ProblemFromStatus(const Status& status, std::string pointer) {
   ProblemKind kind = ProblemKind::kInternal;

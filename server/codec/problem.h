@@ -2,6 +2,7 @@
 // Status) to an HTTP status. Value types and pure functions; thread-safe.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -22,11 +23,12 @@ enum class ProblemKind {
   kOutsideRegion,         // 422: settings outside the design region without allow_outside
   kInvalidValue,          // 422: a well-typed value that makes no sense (low >= high, duplicate keys, ...)
   kInvalidCsv,            // 422: CSV import with row errors (extension member "errors")
+  kIdempotencyKeyReused,  // 422: a client_id / Idempotency-Key already stored with another request ("trial_id")
   kUnauthorized,          // 401
   kForbidden,             // 403
   kNotFound,              // 404
   kMethodNotAllowed,      // 405
-  kStaleVersion,          // 409: If-Match of an older version
+  kStaleVersion,          // 412: If-Match names no current version (RFC 9110 section 13.1.1)
   kConflict,              // 409: a real duplicate (already exists), or the study is archived
   kPayloadTooLarge,       // 413
   kUnsupportedMediaType,  // 415
@@ -68,6 +70,10 @@ int RetryAfterSeconds(ProblemKind kind);
 
 // The application/problem+json body: {type, title, status, detail, pointer?, ...extra}.
 std::string ProblemBody(const Problem& problem);
+
+// The answer to a client_id / Idempotency-Key already stored with another request: 422 idempotency-key-reused
+// naming the first trial (extension member trial_id); nothing was stored.
+Problem IdempotencyKeyReused(const std::string& client_id, std::int64_t trial_id);
 
 // Appends `key` to a JSON pointer with RFC 6901 escaping ("~" -> "~0", "/" -> "~1").
 std::string JsonPointerAppend(const std::string& pointer, const std::string& key);

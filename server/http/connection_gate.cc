@@ -50,10 +50,9 @@ bool EqualsIgnoringCase(const std::string& a, const char* b) {
   return true;
 }
 
-// The Content-Length of a body worth receiving here before a worker takes the request: none when the body is
-// chunked, when the client waits for 100 Continue, or when it is over `max_bytes` (the worker reads those).
-std::size_t BufferedBodyLength(const std::string& head, std::size_t max_bytes) {
-  std::size_t length = 0;
+// Calls fn(name, value) for each header field of a request head (its request line skipped) until fn returns false.
+template <typename Fn>
+void ForEachHeader(const std::string& head, Fn fn) {
   std::size_t pos = head.find("\r\n");
   while (pos != std::string::npos && pos + 2 < head.size()) {
     std::size_t start = pos + 2, end = head.find("\r\n", start);
@@ -61,20 +60,52 @@ std::size_t BufferedBodyLength(const std::string& head, std::size_t max_bytes) {
     std::size_t colon = head.find(':', start);
     pos = end;
     if (colon == std::string::npos || colon > end) continue;
-    std::string name = head.substr(start, colon - start);
     std::size_t v = head.find_first_not_of(" \t", colon + 1);
-    std::string value = v < end ? head.substr(v, end - v) : "";
-    if (EqualsIgnoringCase(name, "transfer-encoding") || EqualsIgnoringCase(name, "expect")) return 0;
+    if (!fn(head.substr(start, colon - start), v < end ? head.substr(v, end - v) : std::string())) return;
+  }
+}
+
+// The Content-Length of a body worth receiving here before a worker takes the request: none when the body is
+// chunked, when the client waits for 100 Continue, or when it is over `max_bytes` (the worker reads those).
+std::size_t BufferedBodyLength(const std::string& head, std::size_t max_bytes) {
+  std::size_t length = 0;
+  ForEachHeader(head, [&](const std::string& name, const std::string& value) {
+    if (EqualsIgnoringCase(name, "transfer-encoding") || EqualsIgnoringCase(name, "expect")) {
+      length = 0;
+      return false;
+    }
     if (EqualsIgnoringCase(name, "content-length")) {
       std::size_t n = 0, i = 0;
       for (; i < value.size() && value[i] >= '0' && value[i] <= '9' && n <= max_bytes; ++i) {
         n = n * 10 + static_cast<std::size_t>(value[i] - '0');
       }
-      if (i == 0 || n > max_bytes) return 0;  // malformed or large: httplib decides
+      if (i == 0 || n > max_bytes) {  // malformed or large: httplib decides
+        length = 0;
+        return false;
+      }
       length = n;
     }
-  }
+    return true;
+  });
   return length;
+}
+
+// A request with neither Content-Length nor Transfer-Encoding has a body of length zero (RFC 9112 section 6.3).
+// httplib 0.11 would read such a POST/PUT/PATCH/DELETE body until the connection closes (a 408 after the read
+// timeout), so the head gets an explicit "Content-Length: 0" (GET and HEAD, which httplib never reads a body for,
+// stay as they came). Returns the bytes inserted.
+std::size_t FrameBodylessRequest(std::string* received, std::size_t head_end) {
+  const std::string head = received->substr(0, head_end);
+  if (head.rfind("GET ", 0) == 0 || head.rfind("HEAD ", 0) == 0) return 0;
+  bool framed = false;
+  ForEachHeader(head + "\r\n", [&](const std::string& name, const std::string&) {
+    framed = EqualsIgnoringCase(name, "content-length") || EqualsIgnoringCase(name, "transfer-encoding");
+    return !framed;
+  });
+  if (framed) return 0;
+  static constexpr char kZeroLength[] = "Content-Length: 0\r\n";
+  received->insert(head_end + 2, kZeroLength);
+  return std::strlen(kZeroLength);
 }
 
 GateClock::duration Ms(int ms) { return std::chrono::milliseconds(ms); }
@@ -92,6 +123,7 @@ bool RequestArrived(GateConnection* c, const GateOptions& options, GateClock::ti
     std::size_t end = c->received.find(kHeadEnd);
     // Over the longest head: the worker reads on (within the header deadline) and httplib refuses it.
     if (end == std::string::npos) return c->received.size() >= options.max_head_bytes;
+    end += FrameBodylessRequest(&c->received, end);
     c->head_complete = true;
     c->head_done = now;
     c->head_bytes = end + std::strlen(kHeadEnd);

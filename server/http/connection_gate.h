@@ -60,7 +60,9 @@ struct GateConnection {
 
 // Whether the request at the start of c->received has arrived: its head, and a Content-Length body of up to
 // options.max_buffered_body_bytes (or a head over max_head_bytes, which httplib refuses). Records the head when it
-// is first seen complete (head_complete, head_bytes, head_done = now, body_wanted).
+// is first seen complete (head_complete, head_bytes, head_done = now, body_wanted). A head with neither
+// Content-Length nor Transfer-Encoding (other than GET or HEAD) gets "Content-Length: 0" inserted in c->received,
+// its body being empty (RFC 9112 section 6.3), so the worker answers at once instead of reading until a timeout.
 bool RequestArrived(GateConnection* c, const GateOptions& options, GateClock::time_point now);
 
 // After a request: what is left of c->received (empty lines skipped) is the start of the next one, received `now`.

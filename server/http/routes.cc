@@ -1,6 +1,7 @@
 // The route table and the dispatcher.
 #include "server/http/routes.h"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <string>
@@ -105,6 +106,23 @@ Outcome ReadJsonBody(const Context& ctx, nlohmann::json* out) {
   return ParseJsonBody(ctx.req.get_header_value("Content-Type"), ctx.req.body, out);
 }
 
+bool IfNoneMatchHits(const std::string& field, const std::string& etag) {
+  auto opaque = [](std::string tag) { return tag.rfind("W/", 0) == 0 ? tag.substr(2) : tag; };
+  const std::string mine = opaque(etag);
+  std::size_t start = 0;
+  while (start < field.size()) {
+    std::size_t end = std::min(field.find(',', start), field.size());
+    std::size_t first = field.find_first_not_of(" \t", start);
+    std::size_t last = field.find_last_not_of(" \t", end - 1);
+    if (first < end && last != std::string::npos && last >= first) {
+      std::string tag = field.substr(first, last - first + 1);
+      if (tag == "*" || opaque(tag) == mine) return true;
+    }
+    start = end + 1;
+  }
+  return false;
+}
+
 Problem NotFound(std::string what) { return Problem{ProblemKind::kNotFound, std::move(what), "", nullptr}; }
 
 void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
@@ -116,12 +134,14 @@ void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
   for (const Route& r : Routes()) {
     std::vector<std::string> p;
     if (!Match(r.pattern, path, &p)) continue;
-    if (req.method == r.method) {
+    // HEAD is GET without the body (RFC 9110 section 9.3.2): httplib sends the headers only.
+    if (req.method == r.method || (req.method == "HEAD" && std::string_view(r.method) == "GET")) {
       route = &r;
       params = std::move(p);
       break;
     }
     allow += (allow.empty() ? "" : ", ") + std::string(r.method);
+    if (std::string_view(r.method) == "GET") allow += ", HEAD";
   }
   std::string route_name = route ? route->pattern : "unmatched";
   Outcome problem;

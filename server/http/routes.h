@@ -60,6 +60,9 @@ Outcome ReplyJson(Context& ctx, int status, const nlohmann::json& body);
 // Parses the JSON body strictly (see json_request.h).
 Outcome ReadJsonBody(const Context& ctx, nlohmann::json* out);
 Problem NotFound(std::string what);
+// Whether an If-None-Match field matches `etag` (RFC 9110 section 13.1.2): "*", or any listed tag by weak
+// comparison (W/"x" and "x" are the same tag).
+bool IfNoneMatchHits(const std::string& field, const std::string& etag);
 
 // Handlers, by resource (routes_<resource>.cc).
 Outcome HandleHealth(Context& ctx);

@@ -1,7 +1,8 @@
 // GET /studies/{id}/export.csv and POST /studies/{id}/import (text/csv; all rows or none, with a per-row report).
 // Columns: std (the planned run's standard order, optional), one per factor key, one per response key (a number,
-// or "successes/attempts"), and optional operator, notes, client_id. The export's own extra columns
-// (trial_id, run_id, excluded, outside_region, created_at) are accepted and ignored, so an export imports back.
+// or "successes/attempts"), and optional operator, notes, client_id. The export's own columns import back: trial_id
+// (a trial of this study with the same result is a replay), source (an added run's std is this study's only), excluded
+// and exclusion_reason (stored excluded); run_id, outside_region, version, correction_reason and created_at are ignored.
 #include <cctype>
 #include <cmath>
 #include <map>
@@ -93,16 +94,22 @@ Outcome HandleExportCsv(Context& ctx) {
   std::int64_t cursor = 0;
   StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(study.id, 0, &cursor);
   if (!trials.ok()) return ProblemFromStatus(trials.status());
-  std::map<std::int64_t, int> std_of_run;
-  for (const PlannedRun& r : *runs) std_of_run[r.id] = r.std_order;
-  std::string out = "trial_id,run_id,std";
+  std::map<std::int64_t, const PlannedRun*> run_of_id;
+  for (const PlannedRun& r : *runs) run_of_id[r.id] = &r;
+  std::string out = "trial_id,run_id,std,source";
   for (const Factor& f : study.factors) out += "," + CsvField(f.key);
   for (const ResponseDef& r : study.responses) out += "," + CsvField(r.key);
-  out += ",excluded,outside_region,operator,notes,client_id,created_at\r\n";
+  out += ",excluded,exclusion_reason,outside_region,operator,notes,client_id,version,correction_reason,created_at\r\n";
   for (const Trial& t : *trials) {
     out += std::to_string(t.id) + ",";
-    if (t.data.run_id) out += std::to_string(*t.data.run_id) + "," + std::to_string(std_of_run[*t.data.run_id]);
-    else out += ",";
+    // The run's provenance: a design run, or one added later (whose std a study of the same design lacks).
+    auto run = t.data.run_id ? run_of_id.find(*t.data.run_id) : run_of_id.end();
+    if (run != run_of_id.end()) {
+      out += std::to_string(run->second->id) + "," + std::to_string(run->second->std_order) + "," +
+             CsvField(run->second->source);
+    } else {
+      out += ",,";
+    }
     for (double x : t.data.settings) out += "," + Num(x);
     for (const ResponseDef& r : study.responses) {
       out += ",";
@@ -111,9 +118,10 @@ Outcome HandleExportCsv(Context& ctx) {
       const ResponseValue& v = it->second;
       out += v.successes && v.attempts ? std::to_string(*v.successes) + "/" + std::to_string(*v.attempts) : Num(v.value);
     }
-    out += std::string(",") + (t.excluded ? "true" : "false") + "," + (t.data.outside ? "true" : "false") + "," +
-           CsvField(t.data.operator_name) + "," + CsvField(t.data.notes) + "," + CsvField(t.client_id) + "," +
-           t.created_at + "\r\n";
+    out += std::string(",") + (t.excluded ? "true" : "false") + "," + CsvField(t.exclusion_reason) + "," +
+           (t.data.outside ? "true" : "false") + "," + CsvField(t.data.operator_name) + "," +
+           CsvField(t.data.notes) + "," + CsvField(t.client_id) + "," + std::to_string(t.version) + "," +
+           CsvField(t.correction_reason) + "," + t.created_at + "\r\n";
   }
   ctx.res.set_header("Content-Disposition",
                      "attachment; filename=\"study-" + std::to_string(study.id) + ".csv\"");
@@ -148,8 +156,10 @@ Outcome HandleImportCsv(Context& ctx) {
   auto error = [&](int row, int line, const std::string& column, const std::string& detail) {
     errors.push_back({{"row", row}, {"line", line}, {"column", column}, {"detail", detail}});
   };
-  static const std::set<std::string> kIgnored = {"trial_id", "run_id", "excluded", "outside_region", "created_at"};
-  std::set<std::string> known = {"std", "operator", "notes", "client_id"};
+  static const std::set<std::string> kIgnored = {"run_id", "outside_region", "version", "correction_reason",
+                                                 "created_at"};
+  std::set<std::string> known = {"std", "source", "operator", "notes", "client_id", "trial_id", "excluded",
+                                 "exclusion_reason"};
   for (const Factor& f : study.factors) known.insert(f.key);
   for (const ResponseDef& r : study.responses) known.insert(r.key);
   for (const std::string& raw : table->header) {
@@ -157,6 +167,8 @@ Outcome HandleImportCsv(Context& ctx) {
     if (!known.count(h) && !kIgnored.count(h)) error(0, 0, h, "unknown column '" + h + "'");
   }
   int std_col = table->ColumnIndex("std");
+  const int source_col = table->ColumnIndex("source"), trial_col = table->ColumnIndex("trial_id");
+  const int excluded_col = table->ColumnIndex("excluded"), reason_col = table->ColumnIndex("exclusion_reason");
   std::vector<int> factor_cols;
   int present = 0;
   for (const Factor& f : study.factors) {
@@ -176,7 +188,19 @@ Outcome HandleImportCsv(Context& ctx) {
       std::size_t before = errors.size();
       TrialRequest request;
       request.allow_outside = allow_outside;
-      if (std_col >= 0 && !Trim(row[std_col]).empty()) {
+      // An added run's std is its own study's (another study of the same design lacks it, or has another run
+      // there): with factor columns such a row keeps the run only when it is an added run of this study at the same
+      // settings, else it is imported by its settings.
+      const bool added_run = source_col >= 0 && Trim(row[source_col]) == "added" && present > 0;
+      const PlannedRun* added_candidate = nullptr;
+      if (std_col >= 0 && !Trim(row[std_col]).empty() && added_run) {
+        std::int64_t std_order = 0;
+        if (ParseInt(row[std_col], &std_order)) {
+          for (const PlannedRun& r : *runs) {
+            if (r.std_order == std_order && r.source == "added") added_candidate = &r;
+          }
+        }
+      } else if (std_col >= 0 && !Trim(row[std_col]).empty()) {
         std::int64_t std_order = 0;
         const PlannedRun* run = nullptr;
         if (ParseInt(row[std_col], &std_order)) {
@@ -198,6 +222,9 @@ Outcome HandleImportCsv(Context& ctx) {
             error(n, line, study.factors[j].key, "'" + row[factor_cols[j]] + "' is not a number within +-1e15");
           }
           request.trial.data.settings.push_back(x);
+        }
+        if (added_candidate && added_candidate->settings == request.trial.data.settings) {
+          request.trial.data.run_id = added_candidate->id;
         }
       } else if (!request.trial.data.run_id && errors.size() == before) {
         error(n, line, "std", "no settings and no planned run");
@@ -241,6 +268,24 @@ Outcome HandleImportCsv(Context& ctx) {
       text("operator", 200, &request.trial.data.operator_name);
       text("notes", kMaxStringLength, &request.trial.data.notes);
       text("client_id", 200, &request.trial.client_id);
+      // The export's trial_id: a row that is that very trial of this study, unchanged, is a replay (stores nothing).
+      if (trial_col >= 0 && !Trim(row[trial_col]).empty()) {
+        std::int64_t trial_id = 0;
+        if (!ParseInt(row[trial_col], &trial_id) || trial_id < 1) {
+          error(n, line, "trial_id", "'" + row[trial_col] + "' is not a trial id");
+        } else {
+          request.trial.same_as = trial_id;
+        }
+      }
+      if (excluded_col >= 0) {
+        const std::string flag = Trim(row[excluded_col]);
+        if (flag == "true") {
+          std::string reason = reason_col >= 0 ? Trim(row[reason_col]) : "";
+          request.trial.exclusion_reason = reason.empty() ? std::string("excluded in the imported CSV") : reason;
+        } else if (!flag.empty() && flag != "false") {
+          error(n, line, "excluded", "'" + flag + "' is not true or false");
+        }
+      }
       if (errors.size() == before) {
         if (auto p = ResolveTrial(study, *runs, "", &request)) {
           error(n, line, p->pointer.empty() ? "" : p->pointer.substr(p->pointer.rfind('/') + 1), p->detail);
@@ -257,6 +302,9 @@ Outcome HandleImportCsv(Context& ctx) {
   if (trials.empty()) return Problem{ProblemKind::kInvalidCsv, "the CSV has no rows", "", {{"errors", errors}}};
   StatusOr<std::vector<TrialWrite>> written = ctx.app.store->AddTrials(study.id, trials, ctx.who.name);
   if (!written.ok()) return ProblemFromStatus(written.status());
+  for (const TrialWrite& w : *written) {
+    if (w.key_reused) return IdempotencyKeyReused(w.trial.client_id, w.trial.id);
+  }
   nlohmann::json ids = nlohmann::json::array();
   int replays = 0;
   for (const TrialWrite& w : *written) {

@@ -178,7 +178,7 @@ Outcome HandleGetModel(Context& ctx) {
   if (!m) return NotFound("study " + std::to_string(snapshot->study_id) + " has no response '" + key + "'");
   ctx.res.set_header("ETag", m->etag);
   ctx.res.set_header("Cache-Control", "no-cache");
-  if (ctx.req.get_header_value("If-None-Match") == m->etag) {
+  if (IfNoneMatchHits(ctx.req.get_header_value("If-None-Match"), m->etag)) {
     ctx.res.status = 304;
     return std::nullopt;
   }
@@ -319,7 +319,7 @@ Outcome HandleSurface(Context& ctx) {
   }
   ctx.res.set_header("ETag", m->etag);
   ctx.res.set_header("Cache-Control", "no-cache");
-  if (ctx.req.get_header_value("If-None-Match") == m->etag) {
+  if (IfNoneMatchHits(ctx.req.get_header_value("If-None-Match"), m->etag)) {
     ctx.res.status = 304;
     return std::nullopt;
   }

@@ -1,5 +1,7 @@
 // POST/GET /studies/{id}/trials, POST …/trials/{tid}:exclude and :include, PUT …/trials/{tid} (If-Match).
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "server/base/decimal_text.h"
 #include "server/codec/json_request.h"
@@ -43,9 +45,14 @@ Outcome SetExcluded(Context& ctx, bool excluded) {
   return ReplyJson(ctx, 200, WithModelVersion(ctx, TrialJson(*study, *trial), study->id));
 }
 
-// If-Match: "3", W/"3" or 3 -> 3.
-std::optional<int> ParseIfMatch(std::string value) {
-  if (value.rfind("W/", 0) == 0) value = value.substr(2);
+// If-Match (RFC 9110 section 13.1.1): "*" (any current version), or a list of entity tags compared strongly - "3"
+// (or a bare 3) names version 3, a weak W/"3" never matches. nullopt when the field is not of that form.
+struct IfMatch {
+  bool any = false;
+  std::vector<int> versions;  // the strong tags' versions
+};
+
+std::optional<int> ParseVersion(std::string value) {
   if (value.size() >= 2 && value.front() == '"' && value.back() == '"') value = value.substr(1, value.size() - 2);
   if (value.empty() || value.size() > 9) return std::nullopt;
   int v = 0;
@@ -54,6 +61,28 @@ std::optional<int> ParseIfMatch(std::string value) {
     v = v * 10 + (c - '0');
   }
   return v;
+}
+
+std::optional<IfMatch> ParseIfMatch(const std::string& field) {
+  IfMatch out;
+  std::size_t start = 0;
+  while (start <= field.size()) {
+    std::size_t end = std::min(field.find(',', start), field.size());
+    std::size_t first = field.find_first_not_of(" \t", start), last = field.find_last_not_of(" \t", end - 1);
+    std::string tag = first < end && last != std::string::npos && last >= first ? field.substr(first, last - first + 1)
+                                                                                  : "";
+    if (tag == "*") {
+      out.any = true;
+    } else if (tag.rfind("W/", 0) == 0) {
+      if (!ParseVersion(tag.substr(2))) return std::nullopt;  // weak: well-formed, never matches
+    } else {
+      std::optional<int> v = ParseVersion(tag);
+      if (!v) return std::nullopt;
+      out.versions.push_back(*v);
+    }
+    start = end + 1;
+  }
+  return out;
 }
 
 }  // namespace
@@ -71,6 +100,7 @@ Outcome HandleAddTrial(Context& ctx) {
   StatusOr<std::vector<TrialWrite>> written = ctx.app.store->AddTrials(study->id, {request.trial}, ctx.who.name);
   if (!written.ok()) return ProblemFromStatus(written.status());
   const TrialWrite& w = written->front();
+  if (w.key_reused) return IdempotencyKeyReused(w.trial.client_id, w.trial.id);
   if (w.replay) ctx.res.set_header("Idempotent-Replayed", "true");
   ctx.res.set_header("ETag", "\"" + std::to_string(w.trial.version) + "\"");
   ctx.res.set_header("Location", std::string(kApiPrefix) + "/studies/" + std::to_string(study->id) + "/trials/" +
@@ -107,8 +137,8 @@ Outcome HandleCorrectTrial(Context& ctx) {
     return Problem{ProblemKind::kPreconditionRequired, "a correction needs If-Match with the trial's version", "",
                    nullptr};
   }
-  std::optional<int> version = ParseIfMatch(ctx.req.get_header_value("If-Match"));
-  if (!version) {
+  std::optional<IfMatch> if_match = ParseIfMatch(ctx.req.get_header_value("If-Match"));
+  if (!if_match) {
     return Problem{ProblemKind::kInvalidParameter, "If-Match must be the trial's version, e.g. \"1\"", "", nullptr};
   }
   nlohmann::json body;
@@ -133,8 +163,14 @@ Outcome HandleCorrectTrial(Context& ctx) {
   TrialRequest request;
   if (auto p = DecodeTrialRequest(body, *study, "", &request)) return p;
   if (auto p = ResolveTrial(*study, study->runs, "", &request)) return p;
-  StatusOr<Trial> trial =
-      ctx.app.store->CorrectTrial(study->id, *tid, *version, request.trial.data, reason, ctx.who.name);
+  // Each listed version is a conditional write of its own (at most one can be current); "*" any current version.
+  std::vector<int> versions = if_match->any ? std::vector<int>{kAnyVersion} : if_match->versions;
+  StatusOr<Trial> trial = AbortedError("If-Match names no current version of trial " + std::to_string(*tid) +
+                                       " (weak tags never match)");
+  for (int version : versions) {
+    trial = ctx.app.store->CorrectTrial(study->id, *tid, version, request.trial.data, reason, ctx.who.name);
+    if (trial.ok() || trial.status().code() != StatusCode::kAborted) break;
+  }
   if (!trial.ok()) return ProblemFromStatus(trial.status());
   ctx.res.set_header("ETag", "\"" + std::to_string(trial->version) + "\"");
   return ReplyJson(ctx, 200, WithModelVersion(ctx, TrialJson(*study, *trial), study->id));

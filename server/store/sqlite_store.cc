@@ -36,6 +36,15 @@ std::string NowUtc() {
 
 std::string SettingsJson(const std::vector<double>& settings) { return json(settings).dump(); }
 
+std::string ResponsesJson(const std::map<std::string, ResponseValue>& responses);
+
+// The same result: run, settings, responses, operator and notes (not the derived outside flag).
+bool SameResult(const TrialData& a, const TrialData& b) {
+  return a.run_id == b.run_id && SettingsJson(a.settings) == SettingsJson(b.settings) &&
+         ResponsesJson(a.responses) == ResponsesJson(b.responses) && a.operator_name == b.operator_name &&
+         a.notes == b.notes;
+}
+
 std::string ResponsesJson(const std::map<std::string, ResponseValue>& responses) {
   json out = json::object();
   for (const auto& [key, v] : responses) {
@@ -610,18 +619,44 @@ StatusOr<Study> SqliteStore::UpdateStudy(std::int64_t study_id, const StudyPatch
 StatusOr<std::vector<TrialWrite>> SqliteStore::AddTrials(std::int64_t study_id, const std::vector<NewTrial>& trials,
                                                    const std::string& actor) {
   std::vector<TrialWrite> written;
+  std::optional<TrialWrite> reused;  // a client_id already stored with another request: nothing is stored
   Status s = Submit([&](Tx& tx) -> Status {
     written.clear();
+    reused.reset();
     FIELDTUNE_RETURN_IF_ERROR(CheckStudyWritable(tx.db, study_id));
     Change change{study_id, std::nullopt, {}};
     std::string now = NowUtc();
     for (const NewTrial& t : trials) {
+      if (t.same_as) {
+        StatusOr<Trial> existing = LoadTrial(tx.db, study_id, *t.same_as);
+        if (existing.ok()) {
+          if (!SameResult(existing->data, t.data)) {
+            reused = TrialWrite{*existing, false, true};
+            return AbortedError("trial id reused with another result");  // rolls back the whole call
+          }
+          written.push_back({*existing, true});
+          continue;
+        }
+        if (existing.status().code() != StatusCode::kNotFound) return existing.status();
+      }
       if (!t.client_id.empty()) {
         Stmt q(tx.db, "SELECT id FROM trials WHERE study_id = ?1 AND client_id = ?2");
         q.Bind(1, study_id).Bind(2, t.client_id);
         if (q.Step()) {
           StatusOr<Trial> existing = LoadTrial(tx.db, study_id, q.Int(0));
           if (!existing.ok()) return existing.status();
+          // A replay only when the original row holds this very request (run, settings, responses, operator,
+          // notes); the same key with another request is refused (Stripe's rule), never silently dropped.
+          Stmt same(tx.db,
+                    "SELECT (run_id IS ?2) AND settings = ?3 AND responses = ?4 AND IFNULL(operator, '') = ?5 "
+                    "AND IFNULL(notes, '') = ?6 FROM trials WHERE id = ?1");
+          same.Bind(1, existing->id).Bind(2, t.data.run_id).Bind(3, SettingsJson(t.data.settings))
+              .Bind(4, ResponsesJson(t.data.responses)).Bind(5, t.data.operator_name).Bind(6, t.data.notes);
+          if (!same.Step()) return same.status().ok() ? InternalError("trial row vanished") : same.status();
+          if (same.Int(0) == 0 && !SameResult(existing->data, t.data)) {  // nor its corrected state
+            reused = TrialWrite{*existing, false, true};
+            return AbortedError("idempotency key reused with another request");  // rolls back the whole call
+          }
           written.push_back({*existing, true});
           continue;
         }
@@ -647,6 +682,17 @@ StatusOr<std::vector<TrialWrite>> SqliteStore::AddTrials(std::int64_t study_id, 
       stored.client_id = t.client_id;
       stored.created_by = actor;
       stored.created_at = stored.updated_at = now;
+      if (t.exclusion_reason) {
+        Stmt ex(tx.db,
+                "INSERT INTO trials (study_id, kind, target_id, reason, created_by, created_at) "
+                "VALUES (?1, 'exclude', ?2, ?3, ?4, ?5)");
+        ex.Bind(1, study_id).Bind(2, stored.id).Bind(3, *t.exclusion_reason).Bind(4, actor).Bind(5, now);
+        FIELDTUNE_RETURN_IF_ERROR(ex.Run());
+        stored.cursor = sqlite3_last_insert_rowid(tx.db);
+        stored.version = 2;
+        stored.excluded = true;
+        stored.exclusion_reason = *t.exclusion_reason;
+      }
       change.trials.push_back(stored);
       written.push_back({std::move(stored), false});
     }
@@ -657,6 +703,7 @@ StatusOr<std::vector<TrialWrite>> SqliteStore::AddTrials(std::int64_t study_id, 
     }
     return Status::Ok();
   });
+  if (reused) return std::vector<TrialWrite>{*reused};
   if (!s.ok()) return s;
   return written;
 }
@@ -693,7 +740,7 @@ StatusOr<Trial> SqliteStore::CorrectTrial(std::int64_t study_id, std::int64_t tr
     FIELDTUNE_RETURN_IF_ERROR(CheckStudyWritable(tx.db, study_id));
     StatusOr<Trial> current = LoadTrial(tx.db, study_id, trial_id);
     if (!current.ok()) return current.status();
-    if (current->version != expected_version) {
+    if (expected_version != kAnyVersion && current->version != expected_version) {
       return AbortedError("trial " + std::to_string(trial_id) + " is at version " + std::to_string(current->version) +
                           ", not " + std::to_string(expected_version));
     }

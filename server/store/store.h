@@ -49,14 +49,17 @@ class Store {
   // Writes; each returns after its transaction committed (or failed, changing nothing).
   virtual StatusOr<Study> CreateStudy(const NewStudy& study, const std::string& actor) = 0;
   virtual StatusOr<Study> UpdateStudy(std::int64_t study_id, const StudyPatch& patch, const std::string& actor) = 0;
-  // All trials or none. A trial whose client_id is already stored returns the stored one (replay = true).
+  // All trials or none. A trial whose client_id is already stored with the same request returns the stored one
+  // (replay = true); with another request nothing at all is stored and the answer is that one stored trial alone,
+  // marked key_reused.
   // NotFound for a missing study or run.
   virtual StatusOr<std::vector<TrialWrite>> AddTrials(std::int64_t study_id, const std::vector<NewTrial>& trials,
                                               const std::string& actor) = 0;
   // Exclude (true) or include (false) with a reason. NotFound when the trial is not in the study.
   virtual StatusOr<Trial> SetExcluded(std::int64_t study_id, std::int64_t trial_id, bool excluded, const std::string& reason,
                               const std::string& actor) = 0;
-  // A correction: new settings and responses. Aborted when `expected_version` is not the current version.
+  // A correction: new settings and responses. Aborted when `expected_version` is not the current version
+  // (kAnyVersion: whatever version is current, as If-Match: *).
   virtual StatusOr<Trial> CorrectTrial(std::int64_t study_id, std::int64_t trial_id, int expected_version,
                                const TrialData& data, const std::string& reason, const std::string& actor) = 0;
   // Appends a run to the plan (store_runs.cc): std_order and run_order one past the largest, the last run's block.

@@ -110,11 +110,19 @@ struct Trial {
 struct NewTrial {
   TrialData data;
   std::string client_id;  // empty: no idempotency
+  // An import of an export: the trial id the row had. When it is a trial of this study with the same result, the row
+  // is a replay; with another result the call is refused like a reused client_id. Another study's id: a new trial.
+  std::optional<std::int64_t> same_as;
+  std::optional<std::string> exclusion_reason;  // stored excluded, with this reason (an export's excluded trial)
 };
+
+// CorrectTrial's expected_version that any current version satisfies (If-Match: *).
+inline constexpr int kAnyVersion = 0;
 
 struct TrialWrite {
   Trial trial;
-  bool replay = false;  // an earlier trial with the same client_id was returned instead
+  bool replay = false;      // an earlier trial with the same client_id and the same request was returned instead
+  bool key_reused = false;  // an earlier trial (`trial`) holds the client_id with another request: nothing stored
 };
 
 // A run added to a study's plan after the design (e.g. an adopted suggestion).

@@ -143,15 +143,28 @@ class SeedStudyTest(unittest.TestCase):
             self.assertEqual(status, 304)
             self.assertEqual(body, b"")
 
-            # The same client_id again: one trial stored, the first result returned.
+            # The same client_id with another result: 422 idempotency-key-reused naming the first trial, nothing
+            # stored (Stripe's rule; it used to answer the first trial and drop the 99 silently).
             run = study["runs"][0]
-            status, headers, replay = server.json(
+            status, headers, reused = server.json(
                 "POST", f"/studies/{sid}/trials",
                 {"run_id": run["id"], "responses": {"success": 99}, "client_id": f"seed-{run['std_order']}"},
                 role="field")
+            self.assertEqual(status, 422)
+            self.assertEqual(reused["type"], "urn:fieldtune:problem:idempotency-key-reused")
+            self.assertNotIn("idempotent-replayed", headers)
+            _, _, listed = server.json("GET", f"/studies/{sid}/trials", role="read", expect=200)
+            first_trial = [t for t in listed["trials"] if t["client_id"] == f"seed-{run['std_order']}"]
+            self.assertEqual(len(first_trial), 1)
+            self.assertEqual(reused["trial_id"], first_trial[0]["id"])
+            # The same request again: one trial stored, the first one returned (a replay).
+            status, headers, replay = server.json(
+                "POST", f"/studies/{sid}/trials",
+                {"run_id": run["id"], "responses": first_trial[0]["responses"], "operator": "Li",
+                 "client_id": f"seed-{run['std_order']}"}, role="field")
             self.assertEqual(status, 200)
             self.assertEqual(headers.get("idempotent-replayed"), "true")
-            self.assertNotEqual(replay["responses"]["success"], 99)
+            self.assertEqual(replay["id"], first_trial[0]["id"])
             # The Idempotency-Key header works the same way.
             body = {"settings": {"omega": 3.0, "theta": 150, "lM": 45}, "responses": {"success": 50}}
             other = server.json("POST", "/studies", dict(SEED_STUDY, name="keys"), expect=201)[2]
@@ -243,7 +256,7 @@ class SeedStudyTest(unittest.TestCase):
             self.assertEqual(fixed["responses"]["success"], original + 10)
             status, _, problem = server.json("PUT", f"/studies/{sid}/trials/{tid}", body, role="field",
                                              headers={"If-Match": '"3"'})
-            self.assertEqual((status, problem["type"]), (409, "urn:fieldtune:problem:stale-version"))
+            self.assertEqual((status, problem["type"]), (412, "urn:fieldtune:problem:stale-version"))
             body["responses"]["success"] = original
             server.json("PUT", f"/studies/{sid}/trials/{tid}", body, role="field", headers={"If-Match": '"4"'},
                         expect=200)
@@ -628,7 +641,7 @@ class ErrorTest(unittest.TestCase):
         _, _, t = self.server.json("GET", self.trials(), role="read")
         tid = t["trials"][0]["id"]
         body = {"run_id": t["trials"][0]["run_id"], "responses": {"success": 60}, "reason": "typo"}
-        self.expect_problem("PUT", f"{self.trials()}/{tid}", 409, "stale-version", body=body,
+        self.expect_problem("PUT", f"{self.trials()}/{tid}", 412, "stale-version", body=body,
                             headers={"If-Match": '"7"'})
         self.expect_problem("PUT", f"{self.trials()}/{tid}", 428, "precondition-required", body=body)
 

@@ -39,6 +39,7 @@ export const kMessages = {
   'problem.forbidden': { en: 'Your token may not do this.', zh: '您的令牌没有此权限。' },
   'problem.not-found': { en: 'Not found.', zh: '未找到。' },
   'problem.method-not-allowed': { en: 'This action is not allowed here.', zh: '此处不允许该操作。' },
+  'problem.idempotency-key-reused': { en: 'This key was already used for another result; nothing was stored.', zh: '该标识已用于另一条结果；本次未保存任何数据。' },
   'problem.stale-version': { en: 'Someone changed this in the meantime; reload and try again.', zh: '数据已被他人修改，请刷新后重试。' },
   'problem.conflict': { en: 'Not possible in the current state (the study may be archived).', zh: '当前状态下无法完成（方案可能已归档）。' },
   'problem.payload-too-large': { en: 'The request is too large.', zh: '请求数据过大。' },

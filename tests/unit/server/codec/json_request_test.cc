@@ -92,7 +92,7 @@ TEST(ProblemTest, StatusesAndBody) {
   EXPECT_EQ(HttpStatus(ProblemKind::kForbidden), 403);
   EXPECT_EQ(HttpStatus(ProblemKind::kNotFound), 404);
   EXPECT_EQ(HttpStatus(ProblemKind::kMethodNotAllowed), 405);
-  EXPECT_EQ(HttpStatus(ProblemKind::kStaleVersion), 409);
+  EXPECT_EQ(HttpStatus(ProblemKind::kStaleVersion), 412);
   EXPECT_EQ(HttpStatus(ProblemKind::kPayloadTooLarge), 413);
   EXPECT_EQ(HttpStatus(ProblemKind::kUnsupportedMediaType), 415);
   EXPECT_EQ(HttpStatus(ProblemKind::kOutsideRegion), 422);

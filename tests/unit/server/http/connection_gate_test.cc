@@ -47,6 +47,31 @@ TEST(ConnectionGateTest, SmallBodyIsWaitedFor) {
   EXPECT_EQ(c.head_done, kT0);  // recorded once, when the head was first seen whole
 }
 
+// RFC 9112 section 6.3: no Content-Length and no Transfer-Encoding is a body of length zero, which the head then
+// says explicitly (httplib would wait for a body until the read timeout); GET and HEAD heads stay as they came.
+TEST(ConnectionGateTest, BodylessRequestIsFramedAsEmpty) {
+  GateOptions o;
+  GateConnection c = With("POST /api/v1/admin/backup HTTP/1.1\r\nHost: x\r\n\r\nGET / HTTP/1.1\r\n");
+  EXPECT_TRUE(RequestArrived(&c, o, kT0));
+  const std::string framed = "POST /api/v1/admin/backup HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n";
+  EXPECT_EQ(c.received.substr(0, c.head_bytes), framed);
+  EXPECT_EQ(c.body_wanted, 0u);
+  EXPECT_EQ(c.received.substr(c.head_bytes), "GET / HTTP/1.1\r\n");  // the pipelined request is untouched
+  GateConnection bare = With("DELETE /x HTTP/1.1\r\n\r\n");  // no header at all
+  EXPECT_TRUE(RequestArrived(&bare, o, kT0));
+  EXPECT_EQ(bare.received, "DELETE /x HTTP/1.1\r\nContent-Length: 0\r\n\r\n");
+  EXPECT_EQ(bare.head_bytes, bare.received.size());
+  for (const std::string& head : {std::string("GET /x HTTP/1.1\r\nHost: x\r\n\r\n"),
+                                  std::string("HEAD /x HTTP/1.1\r\n\r\n"),
+                                  std::string("POST /x HTTP/1.1\r\ncontent-length: 0\r\n\r\n"),
+                                  std::string("POST /x HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\n")}) {
+    GateConnection same = With(head);
+    EXPECT_TRUE(RequestArrived(&same, o, kT0)) << head;
+    EXPECT_EQ(same.received, head);
+    EXPECT_EQ(same.head_bytes, head.size()) << head;
+  }
+}
+
 TEST(ConnectionGateTest, BodiesTheWorkerReads) {
   GateOptions o;
   const std::string large = "POST /x HTTP/1.1\r\nContent-Length: " + std::to_string(o.max_buffered_body_bytes + 1) +
