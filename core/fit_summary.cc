@@ -23,6 +23,16 @@ bool IncludeOrder(ModelOrder order, int k) {
   return order != ModelOrder::kCubic || static_cast<int>(BuildTerms(ModelOrder::kCubic, k).size()) <= kMaxCubicSummaryTerms;
 }
 
+// Suggested order: the highest non-aliased order whose sequential p < 0.05 (Design-Expert also weighs lack of
+// fit and predicted R²; those are shown beside it for the engineer to judge).
+void MarkSuggested(std::vector<FitSummaryRow>* rows) {
+  int suggested = rows->empty() ? -1 : 0;
+  for (size_t i = 1; i < rows->size(); ++i) {
+    if (!(*rows)[i].aliased && (*rows)[i].seq_p < kSuggestAlpha) suggested = static_cast<int>(i);
+  }
+  if (suggested >= 0) (*rows)[suggested].suggested = true;
+}
+
 }  // namespace
 
 std::vector<Term> FitSummaryTerms(int k) {
@@ -36,8 +46,8 @@ std::vector<Term> FitSummaryTerms(int k) {
   return out;
 }
 
-std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresFit* model,
-                                      SettingValues* model_values) {
+std::vector<FitSummaryRow> FitSummary(const FitState& state, const ModelEvaluation* model,
+                                      SettingValues* model_values, bool run_pass) {
   std::vector<FitSummaryRow> rows;
   std::vector<ModelEvaluation> evals;
   const std::vector<Term>& terms = state.terms();
@@ -54,7 +64,7 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
       indices.push_back(static_cast<int>(it - terms.begin()));
     }
     if (!complete) break;
-    StatusOr<ModelEvaluation> eval = EvaluateModel(state, indices);
+    StatusOr<ModelEvaluation> eval = EvaluateModel(state, indices, evals.empty() ? model : &evals.back());
     if (!eval.ok()) break;
     FitSummaryRow row;
     row.model = ModelOrderName(order);
@@ -96,6 +106,11 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
   // The orders are nested, so one product with the largest fit's R^-1 gives every order's leverages (checked;
   // otherwise each order is evaluated on its own).
   std::vector<SettingValues> values;
+  if (!run_pass) {
+    for (FitSummaryRow& row : rows) row.press = row.pred_r2 = kNaN;
+    MarkSuggested(&rows);
+    return rows;
+  }
   bool nested = !evals.empty();
   std::vector<int> ranks;
   for (const ModelEvaluation& e : evals) {
@@ -103,9 +118,9 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
     ranks.push_back(e.full.rank());
   }
   if (nested) {
-    const bool with_model = model != nullptr && model_values != nullptr && IsLeadingFit(*model, evals.back().full);
+    const bool with_model = model != nullptr && model_values != nullptr && IsLeadingFit(model->full, evals.back().full);
     std::vector<int> all_ranks = ranks;
-    if (with_model) all_ranks.push_back(model->rank());
+    if (with_model) all_ranks.push_back(model->full.rank());
     std::vector<int> order(all_ranks.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all_ranks[a] < all_ranks[b]; });
@@ -128,13 +143,7 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const LeastSquaresF
     const double ss_adjusted = evals[i].base.sse;
     rows[i].pred_r2 = std::isfinite(rows[i].press) && ss_adjusted > 0 ? 1.0 - rows[i].press / ss_adjusted : kNaN;
   }
-  // Suggested order: the highest non-aliased order whose sequential p < 0.05 (Design-Expert also weighs lack of
-  // fit and predicted R²; those are shown beside it for the engineer to judge).
-  int suggested = rows.empty() ? -1 : 0;
-  for (size_t i = 1; i < rows.size(); ++i) {
-    if (!rows[i].aliased && rows[i].seq_p < kSuggestAlpha) suggested = static_cast<int>(i);
-  }
-  if (suggested >= 0) rows[suggested].suggested = true;
+  MarkSuggested(&rows);
   return rows;
 }
 

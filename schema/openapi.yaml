@@ -92,6 +92,24 @@ paths:
             application/yaml:
               schema: {type: string}
         default: {$ref: '#/components/responses/Default'}
+  /me:
+    get:
+      tags: [system]
+      operationId: getMe
+      summary: The calling token's name and role (the dashboard's "signed in as" and which controls it shows). Role read.
+      responses:
+        '200':
+          description: The token's name and role; with --open-reads and no token, name and role are anonymous.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [name, role]
+                properties:
+                  name: {type: string}
+                  role: {type: string, enum: [admin, field, read, anonymous]}
+        '401': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /tokens:
     post:
       tags: [system]
@@ -565,15 +583,32 @@ paths:
           in: query
           description: Response key; optional when the study has one response.
           schema: {type: string}
+        - name: include
+          in: query
+          description: >-
+            `diagnostics`: add the per-run diagnostics (one row per trial: actual, predicted, residual, leverage,
+            studentized residuals, Cook's distance, DFFITS), which are otherwise null. They need a pass over every
+            trial, so they are computed on the first request for a version and kept with it; everything else
+            (coefficients, ANOVA, fit statistics, fit summary, canonical analysis) is the same with or without.
+          schema: {type: string, enum: [diagnostics]}
         - name: If-None-Match
           in: header
           description: An ETag of this model (weak comparison), a list, or *; a match is 304.
           schema: {type: string}
+        - name: Accept-Encoding
+          in: header
+          description: With gzip, the body is sent gzip-compressed (Content-Encoding gzip), compressed once per version.
+          schema: {type: string}
       responses:
         '200':
-          description: The analysis, or estimable false with what is missing.
+          description: >-
+            The analysis, or estimable false with what is missing. Rendered once per model version and representation;
+            the refit after each trial costs the same whatever the number of trials (coefficients, ANOVA and fit
+            statistics by O(p^2) updates), while PRESS, predicted R², adequate precision and the diagnostics, which
+            need a pass over the trials, are computed on the first read of a version.
           headers:
             ETag: {$ref: '#/components/headers/ModelETag'}
+            Vary: {schema: {type: string}}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Model'}
@@ -595,7 +630,8 @@ paths:
       description: >-
         NLopt SLSQP multi-start from the design points and a fixed Halton set (deterministic). Goals, limits, weights
         and importance come from the study's responses; unset limits default to the observed range (Design-Expert),
-        and `desirability.capped` says when such a limit caps a goal below what its model reaches.
+        and `desirability.capped` says when such a limit caps a goal below what its model reaches. Answered from the
+        model snapshot and kept per model version and options.
       parameters:
         - name: region
           in: query
@@ -657,7 +693,9 @@ paths:
         response goal it works on the first response whose goal is maximize or minimize (else the first response).
         With two or more responses whose goal is not none it works on the overall desirability: each trial's D
         (importance-weighted geometric mean of its d, limits defaulting to the observed ranges as in /optimum) is
-        maximised, so `response` is "desirability" and predictions are of D.
+        maximised, so `response` is "desirability" and predictions are of D. Answered from the model snapshot alone
+        (the trials its models were fitted on, so a correction never pairs a new value with an older model), and kept
+        per model version and count.
       parameters:
         - name: count
           in: query
@@ -983,7 +1021,9 @@ components:
       required: true
       schema: {type: string, pattern: '^"[0-9]+"$'}
     ModelETag:
-      description: The model snapshot's entity tag (for If-None-Match).
+      description: >-
+        The model snapshot's entity tag (for If-None-Match); strong, one per version and representation
+        ("+diagnostics" and "+gzip" inside the quotes for those).
       required: true
       schema: {type: string, pattern: '^(W/)?"[^"]*"$'}
     IdempotentReplayed:
@@ -1291,7 +1331,8 @@ components:
     Model:
       description: |
         The live analysis of one response: when estimable, the analysis object of `fieldtune analyze --format json`
-        plus estimable, study_id and version; otherwise response, n and a detail saying what is missing.
+        plus estimable, study_id and version, with diagnostics null unless asked for with `include=diagnostics`;
+        otherwise response, n and a detail saying what is missing.
         Numbers that are not finite (an F with no residual degrees of freedom, say) are null.
       type: object
       required: [estimable]
@@ -1422,7 +1463,8 @@ components:
                 nature: {type: string}
                 inside_region: {type: boolean}
         diagnostics:
-          type: array
+          type: [array, 'null']
+          description: Per-run diagnostics in trial order; null unless the request has include=diagnostics.
           items:
             type: object
             additionalProperties: false

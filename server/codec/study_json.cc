@@ -328,20 +328,6 @@ json DesignPreviewJson(const DesignPreview& preview) {
   return {{"design", design}, {"n", preview.runs.size()}, {"outside_range", outside}, {"runs", runs}};
 }
 
-std::optional<Problem> CheckResponseValue(const ResponseDef& def, const ResponseValue& value,
-                                          const std::string& pointer) {
-  bool below = def.min_value && value.value < *def.min_value;
-  bool above = def.max_value && value.value > *def.max_value;
-  if (below || above) {
-    std::string range = "[" + (def.min_value ? std::to_string(*def.min_value) : std::string("-inf")) + ", " +
-                        (def.max_value ? std::to_string(*def.max_value) : std::string("inf")) + "]";
-    return Problem{ProblemKind::kOutsideBounds,
-                   "'" + def.key + "' = " + std::to_string(value.value) + " is outside its physical bounds " + range,
-                   pointer, nullptr};
-  }
-  return std::nullopt;
-}
-
 std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, const std::string& pointer,
                                           TrialRequest* out) {
   JsonReader r(body, pointer);
@@ -349,9 +335,9 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
   r.Integer("run_id", &run_id, false, 1, INT64_MAX);
   const json* settings = r.Object("settings", false);
   const json* responses = r.Object("responses", true);
-  r.String("operator", &out->trial.data.operator_name, false, 200);
+  r.String("operator", &out->trial.data.operator_name, false, kMaxOperatorLength);
   r.String("notes", &out->trial.data.notes, false);
-  r.String("client_id", &out->trial.client_id, false, 200);
+  r.String("client_id", &out->trial.client_id, false, kMaxClientIdLength);
   r.Bool("allow_outside", &out->allow_outside, false);
   if (!r.Finish()) return r.problem();
   if (run_id > 0) out->trial.data.run_id = run_id;
@@ -379,34 +365,29 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
     const json* v = rr.Any(def.key.c_str(), false);
     if (!v) continue;
     std::string vp = JsonPointerAppend(rp, def.key);
-    ResponseValue value;
+    ResponseInput input;
+    std::optional<double> given_value;
     if (v->is_number()) {
-      value.value = v->get<double>();
+      input.number = v->get<double>();
     } else if (v->is_object()) {
       JsonReader cr(*v, vp);
-      std::int64_t successes = 0, attempts = 0;
-      cr.Integer("successes", &successes, true, 0, 1000000000);
-      cr.Integer("attempts", &attempts, true, 1, 1000000000);
-      std::optional<double> given;  // a trial's own `value`, as GET /trials returns it, may come back as it is
-      cr.OptionalNumber("value", &given);
+      input.counts = true;
+      cr.Integer("successes", &input.successes, true, 0, kMaxAttempts);
+      cr.Integer("attempts", &input.attempts, true, 1, kMaxAttempts);
+      cr.OptionalNumber("value", &given_value);  // a trial's own `value`, as GET /trials returns it, may come back
       if (!cr.Finish()) return cr.problem();
-      if (successes > attempts) {
-        return Problem{ProblemKind::kOutOfRange, "successes must not exceed attempts", vp + "/successes", nullptr};
-      }
-      value = ResponseValue::FromCounts(successes, attempts);
-      if (given && std::abs(*given - value.value) > kCountValueTolerance * std::max(1.0, std::abs(value.value))) {
-        return Problem{ProblemKind::kInvalidValue, "value must be 100 * successes / attempts (or be left out)",
-                       vp + "/value", nullptr};
-      }
     } else {
       return Problem{ProblemKind::kWrongType,
                      "'" + def.key + "' must be a number or {successes, attempts}, not " + JsonTypeName(*v), vp,
                      nullptr};
     }
-    if (std::abs(value.value) > kMaxMagnitude) {
-      return Problem{ProblemKind::kOutOfRange, "'" + def.key + "' is too large", vp, nullptr};
+    ResponseValue value;
+    if (auto p = DecodeResponseValue(def, input, vp, &value)) return p;
+    if (given_value &&
+        std::abs(*given_value - value.value) > kCountValueTolerance * std::max(1.0, std::abs(value.value))) {
+      return Problem{ProblemKind::kInvalidValue, "value must be 100 * successes / attempts (or be left out)",
+                     vp + "/value", nullptr};
     }
-    if (auto p = CheckResponseValue(def, value, vp)) return p;
     out->trial.data.responses[def.key] = value;
   }
   if (!rr.Finish()) return rr.problem();

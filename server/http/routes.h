@@ -68,6 +68,7 @@ bool IfNoneMatchHits(const std::string& field, const std::string& etag);
 Outcome HandleHealth(Context& ctx);
 Outcome HandleMetrics(Context& ctx);
 Outcome HandleOpenApi(Context& ctx);
+Outcome HandleMe(Context& ctx);
 Outcome HandleCreateToken(Context& ctx);
 Outcome HandleListTokens(Context& ctx);
 Outcome HandleCreateStudy(Context& ctx);

@@ -1,11 +1,10 @@
 // Successes out of attempts stay data from the store's ResponseValue down to core's Observation (issue 11): the
 // live model's dataset carries the counts, and the value is exactly 100 * successes / attempts (an identity).
-#include <cstdint>
-#include <map>
 
 #include <gtest/gtest.h>
 
 #include "server/live/model_cache.h"
+#include "server/live/trial_log.h"
 
 namespace fieldtune {
 namespace {
@@ -31,10 +30,11 @@ Trial TrialWith(std::int64_t id, double omega, ResponseValue success) {
 TEST(ObservationCountsTest, CountsReachTheDatasetAndValuesAreTheirPercentage) {
   EXPECT_EQ(ResponseValue::FromCounts(37, 100).value, 37.0);
   EXPECT_EQ(ResponseValue::FromCounts(221, 300).value, 100.0 * 221.0 / 300.0);
-  std::map<std::int64_t, Trial> trials;
-  trials[1] = TrialWith(1, 2.62, ResponseValue::FromCounts(221, 300));
-  trials[2] = TrialWith(2, 3.39, ResponseValue::FromCounts(0, 300));
-  trials[3] = TrialWith(3, 3.00, ResponseValue{55.0, std::nullopt, std::nullopt});
+  TrialLog log;
+  log.Append(TrialWith(1, 2.62, ResponseValue::FromCounts(221, 300)));
+  log.Append(TrialWith(2, 3.39, ResponseValue::FromCounts(0, 300)));
+  log.Append(TrialWith(3, 3.00, ResponseValue{55.0, std::nullopt, std::nullopt}));
+  const TrialLog::View trials = log.view();
   const Dataset success = BuildDataset(CountStudy(), trials, "success");
   ASSERT_EQ(success.runs.size(), 3u);
   EXPECT_EQ(success.runs[0].successes, 221.0);
