@@ -13,6 +13,7 @@ Rules (each failure raises ContractError naming the operation and what broke):
   not accept what the document forbids.
 The document is parsed and every validator built once per process (lazily, per schema node), so the check is cheap.
 """
+import gzip
 import json
 import os
 import re
@@ -211,6 +212,11 @@ class Contract:
         schema = content[ctype].get("schema")
         if schema is None:
             return
+        if headers.get("content-encoding", "").lower() == "gzip":  # Accept-Encoding: gzip asked for it
+            try:
+                body = gzip.decompress(body)
+            except (OSError, EOFError) as e:
+                raise ContractError(f"{where}: Content-Encoding gzip, but the body is not gzip ({e})")
         if ctype.endswith("json"):
             try:
                 instance = json.loads(body)
