@@ -16,9 +16,6 @@ from fieldtune_server import TOKENS, read_reply, start_demo, run_unittests
 
 ARGS = None
 ROUND_TRIP_TOLERANCE = 1e-12  # relative; the same data give the same numbers (the bound)
-# `fieldtune analyze` against /model: coefficients and ANOVA agree to 1e-12 too, but predicted R² (through PRESS, the
-# leave-one-out residuals e_i / (1 - h_i)) differs by 1.3e-12 relative on this data (not yet explained).
-ANALYZE_TOLERANCE = 1e-11
 BODYLESS_BUDGET_S = 0.100  # the bound
 BODYLESS_TRIES = 3
 READ_TIMEOUT_S = 5  # serve --read-timeout's default: what a bodyless POST used to hang for (then 408)
@@ -253,13 +250,11 @@ class RoundTripTest(DemoServerCase):
         cli = subprocess.run(args, capture_output=True, text=True)
         self.assertEqual(cli.returncode, 0, cli.stderr)
         offline = json.loads(cli.stdout)
-        counts = [self.assertClose(model[key], offline[key], key, tol)
-                  for key, tol in (("coefficients", ROUND_TRIP_TOLERANCE), ("anova", ROUND_TRIP_TOLERANCE),
-                                   ("fit", ANALYZE_TOLERANCE))]
+        counts = [self.assertClose(model[key], offline[key], key) for key in ("coefficients", "anova", "fit")]
         self.assertEqual(offline["n"], model["n"])
         print(f"  fieldtune analyze export.csv ({cli.stderr.strip()}) equals /model: n = {offline['n']}, "
               f"{sum(c for c, _ in counts)} numbers, worst relative difference {max(w for _, w in counts):.1e} "
-              f"(coefficients and ANOVA within {ROUND_TRIP_TOLERANCE:g}, fit within {ANALYZE_TOLERANCE:g})")
+              f"(tolerance {ROUND_TRIP_TOLERANCE:g})")
 
 
 if __name__ == "__main__":
