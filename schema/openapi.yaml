@@ -6,6 +6,10 @@ info:
   description: |
     Every path is under /api/v1. Requests and responses are JSON (CSV for import/export, text for metrics).
     Errors are RFC 9457 problem details (application/problem+json) with the offending field as a JSON pointer.
+    HTTP: every GET also answers HEAD (the same status and headers, no body; 405 answers list both in Allow). A
+    request with neither Content-Length nor Transfer-Encoding has an empty body (RFC 9112 section 6.3), answered at
+    once. Conditional requests follow RFC 9110: If-Match compares strongly (a weak tag never matches; `*` matches
+    the current version; a failed one is 412), If-None-Match weakly (W/"x" matches "x"; `*` and lists work).
     Authentication is a bearer token with a role: admin (studies, tokens) > field (submit and correct trials) > read.
     Reads can be opened to anyone with `fieldtune serve --open-reads`; writes never are.
     Connections: an idle or slow connection holds no worker. The request line and headers must arrive within
@@ -31,9 +35,13 @@ security:
   - bearer: []
 tags:
   - name: system
+    description: Health, metrics, this document, tokens and backups.
   - name: studies
+    description: Studies, their designs and run sheets.
   - name: trials
+    description: Results - submitted, corrected, excluded, imported and exported.
   - name: model
+    description: The live model - analysis, optimum, suggestions, predictions, surfaces and events.
 paths:
   /health:
     get:
@@ -56,6 +64,7 @@ paths:
                   status: {type: string, enum: [ok, degraded]}
                   version: {type: string}
                   fault_injection: {type: boolean, description: Only on a test server started with the fault VFS.}
+        default: {$ref: '#/components/responses/Default'}
   /metrics:
     get:
       tags: [system]
@@ -69,6 +78,7 @@ paths:
               schema: {type: string}
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /openapi.yaml:
     get:
       tags: [system]
@@ -81,6 +91,7 @@ paths:
           content:
             application/yaml:
               schema: {type: string}
+        default: {$ref: '#/components/responses/Default'}
   /me:
     get:
       tags: [system]
@@ -98,6 +109,7 @@ paths:
                   name: {type: string}
                   role: {type: string, enum: [admin, field, read, anonymous]}
         '401': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /tokens:
     post:
       tags: [system]
@@ -131,6 +143,7 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     get:
       tags: [system]
       operationId: listTokens
@@ -149,6 +162,7 @@ paths:
                     items: {$ref: '#/components/schemas/Token'}
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies:
     post:
       tags: [studies]
@@ -163,7 +177,7 @@ paths:
         '201':
           description: The study with its planned runs.
           headers:
-            Location: {schema: {type: string}}
+            Location: {$ref: '#/components/headers/Location'}
           content:
             application/json:
               schema:
@@ -180,6 +194,7 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     get:
       tags: [studies]
       operationId: listStudies
@@ -201,6 +216,7 @@ paths:
                     type: array
                     items: {$ref: '#/components/schemas/Study'}
         '401': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /designs:preview:
     post:
       tags: [studies]
@@ -262,6 +278,7 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -283,6 +300,7 @@ paths:
                       active_trials: {type: integer}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     patch:
       tags: [studies]
       operationId: patchStudy
@@ -309,6 +327,7 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/runs:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -331,6 +350,7 @@ paths:
                     items: {$ref: '#/components/schemas/Run'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     post:
       tags: [studies]
       operationId: addRun
@@ -355,11 +375,16 @@ paths:
       responses:
         '201':
           description: The added run.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/AddedRun'}
         '200':
           description: A retry; the run added the first time, with its current status.
+          headers:
+            Location: {$ref: '#/components/headers/Location'}
+            Idempotent-Replayed: {$ref: '#/components/headers/IdempotentReplayed'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/AddedRun'}
@@ -371,6 +396,7 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -379,8 +405,9 @@ paths:
       operationId: addTrial
       summary: Submit a result. Durable when answered; the model is refitted before the answer. Role field.
       description: |
-        The same client_id (or Idempotency-Key header) again stores nothing and returns the first trial (200, header
-        Idempotent-Replayed: true). Settings outside the design region, or violating one of the study's constraints,
+        The same client_id (or Idempotency-Key header) with the same body again stores nothing and returns the first
+        trial (200, header Idempotent-Replayed: true); with a different body it stores nothing and answers 422
+        idempotency-key-reused, the problem's trial_id naming the first trial. Settings outside the design region, or violating one of the study's constraints,
         need allow_outside: true and are flagged.
       parameters:
         - name: Idempotency-Key
@@ -395,13 +422,17 @@ paths:
         '201':
           description: The stored trial.
           headers:
-            ETag: {description: The trial's version, schema: {type: string}}
-            Location: {schema: {type: string}}
+            ETag: {$ref: '#/components/headers/TrialETag'}
+            Location: {$ref: '#/components/headers/Location'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
         '200':
-          description: A retry; the trial stored the first time.
+          description: A retry with the same body; the trial stored the first time.
+          headers:
+            ETag: {$ref: '#/components/headers/TrialETag'}
+            Location: {$ref: '#/components/headers/Location'}
+            Idempotent-Replayed: {$ref: '#/components/headers/IdempotentReplayed'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -415,6 +446,7 @@ paths:
         '422': {$ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Problem'}
         '507': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
     get:
       tags: [trials]
       operationId: listTrials
@@ -441,6 +473,7 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials/{tid}:exclude:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -457,6 +490,8 @@ paths:
       responses:
         '200':
           description: The trial's new state.
+          headers:
+            ETag: {$ref: '#/components/headers/TrialETag'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -464,7 +499,10 @@ paths:
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials/{tid}:include:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -481,6 +519,8 @@ paths:
       responses:
         '200':
           description: The trial's new state.
+          headers:
+            ETag: {$ref: '#/components/headers/TrialETag'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -488,7 +528,10 @@ paths:
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials/{tid}:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -501,23 +544,20 @@ paths:
         - name: If-Match
           in: header
           required: true
-          schema: {type: string, examples: ['"1"']}
+          description: >-
+            The trial's ETag ("3"), a list of them, or * for whatever version is current. Strong comparison - a weak
+            W/"3" never matches; no current version listed is 412 stale-version, none at all 428.
+          schema: {type: string, examples: ['"1"', '*']}
       requestBody:
         required: true
         content:
           application/json:
-            schema:
-              allOf:
-                - $ref: '#/components/schemas/TrialRequest'
-                - type: object
-                  required: [reason]
-                  properties:
-                    reason: {type: string, minLength: 1}
+            schema: {$ref: '#/components/schemas/TrialCorrection'}
       responses:
         '200':
           description: The corrected trial.
           headers:
-            ETag: {schema: {type: string}}
+            ETag: {$ref: '#/components/headers/TrialETag'}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Trial'}
@@ -526,9 +566,11 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '412': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
         '428': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/model:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -551,6 +593,7 @@ paths:
           schema: {type: string, enum: [diagnostics]}
         - name: If-None-Match
           in: header
+          description: An ETag of this model (weak comparison), a list, or *; a match is 304.
           schema: {type: string}
         - name: Accept-Encoding
           in: header
@@ -564,19 +607,19 @@ paths:
             statistics by O(p^2) updates), while PRESS, predicted R², adequate precision and the diagnostics, which
             need a pass over the trials, are computed on the first read of a version.
           headers:
-            ETag:
-              description: >-
-                Strong, one per version and representation ("+diagnostics" and "+gzip" inside the quotes for those).
-              schema: {type: string}
+            ETag: {$ref: '#/components/headers/ModelETag'}
             Vary: {schema: {type: string}}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/Model'}
         '304':
           description: Not modified since the given ETag.
+          headers:
+            ETag: {$ref: '#/components/headers/ModelETag'}
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/optimum:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -627,6 +670,7 @@ paths:
                     type: array
                     items: {$ref: '#/components/schemas/Prediction'}
                   desirability: {$ref: '#/components/schemas/Desirability'}
+                  recommended: {$ref: '#/components/schemas/Recommendation'}
                   starts: {type: integer}
                   failed_starts: {type: integer}
                   not_estimable:
@@ -635,6 +679,7 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/suggestions:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -666,20 +711,15 @@ paths:
                 properties:
                   study_id: {type: integer}
                   version: {type: integer}
-                  response: {type: string, description: The response key, or "desirability".}
+                  response: {type: string, description: 'The response key, or "desirability".'}
                   responses:
                     type: array
                     description: The responses the suggestions serve.
                     items: {type: string}
-                  model: {type: string, enum: [none, quadratic, local_gp]}
+                  model: {type: string, enum: [none, quadratic, local_gp, surrogate]}
                   quadratic_adequate: {type: boolean}
                   adequacy_note: {type: string}
-                  recommended:
-                    type: [object, 'null']
-                    properties:
-                      settings: {$ref: '#/components/schemas/CodedActualSettings'}
-                      predicted: {type: [number, 'null']}
-                      on_boundary: {type: boolean}
+                  recommended: {$ref: '#/components/schemas/Recommendation'}
                   confirmation:
                     type: [object, 'null']
                     properties:
@@ -694,6 +734,7 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/predict:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -733,7 +774,10 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/surface:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -774,7 +818,7 @@ paths:
         '200':
           description: The grid.
           headers:
-            ETag: {schema: {type: string}}
+            ETag: {$ref: '#/components/headers/ModelETag'}
           content:
             application/json:
               schema:
@@ -797,11 +841,15 @@ paths:
                   z:
                     type: array
                     items: {type: array, items: {type: number}}
-        '304': {description: Not modified (If-None-Match matched the model version).}
+        '304':
+          description: Not modified (If-None-Match matched the model version).
+          headers:
+            ETag: {$ref: '#/components/headers/ModelETag'}
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/events:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -817,13 +865,19 @@ paths:
               schema: {type: string}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/export.csv:
     parameters:
       - $ref: '#/components/parameters/StudyId'
     get:
       tags: [trials]
       operationId: exportCsv
-      summary: 'All trials as CSV: trial_id, run_id, std, one column per factor and response, excluded, outside_region, operator, notes, client_id, created_at. Role read.'
+      summary: 'All trials as CSV: trial_id, run_id, std, source, one column per factor and response, excluded, exclusion_reason, outside_region, operator, notes, client_id, version, correction_reason, created_at. Role read.'
+      description: >-
+        Each trial's current state (corrections applied; version and the last correction_reason say so); source is
+        the run's provenance (design, or added by POST /runs), empty for a trial given by settings. The export
+        imports back (POST /import) and is read by `fieldtune analyze export.csv` (excluded rows left out, rows
+        numbered by trial_id).
       responses:
         '200':
           description: CSV with a header row; a proportion is written successes/attempts.
@@ -832,6 +886,7 @@ paths:
               schema: {type: string}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/import:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -841,8 +896,14 @@ paths:
       summary: Import trials from CSV - all rows or none, with a per-row error report. Role field.
       description: |
         Columns: std (standard order of a planned run; optional when factor columns are given), one per factor key,
-        one per response key (a number or successes/attempts), optional operator, notes, client_id. The export's extra
-        columns are accepted and ignored. ?allow_outside=true accepts settings outside the region (flagged).
+        one per response key (a number or successes/attempts), optional operator, notes, client_id, and the export's
+        trial_id, source, excluded and exclusion_reason (run_id, outside_region, version, correction_reason and
+        created_at are accepted and ignored). A row whose trial_id is a trial of this study with the same result, or
+        whose client_id is stored with the same result, is replayed (stores nothing): a study's own export imports
+        into it as 0 new trials; the same trial_id or client_id with another result refuses the whole import (422
+        idempotency-key-reused). An excluded row is stored excluded with its reason. A row of an added run
+        (source added) keeps its std only when this study has that added run at the same settings, else it is
+        imported by its settings. ?allow_outside=true accepts settings outside the region (flagged).
       parameters:
         - name: allow_outside
           in: query
@@ -868,9 +929,11 @@ paths:
                     type: array
                     items: {type: integer}
                   model_version: {type: integer}
+        '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422':
@@ -891,6 +954,7 @@ paths:
                             line: {type: integer}
                             column: {type: string}
                             detail: {type: string}
+        default: {$ref: '#/components/responses/Default'}
   /admin/backup:
     post:
       tags: [system]
@@ -930,6 +994,7 @@ paths:
         '403': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
 components:
   securitySchemes:
     bearer:
@@ -946,9 +1011,48 @@ components:
       in: path
       required: true
       schema: {type: integer, minimum: 1}
+  headers:
+    Location:
+      description: The path of the created (or, on a replay, the first) resource.
+      required: true
+      schema: {type: string, pattern: '^/api/v1/'}
+    TrialETag:
+      description: The trial's version as an entity tag, e.g. "3" (the If-Match of a correction).
+      required: true
+      schema: {type: string, pattern: '^"[0-9]+"$'}
+    ModelETag:
+      description: >-
+        The model snapshot's entity tag (for If-None-Match); strong, one per version and representation
+        ("+diagnostics" and "+gzip" inside the quotes for those).
+      required: true
+      schema: {type: string, pattern: '^(W/)?"[^"]*"$'}
+    IdempotentReplayed:
+      description: true when the answer is the replay of an earlier request with the same client_id or Idempotency-Key.
+      required: true
+      schema: {type: string, enum: ['true']}
+    RetryAfter:
+      description: Seconds to wait before retrying (429, 503, 507).
+      schema: {type: string, pattern: '^[0-9]+$'}
   responses:
     Problem:
-      description: An RFC 9457 problem.
+      description: >-
+        An RFC 9457 problem. 400 - the request is not JSON, not UTF-8, or not of the schema's shape (a wrong type, an
+        unknown field, a missing required field, a bad query parameter); 422 - well-formed and of the right shape but
+        invalid (a value out of range, settings outside the region, a reused idempotency key with another body);
+        409 - conflicts with the stored state; 412 - If-Match failed; 428 - If-Match missing.
+      headers:
+        Retry-After: {$ref: '#/components/headers/RetryAfter'}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Default:
+      description: >-
+        Any other problem: 401 (no or bad token), 403 (role too low), 404 (no such resource), 405 (method not allowed
+        on the path, with Allow), 408 (the request did not arrive in time), 413 (body over 1 MiB), 429 (too many
+        failed tokens, with Retry-After), 500, 503 (storage unavailable or too many connections, with Retry-After),
+        507 (disk full, with Retry-After).
+      headers:
+        Retry-After: {$ref: '#/components/headers/RetryAfter'}
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
@@ -959,9 +1063,21 @@ components:
       properties:
         type: {type: string, description: 'urn:fieldtune:problem:<slug>, e.g. unknown-field, outside-region'}
         title: {type: string}
-        status: {type: integer}
+        status: {type: integer, minimum: 400, maximum: 599}
         detail: {type: string}
         pointer: {type: string, description: JSON pointer (RFC 6901) of the offending field}
+        trial_id: {type: integer, description: 'idempotency-key-reused: the trial stored with that key.'}
+        errors:
+          type: array
+          description: Every problem found in the body (row errors of an import), the first one also as detail and pointer.
+          items:
+            type: object
+            properties:
+              pointer: {type: string}
+              detail: {type: string}
+              row: {type: integer, description: 1-based data row (0 for the header)}
+              line: {type: integer}
+              column: {type: string}
     Role:
       type: string
       enum: [admin, field, read]
@@ -1147,6 +1263,7 @@ components:
           properties:
             successes: {type: integer, minimum: 0}
             attempts: {type: integer, minimum: 1}
+            value: {type: number, description: 100 * successes / attempts (as a trial returns it; checked when sent).}
     TrialRequest:
       type: object
       additionalProperties: false
@@ -1163,6 +1280,23 @@ components:
         notes: {type: string}
         client_id: {type: string, maxLength: 200}
         allow_outside: {type: boolean, default: false}
+    TrialCorrection:
+      type: object
+      additionalProperties: false
+      required: [responses, reason]
+      description: A TrialRequest and the reason for the correction. Exactly one of run_id or settings.
+      properties:
+        run_id: {type: integer, minimum: 1}
+        settings: {$ref: '#/components/schemas/Settings'}
+        responses:
+          type: object
+          minProperties: 1
+          additionalProperties: {$ref: '#/components/schemas/ResponseValue'}
+        operator: {type: string, maxLength: 200}
+        notes: {type: string}
+        client_id: {type: string, maxLength: 200}
+        allow_outside: {type: boolean, default: false}
+        reason: {type: string, minLength: 1, maxLength: 2000}
     Reason:
       type: object
       additionalProperties: false
@@ -1175,11 +1309,14 @@ components:
       properties:
         id: {type: integer}
         study_id: {type: integer}
-        version: {type: integer, description: 1 + the number of corrections, exclusions and inclusions}
+        version: {type: integer, description: '1 + the number of corrections, exclusions and inclusions'}
         cursor: {type: integer}
         run_id: {type: [integer, 'null']}
         settings: {$ref: '#/components/schemas/Settings'}
-        responses: {type: object}
+        responses:
+          type: object
+          description: Per response key, the number, or successes out of attempts with their value (accepted back as given).
+          additionalProperties: {$ref: '#/components/schemas/ResponseValue'}
         outside_region: {type: boolean}
         operator: {type: string}
         notes: {type: string}
@@ -1192,31 +1329,186 @@ components:
         updated_at: {type: string, format: date-time}
         model_version: {type: integer, description: The model version after this write (write responses only)}
     Model:
-      type: object
-      required: [response, estimable, study_id, version]
       description: |
-        When estimable, the analysis object of `fieldtune analyze --format json` (response, model, n, factors, terms,
-        coefficients, anova, fit, equation, contribution, canonical, diagnostics, fit_summary, aliased, removed,
-        warnings), with diagnostics null unless asked for with `include=diagnostics`; otherwise n and a detail saying
-        what is missing.
+        The live analysis of one response: when estimable, the analysis object of `fieldtune analyze --format json`
+        plus estimable, study_id and version, with diagnostics null unless asked for with `include=diagnostics`;
+        otherwise response, n and a detail saying what is missing.
+        Numbers that are not finite (an F with no residual degrees of freedom, say) are null.
+      type: object
+      required: [estimable]
+      if:
+        properties:
+          estimable: {const: true}
+      then: {$ref: '#/components/schemas/EstimableModel'}
+      else: {$ref: '#/components/schemas/NotEstimableModel'}
+    ModelVersion:
+      type: integer
+      description: |
+        The id of the latest trial row of the study when this model was built (0: none; the trials listing's
+        cursor). The model is a consistent snapshot: n counts the active trials with that response up to it.
+    NotEstimableModel:
+      type: object
+      additionalProperties: false
+      required: [response, estimable, study_id, version, n, detail]
       properties:
         response: {type: string}
-        estimable: {type: boolean}
+        estimable: {const: false}
         study_id: {type: integer}
-        version:
-          type: integer
-          description: |
-            The id of the latest trial row of the study when this model was built (0: none; the trials listing's
-            cursor). The model is a consistent snapshot: n counts the active trials with that response up to it.
-        n: {type: integer}
+        version: {$ref: '#/components/schemas/ModelVersion'}
+        n: {type: integer, minimum: 0}
         detail: {type: string}
-        coefficients: {type: array, items: {type: object}}
-        anova: {type: array, items: {type: object}}
-        fit: {type: object}
+    EstimableModel:
+      type: object
+      additionalProperties: false
+      required: [response, estimable, study_id, version, model, n, factors, terms, coefficients, anova, fit, equation,
+                 contribution, canonical, diagnostics, fit_summary, aliased, removed, warnings]
+      properties:
+        response: {type: string}
+        estimable: {const: true}
+        study_id: {type: integer}
+        version: {$ref: '#/components/schemas/ModelVersion'}
+        model: {type: string, enum: [mean, linear, 2fi, quadratic, cubic]}
+        n: {type: integer, minimum: 1}
+        factors:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [letter, key, label, unit, low, high]
+            properties:
+              letter: {type: string}
+              key: {type: string}
+              label: {type: string}
+              unit: {type: string}
+              low: {type: number}
+              high: {type: number}
+        terms: {type: array, items: {type: string}, description: 'The fitted terms in coded letters, e.g. Intercept, A, AB, A^2.'}
+        coefficients:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [term, estimate, std_error, t, p, ci_low, ci_high, vif]
+            properties:
+              term: {type: string}
+              estimate: {$ref: '#/components/schemas/NumberOrNull'}
+              std_error: {$ref: '#/components/schemas/NumberOrNull'}
+              t: {$ref: '#/components/schemas/NumberOrNull'}
+              p: {$ref: '#/components/schemas/NumberOrNull'}
+              ci_low: {$ref: '#/components/schemas/NumberOrNull'}
+              ci_high: {$ref: '#/components/schemas/NumberOrNull'}
+              vif: {$ref: '#/components/schemas/NumberOrNull'}
+        anova:
+          type: array
+          description: 'Rows model, each term, residual, lack_of_fit, pure_error (when replicated) and total.'
+          items:
+            type: object
+            additionalProperties: false
+            required: [source, ss, df, ms, f, p]
+            properties:
+              source: {type: string}
+              ss: {$ref: '#/components/schemas/NumberOrNull'}
+              df: {type: integer}
+              ms: {$ref: '#/components/schemas/NumberOrNull'}
+              f: {$ref: '#/components/schemas/NumberOrNull'}
+              p: {$ref: '#/components/schemas/NumberOrNull'}
+        fit:
+          type: object
+          additionalProperties: false
+          required: [std_dev, mean, cv_pct, r2, adj_r2, pred_r2, press, adeq_precision]
+          properties:
+            std_dev: {$ref: '#/components/schemas/NumberOrNull'}
+            mean: {$ref: '#/components/schemas/NumberOrNull'}
+            cv_pct: {$ref: '#/components/schemas/NumberOrNull'}
+            r2: {$ref: '#/components/schemas/NumberOrNull'}
+            adj_r2: {$ref: '#/components/schemas/NumberOrNull'}
+            pred_r2: {$ref: '#/components/schemas/NumberOrNull'}
+            press: {$ref: '#/components/schemas/NumberOrNull'}
+            adeq_precision: {$ref: '#/components/schemas/NumberOrNull'}
+        equation:
+          type: object
+          additionalProperties: false
+          required: [coded, actual]
+          properties:
+            coded: {type: string}
+            actual: {type: string}
+        contribution:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [factor, k, rank]
+            properties:
+              factor: {type: string}
+              k: {$ref: '#/components/schemas/NumberOrNull'}
+              rank: {type: integer}
+        canonical:
+          description: The stationary point and eigen-analysis of a quadratic model; null for other models.
+          oneOf:
+            - type: 'null'
+            - type: object
+              additionalProperties: false
+              required: [stationary_point, predicted, eigenvalues, eigenvectors, nature, inside_region]
+              properties:
+                stationary_point:
+                  type: object
+                  additionalProperties: false
+                  required: [coded, actual]
+                  properties:
+                    coded: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                    actual: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                predicted: {$ref: '#/components/schemas/NumberOrNull'}
+                eigenvalues: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                eigenvectors: {type: array, items: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}}
+                nature: {type: string}
+                inside_region: {type: boolean}
         diagnostics:
           type: [array, 'null']
           description: Per-run diagnostics in trial order; null unless the request has include=diagnostics.
-          items: {type: object}
+          items:
+            type: object
+            additionalProperties: false
+            required: [run, actual, predicted, residual, leverage, student_internal, student_external, cooks_distance,
+                       dffits]
+            properties:
+              run: {type: integer, description: The trial id.}
+              actual: {$ref: '#/components/schemas/NumberOrNull'}
+              predicted: {$ref: '#/components/schemas/NumberOrNull'}
+              residual: {$ref: '#/components/schemas/NumberOrNull'}
+              leverage: {$ref: '#/components/schemas/NumberOrNull'}
+              student_internal: {$ref: '#/components/schemas/NumberOrNull'}
+              student_external: {$ref: '#/components/schemas/NumberOrNull'}
+              cooks_distance: {$ref: '#/components/schemas/NumberOrNull'}
+              dffits: {$ref: '#/components/schemas/NumberOrNull'}
+        fit_summary:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [model, seq_ss, seq_df, seq_f, seq_p, lof_ss, lof_df, lof_f, lof_p, r2, adj_r2, pred_r2, press,
+                       aliased, suggested]
+            properties:
+              model: {type: string}
+              seq_ss: {$ref: '#/components/schemas/NumberOrNull'}
+              seq_df: {type: integer}
+              seq_f: {$ref: '#/components/schemas/NumberOrNull'}
+              seq_p: {$ref: '#/components/schemas/NumberOrNull'}
+              lof_ss: {$ref: '#/components/schemas/NumberOrNull'}
+              lof_df: {type: integer}
+              lof_f: {$ref: '#/components/schemas/NumberOrNull'}
+              lof_p: {$ref: '#/components/schemas/NumberOrNull'}
+              r2: {$ref: '#/components/schemas/NumberOrNull'}
+              adj_r2: {$ref: '#/components/schemas/NumberOrNull'}
+              pred_r2: {$ref: '#/components/schemas/NumberOrNull'}
+              press: {$ref: '#/components/schemas/NumberOrNull'}
+              aliased: {type: boolean}
+              suggested: {type: boolean}
+        aliased: {type: array, items: {type: string}}
+        removed: {type: array, items: {type: string}}
+        warnings: {type: array, items: {type: string}}
+    NumberOrNull:
+      type: [number, 'null']
+      description: A number; null where it is not finite (or not defined).
     SurfaceAxis:
       type: object
       required: [key, coded, actual]
@@ -1239,10 +1531,45 @@ components:
         se: {type: [number, 'null']}
         ci: {type: array, items: {type: [number, 'null']}}
         pi: {type: array, items: {type: [number, 'null']}}
+        clipped: {type: boolean, description: An interval end was clipped to the response's physical bounds.}
         m: {type: integer}
         leverage: {type: [number, 'null']}
         desirability: {type: [number, 'null']}
         flags: {$ref: '#/components/schemas/SolutionFlags'}
+    ResponsePrediction:
+      type: object
+      required: [response, predicted, se, ci, pi, m, leverage]
+      description: One response's prediction at a desirability solution.
+      properties:
+        response: {type: string}
+        predicted: {type: [number, 'null']}
+        se: {type: [number, 'null']}
+        ci: {type: array, items: {type: [number, 'null']}}
+        pi: {type: array, items: {type: [number, 'null']}}
+        clipped: {type: boolean, description: An interval end was clipped to the response's physical bounds.}
+        m: {type: integer}
+        leverage: {type: [number, 'null']}
+        desirability: {type: [number, 'null']}
+    Recommendation:
+      description: >-
+        The surrogate's best setting on the study's suggestion target (the same object in GET /optimum and GET
+        /suggestions); null when the study has no response or no surrogate can be fitted yet.
+      oneOf:
+        - type: 'null'
+        - type: object
+          required: [settings, predicted, se, ci, pi, m, leverage, flags, rule, trend, explanation]
+          properties:
+            settings: {$ref: '#/components/schemas/CodedActualSettings'}
+            predicted: {type: [number, 'null']}
+            se: {type: [number, 'null']}
+            ci: {type: array, items: {type: [number, 'null']}}
+            pi: {type: array, items: {type: [number, 'null']}}
+            m: {type: integer}
+            leverage: {type: [number, 'null']}
+            flags: {$ref: '#/components/schemas/SolutionFlags'}
+            rule: {type: string, description: 'How the setting was chosen, e.g. posterior_mean.'}
+            trend: {type: string, description: 'The surrogate''s trend, e.g. quadratic.'}
+            explanation: {type: string}
     CodedActualSettings:
       type: object
       properties:
@@ -1255,6 +1582,7 @@ components:
         outside_design_hull: {type: boolean}
         unvisited_corner: {type: boolean}
         desirability_capped: {type: boolean}
+        extrapolated: {type: boolean, description: 'Leverage above the largest of the design points (predict, recommendation).'}
     Desirability:
       type: object
       required: [solutions, capped]
@@ -1269,7 +1597,8 @@ components:
               leverage: {type: [number, 'null']}
               responses:
                 type: array
-                items: {$ref: '#/components/schemas/Prediction'}
+                description: Each response's prediction at the solution's settings (the settings and flags are the solution's).
+                items: {$ref: '#/components/schemas/ResponsePrediction'}
               flags: {$ref: '#/components/schemas/SolutionFlags'}
         capped: {type: boolean}
         capped_responses: {type: array, items: {type: string}}

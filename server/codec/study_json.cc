@@ -18,6 +18,7 @@ using nlohmann::json;
 namespace {
 
 constexpr double kRegionTolerance = 1e-9;
+constexpr double kCountValueTolerance = 1e-9;  // relative: a returned value is 100 * s / a printed to 17 digits
 constexpr std::size_t kMaxKeyLength = 64;
 
 json Opt(const std::optional<double>& v) { return v ? JsonNumber(*v) : json(nullptr); }
@@ -365,6 +366,7 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
     if (!v) continue;
     std::string vp = JsonPointerAppend(rp, def.key);
     ResponseInput input;
+    std::optional<double> given_value;
     if (v->is_number()) {
       input.number = v->get<double>();
     } else if (v->is_object()) {
@@ -372,6 +374,7 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
       input.counts = true;
       cr.Integer("successes", &input.successes, true, 0, kMaxAttempts);
       cr.Integer("attempts", &input.attempts, true, 1, kMaxAttempts);
+      cr.OptionalNumber("value", &given_value);  // a trial's own `value`, as GET /trials returns it, may come back
       if (!cr.Finish()) return cr.problem();
     } else {
       return Problem{ProblemKind::kWrongType,
@@ -380,6 +383,11 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
     }
     ResponseValue value;
     if (auto p = DecodeResponseValue(def, input, vp, &value)) return p;
+    if (given_value &&
+        std::abs(*given_value - value.value) > kCountValueTolerance * std::max(1.0, std::abs(value.value))) {
+      return Problem{ProblemKind::kInvalidValue, "value must be 100 * successes / attempts (or be left out)",
+                     vp + "/value", nullptr};
+    }
     out->trial.data.responses[def.key] = value;
   }
   if (!rr.Finish()) return rr.problem();

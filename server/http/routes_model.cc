@@ -211,7 +211,8 @@ Outcome HandleGetModel(Context& ctx) {
   ctx.res.set_header("Cache-Control", "no-cache");
   ctx.res.set_header("Vary", "Accept-Encoding");
   const std::string if_none_match = ctx.req.get_header_value("If-None-Match");
-  if (!if_none_match.empty() && (if_none_match == etag || if_none_match == m->Etag(diagnostics, !gzip))) {
+  if (!if_none_match.empty() &&
+      (IfNoneMatchHits(if_none_match, etag) || IfNoneMatchHits(if_none_match, m->Etag(diagnostics, !gzip)))) {
     ctx.res.status = 304;
     return std::nullopt;
   }
@@ -358,7 +359,7 @@ Outcome HandleSurface(Context& ctx) {
   }
   ctx.res.set_header("ETag", m->etag);
   ctx.res.set_header("Cache-Control", "no-cache");
-  if (ctx.req.get_header_value("If-None-Match") == m->etag) {
+  if (IfNoneMatchHits(ctx.req.get_header_value("If-None-Match"), m->etag)) {
     ctx.res.status = 304;
     return std::nullopt;
   }
