@@ -34,6 +34,8 @@ tags:
   - name: studies
   - name: trials
   - name: model
+  - name: queue
+    description: The work queue - runs claimed by clients for a lease (fieldtune tune).
 paths:
   /health:
     get:
@@ -60,7 +62,7 @@ paths:
     get:
       tags: [system]
       operationId: getMetrics
-      summary: Prometheus metrics (requests, latency histogram, trials stored, commits, refits and refit time; connections accepted, refused, timed out, idle-closed and open). Role read.
+      summary: Prometheus metrics (requests, latency histogram, trials stored, commits, refits and refit time; connections accepted, refused, timed out, idle-closed and open; the work queue's fieldtune_run_claims_total, fieldtune_run_lease_expiries_total and fieldtune_run_leases_active). Role read.
       responses:
         '200':
           description: Prometheus text exposition format 0.0.4.
@@ -354,6 +356,116 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/runs:claim:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+    post:
+      tags: [queue]
+      operationId: claimRun
+      summary: The work queue - claim the next run for a client (a crew, a rig's controller, fieldtune tune). Role field.
+      description: |
+        Atomically (one write on the store's single writer, so two concurrent claims never get the same run): the
+        client's own unexpired claim if it holds one (200, own: true, its lease unchanged - a heartbeat extends it);
+        else the first pending run in run order that nobody holds (design runs first, then added ones); else the top
+        suggestion (GET /suggestions' first, for the study with every pending run kept as a pending point) is added
+        to the plan as an added run with the suggestion's reason and claimed (201, added: true). The claim ends with
+        a trial for the run (POST /trials with its run_id: the run is done, held by nobody; audited run.complete), a
+        release (:release), or when its lease expires without a heartbeat: the run goes back to the pool (audited
+        run.lease_expired; /metrics counts fieldtune_run_lease_expiries_total). One claim per client at a time.
+        Audited run.claim (and run.create for an adopted suggestion).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/LeaseRequest'}
+      responses:
+        '201':
+          description: A new claim.
+          headers:
+            Location: {schema: {type: string}}
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ClaimedRun'}
+        '200':
+          description: The client's own claim, asked for again.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ClaimedRun'}
+        '400': {description: 'malformed-json, unknown-field, missing-field (/client), wrong-type', $ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {description: forbidden - the token's role is read, $ref: '#/components/responses/Problem'}
+        '404': {description: not-found - no such study, $ref: '#/components/responses/Problem'}
+        '409': {description: 'conflict - the study is archived, or no pending run is free and nothing can be suggested (no response)', $ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {description: 'out-of-range (/lease_seconds outside 0.5..86400), invalid-value (an empty client)', $ref: '#/components/responses/Problem'}
+        '503': {description: 'unavailable - the study changed under 8 attempts to adopt a suggestion (retry), or storage-unavailable', $ref: '#/components/responses/Problem'}
+        '507': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/runs/{rid}:heartbeat:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+      - $ref: '#/components/parameters/RunId'
+    post:
+      tags: [queue]
+      operationId: heartbeatRun
+      summary: Extend the client's lease on a run it holds to now + lease_seconds. Role field.
+      description: Not audited (heartbeats come every few seconds; the lease's end is on the run).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/LeaseRequest'}
+      responses:
+        '200':
+          description: The run with its new lease_expires_at.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ClaimedRun'}
+        '400': {description: 'malformed-json, unknown-field, missing-field, wrong-type', $ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {description: forbidden - the token's role is read, $ref: '#/components/responses/Problem'}
+        '404': {description: not-found - no such study, or the run is not one of its runs, $ref: '#/components/responses/Problem'}
+        '409': {description: 'claim-conflict - the client does not hold the run (state claimed_by_other, not_claimed or done; see ClaimConflict)', $ref: '#/components/responses/ClaimConflict'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {description: 'out-of-range (/lease_seconds), invalid-value (an empty client)', $ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Problem'}
+        '507': {$ref: '#/components/responses/Problem'}
+  /studies/{id}/runs/{rid}:release:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+      - $ref: '#/components/parameters/RunId'
+    post:
+      tags: [queue]
+      operationId: releaseRun
+      summary: Give a held run back to the pool (the next claim may take it). Role field.
+      description: Audited run.release.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [client]
+              properties:
+                client: {type: string, minLength: 1, maxLength: 200}
+      responses:
+        '200':
+          description: The run, now held by nobody.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/ClaimedRun'}
+        '400': {description: 'malformed-json, unknown-field, missing-field, wrong-type', $ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {description: forbidden - the token's role is read, $ref: '#/components/responses/Problem'}
+        '404': {description: not-found - no such study, or the run is not one of its runs, $ref: '#/components/responses/Problem'}
+        '409': {description: 'claim-conflict - the client does not hold the run', $ref: '#/components/responses/ClaimConflict'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {description: invalid-value - an empty client, $ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Problem'}
+        '507': {$ref: '#/components/responses/Problem'}
   /studies/{id}/trials:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -648,6 +760,12 @@ paths:
                       predicted: {type: [number, 'null']}
                       pi: {type: array, items: {type: [number, 'null']}}
                       inside: {type: boolean}
+                  confirm_done:
+                    type: boolean
+                    description: >-
+                      The confirmation replicates are done: the trials of runs adopted as "confirm" suggestions at the
+                      recommended setting number at least the replicates Suggest asks for (3); `confirmation` says
+                      whether their mean agrees with the model. fieldtune tune stops here.
                   suggestions:
                     type: array
                     items: {$ref: '#/components/schemas/Suggestion'}
@@ -906,12 +1024,22 @@ components:
       in: path
       required: true
       schema: {type: integer, minimum: 1}
+    RunId:
+      name: rid
+      in: path
+      required: true
+      schema: {type: integer, minimum: 1}
   responses:
     Problem:
       description: An RFC 9457 problem.
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
+    ClaimConflict:
+      description: 'urn:fieldtune:problem:claim-conflict - the run is not the client''s to heartbeat or release.'
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/ClaimConflict'}
   schemas:
     Problem:
       type: object
@@ -1079,6 +1207,44 @@ components:
         trial_ids:
           type: array
           items: {type: integer}
+        claimed_by:
+          type: [string, 'null']
+          description: >-
+            The work-queue client holding the run (POST /studies/{id}/runs:claim), or null when nobody does (never
+            claimed, released, completed by a trial, or its lease expired). Listed with status.
+        lease_expires_at:
+          type: [string, 'null']
+          description: UTC end of the holder's lease, YYYY-MM-DDTHH:MM:SS.mmmZ; null when nobody holds the run.
+    LeaseRequest:
+      type: object
+      additionalProperties: false
+      required: [client]
+      properties:
+        client: {type: string, minLength: 1, maxLength: 200, description: 'Who claims: a crew, a rig, a controller.'}
+        lease_seconds: {type: number, minimum: 0.5, maximum: 86400, default: 60}
+    ClaimedRun:
+      allOf:
+        - {$ref: '#/components/schemas/Run'}
+        - type: object
+          required: [study_id, status, trial_ids, claimed_by, lease_expires_at]
+          properties:
+            study_id: {type: integer}
+            own: {type: boolean, description: 'Claims only: the client held this run already (200).'}
+            added: {type: boolean, description: 'Claims only: a suggestion was adopted as this run (its reason says which rule).'}
+    ClaimConflict:
+      allOf:
+        - {$ref: '#/components/schemas/Problem'}
+        - type: object
+          required: [run_id, state, claimed_by]
+          properties:
+            run_id: {type: integer}
+            state:
+              type: string
+              enum: [claimed_by_other, not_claimed, done]
+              description: >-
+                claimed_by_other - another client holds an unexpired lease; not_claimed - nobody holds it (released,
+                or the lease expired: claim again); done - it has a trial.
+            claimed_by: {type: [string, 'null']}
     RunRequest:
       type: object
       additionalProperties: false
@@ -1122,6 +1288,13 @@ components:
         operator: {type: string, maxLength: 200}
         notes: {type: string}
         client_id: {type: string, maxLength: 200}
+        client:
+          type: string
+          maxLength: 200
+          description: >-
+            The work-queue client submitting (fieldtune tune sends its --client). A trial for a run another client
+            holds an unexpired lease on is then refused (409 conflict), so a run taken over after an expired lease
+            is not done twice. A trial for a held run completes the claim either way.
         allow_outside: {type: boolean, default: false}
     Reason:
       type: object

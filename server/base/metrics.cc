@@ -104,6 +104,21 @@ std::string Metrics::Render(std::uint64_t trials_stored, std::uint64_t commits) 
   return out;
 }
 
+std::string RenderQueueMetrics(const QueueMetrics& m) {
+  std::string out;
+  out += "# HELP fieldtune_run_claims_total Runs claimed from the work queue (a client asking again for its own claim "
+         "is not counted).\n";
+  out += "# TYPE fieldtune_run_claims_total counter\n";
+  out += "fieldtune_run_claims_total " + std::to_string(m.claims) + "\n";
+  out += "# HELP fieldtune_run_lease_expiries_total Claims whose lease expired: the run went back to the pool.\n";
+  out += "# TYPE fieldtune_run_lease_expiries_total counter\n";
+  out += "fieldtune_run_lease_expiries_total " + std::to_string(m.lease_expiries) + "\n";
+  out += "# HELP fieldtune_run_leases_active Runs held under an unexpired lease.\n";
+  out += "# TYPE fieldtune_run_leases_active gauge\n";
+  out += "fieldtune_run_leases_active " + std::to_string(m.active_leases) + "\n";
+  return out;
+}
+
 std::string RenderStorageMetrics(const StorageMetrics& m) {
   std::string out;
   out += "# HELP fieldtune_store_write_failures_total Writes that failed for the storage's sake, by kind (full: disk "

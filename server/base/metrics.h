@@ -24,6 +24,13 @@ struct StorageMetrics {
 };
 std::string RenderStorageMetrics(const StorageMetrics& m);
 
+// The work queue's counters (the store's StoreStats): claims granted, leases expired, leases held now.
+struct QueueMetrics {
+  std::uint64_t claims = 0, lease_expiries = 0;
+  std::int64_t active_leases = 0;
+};
+std::string RenderQueueMetrics(const QueueMetrics& m);
+
 // What happened to a connection (server/http/connection_gate.cc, server/http/http_server.cc).
 enum class ConnectionEvent {
   kAccepted,

@@ -1,11 +1,12 @@
 # server/cli: the commands of the fieldtune executable. `analyze` (fieldtune_analyze: CSV in, analysis out) links
-# core and the codecs only — no store, no HTTP; `serve`, `restore` and `healthcheck` assemble the rooms below.
+# core and the codecs only — no store, no HTTP; `serve`, `restore`, `healthcheck` and `tune` (a machine in the loop: an HTTP client through server/http's ApiClient) assemble the rooms below.
 add_library(fieldtune_analyze STATIC analyze_command.cc analyze_args.cc analyze_optimum.cc analyze_dataset.cc
             analyze_text_report.cc analyze_binomial_report.cc)
 target_include_directories(fieldtune_analyze PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fieldtune_analyze PUBLIC fieldtune_core fieldtune_codec PRIVATE fieldtune_warnings)
 
-add_library(fieldtune_cli STATIC serve_command.cc serve_demo.cc restore_command.cc)
+add_library(fieldtune_cli STATIC serve_command.cc serve_demo.cc restore_command.cc tune_command.cc tune_result.cc
+            child_process.cc)
 target_include_directories(fieldtune_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fieldtune_cli
   PUBLIC fieldtune_analyze fieldtune_http fieldtune_live fieldtune_codec fieldtune_store fieldtune_base

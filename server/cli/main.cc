@@ -8,6 +8,7 @@
 #include "server/cli/analyze_command.h"
 #include "server/cli/restore_command.h"
 #include "server/cli/serve_command.h"
+#include "server/cli/tune_command.h"
 #include "server/http/healthcheck_command.h"
 
 namespace {
@@ -25,6 +26,8 @@ constexpr Command kCommands[] = {
     {"serve", "[--db PATH] [--port N] ...  the HTTP API and dashboard server", fieldtune::ServeCommand},
     {"restore", "--from BACKUP --db TARGET [--force]  install a backup as a server's database",
      fieldtune::RestoreCommand},
+    {"tune", "--url URL --token T --study ID --client NAME -- COMMAND...  a machine claims runs and reports results",
+     fieldtune::TuneCommand},
     {"healthcheck", "[--url URL]  exit 0 when the server's /api/v1/health answers ok", fieldtune::HealthcheckCommand},
 };
 

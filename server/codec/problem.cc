@@ -29,6 +29,7 @@ KindInfo Info(ProblemKind kind) {
     case ProblemKind::kMethodNotAllowed: return {405, "method-not-allowed", "Method not allowed"};
     case ProblemKind::kStaleVersion: return {409, "stale-version", "Stale version"};
     case ProblemKind::kConflict: return {409, "conflict", "Conflict"};
+    case ProblemKind::kClaimConflict: return {409, "claim-conflict", "Run not held by this client"};
     case ProblemKind::kPayloadTooLarge: return {413, "payload-too-large", "Request body too large"};
     case ProblemKind::kUnsupportedMediaType: return {415, "unsupported-media-type", "Unsupported media type"};
     case ProblemKind::kPreconditionRequired: return {428, "precondition-required", "If-Match required"};

@@ -28,6 +28,8 @@ enum class ProblemKind {
   kMethodNotAllowed,      // 405
   kStaleVersion,          // 409: If-Match of an older version
   kConflict,              // 409: a real duplicate (already exists), or the study is archived
+  kClaimConflict,         // 409: a heartbeat or release of a run the client does not hold (extension: run_id, state,
+                          //      claimed_by)
   kPayloadTooLarge,       // 413
   kUnsupportedMediaType,  // 415
   kPreconditionRequired,  // 428: a correction without If-Match

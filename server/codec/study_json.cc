@@ -221,6 +221,9 @@ json RunJson(const Study& study, const PlannedRun& run) {
   if (!run.status.empty()) {
     out["status"] = run.status;
     out["trial_ids"] = run.trial_ids;
+    // The work queue: who holds the run and until when (null when nobody does).
+    out["claimed_by"] = run.claimed_by.empty() ? json(nullptr) : json(run.claimed_by);
+    out["lease_expires_at"] = run.lease_expires_at.empty() ? json(nullptr) : json(run.lease_expires_at);
   }
   return out;
 }
@@ -351,6 +354,7 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
   r.String("operator", &out->trial.data.operator_name, false, 200);
   r.String("notes", &out->trial.data.notes, false);
   r.String("client_id", &out->trial.client_id, false, 200);
+  r.String("client", &out->trial.claim_client, false, 200);
   r.Bool("allow_outside", &out->allow_outside, false);
   if (!r.Finish()) return r.problem();
   if (run_id > 0) out->trial.data.run_id = run_id;

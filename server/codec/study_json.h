@@ -44,7 +44,7 @@ struct TrialRequest {
   bool has_settings = false;
 };
 
-// Decodes {run_id | settings, responses, operator, notes, client_id, allow_outside} against the study (factor and
+// Decodes {run_id | settings, responses, operator, notes, client_id, client, allow_outside} against the study (factor and
 // response keys, physical bounds, successes/attempts). `pointer` is where the object sits ("" for the body).
 std::optional<Problem> DecodeTrialRequest(const nlohmann::json& body, const Study& study, const std::string& pointer,
                                           TrialRequest* out);

@@ -60,6 +60,8 @@ Outcome ReplyJson(Context& ctx, int status, const nlohmann::json& body);
 // Parses the JSON body strictly (see json_request.h).
 Outcome ReadJsonBody(const Context& ctx, nlohmann::json* out);
 Problem NotFound(std::string what);
+// The study of path parameter 0 from the live snapshot (no database read), or a 404 problem (routes_trials.cc).
+Outcome LoadStudy(Context& ctx, std::shared_ptr<const Study>* out);
 
 // Handlers, by resource (routes_<resource>.cc).
 Outcome HandleHealth(Context& ctx);
@@ -74,6 +76,9 @@ Outcome HandleGetStudy(Context& ctx);
 Outcome HandlePatchStudy(Context& ctx);
 Outcome HandleListRuns(Context& ctx);
 Outcome HandleAddRun(Context& ctx);
+Outcome HandleClaimRun(Context& ctx);
+Outcome HandleHeartbeatRun(Context& ctx);
+Outcome HandleReleaseRun(Context& ctx);
 Outcome HandleAddTrial(Context& ctx);
 Outcome HandleListTrials(Context& ctx);
 Outcome HandleExcludeTrial(Context& ctx);

@@ -261,6 +261,10 @@ Outcome HandleSuggestions(Context& ctx) {
   body["responses"] = nlohmann::json::array();
   for (const ResponseDef* r : target->responses) body["responses"].push_back(r->key);
   body["suggestions"] = std::move(out);
+  // The confirmation replicates are done: as many trials of runs adopted as "confirm" at the recommendation's setting
+  // as Suggest asks for (`fieldtune tune` stops here).
+  body["confirm_done"] = result->confirmation.has_value() &&
+                         result->confirmation->m >= SuggestOptions{}.confirm_replicates;
   return ReplyJson(ctx, 200, body);
 }
 

@@ -35,7 +35,9 @@ Outcome HandleMetrics(Context& ctx) {
     storage.injected_read = faults.read_faults;
     storage.injected_cap = faults.cap_faults;
   }
-  ctx.res.set_content(ctx.app.metrics->Render(stats.trials_written, stats.commits) + RenderStorageMetrics(storage),
+  QueueMetrics queue{stats.claims, stats.lease_expiries, stats.active_leases};
+  ctx.res.set_content(ctx.app.metrics->Render(stats.trials_written, stats.commits) + RenderStorageMetrics(storage) +
+                          RenderQueueMetrics(queue),
                       "text/plain; version=0.0.4; charset=utf-8");
   return std::nullopt;
 }

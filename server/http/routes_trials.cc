@@ -11,15 +11,6 @@ namespace {
 
 constexpr std::size_t kMaxReasonLength = 2000;  // the reason of an exclusion, inclusion or correction
 
-// The study from the live snapshot (no database read), or a 404 problem.
-Outcome LoadStudy(Context& ctx, std::shared_ptr<const Study>* out) {
-  std::optional<std::int64_t> id = ctx.Id(0);
-  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
-  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
-  *out = snapshot->study;
-  return std::nullopt;
-}
-
 nlohmann::json WithModelVersion(Context& ctx, nlohmann::json body, std::int64_t study_id) {
   if (auto snapshot = ctx.app.models->Get(study_id)) body["model_version"] = snapshot->version;
   return body;
@@ -57,6 +48,14 @@ std::optional<int> ParseIfMatch(std::string value) {
 }
 
 }  // namespace
+
+Outcome LoadStudy(Context& ctx, std::shared_ptr<const Study>* out) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
+  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
+  *out = snapshot->study;
+  return std::nullopt;
+}
 
 Outcome HandleAddTrial(Context& ctx) {
   std::shared_ptr<const Study> study;

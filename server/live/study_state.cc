@@ -120,6 +120,15 @@ StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) 
   return state;
 }
 
+// A trial for a run added as an adopted "confirm" suggestion is a confirmation trial (Suggest counts the replicates
+// done and reports whether their mean agrees with the model).
+bool IsConfirmationRun(const std::vector<PlannedRun>& runs, std::optional<std::int64_t> run_id) {
+  if (!run_id) return false;
+  return std::any_of(runs.begin(), runs.end(), [&](const PlannedRun& r) {
+    return r.id == *run_id && r.source == "added" && r.reason == "confirm";
+  });
+}
+
 // The trials the snapshot was built from (ids up to its version), by id.
 std::map<std::int64_t, Trial> ActiveTrials(const ModelSnapshot& snapshot, const std::vector<Trial>& trials) {
   std::map<std::int64_t, Trial> active;
@@ -139,9 +148,12 @@ StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& respon
   state.goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
   state.min_value = response.min_value;
   state.max_value = response.max_value;
-  const Dataset data = BuildDataset(study, ActiveTrials(snapshot, trials), response.key);
-  for (const Observation& o : data.runs) {
-    state.trials.push_back({o.coded, o.y, false, static_cast<int>(o.attempts)});
+  const std::map<std::int64_t, Trial> active = ActiveTrials(snapshot, trials);
+  const Dataset data = BuildDataset(study, active, response.key);
+  for (const Observation& o : data.runs) {  // o.run is the trial's id
+    auto t = active.find(o.run);
+    const bool confirmation = t != active.end() && IsConfirmationRun(runs, t->second.data.run_id);
+    state.trials.push_back({o.coded, o.y, confirmation, static_cast<int>(o.attempts)});
   }
   const ResponseModel* m = snapshot.Find(response.key);
   if (m && m->estimable && m->n == static_cast<int>(state.trials.size())) state.analysis = *m->analysis;

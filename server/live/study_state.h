@@ -39,8 +39,9 @@ StatusOr<StudySuggestionTarget> SuggestionTargetOf(const Study& study);
 
 // Suggest's state for `response`: the study's region and engineering limits (coded; a factor without a limit keeps
 // the region's bound), the design's runs (done unless pending), the pending added runs (source "added") as pending
-// points, the active trials the snapshot was built from (ids up to its version) that have the response, and the
-// snapshot's analysis when it was fitted on exactly those.
+// points, the active trials the snapshot was built from (ids up to its version) that have the response (those of
+// runs added as "confirm" suggestions marked as confirmations), and the snapshot's analysis when it was fitted on
+// exactly those.
 StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response,
                         const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials);
 

@@ -22,8 +22,11 @@ using store_sql::Stmt;
 
 namespace {
 
-std::string NowUtc() {
-  auto now = std::chrono::system_clock::now();
+std::string NowUtc() { return store_tx::UtcText(std::chrono::system_clock::now()); }
+
+}  // namespace
+
+std::string store_tx::UtcText(std::chrono::system_clock::time_point now) {
   std::time_t t = std::chrono::system_clock::to_time_t(now);
   auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
   std::tm tm{};
@@ -33,6 +36,8 @@ std::string NowUtc() {
                 tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
   return buf;
 }
+
+namespace {
 
 std::string SettingsJson(const std::vector<double>& settings) { return json(settings).dump(); }
 
@@ -190,9 +195,10 @@ StatusOr<Trial> LoadTrial(sqlite3* db, std::int64_t study_id, std::int64_t trial
 StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id) {
   std::vector<PlannedRun> runs;
   Stmt q(db,
-         "SELECT id, std_order, run_order, block, settings, source, reason FROM runs WHERE study_id = ?1 "
-         "ORDER BY run_order, id");
+         "SELECT id, std_order, run_order, block, settings, source, reason, claimed_by, lease_expires_at FROM runs "
+         "WHERE study_id = ?1 ORDER BY run_order, id");
   q.Bind(1, study_id);
+  const std::string now = NowUtc();
   while (q.Step()) {
     PlannedRun r;
     r.id = q.Int(0);
@@ -204,6 +210,10 @@ StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id
     r.settings = std::move(settings).value();
     r.source = q.Text(5);
     r.reason = q.Text(6);
+    if (!q.IsNull(7) && q.Text(8) > now) {  // a lease past its end: the run is free (the lease thread clears it)
+      r.claimed_by = q.Text(7);
+      r.lease_expires_at = q.Text(8);
+    }
     runs.push_back(std::move(r));
   }
   FIELDTUNE_RETURN_IF_ERROR(q.status());
@@ -365,6 +375,8 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
   }
   store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
   store->checkpointer_ = std::thread([s = store.get()] { s->CheckpointLoop(); });
+  FIELDTUNE_RETURN_IF_ERROR(store->LoadLeaseState());
+  store->lease_thread_ = std::thread([s = store.get()] { s->LeaseLoop(); });
   store->publisher_ = std::thread([s = store.get()] { s->PublishLoop(); });
   return std::unique_ptr<Store>(std::move(store));
 }
@@ -376,7 +388,9 @@ SqliteStore::~SqliteStore() {
   }
   queue_cv_.SignalAll();
   checkpoint_cv_.SignalAll();
+  lease_cv_.SignalAll();
   if (checkpointer_.joinable()) checkpointer_.join();
+  if (lease_thread_.joinable()) lease_thread_.join();
   if (writer_.joinable()) writer_.join();
   {
     MutexLock lock(&publish_mu_);
@@ -628,6 +642,19 @@ StatusOr<std::vector<TrialWrite>> SqliteStore::AddTrials(std::int64_t study_id, 
         FIELDTUNE_RETURN_IF_ERROR(q.status());
       }
       FIELDTUNE_RETURN_IF_ERROR(CheckRun(tx.db, study_id, t.data.run_id));
+      std::string completes;  // the client whose claim on the run this trial completes
+      if (t.data.run_id) {
+        Stmt q(tx.db, "SELECT claimed_by, lease_expires_at FROM runs WHERE id = ?1 AND claimed_by IS NOT NULL");
+        q.Bind(1, *t.data.run_id);
+        if (q.Step()) {
+          completes = q.Text(0);
+          if (!t.claim_client.empty() && completes != t.claim_client && q.Text(1) > now) {
+            return FailedPreconditionError("run " + std::to_string(*t.data.run_id) + " is claimed by '" + completes +
+                                           "' until " + q.Text(1) + ", not by '" + t.claim_client + "'");
+          }
+        }
+        FIELDTUNE_RETURN_IF_ERROR(q.status());
+      }
       Stmt ins(tx.db,
                "INSERT INTO trials (study_id, kind, run_id, settings, responses, outside, operator, notes, client_id, "
                "created_by, created_at) VALUES (?1, 'result', ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
@@ -642,6 +669,15 @@ StatusOr<std::vector<TrialWrite>> SqliteStore::AddTrials(std::int64_t study_id, 
       FIELDTUNE_RETURN_IF_ERROR(ins.Run());
       Trial stored;
       stored.id = stored.cursor = sqlite3_last_insert_rowid(tx.db);
+      if (!completes.empty()) {  // the trial completes the claim: the run is done and held by nobody
+        Stmt up(tx.db, "UPDATE runs SET claimed_by = NULL, lease_expires_at = NULL WHERE id = ?1");
+        up.Bind(1, *t.data.run_id);
+        FIELDTUNE_RETURN_IF_ERROR(up.Run());
+        FIELDTUNE_RETURN_IF_ERROR(Audit(tx.db, actor, "run.complete", study_id,
+                                        json{{"run", *t.data.run_id}, {"client", completes}, {"trial", stored.id}}.dump()));
+        tx.leases.touched = true;
+        tx.leases.active -= 1;
+      }
       stored.study_id = study_id;
       stored.data = t.data;
       stored.client_id = t.client_id;

@@ -21,6 +21,32 @@ struct sqlite3;
 
 namespace fieldtune {
 
+// What the claim writes of one transaction did to the work queue's counters (applied after it committed).
+struct LeaseDelta {
+  std::uint64_t claims = 0, expiries = 0;
+  std::int64_t active = 0;  // change in the number of leases held
+  // The earliest lease end this write knows of (ms since the epoch, 0: none): `due_exact` when it is the minimum over
+  // every lease held (after a sweep), else a lease this write set, which can only bring the due time forward.
+  std::int64_t due_ms = 0;
+  bool due_exact = false;
+  bool touched = false;
+
+  // Folds `later` (a write committed after this one) into this.
+  void Merge(const LeaseDelta& later) {
+    if (!later.touched) return;
+    claims += later.claims;
+    expiries += later.expiries;
+    active += later.active;
+    if (later.due_exact) {
+      due_ms = later.due_ms;
+      due_exact = true;
+    } else if (later.due_ms > 0 && (due_ms == 0 || later.due_ms < due_ms)) {
+      due_ms = later.due_ms;
+    }
+    touched = true;
+  }
+};
+
 class SqliteStore final : public Store {
  public:
   ~SqliteStore() override;  // finishes every queued write, then closes
@@ -46,6 +72,12 @@ class SqliteStore final : public Store {
   StatusOr<RunWrite> AddRun(std::int64_t study_id, const NewRun& run, const std::string& actor) override;
   StatusOr<TokenRecord> CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
                                     const std::string& actor) override;
+  StatusOr<ClaimWrite> ClaimRun(std::int64_t study_id, const ClaimRequest& request, const std::string& actor) override;
+  StatusOr<LeaseWrite> HeartbeatRun(std::int64_t study_id, std::int64_t run_id, const std::string& client, int lease_ms,
+                                    const std::string& actor) override;
+  StatusOr<LeaseWrite> ReleaseRun(std::int64_t study_id, std::int64_t run_id, const std::string& client,
+                                  const std::string& actor) override;
+  Status ExpireLeases() override;
 
   StoreStats Stats() override;
 
@@ -65,6 +97,7 @@ class SqliteStore final : public Store {
     std::vector<Change> changes;
     std::uint64_t commits = 0;  // transactions committed for this batch (1 as a group; up to one per op alone)
     std::size_t ok_ops = 0;
+    LeaseDelta leases;  // of the writes that committed, in commit order
   };
   class ReadLease;
 
@@ -77,13 +110,17 @@ class SqliteStore final : public Store {
   // and every op runs again alone in its own transaction, so each caller gets the exact fate of its own write.
   Committed RunBatch(std::vector<WriteOp*> batch) EXCLUDES(queue_mu_);
   bool RunGroup(const std::vector<WriteOp*>& batch, Committed* out) EXCLUDES(queue_mu_);
-  Status RunAlone(WriteOp& op, std::vector<Change>* changes) EXCLUDES(queue_mu_);
+  Status RunAlone(WriteOp& op, std::vector<Change>* changes, LeaseDelta* leases) EXCLUDES(queue_mu_);
   // Ends the writer's open transaction, if any; reopens the writer connection when SQLite cannot roll it back.
   void RollbackWriter() EXCLUDES(queue_mu_);
   // Counts a failed write by kind (full, io, other) and marks the store degraded until the next commit.
   void RecordWriteFailure(const Status& failure) EXCLUDES(queue_mu_);
   void RecordCommit() EXCLUDES(queue_mu_);  // clears degraded
   void CheckpointLoop() EXCLUDES(queue_mu_);
+  // Wakes when the earliest lease is due (lease_due_ms_) and runs ExpireLeases (store_claims.cc).
+  void LeaseLoop() EXCLUDES(queue_mu_);
+  // At Open: the leases held and the earliest lease's end, from the database (store_claims.cc).
+  Status LoadLeaseState() EXCLUDES(queue_mu_);
   void PublishLoop() EXCLUDES(queue_mu_, publish_mu_);
   sqlite3* AcquireReader() EXCLUDES(readers_mu_);
   void ReleaseReader(sqlite3* db) EXCLUDES(readers_mu_);
@@ -111,6 +148,10 @@ class SqliteStore final : public Store {
   bool publish_stopping_ GUARDED_BY(publish_mu_) = false;
   std::thread publisher_;
   std::thread checkpointer_;
+  std::thread lease_thread_;
+  CondVar lease_cv_;  // with queue_mu_
+  // Milliseconds since the epoch when the earliest lease ends (0: none held), as of the latest claim write.
+  std::int64_t lease_due_ms_ GUARDED_BY(queue_mu_) = 0;
 
   Mutex readers_mu_;
   CondVar readers_cv_;

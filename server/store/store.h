@@ -63,6 +63,19 @@ class Store {
   // A client_id already used for a run of the study returns that run (replay = true) and writes nothing.
   // NotFound for a missing study, FailedPrecondition when it is archived.
   virtual StatusOr<RunWrite> AddRun(std::int64_t study_id, const NewRun& run, const std::string& actor) = 0;
+  // The work queue (store_claims.cc). Every claim write first returns the study's expired leases to the pool
+  // (audited "run.lease_expired"). ClaimRun: see ClaimRequest; a new claim is audited "run.claim" (and an adopted
+  // fallback "run.create" as AddRun). NotFound for a missing study, FailedPrecondition when it is archived.
+  virtual StatusOr<ClaimWrite> ClaimRun(std::int64_t study_id, const ClaimRequest& request, const std::string& actor) = 0;
+  // Extends `client`'s lease on the run to now + lease_ms (audited "run.heartbeat" is not written: heartbeats are
+  // frequent; the lease's end is on the run). NotFound when the run is not in the study.
+  virtual StatusOr<LeaseWrite> HeartbeatRun(std::int64_t study_id, std::int64_t run_id, const std::string& client,
+                                            int lease_ms, const std::string& actor) = 0;
+  // Gives `client`'s claim back (audited "run.release"). NotFound when the run is not in the study.
+  virtual StatusOr<LeaseWrite> ReleaseRun(std::int64_t study_id, std::int64_t run_id, const std::string& client,
+                                          const std::string& actor) = 0;
+  // Returns every expired lease of every study to the pool (the lease thread calls it when one is due).
+  virtual Status ExpireLeases() = 0;
   // Stores a token (hash only). AlreadyExists when the same secret is stored.
   virtual StatusOr<TokenRecord> CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
                                     const std::string& actor) = 0;

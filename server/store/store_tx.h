@@ -4,6 +4,7 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -17,9 +18,13 @@ namespace fieldtune {
 struct SqliteStore::Tx {
   sqlite3* db;
   std::vector<Change> changes;
+  LeaseDelta leases{};
 };
 
 namespace store_tx {
+
+// `t` as the store's UTC text: YYYY-MM-DDTHH:MM:SS.mmmZ (sorts as time).
+std::string UtcText(std::chrono::system_clock::time_point t);
 
 // The study with its factors, responses and planned runs (run order). NotFound when it does not exist.
 StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id);

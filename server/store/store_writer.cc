@@ -65,10 +65,13 @@ SqliteStore::Committed SqliteStore::RunBatch(std::vector<WriteOp*> batch) {
   out.changes.clear();
   out.commits = 0;
   out.ok_ops = 0;
+  out.leases = LeaseDelta{};
   for (WriteOp* op : out.batch) {
     std::vector<Change> changes;
-    op->result = RunAlone(*op, &changes);
+    LeaseDelta leases;
+    op->result = RunAlone(*op, &changes, &leases);
     if (!op->result.ok()) continue;
+    out.leases.Merge(leases);
     out.commits += 1;
     out.ok_ops += 1;
     for (Change& c : changes) out.changes.push_back(std::move(c));
@@ -82,6 +85,7 @@ bool SqliteStore::RunGroup(const std::vector<WriteOp*>& batch, Committed* out) {
     return false;  // each write alone reports its own failure
   }
   std::vector<Change> changes;
+  LeaseDelta leases;
   std::size_t ok_ops = 0;
   for (WriteOp* op : batch) {
     if (!Exec(writer_db_, "SAVEPOINT op").ok()) {
@@ -96,6 +100,7 @@ bool SqliteStore::RunGroup(const std::vector<WriteOp*>& batch, Committed* out) {
         return false;
       }
       for (Change& c : op_tx.changes) changes.push_back(std::move(c));
+      leases.Merge(op_tx.leases);
       ++ok_ops;
     } else if (IsStorageFault(s) || sqlite3_get_autocommit(writer_db_)) {
       // The storage failed under this write, or SQLite already rolled the whole transaction back: the group is
@@ -121,10 +126,11 @@ bool SqliteStore::RunGroup(const std::vector<WriteOp*>& batch, Committed* out) {
   out->changes = std::move(changes);
   out->commits = 1;
   out->ok_ops = ok_ops;
+  out->leases = leases;
   return true;
 }
 
-Status SqliteStore::RunAlone(WriteOp& op, std::vector<Change>* changes) {
+Status SqliteStore::RunAlone(WriteOp& op, std::vector<Change>* changes, LeaseDelta* leases) {
   Status begin = Exec(writer_db_, "BEGIN IMMEDIATE");
   if (!begin.ok()) {
     RecordWriteFailure(begin);
@@ -146,6 +152,7 @@ Status SqliteStore::RunAlone(WriteOp& op, std::vector<Change>* changes) {
   }
   RecordCommit();
   *changes = std::move(tx.changes);
+  *leases = tx.leases;
   return Status::Ok();
 }
 
@@ -208,7 +215,19 @@ void SqliteStore::PublishLoop() {
     {
       MutexLock lock(&queue_mu_);
       stats_.trials_written += trials;
+      bool lease_changed = false;
       for (const Committed& c : ready) {
+        if (c.leases.touched) {
+          stats_.claims += c.leases.claims;
+          stats_.lease_expiries += c.leases.expiries;
+          stats_.active_leases += c.leases.active;
+          if (c.leases.due_exact) {
+            lease_due_ms_ = c.leases.due_ms;
+          } else if (c.leases.due_ms > 0 && (lease_due_ms_ == 0 || c.leases.due_ms < lease_due_ms_)) {
+            lease_due_ms_ = c.leases.due_ms;
+          }
+          lease_changed = true;
+        }
         stats_.commits += c.commits;
         stats_.writes += c.ok_ops;
         for (WriteOp* op : c.batch) {
@@ -216,6 +235,7 @@ void SqliteStore::PublishLoop() {
           op->done_cv.Signal();  // under the lock: the op lives on its caller's stack until it sees done
         }
       }
+      if (lease_changed) lease_cv_.Signal();
     }
   }
 }

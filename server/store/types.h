@@ -30,6 +30,10 @@ struct PlannedRun {
   std::vector<std::int64_t> trial_ids;
   std::string source = "design";  // "design" (the design's plan) or "added" (AddRun, after the design)
   std::string reason{};           // added runs: "manual" or the adopted suggestion's reason; "" for design runs
+  // The work queue (schema/004_run_claims.sql): the client holding the run and the end of its lease (UTC text,
+  // YYYY-MM-DDTHH:MM:SS.mmmZ). Both "" when nobody holds it; a lease past its end reads as "" (the run is free again).
+  std::string claimed_by{};
+  std::string lease_expires_at{};
 };
 
 // A linear constraint over the factors in natural units: sum of terms[key] * x[key] `op` rhs (op "<=" or ">=").
@@ -110,6 +114,9 @@ struct Trial {
 struct NewTrial {
   TrialData data;
   std::string client_id;  // empty: no idempotency
+  // The work-queue client submitting it (empty: anyone): a trial for a run that another client holds an unexpired
+  // lease on is then refused (FailedPrecondition), so a run taken back after an expired lease is not done twice.
+  std::string claim_client;
 };
 
 struct TrialWrite {
@@ -127,6 +134,48 @@ struct NewRun {
 struct RunWrite {
   PlannedRun run;       // status "pending" when new
   bool replay = false;  // an earlier run with the same client_id was returned instead
+};
+
+// A claim on the next run of a study (Store::ClaimRun): the client's own unexpired claim, else the first free pending
+// run in run order, else `fallback` added to the plan and claimed, when it was computed on the state `basis` names.
+struct ClaimBasis {
+  std::int64_t max_run_id = 0;    // the study's latest run row
+  std::int64_t max_trial_id = 0;  // the study's latest trial row (results, corrections, exclusions)
+  bool operator==(const ClaimBasis&) const = default;
+};
+
+struct ClaimRequest {
+  std::string client;            // who claims: 1..200 bytes
+  int lease_ms = 0;              // > 0
+  std::optional<NewRun> fallback;  // the suggestion to adopt when no pending run is free (client_id ignored)
+  ClaimBasis basis;              // the state `fallback` was computed on
+};
+
+enum class ClaimOutcome {
+  kClaimed,         // `run` is the client's (own: it held it already; added: the fallback was adopted)
+  kNeedSuggestion,  // no pending run is free and no fallback was given, or it was computed on an older state:
+                    // compute one on `basis` and ask again
+};
+
+struct ClaimWrite {
+  ClaimOutcome outcome = ClaimOutcome::kClaimed;
+  PlannedRun run;      // status "pending", claimed_by and lease_expires_at set
+  bool own = false;    // the client's claim from before (its lease unchanged)
+  bool added = false;  // the fallback, added to the plan by this claim
+  ClaimBasis basis;    // the state the claim saw
+};
+
+// Heartbeat and release of one run by its holder (Store::HeartbeatRun, Store::ReleaseRun).
+enum class LeaseOutcome {
+  kOk,            // extended (heartbeat) or given back (release)
+  kHeldByOther,   // another client holds an unexpired lease on it
+  kNotClaimed,    // nobody holds it (never claimed, released, or its lease expired)
+  kDone,          // it has a trial
+};
+
+struct LeaseWrite {
+  LeaseOutcome outcome = LeaseOutcome::kOk;
+  PlannedRun run;  // the run as it is after the write (status, claimed_by and lease_expires_at filled)
 };
 
 struct TokenRecord {
@@ -148,6 +197,10 @@ struct StoreStats {
   // open) and other (corruption, misuse, ...). A write refused for its content (not found, duplicate, ...) is none.
   std::uint64_t write_failures_full = 0, write_failures_io = 0, write_failures_other = 0;
   std::uint64_t checkpoint_failures = 0;  // WAL checkpoints that failed (harmless: the WAL keeps the pages)
+  // The work queue: claims granted (new ones, not a client's own claim asked again), leases that expired (the run
+  // went back to the pool), and leases held now (as of the latest write that touched a claim).
+  std::uint64_t claims = 0, lease_expiries = 0;
+  std::int64_t active_leases = 0;
   // Set by a write that failed for the storage's sake, cleared by the next commit: reads are served, writes may fail.
   bool degraded = false;
   std::string last_write_failure;  // the message of the latest such failure ("" when none)

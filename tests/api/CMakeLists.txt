@@ -21,6 +21,11 @@ set(FIELDTUNE_TEST_DATA_ARGS --data ${PROJECT_SOURCE_DIR}/tests/data)
 fieldtune_api_test(api_integration api_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # POST /studies/{id}/runs: an adopted suggestion becomes the next pending run on the sheet.
 fieldtune_api_test(api_runs runs_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
+# The work queue (issue 16): concurrent claims get different runs; heartbeat, release and a 2 s lease's expiry change
+# who may claim; a trial completes the claim; bad input is its own problem with nothing changed.
+fieldtune_api_test(api_claims claims_test.py TIMEOUT 120 ARGS ${FIELDTUNE_TEST_DATA_ARGS})
+# fieldtune tune end to end: three machines (seed_surface_machine.py) play a 30-trial study, one SIGKILLed mid-run.
+fieldtune_api_test(api_tune_e2e tune_e2e_test.py TIMEOUT 180 ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # Study constraints, engineering limits and region: /optimum and /suggestions stay inside them.
 fieldtune_api_test(api_constraints constraints_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # One recommendation: /optimum and /suggestions give the same surrogate object; every interval inside 0..100 %.

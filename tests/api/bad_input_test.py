@@ -137,9 +137,13 @@ class Fixture:
             self.trials.append(t)
         self.tid = self.trials[0]["id"]
         self.version = self.trials[0]["version"]
+        # A run held by "rig-1" for an hour (the work queue's heartbeat and release need one).
+        _, _, claimed = s.json("POST", f"/studies/{self.sid}/runs:claim", {"client": "rig-1", "lease_seconds": 3600},
+                               role="field", expect=201)
+        self.rid = claimed["id"]
 
     def path(self, pattern):
-        return pattern.replace("{id}", str(self.sid)).replace("{tid}", str(self.tid))
+        return pattern.replace("{id}", str(self.sid)).replace("{tid}", str(self.tid)).replace("{rid}", str(self.rid))
 
     def specs(self):
         seed = copy.deepcopy(STUDY)
@@ -160,6 +164,13 @@ class Fixture:
                                                  strings=["reason", "client_id"], numbers=["settings/omega"],
                                                  objects=["settings"], required=["settings", "settings/lM"],
                                                  nested=["settings"]),
+            ("POST", "/studies/{id}/runs:claim"): Spec({"client": "rig-2", "lease_seconds": 30}, strings=["client"],
+                                                       numbers=["lease_seconds"], required=["client"]),
+            ("POST", "/studies/{id}/runs/{rid}:heartbeat"): Spec({"client": "rig-1", "lease_seconds": 30},
+                                                                 strings=["client"], numbers=["lease_seconds"],
+                                                                 required=["client"]),
+            ("POST", "/studies/{id}/runs/{rid}:release"): Spec({"client": "rig-1"}, strings=["client"],
+                                                               required=["client"]),
             ("POST", "/studies/{id}/trials"): Spec(
                 {"settings": dict(SETTINGS), "responses": {"success": 50}, "operator": "Li", "notes": "n",
                  "client_id": "c-1"},

@@ -98,6 +98,15 @@ class Server:
         return status, headers, (json.loads(out) if out else None)
 
 
+def metric(server, name):
+    """The value of the unlabelled Prometheus sample `name` in the server's /metrics."""
+    _, _, out = server.request("GET", "/metrics", role="read")
+    for line in out.decode().splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    raise AssertionError(f"metric {name} missing")
+
+
 def read_reply(sock):
     """Reads from a raw socket until the server closes it or a whole response (by its Content-Length) arrived."""
     out = b""

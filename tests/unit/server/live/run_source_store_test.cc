@@ -120,8 +120,9 @@ TEST_F(RunSourceStoreTest, VersionTwoDatabaseIsMigratedAndAddedRunsKeepTheirSour
     added_id = written->run.id;
   }
   std::printf("user_version after the migration: %d (latest %d)\n", UserVersion(), LatestSchemaVersion());
-  EXPECT_EQ(UserVersion(), 3);
-  EXPECT_EQ(LatestSchemaVersion(), 3);
+  // Migrated to the latest schema (3 added the run source; later migrations, e.g. 004's claims, keep it).
+  EXPECT_EQ(UserVersion(), LatestSchemaVersion());
+  EXPECT_GE(LatestSchemaVersion(), 3);
   auto store = OpenStore();
   ASSERT_NE(store, nullptr);
   StatusOr<Study> study = store->GetStudy(1);

@@ -1,0 +1,69 @@
+// ClaimNextRun: the store's claim, with the suggestion computed outside the writer (Suggest may take tens of
+// milliseconds; the writer never waits for it) and adopted only if the study did not change meanwhile.
+#include "server/live/work_queue.h"
+
+#include <algorithm>
+#include <optional>
+
+#include "core/suggest.h"
+#include "server/live/study_state.h"
+
+namespace fieldtune {
+namespace {
+
+// The top suggestion for the study as the reader sees it, and the state (`basis`) it was computed on. Every pending
+// run counts as a pending point, so the suggestion keeps its distance from the runs being done right now.
+StatusOr<NewRun> SuggestRun(Store& store, ModelCache& models, std::int64_t study_id, ClaimBasis* basis) {
+  std::shared_ptr<const ModelSnapshot> snapshot = models.Get(study_id);
+  if (!snapshot) return NotFoundError("study " + std::to_string(study_id) + " does not exist");
+  StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot->study);
+  if (!target.ok()) return target.status();
+  if (target->responses.empty()) {
+    return FailedPreconditionError("no pending run is free and study " + std::to_string(study_id) +
+                                   " has no response to suggest a run for");
+  }
+  StatusOr<std::vector<PlannedRun>> runs = store.ListRuns(study_id);
+  if (!runs.ok()) return runs.status();
+  std::int64_t cursor = 0;
+  StatusOr<std::vector<Trial>> trials = store.ListTrials(study_id, 0, &cursor);
+  if (!trials.ok()) return trials.status();
+  basis->max_trial_id = cursor;
+  basis->max_run_id = 0;
+  for (PlannedRun& r : *runs) {
+    basis->max_run_id = std::max(basis->max_run_id, r.id);
+    if (r.status == "pending") r.source = "added";  // a pending point, never a planned suggestion
+  }
+  StatusOr<StudyState> state = TargetState(*snapshot, *target, *runs, *trials);
+  if (!state.ok()) return state.status();
+  StatusOr<SuggestResult> result = Suggest(*state, 1);
+  if (!result.ok()) return result.status();
+  if (result->suggestions.empty()) {
+    return FailedPreconditionError("no pending run is free and no run can be suggested for study " +
+                                   std::to_string(study_id));
+  }
+  const Suggestion& top = result->suggestions.front();
+  NewRun run;
+  run.settings = top.actual;
+  run.reason = SuggestionReasonName(top.reason);
+  return run;
+}
+
+}  // namespace
+
+StatusOr<ClaimWrite> ClaimNextRun(Store& store, ModelCache& models, std::int64_t study_id, const std::string& client,
+                                  int lease_ms, const std::string& actor) {
+  ClaimRequest request;
+  request.client = client;
+  request.lease_ms = lease_ms;
+  for (int attempt = 0; attempt < kMaxClaimAttempts; ++attempt) {
+    StatusOr<ClaimWrite> claim = store.ClaimRun(study_id, request, actor);
+    if (!claim.ok() || claim->outcome == ClaimOutcome::kClaimed) return claim;
+    StatusOr<NewRun> suggested = SuggestRun(store, models, study_id, &request.basis);
+    if (!suggested.ok()) return suggested.status();
+    request.fallback = std::move(suggested).value();
+  }
+  return UnavailableError("the study changed under " + std::to_string(kMaxClaimAttempts) +
+                          " claims in a row; retry the claim");
+}
+
+}  // namespace fieldtune
