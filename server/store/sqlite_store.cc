@@ -192,12 +192,15 @@ StatusOr<Trial> LoadTrial(sqlite3* db, std::int64_t study_id, std::int64_t trial
   return (*folded)[0];
 }
 
-StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id) {
+// The study's runs in run order (only run `run_id` when it is not 0).
+StatusOr<std::vector<PlannedRun>> ReadRunRows(sqlite3* db, std::int64_t study_id, std::int64_t run_id = 0) {
   std::vector<PlannedRun> runs;
-  Stmt q(db,
-         "SELECT id, std_order, run_order, block, settings, source, reason, claimed_by, lease_expires_at FROM runs "
-         "WHERE study_id = ?1 ORDER BY run_order, id");
+  Stmt q(db, run_id == 0 ? "SELECT id, std_order, run_order, block, settings, source, reason, claimed_by, "
+                           "lease_expires_at FROM runs WHERE study_id = ?1 ORDER BY run_order, id"
+                         : "SELECT id, std_order, run_order, block, settings, source, reason, claimed_by, "
+                           "lease_expires_at FROM runs WHERE id = ?2 AND study_id = ?1");
   q.Bind(1, study_id);
+  if (run_id != 0) q.Bind(2, run_id);
   const std::string now = NowUtc();
   while (q.Step()) {
     PlannedRun r;
@@ -775,6 +778,19 @@ StatusOr<TokenRecord> SqliteStore::CreateToken(const std::string& name, const st
 // ---- helpers shared with the other store*.cc files (store_tx.h) -----------------------------------------------------
 
 StatusOr<Study> store_tx::LoadStudy(sqlite3* db, std::int64_t study_id) { return fieldtune::LoadStudy(db, study_id); }
+
+StatusOr<PlannedRun> store_tx::LoadRunRow(sqlite3* db, std::int64_t study_id, std::int64_t run_id) {
+  StatusOr<std::vector<PlannedRun>> rows = ReadRunRows(db, study_id, run_id);
+  if (!rows.ok()) return rows.status();
+  if (rows->empty()) {
+    return NotFoundError("run " + std::to_string(run_id) + " is not a run of study " + std::to_string(study_id));
+  }
+  return std::move(rows->front());
+}
+
+Status store_tx::CheckStudyWritable(sqlite3* db, std::int64_t study_id) {
+  return fieldtune::CheckStudyWritable(db, study_id);
+}
 
 Status store_tx::Audit(sqlite3* db, const std::string& actor, const char* action, std::optional<std::int64_t> study_id,
                        const std::string& detail) {

@@ -39,7 +39,7 @@ Status ExpireDue(sqlite3* db, std::int64_t study_id, const std::string& now, Lea
     Stmt q(db,
            study_id > 0 ? "SELECT id, study_id, claimed_by, lease_expires_at FROM runs WHERE lease_expires_at IS NOT NULL "
                           "AND lease_expires_at <= ?1 AND study_id = ?2 ORDER BY id"
-                        : "SELECT id, study_id, claimed_by, lease_expires_at FROM runs WHERE lease_expires_at IS NOT NULL "
+                        : "SELECT id, study_id, claimed_by, lease_expires_at FROM runs INDEXED BY runs_by_lease WHERE lease_expires_at IS NOT NULL "
                           "AND lease_expires_at <= ?1 ORDER BY id");
     q.Bind(1, now);
     if (study_id > 0) q.Bind(2, study_id);
@@ -61,7 +61,7 @@ Status ExpireDue(sqlite3* db, std::int64_t study_id, const std::string& now, Lea
 
 // The earliest lease end over every study (ms since the epoch; 0 when none is held), and how many are held.
 Status LeaseSummary(sqlite3* db, std::int64_t* active, std::int64_t* due_ms) {
-  Stmt q(db, "SELECT count(*), min(lease_expires_at) FROM runs WHERE lease_expires_at IS NOT NULL");
+  Stmt q(db, "SELECT count(*), min(lease_expires_at) FROM runs INDEXED BY runs_by_lease WHERE lease_expires_at IS NOT NULL");
   if (!q.Step()) {
     FIELDTUNE_RETURN_IF_ERROR(q.status());
     return InternalError("cannot count leases");
@@ -84,22 +84,19 @@ Status LeaseSummary(sqlite3* db, std::int64_t* active, std::int64_t* due_ms) {
   return Status::Ok();
 }
 
-// The run `run_id` of the study with its status and claim, or NotFound.
+// The run `run_id` of the study with its status ("done" when a trial names it, excluded or not; else "pending") and
+// its claim, or NotFound. One row, not the study's plan.
 StatusOr<PlannedRun> LoadRun(sqlite3* db, std::int64_t study_id, std::int64_t run_id) {
-  StatusOr<Study> study = store_tx::LoadStudy(db, study_id);
-  if (!study.ok()) return study.status();
-  for (PlannedRun& r : study->runs) {
-    if (r.id != run_id) continue;
-    Stmt q(db, (std::string("SELECT ") + kHasTrial + " FROM runs r WHERE r.id = ?1").c_str());
-    q.Bind(1, run_id);
-    if (!q.Step()) {
-      FIELDTUNE_RETURN_IF_ERROR(q.status());
-      return InternalError("run " + std::to_string(run_id) + " vanished");
-    }
-    r.status = q.Int(0) ? "done" : "pending";  // "done" here: it has a trial (excluded or not)
-    return r;
+  StatusOr<PlannedRun> run = store_tx::LoadRunRow(db, study_id, run_id);
+  if (!run.ok()) return run.status();
+  Stmt q(db, (std::string("SELECT ") + kHasTrial + " FROM runs r WHERE r.id = ?1").c_str());
+  q.Bind(1, run_id);
+  if (!q.Step()) {
+    FIELDTUNE_RETURN_IF_ERROR(q.status());
+    return InternalError("run " + std::to_string(run_id) + " vanished");
   }
-  return NotFoundError("run " + std::to_string(run_id) + " is not a run of study " + std::to_string(study_id));
+  run->status = q.Int(0) ? "done" : "pending";
+  return run;
 }
 
 Status SetClaim(sqlite3* db, std::int64_t run_id, const std::string& client, const std::string& until) {
@@ -142,9 +139,7 @@ StatusOr<ClaimWrite> SqliteStore::ClaimRun(std::int64_t study_id, const ClaimReq
     const std::string now_text = store_tx::UtcText(now);
     const Clock::time_point until = now + std::chrono::milliseconds(request.lease_ms);
     const std::string until_text = store_tx::UtcText(until);
-    StatusOr<Study> study = store_tx::LoadStudy(tx.db, study_id);
-    if (!study.ok()) return study.status();
-    if (study->archived) return FailedPreconditionError("study " + std::to_string(study_id) + " is archived");
+    FIELDTUNE_RETURN_IF_ERROR(store_tx::CheckStudyWritable(tx.db, study_id));
     FIELDTUNE_RETURN_IF_ERROR(ExpireDue(tx.db, study_id, now_text, &tx.leases));
     // 1. The client's own claim (its lease is what it was: a heartbeat extends it).
     {
@@ -182,6 +177,9 @@ StatusOr<ClaimWrite> SqliteStore::ClaimRun(std::int64_t study_id, const ClaimReq
         out.outcome = ClaimOutcome::kNeedSuggestion;
         return Status::Ok();
       }
+      // The rare path (the plan is done or all held): the whole study, for its plan and the snapshot's change.
+      StatusOr<Study> study = store_tx::LoadStudy(tx.db, study_id);
+      if (!study.ok()) return study.status();
       PlannedRun added;
       added.settings = request.fallback->settings;
       added.source = "added";
