@@ -460,3 +460,32 @@ test('empty states: zero trials, one trial, all trials excluded — every page s
   await page.waitForSelector(`tr[data-study-id="${id}"] button[name=restore]`);
   assert.equal((await api('GET', `/studies/${id}`)).archived, true);
 });
+
+test('work queue: the run sheet shows who holds each run, and "Take the next run" claims one for this crew', async () => {
+  const created = await api('POST', '/studies', {
+    name: 'Work queue',
+    factors: kFactors.map((f) => ({ key: f.key, label: f.label, unit: f.unit, low: Number(f.low), high: Number(f.high) })),
+    responses: [{ key: 'success', goal: 'maximize', min_value: 0, max_value: 100 }],
+    design: { type: 'box_behnken', centre_points: 3 },
+  });
+  const id = created.id;
+  // A rig's controller holds the first run (POST /runs:claim, as fieldtune tune does).
+  const rig = await api('POST', `/studies/${id}/runs:claim`, { client: 'rig-7', lease_seconds: 600 });
+  await page.goto(`${server.url}/#/s/${id}/run`);
+  const held = page.locator(`.runs-table tr[data-run-id="${rig.id}"] td.held`);
+  await held.waitFor();
+  assert.equal((await held.textContent()).trim(), 'rig-7');
+  assert.equal(await page.locator('.runs-table td.held .holder').count(), 1, 'only the claimed run shows a holder');
+  // The crew takes the next run: the first free one in run order, held under the operator's name.
+  await page.evaluate(() => localStorage.setItem('fieldtune.operator', 'crew-Li'));
+  await page.locator('button[name=take-run]').click();
+  await page.waitForSelector('[data-state=claimed]');
+  const claimedId = Number(await page.locator('[data-state=claimed]').getAttribute('data-run-id'));
+  const runs = (await api('GET', `/studies/${id}/runs`)).runs;
+  const byOrder = [...runs].sort((a, b) => a.run_order - b.run_order);
+  assert.equal(claimedId, byOrder[1].id, 'the next free run after the rig\'s');
+  assert.equal(runs.find((r) => r.id === claimedId).claimed_by, 'crew-Li');
+  assert.equal(await page.locator('.next-run').getAttribute('data-run-id'), String(claimedId), 'the taken run is on the card');
+  await page.waitForSelector(`.runs-table tr[data-run-id="${claimedId}"] td.held .holder:text("crew-Li")`);
+  await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-held-desktop.png'), fullPage: true });
+});

@@ -1,6 +1,7 @@
 // Run sheet (phone first): the next planned run (design runs, then runs added from suggestions) in big type, the
 // result form, the offline queue (results, and suggestions adopted without network), and the state of every run.
 // Submissions go through the SubmissionQueue, so nothing entered is lost offline.
+import { post } from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { num } from '../format.js';
 import { t } from '../i18n.js';
@@ -9,6 +10,7 @@ import { adoptedReasons, isRunItem, loadRuns, loadStudy, settingsOf, takeSelecte
 import { emptyState, errorBox, factorName, field } from '../ui.js';
 
 const kOperatorKey = 'fieldtune.operator';
+const kCrewLeaseSeconds = 1800; // a claim taken from the sheet: half an hour for a crew to do the run
 
 export async function render(ctx) {
   const { root, studyId, queue } = ctx;
@@ -71,11 +73,31 @@ export async function render(ctx) {
       h('p.progress', { dataset: { done, total: view.runs.length } }, t('run.progress', { done, total: view.runs.length })),
       view.cached ? h('p.notice', t('run.cached')) : null,
       excluded ? h('p.notice.warn', { dataset: { excludedRuns: excluded } }, t('run.excluded_runs', { n: excluded })) : null,
+      study.archived ? null : h('button', { type: 'button', name: 'take-run', onclick: takeRun }, t('run.take')),
     );
     drawCard();
     drawQueue();
     drawRuns();
   }
+
+  // The work queue: claims the next run for this crew (the operator name, else "dashboard"; the same name gets its
+  // own claim back) and shows it.
+  async function takeRun() {
+    const client = localStorage.getItem(kOperatorKey) || 'dashboard';
+    try {
+      const run = await post(`/studies/${studyId}/runs:claim`, { client, lease_seconds: kCrewLeaseSeconds });
+      view.selected = run.id;
+      view.message = h('p.notice.ok', { dataset: { state: 'claimed', runId: run.id } }, t('run.taken', { run: run.run_order, client }));
+      await load();
+    } catch (error) {
+      view.message = h('p.notice.error', { dataset: { state: 'claim-failed' } }, error.message);
+      showMessage();
+    }
+  }
+
+  // Who holds a run (the work queue), or nothing.
+  const holder = (r) =>
+    r.claimed_by ? h('span.holder', { title: t('run.lease_until', { time: r.lease_expires_at }) }, r.claimed_by) : '';
 
   // Rebuilds the card only when the run to show changes (or `force`): a live refresh must never wipe a result
   // that is being typed. The message slot is updated every time.
@@ -102,6 +124,7 @@ export async function render(ctx) {
       put(
         card,
         h('h2', title, run.status === 'done' ? h('span.tag.done', t('status.done')) : null),
+        run.claimed_by ? h('p.notice.held', t('run.held_by', { client: run.claimed_by, time: run.lease_expires_at })) : null,
         h(
           'dl.settings',
           factors.map((f, i) =>
@@ -262,6 +285,7 @@ export async function render(ctx) {
         h('td', r.kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
         settingsOf(r, factors).map((x) => h('td', num(x, 5))),
         h('td', h(`span.status.${status}`, t(`status.${status}`))),
+        h('td.held', holder(r)),
       );
     };
     // An adopted suggestion still in the queue: shown, not yet a run (it has no id before the server adds it).
@@ -273,13 +297,14 @@ export async function render(ctx) {
         h('td', t(`reason.${item.body.reason}`)),
         factors.map((f) => h('td', num(item.body.settings[f.key], 5))),
         h('td', h('span.status.queued', t('status.queued'))),
+        h('td.held'),
       );
     put(runsBox, 
       h(
         'div.scroll',
         h(
           'table.data.runs-table',
-          h('thead', h('tr', h('th', t('runs.run')), h('th', t('runs.std')), factors.map((f) => h('th', factorName(f))), h('th', t('runs.status')))),
+          h('thead', h('tr', h('th', t('runs.run')), h('th', t('runs.std')), factors.map((f) => h('th', factorName(f))), h('th', t('runs.status')), h('th', t('runs.held_by')))),
           h('tbody', [...view.runs].sort((a, b) => a.run_order - b.run_order).map(row), waiting.map(waitingRow)),
         ),
       ),
