@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "server/codec/study_limits_json.h"
 #include "core/suggestion_target.h"
@@ -40,9 +41,10 @@ StatusOr<std::vector<ResponseGoal>> OptimumResponses(const ModelSnapshot& snapsh
     if (!spec.ok()) return spec.status();
     ResponseGoal r;
     r.name = m.key;
-    r.model = m.analysis->fitted;
+    const Analysis& full = *m.Full();
+    r.model = full.fitted;
     r.desirability = *spec;
-    for (const RunDiagnostic& d : m.analysis->diagnostics) {
+    for (const RunDiagnostic& d : full.diagnostics) {
       r.observed_min = std::isnan(r.observed_min) ? d.actual : std::min(r.observed_min, d.actual);
       r.observed_max = std::isnan(r.observed_max) ? d.actual : std::max(r.observed_max, d.actual);
     }
@@ -120,54 +122,40 @@ StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) 
   return state;
 }
 
-// A trial for a run added as an adopted "confirm" suggestion is a confirmation trial (Suggest counts the replicates
-// done and reports whether their mean agrees with the model).
-bool IsConfirmationRun(const std::vector<PlannedRun>& runs, std::optional<std::int64_t> run_id) {
-  if (!run_id) return false;
-  return std::any_of(runs.begin(), runs.end(), [&](const PlannedRun& r) {
-    return r.id == *run_id && r.source == "added" && r.reason == "confirm";
-  });
-}
-
-// The trials the snapshot was built from (ids up to its version), by id.
-std::map<std::int64_t, Trial> ActiveTrials(const ModelSnapshot& snapshot, const std::vector<Trial>& trials) {
-  std::map<std::int64_t, Trial> active;
-  for (const Trial& t : trials) {
-    if (t.id <= snapshot.version) active.emplace(t.id, t);
+// The ids of the snapshot's trials for runs added as adopted "confirm" suggestions: confirmation trials (Suggest
+// counts the replicates done and reports whether their mean agrees with the model).
+std::set<std::int64_t> ConfirmationTrials(const ModelSnapshot& snapshot) {
+  std::set<std::int64_t> confirm_runs, out;
+  for (const PlannedRun& r : snapshot.study->runs) {
+    if (r.source == "added" && r.reason == "confirm") confirm_runs.insert(r.id);
   }
-  return active;
+  if (confirm_runs.empty()) return out;
+  snapshot.trials.ForEach([&](const Trial& t) {
+    if (t.data.run_id && confirm_runs.count(*t.data.run_id)) out.insert(t.id);
+  });
+  return out;
 }
 
-}  // namespace
-
-StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response,
-                        const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
-  const Study& study = *snapshot.study;
-  StudyState state = CommonState(study, runs);
-  state.response = response.key;
-  state.goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
-  state.min_value = response.min_value;
-  state.max_value = response.max_value;
-  const std::map<std::int64_t, Trial> active = ActiveTrials(snapshot, trials);
-  const Dataset data = BuildDataset(study, active, response.key);
-  for (const Observation& o : data.runs) {  // o.run is the trial's id
-    auto t = active.find(o.run);
-    const bool confirmation = t != active.end() && IsConfirmationRun(runs, t->second.data.run_id);
-    state.trials.push_back({o.coded, o.y, confirmation, static_cast<int>(o.attempts)});
+// Suggest's trials for one response from `data` (Observation::run is the trial's id), and the snapshot's complete
+// analysis when it was fitted on them.
+void FillResponseState(const ModelSnapshot& snapshot, const ResponseDef& response, const Dataset& data,
+                       StudyState* state) {
+  state->response = response.key;
+  state->goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
+  state->min_value = response.min_value;
+  state->max_value = response.max_value;
+  const std::set<std::int64_t> confirmations = ConfirmationTrials(snapshot);
+  for (const Observation& o : data.runs) {
+    state->trials.push_back({o.coded, o.y, confirmations.count(o.run) > 0, static_cast<int>(o.attempts)});
   }
   const ResponseModel* m = snapshot.Find(response.key);
-  if (m && m->estimable && m->n == static_cast<int>(state.trials.size())) state.analysis = *m->analysis;
-  return state;
+  if (m && m->estimable && m->n == static_cast<int>(state->trials.size())) state->analysis = *m->Full();
 }
 
-StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, const std::vector<const ResponseDef*>& goals,
-                                              const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
-  const Study& study = *snapshot.study;
-  StudyState state = CommonState(study, runs);
-  state.response = "desirability";
-  state.goal = Goal::kMaximize;
-  state.min_value = 0.0;  // an overall desirability lies in [0, 1]
-  state.max_value = 1.0;
+// The overall desirability of the trials that have every response of `goals` (the desirability state's trials).
+template <typename ForEachTrial>
+Status FillDesirabilityTrials(const Study& study, const std::vector<const ResponseDef*>& goals,
+                              ForEachTrial for_each_trial, StudyState* state) {
   std::vector<DesirabilitySpec> specs;
   for (const ResponseDef* def : goals) {
     StatusOr<DesirabilitySpec> spec = DesirabilityOf(*def);
@@ -177,26 +165,64 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot, con
   // The active trials that have every response with a goal, and their values.
   std::vector<std::vector<double>> coded;
   std::vector<std::vector<double>> values(goals.size());
-  for (const auto& [id, t] : ActiveTrials(snapshot, trials)) {
-    if (t.excluded || t.data.settings.size() != study.factors.size()) continue;
+  for_each_trial([&](const Trial& t) {
+    if (t.excluded || t.data.settings.size() != study.factors.size()) return;
     const bool complete = std::all_of(goals.begin(), goals.end(),
                                       [&](const ResponseDef* def) { return t.data.responses.count(def->key) > 0; });
-    if (!complete) continue;
+    if (!complete) return;
     coded.push_back(ToCoded(study.factors, t.data.settings));
     for (size_t r = 0; r < goals.size(); ++r) values[r].push_back(t.data.responses.at(goals[r]->key).value);
-  }
+  });
   StatusOr<std::optional<std::vector<double>>> d = TrialDesirability(specs, values);
   if (!d.ok()) return d.status();
-  if (!d->has_value()) return state;  // a default limit needs a spread of values: planned runs and augmentation only
-  for (size_t i = 0; i < coded.size(); ++i) state.trials.push_back({coded[i], (**d)[i], false});
+  if (!d->has_value()) return Status::Ok();  // a default limit needs a spread of values: planned runs and augmentation only
+  for (size_t i = 0; i < coded.size(); ++i) state->trials.push_back({coded[i], (**d)[i], false});
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::vector<PlannedRun> RunsWithStatus(const ModelSnapshot& snapshot) {
+  std::vector<PlannedRun> runs = snapshot.study->runs;
+  std::map<std::int64_t, std::size_t> index;
+  for (std::size_t i = 0; i < runs.size(); ++i) index[runs[i].id] = i;
+  std::vector<std::pair<int, int>> counts(runs.size());  // (active, excluded)
+  snapshot.trials.ForEach([&](const Trial& t) {
+    if (!t.data.run_id) return;
+    auto it = index.find(*t.data.run_id);
+    if (it == index.end()) return;
+    (t.excluded ? counts[it->second].second : counts[it->second].first) += 1;
+    runs[it->second].trial_ids.push_back(t.id);
+  });
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    runs[i].status = counts[i].first > 0 ? "done" : counts[i].second > 0 ? "excluded" : "pending";
+  }
+  return runs;
+}
+
+StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response) {
+  const Study& study = *snapshot.study;
+  StudyState state = CommonState(study, RunsWithStatus(snapshot));
+  FillResponseState(snapshot, response, BuildDataset(study, snapshot.trials, response.key), &state);
   return state;
 }
 
-StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
-                                 const std::vector<PlannedRun>& runs, const std::vector<Trial>& trials) {
+StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot,
+                                              const std::vector<const ResponseDef*>& goals) {
+  StudyState state = CommonState(*snapshot.study, RunsWithStatus(snapshot));
+  state.response = "desirability";
+  state.goal = Goal::kMaximize;
+  state.min_value = 0.0;  // an overall desirability lies in [0, 1]
+  state.max_value = 1.0;
+  FIELDTUNE_RETURN_IF_ERROR(FillDesirabilityTrials(
+      *snapshot.study, goals, [&](auto&& f) { snapshot.trials.ForEach(f); }, &state));
+  return state;
+}
+
+StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target) {
   if (target.responses.empty()) return InvalidArgumentError("this study has no response");
-  if (target.desirability) return DesirabilitySuggestState(snapshot, target.responses, runs, trials);
-  return SuggestState(snapshot, *target.responses.front(), runs, trials);
+  if (target.desirability) return DesirabilitySuggestState(snapshot, target.responses);
+  return SuggestState(snapshot, *target.responses.front());
 }
 
 }  // namespace fieldtune

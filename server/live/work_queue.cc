@@ -11,9 +11,19 @@
 namespace fieldtune {
 namespace {
 
-// The top suggestion for the study as the reader sees it, and the state (`basis`) it was computed on. Every pending
-// run counts as a pending point, so the suggestion keeps its distance from the runs being done right now.
+// The top suggestion for the study's snapshot, with every pending run (held or not: none is free, or the writer
+// would have claimed it) moved from the plan to the pending points, so the suggestion is a new point that keeps its
+// distance from the runs being done right now; and the state (`basis`) the store held when it was computed (read
+// before the snapshot, so a write committed in between only makes the claim recompute).
 StatusOr<NewRun> SuggestRun(Store& store, ModelCache& models, std::int64_t study_id, ClaimBasis* basis) {
+  StatusOr<std::vector<PlannedRun>> runs = store.ListRuns(study_id);
+  if (!runs.ok()) return runs.status();
+  std::int64_t cursor = 0;
+  StatusOr<std::vector<Trial>> trials = store.ListTrials(study_id, 0, &cursor);
+  if (!trials.ok()) return trials.status();
+  basis->max_trial_id = cursor;
+  basis->max_run_id = 0;
+  for (const PlannedRun& r : *runs) basis->max_run_id = std::max(basis->max_run_id, r.id);
   std::shared_ptr<const ModelSnapshot> snapshot = models.Get(study_id);
   if (!snapshot) return NotFoundError("study " + std::to_string(study_id) + " does not exist");
   StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot->study);
@@ -22,19 +32,17 @@ StatusOr<NewRun> SuggestRun(Store& store, ModelCache& models, std::int64_t study
     return FailedPreconditionError("no pending run is free and study " + std::to_string(study_id) +
                                    " has no response to suggest a run for");
   }
-  StatusOr<std::vector<PlannedRun>> runs = store.ListRuns(study_id);
-  if (!runs.ok()) return runs.status();
-  std::int64_t cursor = 0;
-  StatusOr<std::vector<Trial>> trials = store.ListTrials(study_id, 0, &cursor);
-  if (!trials.ok()) return trials.status();
-  basis->max_trial_id = cursor;
-  basis->max_run_id = 0;
-  for (PlannedRun& r : *runs) {
-    basis->max_run_id = std::max(basis->max_run_id, r.id);
-    if (r.status == "pending") r.source = "added";  // a pending point, never a planned suggestion
-  }
-  StatusOr<StudyState> state = TargetState(*snapshot, *target, *runs, *trials);
+  StatusOr<StudyState> state = TargetState(*snapshot, *target);
   if (!state.ok()) return state.status();
+  std::vector<StudyRun> design;
+  for (const StudyRun& r : state->design) {
+    if (r.done) {
+      design.push_back(r);
+    } else {
+      state->pending.push_back(r.coded);  // a pending point, never a planned suggestion
+    }
+  }
+  state->design = std::move(design);
   StatusOr<SuggestResult> result = Suggest(*state, 1);
   if (!result.ok()) return result.status();
   if (result->suggestions.empty()) {

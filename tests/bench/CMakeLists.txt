@@ -7,5 +7,7 @@ target_link_libraries(analysis_bench PRIVATE fieldtune_core fieldtune_warnings b
 # baseline_suggest_v1.cc: the frozen pre-surrogate Suggest, the same-run baseline of suggest_bench (benchmarks only).
 add_executable(suggest_bench suggest_bench.cc baseline_suggest_v1.cc)
 target_link_libraries(suggest_bench PRIVATE fieldtune_core fieldtune_warnings Eigen3::Eigen benchmark::benchmark_main)
+add_executable(refit_bench refit_bench.cc)
+target_link_libraries(refit_bench PRIVATE fieldtune_live fieldtune_warnings benchmark::benchmark_main)
 add_executable(binomial_bench binomial_bench.cc)
 target_link_libraries(binomial_bench PRIVATE fieldtune_core fieldtune_warnings Eigen3::Eigen benchmark::benchmark)
