@@ -34,6 +34,15 @@ A_TRIALS, B_TRIALS = 14, 13  # with C's 3: 30
 PLAY_TIMEOUT_S = 120     # the whole play (typically 15-25 s on 2 loaded cores)
 
 
+def read_marker(path):
+    """The run id a hung machine wrote to `path`, or None before it did."""
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        text = f.read()
+    return int(text) if text else None
+
+
 class TuneEndToEndTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -78,11 +87,11 @@ class TuneEndToEndTest(unittest.TestCase):
         c, c_log = self.tune("C", 10, ["--hang-after", str(VICTIM_DONE), "--marker", marker,
                                        "--count-file", count_file])
         # C's machine hangs in its fourth run: kill C (tune and machine) while it holds that run.
-        while not os.path.exists(marker) or not open(marker).read():
+        while read_marker(marker) is None:
             self.assertLess(time.time() - start, PLAY_TIMEOUT_S, "C never reached its fourth run")
             self.assertIsNone(c.poll(), "C exited early:\n" + self.log_text(c_log))
             time.sleep(0.05)
-        hung_run = int(open(marker).read())
+        hung_run = read_marker(marker)
         holder = {r["id"]: r["claimed_by"] for r in self.server.json("GET", f"/studies/{self.sid}/runs",
                                                                         role="read")[2]["runs"]}
         self.assertEqual(holder[hung_run], "C", "C does not hold the run its machine is in")
@@ -186,10 +195,10 @@ class TuneEndToEndTest(unittest.TestCase):
         e, e_log = self.tune("E", 5, ["--hang-after", "0", "--marker", marker,
                                       "--count-file", os.path.join(self.tmp, "e_runs")], lease=60)
         deadline = time.time() + 60
-        while not os.path.exists(marker) or not open(marker).read():
+        while read_marker(marker) is None:
             self.assertLess(time.time(), deadline, self.log_text(e_log))
             time.sleep(0.05)
-        run_id = int(open(marker).read())
+        run_id = read_marker(marker)
         held = {r["id"]: r["claimed_by"] for r in self.server.json("GET", f"/studies/{self.sid}/runs",
                                                                       role="read")[2]["runs"]}
         self.assertEqual(held[run_id], "E")
