@@ -381,8 +381,6 @@ paths:
       responses:
         '201':
           description: A new claim.
-          headers:
-            Location: {schema: {type: string}}
           content:
             application/json:
               schema: {$ref: '#/components/schemas/ClaimedRun'}

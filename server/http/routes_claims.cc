@@ -68,8 +68,6 @@ Outcome HandleClaimRun(Context& ctx) {
   // The study as the claim left it (an adopted suggestion is in the snapshot's plan once the claim returned).
   std::shared_ptr<const ModelSnapshot> now = ctx.app.models->Get(study->id);
   const Study& current = now ? *now->study : *study;
-  ctx.res.set_header("Location", std::string(kApiPrefix) + "/studies/" + std::to_string(study->id) + "/runs/" +
-                                     std::to_string(claim->run.id));
   return ReplyJson(ctx, claim->own ? 200 : 201, ClaimedRunJson(current, claim->run, claim->own, claim->added));
 }
 
