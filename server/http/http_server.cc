@@ -16,6 +16,8 @@
 #include "server/http/connection_gate.h"
 #include "server/http/raw_response.h"
 #include "server/http/routes.h"
+#include "server/codec/gzip.h"
+#include "server/http/static_files.h"
 
 namespace fieldtune {
 namespace {
@@ -30,6 +32,8 @@ constexpr const char* kCorsExposeHeaders = "ETag, Location, Retry-After, Idempot
 constexpr int kCorsMaxAgeS = 600;
 // How long a worker waits for a keep-alive connection's next request before giving the connection back to the front.
 constexpr int kNextRequestWaitMs = 10;
+
+constexpr std::size_t kGzipApiMinBytes = 1024;  // smaller answers fit a packet or two as they are
 
 bool IsApiPath(const std::string& path) { return path.rfind(kApiPrefix, 0) == 0; }
 
@@ -339,8 +343,13 @@ HttpServer::HttpServer(App* app, HttpOptions options)
       }));
   // A decoded path with a ".." segment (or a NUL or backslash) is refused before the static mount or the API
   // see it; httplib would not serve it either, but this says why.
-  s.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (!EscapesRoot(req.path)) return httplib::Server::HandlerResponse::Unhandled;
+  // Dashboard files are answered here (precompressed gzip, immutable hashed names, ETag and 304: static_files.h);
+  // what is not a regular file goes on to httplib's mount and the API.
+  s.set_pre_routing_handler([web_dir = options_.web_dir](const httplib::Request& req, httplib::Response& res) {
+    if (!EscapesRoot(req.path)) {
+      if (ServeStaticFile(web_dir, req, res)) return httplib::Server::HandlerResponse::Handled;
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
     res.set_header("Connection", "close");  // any body is left unread
     WriteProblem(res, {ProblemKind::kInvalidParameter,
                        "the path may not contain a '..' segment, a backslash or a NUL byte", "", nullptr});
@@ -359,6 +368,20 @@ HttpServer::HttpServer(App* app, HttpOptions options)
     }
     res.set_header("Referrer-Policy", "no-referrer");
     res.set_header("X-Frame-Options", "DENY");
+    // API answers are JSON with a charset, which httplib never compresses (it would pick brotli at quality 11):
+    // gzip them here, after httplib set Content-Length for the plain body (it writes the headers after this).
+    if (is_api && res.status == 200 && res.body.size() >= kGzipApiMinBytes && !res.has_header("Content-Encoding") &&
+        res.get_header_value("Content-Type").find("json") != std::string::npos &&
+        AcceptsGzip(req.get_header_value("Accept-Encoding"))) {
+      std::string packed = GzipCompress(res.body);
+      if (!packed.empty()) {
+        res.body = std::move(packed);
+        res.headers.erase("Content-Length");
+        res.set_header("Content-Length", std::to_string(res.body.size()));
+        res.set_header("Content-Encoding", "gzip");
+        res.set_header("Vary", "Accept-Encoding");
+      }
+    }
     if (is_api && !cors_origin.empty()) {
       res.set_header("Vary", "Origin");
       if (req.get_header_value("Origin") == cors_origin) {

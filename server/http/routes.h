@@ -67,6 +67,7 @@ Outcome LoadStudy(Context& ctx, std::shared_ptr<const Study>* out);
 Outcome HandleHealth(Context& ctx);
 Outcome HandleMetrics(Context& ctx);
 Outcome HandleOpenApi(Context& ctx);
+Outcome HandleMe(Context& ctx);
 Outcome HandleCreateToken(Context& ctx);
 Outcome HandleListTokens(Context& ctx);
 Outcome HandleCreateStudy(Context& ctx);

@@ -2,11 +2,12 @@
 // the server offers one, a prediction form, and the suggestion list; one click puts a suggestion on the run sheet.
 import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
-import { num } from '../format.js';
+import { num, settingText } from '../format.js';
 import { getLang, t } from '../i18n.js';
 import { newClientId } from '../queue.js';
-import { loadStudy, rememberAdopted, selectRunOnSheet } from '../study_data.js';
-import { emptyState, errorBox, factorName } from '../ui.js';
+import { cachedGet, cachedSince, loadStudy, rememberAdopted, selectRunOnSheet } from '../study_data.js';
+import { canField } from '../session.js';
+import { cachedNotice, emptyState, errorBox, factorName } from '../ui.js';
 
 const interval = (pair) => (Array.isArray(pair) ? `${num(pair[0], 4)} … ${num(pair[1], 4)}` : '—');
 const actualOf = (settings) => (settings && settings.actual ? settings.actual : settings || {});
@@ -21,7 +22,7 @@ function settingsTable(factors, settings) {
   const actual = actualOf(settings);
   return h(
     'table.data.compact',
-    h('tbody', factors.map((f) => h('tr', { dataset: { factor: f.key } }, h('th', factorName(f)), h('td.num', num(actual[f.key], 5))))),
+    h('tbody', factors.map((f) => h('tr', { dataset: { factor: f.key } }, h('th', factorName(f)), h('td.num', settingText(f, actual[f.key]))))),
   );
 }
 
@@ -36,14 +37,19 @@ export async function render(ctx) {
 
   async function load() {
     try {
-      study = (await loadStudy(studyId)).data;
-      put(clear(head), h('h1', t('optimum.title'), ' · ', study.name));
-      const [optimum, suggestions] = await Promise.all([api.get(`/studies/${studyId}/optimum`), api.get(`/studies/${studyId}/suggestions?count=5`)]);
-      drawOptimum(optimum);
-      drawSuggestions(api.listOf(suggestions, 'suggestions'));
+      const studyResult = await loadStudy(studyId);
+      study = studyResult.data;
+      const [optimum, suggestions] = await Promise.all([
+        cachedGet('optimum', studyId, `/studies/${studyId}/optimum`),
+        cachedGet('suggestions', studyId, `/studies/${studyId}/suggestions?count=5`),
+      ]);
+      const at = cachedSince(studyResult, optimum, suggestions);
+      put(clear(head), h('h1', t('optimum.title'), ' · ', study.name), at !== null ? cachedNotice(at, () => load()) : null);
+      drawOptimum(optimum.data);
+      drawSuggestions(api.listOf(suggestions.data, 'suggestions'));
       if (!predictBox.childNodes.length) drawPredict();
     } catch (error) {
-      put(clear(optimumBox), errorBox(error));
+      put(clear(optimumBox), errorBox(error), h('button.secondary', { type: 'button', name: 'retry-load', onclick: () => load() }, t('cache.retry')));
     }
   }
 
@@ -88,7 +94,7 @@ export async function render(ctx) {
           : h('p.muted', t('optimum.no_desirability')),
       ),
     );
-    put(optimumBox, columns, optimum.method ? h('p.muted', t('optimum.method', { method: optimum.method })) : null);
+    put(optimumBox, columns, optimum.method ? h('p.muted', t('optimum.method', { method: '' }), h('span', { lang: 'en' }, optimum.method)) : null); // the server's English
   }
 
   // English shows the server's sentence; other languages a sentence built from the suggestion's own fields.
@@ -112,11 +118,11 @@ export async function render(ctx) {
             { dataset: { reason: s.reason, index } },
             h('strong', t(`reason.${s.reason}`)),
             ' — ',
-            study.factors.map((f) => `${f.label || f.key} ${num(actualOf(s.settings)[f.key], 5)}`).join(', '),
+            study.factors.map((f) => `${f.label || f.key} ${settingText(f, actualOf(s.settings)[f.key])}`).join(', '),
             s.predicted !== undefined ? h('span', ` · ${t('optimum.predicted_short', { value: num(s.predicted, 4) })}`) : null,
             s.pi ? h('span', ` · ${t('optimum.pi')} ${interval(s.pi)}`) : null,
             s.explanation ? h('p.muted', { title: s.explanation }, explanationOf(s)) : null,
-            h('button', { type: 'button', name: 'use-suggestion', onclick: (event) => use(s, event.target.closest('li')) }, t('optimum.use')),
+            canField() ? h('button', { type: 'button', name: 'use-suggestion', onclick: (event) => use(s, event.target.closest('li')) }, t('optimum.use')) : null,
           ),
         ),
       ),
@@ -171,7 +177,7 @@ export async function render(ctx) {
         const rows = result.predictions || [];
         if (!rows.length) put(out, h('p.muted', t('optimum.none')));
         for (const p of rows) {
-          put(out, h('p', { dataset: { response: p.response } }, `${p.response}: ${num(p.predicted, 5)} · ${t('optimum.ci')} ${interval(p.ci)} · ${t('optimum.pi')} ${interval(p.pi)}`, flagList(p.flags)));
+          put(out, h('p', { dataset: { response: p.response } }, `${p.response}: ${num(p.predicted, 5)} · ${t('optimum.ci')} ${interval(p.ci)} · ${t('optimum.pi')} ${interval(p.pi)} · `, flagList(p.flags)));
         }
       } catch (error) {
         put(out, errorBox(error));
