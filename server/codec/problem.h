@@ -30,6 +30,8 @@ enum class ProblemKind {
   kMethodNotAllowed,      // 405
   kStaleVersion,          // 412: If-Match names no current version (RFC 9110 section 13.1.1)
   kConflict,              // 409: a real duplicate (already exists), or the study is archived
+  kClaimConflict,         // 409: a heartbeat or release of a run the client does not hold (extension: run_id, state,
+                          //      claimed_by)
   kPayloadTooLarge,       // 413
   kUnsupportedMediaType,  // 415
   kPreconditionRequired,  // 428: a correction without If-Match

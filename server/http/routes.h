@@ -63,6 +63,8 @@ Problem NotFound(std::string what);
 // Whether an If-None-Match field matches `etag` (RFC 9110 section 13.1.2): "*", or any listed tag by weak
 // comparison (W/"x" and "x" are the same tag).
 bool IfNoneMatchHits(const std::string& field, const std::string& etag);
+// The study of path parameter 0 from the live snapshot (no database read), or a 404 problem (routes_trials.cc).
+Outcome LoadStudy(Context& ctx, std::shared_ptr<const Study>* out);
 
 // Handlers, by resource (routes_<resource>.cc).
 Outcome HandleHealth(Context& ctx);
@@ -78,6 +80,9 @@ Outcome HandleGetStudy(Context& ctx);
 Outcome HandlePatchStudy(Context& ctx);
 Outcome HandleListRuns(Context& ctx);
 Outcome HandleAddRun(Context& ctx);
+Outcome HandleClaimRun(Context& ctx);
+Outcome HandleHeartbeatRun(Context& ctx);
+Outcome HandleReleaseRun(Context& ctx);
 Outcome HandleAddTrial(Context& ctx);
 Outcome HandleListTrials(Context& ctx);
 Outcome HandleExcludeTrial(Context& ctx);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "server/codec/study_limits_json.h"
 #include "core/suggestion_target.h"
@@ -121,14 +122,32 @@ StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) 
   return state;
 }
 
-// Suggest's trials for one response from `data`, and the snapshot's complete analysis when it was fitted on them.
+// The ids of the snapshot's trials for runs added as adopted "confirm" suggestions: confirmation trials (Suggest
+// counts the replicates done and reports whether their mean agrees with the model).
+std::set<std::int64_t> ConfirmationTrials(const ModelSnapshot& snapshot) {
+  std::set<std::int64_t> confirm_runs, out;
+  for (const PlannedRun& r : snapshot.study->runs) {
+    if (r.source == "added" && r.reason == "confirm") confirm_runs.insert(r.id);
+  }
+  if (confirm_runs.empty()) return out;
+  snapshot.trials.ForEach([&](const Trial& t) {
+    if (t.data.run_id && confirm_runs.count(*t.data.run_id)) out.insert(t.id);
+  });
+  return out;
+}
+
+// Suggest's trials for one response from `data` (Observation::run is the trial's id), and the snapshot's complete
+// analysis when it was fitted on them.
 void FillResponseState(const ModelSnapshot& snapshot, const ResponseDef& response, const Dataset& data,
                        StudyState* state) {
   state->response = response.key;
   state->goal = response.goal == "minimize" ? Goal::kMinimize : Goal::kMaximize;
   state->min_value = response.min_value;
   state->max_value = response.max_value;
-  for (const Observation& o : data.runs) state->trials.push_back({o.coded, o.y, false, static_cast<int>(o.attempts)});
+  const std::set<std::int64_t> confirmations = ConfirmationTrials(snapshot);
+  for (const Observation& o : data.runs) {
+    state->trials.push_back({o.coded, o.y, confirmations.count(o.run) > 0, static_cast<int>(o.attempts)});
+  }
   const ResponseModel* m = snapshot.Find(response.key);
   if (m && m->estimable && m->n == static_cast<int>(state->trials.size())) state->analysis = *m->Full();
 }

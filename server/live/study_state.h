@@ -45,7 +45,7 @@ std::vector<PlannedRun> RunsWithStatus(const ModelSnapshot& snapshot);
 // GET /model of the same version): the study's region and engineering limits (coded; a factor without a limit keeps
 // the region's bound), the design's runs (done unless pending, RunsWithStatus), the pending added runs (source
 // "added") as pending points, the snapshot's active trials that have the response (the ones its model was fitted
-// on), and its complete analysis.
+// on; those of runs added as "confirm" suggestions marked as confirmations), and its complete analysis.
 StudyState SuggestState(const ModelSnapshot& snapshot, const ResponseDef& response);
 
 // Suggest's state on the overall desirability of several responses (GET /suggestions when two or more responses have

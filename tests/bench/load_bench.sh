@@ -7,7 +7,9 @@
 #   GET /suggestions?count=1 p50 on a cached model version. Trials are posted for the bench study's planned runs
 #   (replicates at the design points, as in the field). Budget (issue 18, 2-core machine): /model >= 90 % of /health,
 #   trials/s >= plain inserts/s, p99 < 20 ms, sequential p50 <= one-row transaction + 0.3 ms, optimum and
-#   suggestions p50 < 1 ms.
+#   suggestions p50 < 1 ms. And the work queue: POST /studies/{id}/runs:claim claims/s at the same 32 connections,
+#   each claim by a new client (so each takes a new run: one durable write, like a trial) on a study of CLAIM_RUNS
+#   planned runs, printed next to POST /trials as their ratio (no budget).
 # Usage: tests/bench/load_bench.sh PATH/TO/fieldtune [seconds per phase, default 10]. Exit 1 when over budget.
 set -euo pipefail
 
@@ -17,6 +19,7 @@ CONNECTIONS=32
 THREADS=2
 BASELINE_ROWS=${BASELINE_ROWS:-1000}
 PRELOAD_TRIALS=${PRELOAD_TRIALS:-27000}  # in the POST study before the measured phase (imports of 9000 rows)
+CLAIM_RUNS=${CLAIM_RUNS:-10000}  # planned runs of the claim study: more than the claims of one phase
 HERE=$(cd "$(dirname "$0")" && pwd)
 DATA="$HERE/../data/tea_bbd_midpoint.csv"
 for tool in wrk curl sqlite3 python3; do
@@ -45,9 +48,9 @@ BASE="http://127.0.0.1:$PORT/api/v1"
 AUTH="Authorization: Bearer $TOKEN"
 
 # The seed study with its 17 results (for /model), and a second study that receives the benchmark's trials.
-read -r FIRST_RUN LAST_RUN FIELD_FIRST FIELD_LAST < <(python3 - "$BASE" "$TOKEN" "$DATA" <<'PY'
+read -r FIRST_RUN LAST_RUN FIELD_FIRST FIELD_LAST CLAIM_STUDY < <(python3 - "$BASE" "$TOKEN" "$DATA" "$CLAIM_RUNS" <<'PY'
 import csv, json, sys, urllib.request
-base, token, data = sys.argv[1:4]
+base, token, data, claim_runs = sys.argv[1:5]
 def call(method, path, body):
     req = urllib.request.Request(base + path, data=json.dumps(body).encode(), method=method,
                                  headers={"Authorization": "Bearer " + token, "Content-Type": "application/json"})
@@ -68,8 +71,12 @@ bench = call("POST", "/studies", dict(study, name="bench"))
 field = call("POST", "/studies", dict(study, name="sequential"))
 for run in field["runs"]:  # a field-sized study for the one-client phase: the seed's 17 results
     call("POST", f"/studies/{field['id']}/trials", {"run_id": run["id"], "responses": {"success": 50.0}})
+# The claim study (4): a custom design of distinct settings on a grid inside the region.
+grid = [{"omega": 2.62 + 0.77 * (i % 100) / 99, "theta": 140 + 30 * ((i // 100) % 100) / 99, "lM": 49.0}
+        for i in range(int(claim_runs))]
+queue = call("POST", "/studies", dict(study, name="queue", design={"type": "custom", "runs": grid}))
 print(min(r["id"] for r in bench["runs"]), max(r["id"] for r in bench["runs"]),
-      min(r["id"] for r in field["runs"]), max(r["id"] for r in field["runs"]))
+      min(r["id"] for r in field["runs"]), max(r["id"] for r in field["runs"]), queue["id"])
 PY
 )
 # The bench study (2) gets PRELOAD_TRIALS results for its planned runs by CSV import (std order, cycling).
@@ -97,13 +104,18 @@ function setup(thread)
   thread:set("id", #threads + 1)
   table.insert(threads, thread)
 end
+local claim = false  -- args "claim": the work-queue load instead (each request a claim by a new client)
 function init(args)
   id = tonumber(wrk.thread:get("id")) or 0
-  first_run, last_run = tonumber(args[1]), tonumber(args[2])
+  claim = args[1] == "claim"
+  first_run, last_run = tonumber(args[1]) or 1, tonumber(args[2]) or 1
   math.randomseed(id * 7919)
 end
 function request()
   counter = counter + 1
+  if claim then
+    return wrk.format("POST", nil, nil, string.format('{"client":"q%d-%d","lease_seconds":3600}', id, counter))
+  end
   local run = first_run + (counter * 7 + id) % (last_run - first_run + 1)
   local body = string.format('{"run_id":%d,"responses":{"success":%.1f},"client_id":"b%d-%d"}',
     run, 30 + math.random() * 40, id, counter)
@@ -145,6 +157,16 @@ COMMITS=$(python3 -c "print(int($(metric fieldtune_commits_total) - $COMMITS0))"
 REFIT_SUM=$(python3 -c "print($(metric fieldtune_refit_duration_seconds_sum) - $REFIT_SUM0)")
 REFITS=$(python3 -c "print(int($(metric fieldtune_refits_total) - $REFITS0))")
 
+# The work queue at the same 32 connections: every claim by a new client takes the next free run of study 4.
+CLAIMS0=$(metric fieldtune_run_claims_total)
+CLAIM_OUT=$(run_wrk -H "$AUTH" -H "Content-Type: application/json" -s "$WORK/post.lua" "$BASE/studies/$CLAIM_STUDY/runs:claim" -- claim)
+CLAIMS=$(echo "$CLAIM_OUT" | rps)
+CLAIM_P50=$(echo "$CLAIM_OUT" | lua_field p50_ms)
+CLAIM_P99=$(echo "$CLAIM_OUT" | lua_field p99_ms)
+CLAIM_NON2XX=$(echo "$CLAIM_OUT" | lua_field non2xx)
+CLAIMED=$(python3 -c "print(int($(metric fieldtune_run_claims_total) - $CLAIMS0))")
+ADDED=$(curl -s -H "$AUTH" "$BASE/studies/$CLAIM_STUDY/runs" | python3 -c 'import json,sys; print(sum(r["source"] == "added" for r in json.load(sys.stdin)["runs"]))')
+
 # One client, one trial at a time, on the field-sized study 3 (durable, refit included).
 SEQ_OUT=$(wrk -t1 -c1 -d"${SECONDS_PER_PHASE}s" -H "$AUTH" -H "Content-Type: application/json" -s "$WORK/post.lua" \
   "$BASE/studies/3/trials" -- "$FIELD_FIRST" "$FIELD_LAST")
@@ -173,13 +195,16 @@ T1=$(date +%s.%N)
 BASELINE=$(python3 -c "print(round($BASELINE_ROWS / ($T1 - $T0), 1))")
 
 python3 - "$HEALTH" "$MODEL" "$POST" "$P50" "$P99" "$BASELINE" "$NON2XX" "$STORED" "$COMMITS" "$REFITS" "$REFIT_SUM" \
-  "$STUDY_N0" "$SEQ_P50" "$OPT_P50" "$SUG_P50" <<'PY'
+  "$STUDY_N0" "$SEQ_P50" "$OPT_P50" "$SUG_P50" "$CLAIMS" "$CLAIM_P50" "$CLAIM_P99" "$CLAIM_NON2XX" "$CLAIMED" \
+  "$ADDED" "$CLAIM_RUNS" <<'PY'
 import sys
 health, model, post, p50, p99, baseline = map(float, sys.argv[1:7])
 non2xx, stored, commits, refits = (int(float(x)) for x in sys.argv[7:11])
 refit_sum = float(sys.argv[11])
 study_n0 = int(sys.argv[12])
 seq_p50, opt_p50, sug_p50 = map(float, sys.argv[13:16])
+claims, claim_p50, claim_p99 = map(float, sys.argv[16:19])
+claim_non2xx, claimed, added, claim_runs = (int(float(x)) for x in sys.argv[19:23])
 tx_ms = 1000.0 / baseline  # the mean one-row durable transaction
 print(f"GET  /health                 {health:10.1f} req/s   (ceiling)")
 print(f"GET  /model                  {model:10.1f} req/s   ({100 * model / health:.1f} % of /health; budget >= 90 %)")
@@ -191,6 +216,9 @@ print(f"trials stored {stored} in {commits} commits ({stored / max(commits, 1):.
       f"{refits} refits, mean {1000 * refit_sum / max(refits, 1):.3f} ms")
 print(f"POST /trials, one client, one at a time: p50 {seq_p50:.3f} ms = one-row transaction + {seq_p50 - tx_ms:.3f} ms "
       f"(budget + 0.3 ms)")
+print(f"POST /runs:claim (durable)   {claims:10.1f} req/s   p50 {claim_p50:.2f} ms  p99 {claim_p99:.2f} ms; "
+      f"non-2xx {claim_non2xx}; {claimed} claims of {claim_runs} planned runs, {added} suggestions adopted")
+print(f"claims / trials: {claims / post:.2f} (each a new run held by a new client; a trial also refits the model)")
 print(f"GET  /optimum p50 {opt_p50:.3f} ms, GET /suggestions?count=1 p50 {sug_p50:.3f} ms (cached version; budget < 1 ms)")
 checks = [("model >= 90% health", model >= 0.9 * health), ("trials >= plain inserts", post >= baseline),
           ("p99 < 20 ms", p99 < 20), ("study >= 25000 trials", study_n0 >= 25000),

@@ -10,6 +10,7 @@ import { adoptedReasons, cachedSince, isRunItem, loadRuns, loadStudy, settingsOf
 import { cachedNotice, emptyState, errorBox, factorName, field, scrollBox, showToast } from '../ui.js';
 
 const kOperatorKey = 'fieldtune.operator';
+const kCrewLeaseSeconds = 1800; // a claim taken from the sheet: half an hour for a crew to do the run
 const kPredictWaitMs = 3000; // a submit waits this long for the run's prediction interval, then saves without it
 
 // "45 %" or "45/100 (45 %)": a response as the toast and the messages print it.
@@ -89,11 +90,31 @@ export async function render(ctx) {
       h('p.progress', { dataset: { done, total: view.runs.length } }, t('run.progress', { done, total: view.runs.length })),
       view.cached ? cachedNotice(view.cachedAt, () => load()) : null,
       excluded ? h('p.notice.warn', { dataset: { excludedRuns: excluded } }, t('run.excluded_runs', { n: excluded })) : null,
+      study.archived ? null : h('button', { type: 'button', name: 'take-run', onclick: takeRun }, t('run.take')),
     );
     drawCard();
     drawQueue();
     drawRuns();
   }
+
+  // The work queue: claims the next run for this crew (the operator name, else "dashboard"; the same name gets its
+  // own claim back) and shows it.
+  async function takeRun() {
+    const client = localStorage.getItem(kOperatorKey) || 'dashboard';
+    try {
+      const run = await api.post(`/studies/${studyId}/runs:claim`, { client, lease_seconds: kCrewLeaseSeconds });
+      view.selected = run.id;
+      view.message = h('p.notice.ok', { dataset: { state: 'claimed', runId: run.id } }, t('run.taken', { run: run.run_order, client }));
+      await load();
+    } catch (error) {
+      view.message = h('p.notice.error', { dataset: { state: 'claim-failed' } }, error.message);
+      showMessage();
+    }
+  }
+
+  // Who holds a run (the work queue), or nothing.
+  const holder = (r) =>
+    r.claimed_by ? h('span.holder', { title: t('run.lease_until', { time: r.lease_expires_at }) }, r.claimed_by) : '';
 
   // Rebuilds the card only when the run to show changes (or `force`): a live refresh must never wipe a result
   // that is being typed. The message slot is updated every time.
@@ -121,6 +142,7 @@ export async function render(ctx) {
       put(
         card,
         h('h2', title, run.status === 'done' ? h('span.tag.done', t('status.done')) : null),
+        run.claimed_by ? h('p.notice.held', t('run.held_by', { client: run.claimed_by, time: run.lease_expires_at })) : null,
         h(
           'dl.settings',
           factors.map((f, i) =>
@@ -385,9 +407,10 @@ export async function render(ctx) {
       put(runsBox, emptyState('run.no_runs', 'run.no_runs_detail'));
       return;
     }
-    const head = [t('runs.run'), t('runs.std'), ...factors.map(factorName), t('runs.status')];
+    const head = [t('runs.run'), t('runs.std'), ...factors.map(factorName), t('runs.status'), t('runs.held_by')];
     // A phone's run card names a factor by its letter and unit (the full names are on the card above).
-    const short = [t('runs.run'), t('runs.std'), ...factors.map((f, i) => `${f.letter || String.fromCharCode(65 + i)}${f.unit ? ` (${f.unit})` : ''}`), t('runs.status')];
+    const short = [t('runs.run'), t('runs.std'), ...factors.map((f, i) => `${f.letter || String.fromCharCode(65 + i)}${f.unit ? ` (${f.unit})` : ''}`), t('runs.status'), t('runs.held_by')];
+    const statusAt = 2 + factors.length; // then the holder (the work queue)
     const row = (plain) => {
       const r = withKind(plain);
       const status = queued.has(r.id) ? 'queued' : r.status || 'pending';
@@ -398,7 +421,8 @@ export async function render(ctx) {
         h('td', { dataset: { label: short[0] } }, h('button.row-pick', { type: 'button', name: 'pick-run', 'aria-label': t('run.pick', { run: r.run_order }) }, r.kind === 'suggested' ? `★ ${r.run_order}` : String(r.run_order))),
         h('td', { dataset: { label: short[1] } }, r.kind === 'suggested' ? t(`reason.${r.reason}`) : r.std_order),
         settingsOf(r, factors).map((x, i) => h('td', { dataset: { label: short[2 + i] } }, settingText(factors[i], x))),
-        h('td', { dataset: { label: short[short.length - 1] } }, h(`span.status.${status}`, t(`status.${status}`))),
+        h('td', { dataset: { label: short[statusAt] } }, h(`span.status.${status}`, t(`status.${status}`))),
+        h('td.held', { dataset: { label: short[statusAt + 1] } }, holder(r)),
       );
     };
     // An adopted suggestion still in the queue: shown, not yet a run (it has no id before the server adds it).
@@ -409,7 +433,8 @@ export async function render(ctx) {
         h('td', { dataset: { label: short[0] } }, '★'),
         h('td', { dataset: { label: short[1] } }, t(`reason.${item.body.reason}`)),
         factors.map((f, i) => h('td', { dataset: { label: short[2 + i] } }, settingText(f, item.body.settings[f.key]))),
-        h('td', { dataset: { label: short[short.length - 1] } }, h('span.status.queued', t('status.queued'))),
+        h('td', { dataset: { label: short[statusAt] } }, h('span.status.queued', t('status.queued'))),
+        h('td.held', { dataset: { label: short[statusAt + 1] } }),
       );
     put(runsBox,
       scrollBox(
