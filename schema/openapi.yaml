@@ -434,8 +434,8 @@ paths:
               schema: {$ref: '#/components/schemas/ClaimedRun'}
         '400': {description: 'malformed-json, unknown-field, missing-field (/client), wrong-type', $ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
-        '403': {description: forbidden - the token's role is read, $ref: '#/components/responses/Problem'}
-        '404': {description: not-found - no such study, $ref: '#/components/responses/Problem'}
+        '403': {description: 'forbidden - the token''s role is read', $ref: '#/components/responses/Problem'}
+        '404': {description: 'not-found - no such study', $ref: '#/components/responses/Problem'}
         '409': {description: 'conflict - the study is archived, or no pending run is free and nothing can be suggested (no response)', $ref: '#/components/responses/Problem'}
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
@@ -465,8 +465,8 @@ paths:
               schema: {$ref: '#/components/schemas/ClaimedRun'}
         '400': {description: 'malformed-json, unknown-field, missing-field, wrong-type', $ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
-        '403': {description: forbidden - the token's role is read, $ref: '#/components/responses/Problem'}
-        '404': {description: not-found - no such study, or the run is not one of its runs, $ref: '#/components/responses/Problem'}
+        '403': {description: 'forbidden - the token''s role is read', $ref: '#/components/responses/Problem'}
+        '404': {description: 'not-found - no such study, or the run is not one of its runs', $ref: '#/components/responses/Problem'}
         '409': {description: 'claim-conflict - the client does not hold the run (state claimed_by_other, not_claimed or done; see ClaimConflict)', $ref: '#/components/responses/ClaimConflict'}
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
@@ -501,12 +501,12 @@ paths:
               schema: {$ref: '#/components/schemas/ClaimedRun'}
         '400': {description: 'malformed-json, unknown-field, missing-field, wrong-type', $ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
-        '403': {description: forbidden - the token's role is read, $ref: '#/components/responses/Problem'}
-        '404': {description: not-found - no such study, or the run is not one of its runs, $ref: '#/components/responses/Problem'}
+        '403': {description: 'forbidden - the token''s role is read', $ref: '#/components/responses/Problem'}
+        '404': {description: 'not-found - no such study, or the run is not one of its runs', $ref: '#/components/responses/Problem'}
         '409': {description: 'claim-conflict - the client does not hold the run', $ref: '#/components/responses/ClaimConflict'}
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
-        '422': {description: invalid-value - an empty client, $ref: '#/components/responses/Problem'}
+        '422': {description: 'invalid-value - an empty client', $ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Problem'}
         '507': {$ref: '#/components/responses/Problem'}
         default: {$ref: '#/components/responses/Default'}

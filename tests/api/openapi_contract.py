@@ -53,7 +53,9 @@ class Contract:
 
     # ---- lookup
     def deref(self, node):
-        while isinstance(node, dict) and "$ref" in node and len(node) == 1:
+        # OpenAPI 3.1: a Reference Object may carry a summary and a description beside $ref (they only override the
+        # referenced object's text), so {description, $ref} is followed like a bare $ref.
+        while isinstance(node, dict) and "$ref" in node and set(node) <= {"$ref", "summary", "description"}:
             ref = node["$ref"]
             node = self.doc
             for part in ref[2:].split("/"):
