@@ -2,7 +2,7 @@
 surface as their machine (seed_surface_machine.py: successes out of 100 from the seed paper's quadratic, binomial
 noise seeded by the run id) play one study on one server: the 17 planned Box-Behnken runs, then adopted
 suggestions, 30 trials in all. One of them (C) is SIGKILLed, tune and machine together, while its machine is in the
-middle of its fourth run; its lease (2 s) expires and another process does that run. Checks: every trial stored
+middle of its fourth run; its lease (1 s) expires and another process does that run. Checks: every trial stored
 exactly once (30 trials, 30 distinct client ids, one per run), no run done twice, every design run done, C's run
 done by A or B after the audit log's run.lease_expired for C, no lease left, /metrics' counters; then a fourth tune
 without --keep-going stops at once when GET /suggestions says the confirmation is done, and SIGINT releases a
@@ -27,6 +27,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MACHINE = os.path.join(HERE, "seed_surface_machine.py")
 LEASE_S = 2.0
 HEARTBEAT_S = 0.5
+VICTIM_LEASE_S = 1.0     # C's lease: shorter than what A and B still have to do when C dies (below)
+RUN_SECONDS = 0.15       # A's and B's machines take this long a run, so the ~20 runs left when C dies outlast its lease
 TOTAL_TRIALS = 30
 DESIGN_RUNS = 17
 VICTIM_DONE = 3          # C's machine completes three runs, then hangs in its fourth
@@ -82,10 +84,12 @@ class TuneEndToEndTest(unittest.TestCase):
         marker = os.path.join(self.tmp, "c_hung_on_run")
         count_file = os.path.join(self.tmp, "c_runs")
         start = time.time()
-        a, a_log = self.tune("A", A_TRIALS)
-        b, b_log = self.tune("B", B_TRIALS)
+        # A and B take RUN_SECONDS a run: the runs left after C dies (about 20, two machines) take longer than C's lease,
+        # so its run is back in the pool (and, a design run, taken first) before they are done, however fast the host.
+        a, a_log = self.tune("A", A_TRIALS, ["--sleep", str(RUN_SECONDS)])
+        b, b_log = self.tune("B", B_TRIALS, ["--sleep", str(RUN_SECONDS)])
         c, c_log = self.tune("C", 10, ["--hang-after", str(VICTIM_DONE), "--marker", marker,
-                                       "--count-file", count_file])
+                                       "--count-file", count_file], lease=VICTIM_LEASE_S)
         # C's machine hangs in its fourth run: kill C (tune and machine) while it holds that run.
         while read_marker(marker) is None:
             self.assertLess(time.time() - start, PLAY_TIMEOUT_S, "C never reached its fourth run")
@@ -138,7 +142,8 @@ class TuneEndToEndTest(unittest.TestCase):
                 check=True)
             self.assertEqual(x["responses"]["success"]["successes"], json.loads(out.stdout)["successes"], x["id"])
         # The plan: every design run done; the rest added runs (adopted suggestions), each done; nothing held.
-        self.assertTrue(all(runs[i]["status"] == "done" for i in design_ids))
+        self.assertTrue(all(runs[i]["status"] == "done" for i in design_ids),
+                        [(i, runs[i]["status"], runs[i]["claimed_by"]) for i in design_ids if runs[i]["status"] != "done"])
         added = [r for r in runs.values() if r["source"] == "added"]
         self.assertEqual(len(added), TOTAL_TRIALS - DESIGN_RUNS)
         self.assertTrue(all(r["status"] == "done" and r["reason"] in ("explore", "confirm", "augment", "relocate")
