@@ -15,7 +15,7 @@ import threading
 import time
 import unittest
 
-from fieldtune_server import Server, TOKENS, next_sse_event, run_unittests
+from fieldtune_server import Server, TOKENS, assert_problem, next_sse_event, run_unittests
 
 ARGS = None
 
@@ -576,17 +576,8 @@ class ErrorTest(unittest.TestCase):
 
     def expect_problem(self, method, path, status, slug, pointer=None, role="field", **kw):
         before = self.state()
-        got, headers, body = self.server.request(method, path, role=role, **kw)
-        problem = json.loads(body)
-        print(f"  {method} {path} -> {got} {problem.get('type')} {problem.get('pointer', '')}: {problem['detail']}")
-        self.assertEqual(got, status, problem)
-        self.assertEqual(headers["content-type"], "application/problem+json")
-        self.assertEqual(problem["type"], "urn:fieldtune:problem:" + slug)
-        self.assertEqual(problem["status"], status)
-        self.assertTrue(problem["title"])
-        self.assertTrue(problem["detail"])
-        if pointer is not None:
-            self.assertEqual(problem.get("pointer"), pointer)
+        problem = assert_problem(self, method, path, self.server.request(method, path, role=role, **kw), status, slug,
+                                 pointer)
         self.assertEqual(self.state(), before, "an error changed the data")
         return problem
 

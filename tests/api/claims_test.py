@@ -16,7 +16,7 @@ import time
 import unittest
 
 import api_test
-from fieldtune_server import Server, metric, run_unittests
+from fieldtune_server import Server, assert_problem, metric, run_unittests
 
 LEASE_S = 2.0            # the short lease
 SLACK_S = 0.6            # past a lease's end before we look (the lease thread wakes at the end + 1 ms)
@@ -74,14 +74,8 @@ class ClaimsTest(unittest.TestCase):
 
     def expect_problem(self, method, path, body, status, slug, role="field", sid=None, pointer=None):
         before = self.state(sid)
-        got, headers, out = self.server.request(method, path, body, role=role)
-        problem = json.loads(out)
-        print(f"  {method} {path} {json.dumps(body)} -> {got} {problem['type']} {problem.get('detail', '')[:90]}")
-        self.assertEqual(got, status, problem)
-        self.assertEqual(headers["content-type"], "application/problem+json")
-        self.assertEqual(problem["type"], "urn:fieldtune:problem:" + slug)
-        if pointer is not None:
-            self.assertEqual(problem.get("pointer"), pointer)
+        problem = assert_problem(self, method, f"{path} {json.dumps(body)}",
+                                 self.server.request(method, path, body, role=role), status, slug, pointer)
         self.assertEqual(self.state(sid), before, "a refused request changed the data")
         return problem
 

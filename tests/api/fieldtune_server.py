@@ -113,6 +113,23 @@ class Server:
         return status, headers, (json.loads(out) if out else None)
 
 
+def assert_problem(test, method, path, reply, status, slug, pointer=None):
+    """Checks that `reply` (Server.request's (status, headers, body)) is the RFC 9457 problem `slug` with `status` (and
+    `pointer` when given), with a title and a detail; prints it and returns it as a dict."""
+    got, headers, out = reply
+    problem = json.loads(out)
+    print(f"  {method} {path} -> {got} {problem.get('type')} {problem.get('pointer', '')}: {problem.get('detail', '')[:90]}")
+    test.assertEqual(got, status, problem)
+    test.assertEqual(headers["content-type"], "application/problem+json")
+    test.assertEqual(problem["type"], "urn:fieldtune:problem:" + slug)
+    test.assertEqual(problem["status"], status)
+    test.assertTrue(problem["title"])
+    test.assertTrue(problem["detail"])
+    if pointer is not None:
+        test.assertEqual(problem.get("pointer"), pointer)
+    return problem
+
+
 def metric(server, name):
     """The value of the unlabelled Prometheus sample `name` in the server's /metrics."""
     _, _, out = server.request("GET", "/metrics", role="read")

@@ -11,7 +11,7 @@ import math
 import unittest
 
 import api_test
-from fieldtune_server import Server, run_unittests
+from fieldtune_server import Server, assert_problem, run_unittests
 
 SETTING_TOL = 1e-9  # natural values are stored as sent (JSON doubles)
 
@@ -49,14 +49,8 @@ class AddRunTest(unittest.TestCase):
 
     def expect_problem(self, path, body, status, slug, pointer=None, role="field", sid=None):
         before = self.state(sid)
-        got, headers, out = self.server.request("POST", path, body, role=role)
-        problem = json.loads(out)
-        print(f"  POST {path} {json.dumps(body)[:80]} -> {got} {problem['type']} {problem.get('pointer', '')}")
-        self.assertEqual(got, status, problem)
-        self.assertEqual(headers["content-type"], "application/problem+json")
-        self.assertEqual(problem["type"], "urn:fieldtune:problem:" + slug)
-        if pointer is not None:
-            self.assertEqual(problem.get("pointer"), pointer)
+        assert_problem(self, "POST", f"{path} {json.dumps(body)[:80]}", self.server.request("POST", path, body, role=role),
+                       status, slug, pointer)
         self.assertEqual(self.state(sid), before, "a refused request changed the data")
 
     def test_1_adopted_suggestion_is_the_next_pending_run_and_blocks_nearby_suggestions(self):
