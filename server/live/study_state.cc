@@ -153,9 +153,8 @@ void FillResponseState(const ModelSnapshot& snapshot, const ResponseDef& respons
 }
 
 // The overall desirability of the trials that have every response of `goals` (the desirability state's trials).
-template <typename ForEachTrial>
 Status FillDesirabilityTrials(const Study& study, const std::vector<const ResponseDef*>& goals,
-                              ForEachTrial for_each_trial, StudyState* state) {
+                              const TrialLog::View& trials, StudyState* state) {
   std::vector<DesirabilitySpec> specs;
   for (const ResponseDef* def : goals) {
     StatusOr<DesirabilitySpec> spec = DesirabilityOf(*def);
@@ -165,7 +164,7 @@ Status FillDesirabilityTrials(const Study& study, const std::vector<const Respon
   // The active trials that have every response with a goal, and their values.
   std::vector<std::vector<double>> coded;
   std::vector<std::vector<double>> values(goals.size());
-  for_each_trial([&](const Trial& t) {
+  trials.ForEach([&](const Trial& t) {
     if (t.excluded || t.data.settings.size() != study.factors.size()) return;
     const bool complete = std::all_of(goals.begin(), goals.end(),
                                       [&](const ResponseDef* def) { return t.data.responses.count(def->key) > 0; });
@@ -214,8 +213,7 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot,
   state.goal = Goal::kMaximize;
   state.min_value = 0.0;  // an overall desirability lies in [0, 1]
   state.max_value = 1.0;
-  FIELDTUNE_RETURN_IF_ERROR(FillDesirabilityTrials(
-      *snapshot.study, goals, [&](auto&& f) { snapshot.trials.ForEach(f); }, &state));
+  FIELDTUNE_RETURN_IF_ERROR(FillDesirabilityTrials(*snapshot.study, goals, snapshot.trials, &state));
   return state;
 }
 
