@@ -76,6 +76,10 @@ Status ValidateStudy(const StudyState& state, const SuggestOptions& options) {
       (!state.engineering_low.empty() && state.engineering_low.size() != k)) {
     return InvalidArgumentError("suggest: engineering_low and engineering_high need one value per factor each");
   }
+  if (!state.step.empty() && state.step.size() != k) return InvalidArgumentError("suggest: step needs one value per factor");
+  for (double step : state.step) {
+    if (!std::isfinite(step) || step < 0.0) return InvalidArgumentError("suggest: a step must be finite and >= 0");
+  }
   return Status::Ok();
 }
 

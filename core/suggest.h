@@ -57,6 +57,9 @@ struct StudyState {
   std::optional<double> min_value, max_value;
   // Response units of a proportion of 1 for trials with attempts (100: success rates in percent).
   double proportion_scale = 100.0;
+  // Each factor's resolution in natural units (core/setting_step.h; 0: none), empty for none: every suggestion but a
+  // planned run is rounded to it (inside the region; see Suggest) and predicted at the rounded setting.
+  std::vector<double> step;
 };
 
 enum class SuggestionReason { kPlanned, kConfirm, kAugment, kExplore, kRelocate };
@@ -152,7 +155,10 @@ struct SuggestResult {
 // the surrogate over its best posterior mean, the recommendation's value (explore; a batch by the kriging believer);
 // confirmation replicates at the recommendation once no setting promises a gain (confirm); further explore picks to
 // fill the batch. Never returns a point within options.min_distance of a pending run (other than the planned runs
-// themselves) or of another suggestion; explore picks also keep that distance from every trial. InvalidArgument for
+// themselves) or of another suggestion; explore picks also keep that distance from every trial. With state.step, a
+// suggestion's settings are the nearest multiples of the steps; when that point leaves the region (a sphere, a
+// constraint; a relocation: its engineering limits), the multiples towards the design centre; when that leaves it
+// too, the setting unrounded. InvalidArgument for
 // bad factors, settings of the wrong size, non-finite values, negative attempts, count < 1 or bad options.
 StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const SuggestOptions& options = {});
 

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/quadratic_surface.h"
+#include "core/setting_step.h"
 
 namespace fieldtune::suggest_internal {
 namespace {
@@ -47,11 +48,49 @@ bool Context::Unobserved(const Point& x) const {
                       [&](const StudyTrial& t) { return Distance(x, t.coded) < options.min_distance; });
 }
 
+Point Context::Snap(const Point& coded, bool beyond_region, std::vector<double>* natural) const {
+  const std::vector<double> exact = ToNatural(state.factors, coded);
+  if (natural != nullptr) *natural = exact;
+  if (state.step.empty()) return coded;
+  const size_t k = state.factors.size();
+  auto allowed = [&](const Point& c) {
+    if (!beyond_region) return region.Inside(c);
+    bool ok = region.SatisfiesConstraints(c);
+    for (size_t i = 0; ok && i < k && i < state.engineering_low.size(); ++i) {
+      ok = c[i] >= state.engineering_low[i] - kInsideTolerance && c[i] <= state.engineering_high[i] + kInsideTolerance;
+    }
+    return ok;
+  };
+  std::vector<double> nearest = exact, inward = exact;
+  for (size_t i = 0; i < k; ++i) {
+    const double step = state.step[i];
+    if (!(step > 0.0)) continue;
+    nearest[i] = RoundToStep(exact[i], step);
+    // The other neighbour on the grid when the nearest moved away from the centre.
+    const double mid = state.factors[i].Mid();
+    inward[i] = std::abs(nearest[i] - mid) > std::abs(exact[i] - mid)
+                    ? RoundToStep(nearest[i] + (nearest[i] > exact[i] ? -step : step), step)
+                    : nearest[i];
+  }
+  for (const std::vector<double>* candidate : {&nearest, &inward}) {
+    Point c = ToCoded(state.factors, *candidate);
+    if (allowed(c)) {
+      if (natural != nullptr) *natural = *candidate;
+      return c;
+    }
+  }
+  return coded;
+}
+
 Suggestion Context::Make(SuggestionReason reason, const Point& coded) const {
   Suggestion s;
   s.reason = reason;
-  s.coded = coded;
-  s.actual = ToNatural(state.factors, coded);
+  if (reason == SuggestionReason::kPlanned) {
+    s.coded = coded;
+    s.actual = ToNatural(state.factors, coded);
+  } else {
+    s.coded = Snap(coded, reason == SuggestionReason::kRelocate, &s.actual);
+  }
   s.predicted = s.se = s.ci_low = s.ci_high = s.pi_low = s.pi_high = kNaN;
   return s;
 }
@@ -99,9 +138,11 @@ void AddAugment(Context* ctx, const std::vector<Term>& terms, int slots, const s
     s.explanation = why + " D-optimal point for the " + std::to_string(terms.size()) + "-term model at " +
                     SettingText(ctx->state.factors, s.actual) + ".";
     ctx->result.suggestions.push_back(s);
-    ctx->blocked.push_back(pick[0]);
-    existing.push_back(pick[0]);
-    std::erase_if(free, [&](const Point& c) { return Distance(c, pick[0]) < ctx->options.min_distance; });
+    ctx->blocked.push_back(s.coded);
+    existing.push_back(s.coded);
+    std::erase_if(free, [&](const Point& c) {
+      return Distance(c, pick[0]) < ctx->options.min_distance || Distance(c, s.coded) < ctx->options.min_distance;
+    });
   }
 }
 
@@ -130,12 +171,13 @@ int AddRelocate(Context* ctx, const FittedModel& quadratic, const Surrogate& sur
     }
     if (!allowed || !ctx->Free(pp.coded)) continue;
     Suggestion s = ctx->Make(SuggestionReason::kRelocate, pp.coded);
-    FillFrom(EstimateAt(surrogate, st, pp.coded, 1), &s);
+    if (!ctx->Free(s.coded)) continue;
+    FillFrom(EstimateAt(surrogate, st, s.coded, 1), &s);
     s.explanation = "The recommendation lies on the region's boundary and the engineering limits allow more: step "
                     "along the quadratic's ridge path to radius " + Format("%.2f", pp.dist) + " at " +
                     SettingText(st.factors, s.actual) + "; centre a new design on the better of these steps.";
     ctx->result.suggestions.push_back(s);
-    ctx->blocked.push_back(pp.coded);
+    ctx->blocked.push_back(s.coded);
     ++added;
   }
   return added;
@@ -197,18 +239,24 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei
       continue;
     }
     Suggestion s = ctx->Make(SuggestionReason::kExplore, *best);
-    FillFrom(EstimateAt(surrogate, ctx->state, *best, 1), &s);
+    if (!allowed_at(s.coded)) {
+      // Rounded onto a pending run, a trial or another pick: the next best instead. The refinement may find *best
+      // again, so block the unrounded point too (it stays out of the candidates from now on).
+      ctx->blocked.push_back(*best);
+      continue;
+    }
+    FillFrom(EstimateAt(surrogate, ctx->state, s.coded, 1), &s);
     s.expected_improvement = value;
     s.explanation = "Expected improvement " + Format("%.3g", value) + " over the recommendation's predicted " +
                     Format("%.4g", ctx->sign * f_star) + " under the surrogate, at " +
                     SettingText(ctx->state.factors, s.actual) +
                     Format(" (predicted %.4g, SD %.2g): ", s.predicted, s.se) +
-                    (ctx->sign * surrogate.Mean(*best) >= f_star - s.se
+                    (ctx->sign * surrogate.Mean(s.coded) >= f_star - s.se
                          ? "it may well beat the recommendation."
                          : "little is known there, and what is not known could beat the recommendation.");
     ctx->result.suggestions.push_back(s);
-    ctx->blocked.push_back(*best);
-    surrogate = surrogate.Believe(*best);
+    ctx->blocked.push_back(s.coded);
+    surrogate = surrogate.Believe(s.coded);
     ++i;
   }
   return surrogate;
@@ -219,7 +267,7 @@ int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expec
   const Recommendation& rec = ctx->result.recommendation;
   if (rec.empty() || slots <= 0) return 0;
   // Replicates stay on the setting of earlier confirmations when the recommendation has not moved away from it.
-  Point at = rec.coded;
+  Point at = ctx->Snap(rec.coded, false);
   for (const StudyTrial& t : state.trials) {
     if (t.confirmation && Distance(t.coded, rec.coded) < ctx->options.min_distance) at = t.coded;
   }

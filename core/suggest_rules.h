@@ -29,8 +29,13 @@ struct Context {
   bool Free(const Point& x) const;
   // Not within min_distance of a trial: explore picks new settings, replicating one is the job of confirm.
   bool Unobserved(const Point& x) const;
-  // A suggestion at `coded` with predictions NaN (filled by the rule).
+  // A suggestion at `coded` with predictions NaN (filled by the rule, at the suggestion's `coded`): every reason but
+  // kPlanned rounded to the factors' steps (Snap).
   Suggestion Make(SuggestionReason reason, const Point& coded) const;
+  // `coded` rounded to the factors' steps (state.step) as Suggest says: the nearest multiples, else the multiples
+  // towards the centre, while inside the region (`beyond_region`: a relocation, inside the constraints and the
+  // engineering limits instead); else `coded` itself. `natural`, when given, gets the rounded natural settings.
+  Point Snap(const Point& coded, bool beyond_region, std::vector<double>* natural = nullptr) const;
 };
 
 // Copies an estimate's prediction, SE, CI and PI into `s`.
