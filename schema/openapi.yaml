@@ -1238,6 +1238,14 @@ components:
         engineering_high:
           type: [number, 'null']
           description: Engineering limit above the design's high; at least the highest planned setting.
+        step:
+          type: [number, 'null']
+          exclusiveMinimum: 0
+          description: >-
+            The factor's resolution, the finest setting the machine takes (e.g. 0.01 rad/s); at most high - low, with
+            low and high its multiples. Generated design runs (stored and previewed) and every suggestion but a planned
+            run are its multiples, written as that decimal (3.24, not 3.2358): the nearest inside the region, else the
+            one towards the design centre. The dashboard shows settings with its decimals. Null or absent, none.
         letter: {type: string, readOnly: true}
     Constraint:
       type: object

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/design.h"
+#include "core/setting_step.h"
 #include "core/terms.h"
 #include "server/codec/analysis_json.h"
 #include "server/codec/json_request.h"
@@ -36,20 +37,53 @@ Problem Invalid(std::string pointer, std::string detail) {
   return Problem{ProblemKind::kInvalidValue, std::move(detail), std::move(pointer), nullptr};
 }
 
-std::optional<Problem> DecodeFactor(const json& v, const std::string& pointer, Factor* f) {
+std::string StepText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// A factor, and its resolution `step` (optional): above 0, at most high - low, with low and high its multiples (so
+// every multiple nearest a setting inside low..high is inside too).
+std::optional<Problem> DecodeFactor(const json& v, const std::string& pointer, Factor* f, std::optional<double>* step) {
   JsonReader r(v, pointer);
   r.String("key", &f->key, true, kMaxKeyLength);
   r.String("label", &f->label, false, 200);
   r.String("unit", &f->unit, false, 50);
   r.Number("low", &f->low, true, -kMaxMagnitude, kMaxMagnitude);
   r.Number("high", &f->high, true, -kMaxMagnitude, kMaxMagnitude);
+  r.OptionalNumber("step", step, 0, kMaxMagnitude);
   r.Any("engineering_low", false);  // decoded by DecodeStudyLimits
   r.Any("engineering_high", false);
   if (!r.Finish()) return r.problem();
   if (!ValidKey(f->key)) return Invalid(r.PointerTo("key"), "a key is letters, digits and '_', not starting with a digit");
   if (!(f->low < f->high)) return Invalid(r.PointerTo("high"), "high must be greater than low");
   if (f->label.empty()) f->label = f->key;
+  if (*step) {
+    const std::string sp = r.PointerTo("step");
+    if (!(**step > 0)) return Invalid(sp, "step must be greater than 0");
+    if (**step > f->high - f->low) {
+      return Invalid(sp, "step " + StepText(**step) + " must not exceed the range high - low = " +
+                             StepText(f->high - f->low));
+    }
+    for (const double limit : {f->low, f->high}) {
+      if (!OnStepGrid(limit, **step)) {
+        return Invalid(sp, "low and high must be multiples of step " + StepText(**step) + "; " + StepText(limit) +
+                               " is not");
+      }
+    }
+  }
   return std::nullopt;
+}
+
+// Generated design runs at the factors' steps (custom runs stay as typed): the settings the study stores and the
+// preview shows are those a field worker can set.
+void RoundRunsToSteps(const std::vector<std::optional<double>>& steps, std::vector<PlannedRun>* runs) {
+  for (PlannedRun& run : *runs) {
+    for (std::size_t j = 0; j < run.settings.size() && j < steps.size(); ++j) {
+      if (steps[j]) run.settings[j] = RoundToStep(run.settings[j], *steps[j]);
+    }
+  }
 }
 
 std::optional<Problem> DecodeResponse(const json& v, const std::string& pointer, ResponseDef* d) {
@@ -160,18 +194,22 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study, Design* gene
     run.settings = ToNatural(study->factors, d.coded);
     study->runs.push_back(std::move(run));
   }
+  RoundRunsToSteps(study->limits.step, &study->runs);
   return std::nullopt;
 }
 
-// /factors: 1 to 12 factors with distinct keys (added to `keys`).
-std::optional<Problem> DecodeFactors(const json& factors, std::set<std::string>* keys, std::vector<Factor>* out) {
+// /factors: 1 to 12 factors with distinct keys (added to `keys`), and their steps (one per factor, unset when none).
+std::optional<Problem> DecodeFactors(const json& factors, std::set<std::string>* keys, std::vector<Factor>* out,
+                                     std::vector<std::optional<double>>* steps) {
   if (factors.empty() || factors.size() > 12) return Invalid("/factors", "a study has 1 to 12 factors");
   for (std::size_t i = 0; i < factors.size(); ++i) {
     Factor f;
+    std::optional<double> step;
     std::string p = "/factors/" + std::to_string(i);
-    if (auto problem = DecodeFactor(factors[i], p, &f)) return problem;
+    if (auto problem = DecodeFactor(factors[i], p, &f, &step)) return problem;
     if (!keys->insert(f.key).second) return Invalid(p + "/key", "duplicate key '" + f.key + "'");
     out->push_back(f);
+    steps->push_back(step);
   }
   return std::nullopt;
 }
@@ -278,7 +316,7 @@ std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
   }
   if (responses->empty() || responses->size() > 20) return Invalid("/responses", "a study has 1 to 20 responses");
   std::set<std::string> keys;
-  if (auto problem = DecodeFactors(*factors, &keys, &out->factors)) return problem;
+  if (auto problem = DecodeFactors(*factors, &keys, &out->factors, &out->limits.step)) return problem;
   for (std::size_t i = 0; i < responses->size(); ++i) {
     ResponseDef d;
     std::string p = "/responses/" + std::to_string(i);
@@ -297,10 +335,11 @@ std::optional<Problem> DecodeDesignPreview(const json& body, DesignPreview* out)
   if (!r.Finish()) return r.problem();
   std::set<std::string> keys;
   NewStudy study;
-  if (auto problem = DecodeFactors(*factors, &keys, &study.factors)) return problem;
+  if (auto problem = DecodeFactors(*factors, &keys, &study.factors, &study.limits.step)) return problem;
   Design generated;
   if (auto problem = DecodeDesign(*design, &study, &generated)) return problem;
   out->factors = std::move(study.factors);
+  out->steps = std::move(study.limits.step);
   out->design_type = std::move(study.design_type);
   out->runs = std::move(study.runs);
   std::stable_sort(out->runs.begin(), out->runs.end(),

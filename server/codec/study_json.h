@@ -24,6 +24,7 @@ std::optional<Problem> DecodeNewStudy(const nlohmann::json& body, NewStudy* out)
 // POST /designs:preview: the runs POST /studies would store for the same factors and design (nothing stored).
 struct DesignPreview {
   std::vector<Factor> factors;
+  std::vector<std::optional<double>> steps;  // per factor (unset: none); generated runs are at their multiples
   std::string design_type;
   std::vector<PlannedRun> runs;  // standard order; run_order as POST /studies gives it (randomised when asked)
   double alpha = 0;              // a CCD's axial distance before the inscribed scaling; 0 for other types

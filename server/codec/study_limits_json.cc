@@ -164,6 +164,7 @@ void AddStudyLimitsJson(const Study& study, json* out) {
   for (std::size_t j = 0; j < factors.size(); ++j) {
     factors[j]["engineering_low"] = j < limits.engineering_low.size() ? Opt(limits.engineering_low[j]) : nullptr;
     factors[j]["engineering_high"] = j < limits.engineering_high.size() ? Opt(limits.engineering_high[j]) : nullptr;
+    factors[j]["step"] = j < limits.step.size() ? Opt(limits.step[j]) : nullptr;
   }
 }
 

@@ -21,7 +21,7 @@ namespace fieldtune {
 // low..high and every planned run. The problem names the field (JSON pointer).
 std::optional<Problem> DecodeStudyLimits(const nlohmann::json& body, NewStudy* out);
 
-// Adds "region", "constraints" and factors[i].engineering_low/high (null when unset) to a study's JSON `out`
+// Adds "region", "constraints" and factors[i].engineering_low/high and step (null when unset) to a study's JSON `out`
 // (as built by StudyJson, with its "factors" array in factor order).
 void AddStudyLimitsJson(const Study& study, nlohmann::json* out);
 

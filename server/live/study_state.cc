@@ -86,8 +86,8 @@ StatusOr<StudySuggestionTarget> SuggestionTargetOf(const Study& study) {
 
 namespace {
 
-// The parts of Suggest's state every response shares: factors, region, engineering limits, the design's runs and the
-// pending added runs.
+// The parts of Suggest's state every response shares: factors, region, engineering limits, steps, the design's runs
+// and the pending added runs.
 StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) {
   StudyState state;
   state.factors = study.factors;
@@ -107,6 +107,14 @@ StudyState CommonState(const Study& study, const std::vector<PlannedRun>& runs) 
       const bool has_high = j < limits.engineering_high.size() && limits.engineering_high[j];
       state.engineering_low.push_back(has_low ? f.ToCoded(*limits.engineering_low[j]) : -half);
       state.engineering_high.push_back(has_high ? f.ToCoded(*limits.engineering_high[j]) : half);
+    }
+  }
+  // The factors' resolutions: Suggest rounds its suggestions to them.
+  bool any_step = false;
+  for (const std::optional<double>& step : limits.step) any_step = any_step || step.has_value();
+  if (any_step) {
+    for (std::size_t j = 0; j < k; ++j) {
+      state.step.push_back(j < limits.step.size() && limits.step[j] ? *limits.step[j] : 0.0);
     }
   }
   // Design runs are the plan (planned suggestions come from its pending ones). Added runs are not: a pending one only

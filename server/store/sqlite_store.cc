@@ -255,7 +255,8 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
     s.limits.region = q.Text(9);
   }
   {
-    Stmt q(db, "SELECT key, label, unit, low, high, eng_low, eng_high FROM factors WHERE study_id = ?1 ORDER BY position");
+    Stmt q(db, "SELECT key, label, unit, low, high, eng_low, eng_high, step FROM factors WHERE study_id = ?1 "
+               "ORDER BY position");
     q.Bind(1, study_id);
     while (q.Step()) {
       Factor f;
@@ -267,6 +268,7 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
       s.factors.push_back(f);
       s.limits.engineering_low.push_back(q.OptDouble(5));
       s.limits.engineering_high.push_back(q.OptDouble(6));
+      s.limits.step.push_back(q.OptDouble(7));
     }
     FIELDTUNE_RETURN_IF_ERROR(q.status());
   }
@@ -564,12 +566,13 @@ StatusOr<Study> SqliteStore::CreateStudy(const NewStudy& study, const std::strin
       const Factor& f = study.factors[i];
       const StudyLimits& limits = study.limits;
       Stmt q(tx.db,
-             "INSERT INTO factors (study_id, position, key, label, unit, low, high, eng_low, eng_high) "
-             "VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9)");
+             "INSERT INTO factors (study_id, position, key, label, unit, low, high, eng_low, eng_high, step) "
+             "VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10)");
       q.Bind(1, id).Bind(2, static_cast<int>(i)).Bind(3, f.key).Bind(4, f.label).Bind(5, f.unit).Bind(6, f.low)
           .Bind(7, f.high)
           .Bind(8, i < limits.engineering_low.size() ? limits.engineering_low[i] : std::nullopt)
-          .Bind(9, i < limits.engineering_high.size() ? limits.engineering_high[i] : std::nullopt);
+          .Bind(9, i < limits.engineering_high.size() ? limits.engineering_high[i] : std::nullopt)
+          .Bind(10, i < limits.step.size() ? limits.step[i] : std::nullopt);
       FIELDTUNE_RETURN_IF_ERROR(q.Run());
     }
     for (std::size_t i = 0; i < study.limits.constraints.size(); ++i) {

@@ -49,6 +49,9 @@ struct StudyLimits {
   std::vector<StudyConstraint> constraints;                 // in the order given
   std::vector<std::optional<double>> engineering_low;       // per factor (factor order); unset: the design's low
   std::vector<std::optional<double>> engineering_high;      // per factor; unset: the design's high
+  // Per factor, its resolution in natural units (schema/005_factor_step.sql; core/setting_step.h): suggestions and
+  // generated design runs are its multiples. Unset (or the vector empty): none.
+  std::vector<std::optional<double>> step;
 };
 
 struct Study {

@@ -21,6 +21,8 @@ set(FIELDTUNE_TEST_DATA_ARGS --data ${PROJECT_SOURCE_DIR}/tests/data)
 fieldtune_api_test(api_integration api_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # POST /studies/{id}/runs: an adopted suggestion becomes the next pending run on the sheet.
 fieldtune_api_test(api_runs runs_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
+# A factor's resolution (step): stored, returned, refused when bad; design runs and suggestions at its multiples.
+fieldtune_api_test(api_step step_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # The work queue (issue 16): concurrent claims get different runs; heartbeat, release and a 2 s lease's expiry change
 # who may claim; a trial completes the claim; bad input is its own problem with nothing changed.
 fieldtune_api_test(api_claims claims_test.py TIMEOUT 120 ARGS ${FIELDTUNE_TEST_DATA_ARGS})

@@ -44,9 +44,9 @@ function assertPrinted(shown, printed, what) {
 }
 
 const kFactors = [
-  { key: 'omega', label: 'ω 主动手指角速度', unit: 'rad/s', low: '2.62', high: '3.39' },
-  { key: 'theta', label: 'θ 转动角度', unit: '°', low: '140', high: '170' },
-  { key: 'lM', label: 'l_M 磁铁距离', unit: 'mm', low: '40', high: '58' },
+  { key: 'omega', label: 'ω 主动手指角速度', unit: 'rad/s', low: '2.62', high: '3.39', step: '0.005' },
+  { key: 'theta', label: 'θ 转动角度', unit: '°', low: '140', high: '170', step: '' },
+  { key: 'lM', label: 'l_M 磁铁距离', unit: 'mm', low: '40', high: '58', step: '' },
 ];
 const coded = (f, x) => (x - (Number(f.low) + Number(f.high)) / 2) / ((Number(f.high) - Number(f.low)) / 2);
 const settingKey = (values) => values.map((v, i) => Math.round(coded(kFactors[i], v))).join(',');
@@ -98,7 +98,7 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await form.locator('button[name=add-factor]').click();
   const rows = form.locator('[data-row=factor]');
   for (let i = 0; i < kFactors.length; i += 1) {
-    for (const name of ['key', 'label', 'unit', 'low', 'high']) await rows.nth(i).locator(`[name=${name}]`).fill(kFactors[i][name]);
+    for (const name of ['key', 'label', 'unit', 'low', 'high', 'step']) await rows.nth(i).locator(`[name=${name}]`).fill(kFactors[i][name]);
   }
   const response = form.locator('[data-row=response]').first();
   await response.locator('[name=key]').fill('success');
@@ -112,12 +112,14 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await form.locator('button[name=preview]').click();
   await form.locator('.preview tbody tr').nth(16).waitFor();
   assert.equal(await form.locator('.preview tbody tr').count(), 17, 'preview: 12 edge runs + 5 centre points');
-  // The preview is the server's (POST /designs:preview), cell for cell as the page formats numbers (5 significant).
-  const factors = kFactors.map((f) => ({ ...f, low: Number(f.low), high: Number(f.high) }));
+  // The preview is the server's (POST /designs:preview), cell for cell as the page formats settings: omega with its
+  // step's 3 decimals (3.005), the others with a hundredth of their range (0 decimals: 155, 49).
+  const factors = kFactors.map(({ step, ...f }) => ({ ...f, low: Number(f.low), high: Number(f.high), ...(step ? { step: Number(step) } : {}) }));
   const expected = await api('POST', '/designs:preview', { factors, design: { type: 'box_behnken', centre_points: 5 } });
   const shown = await form.locator('.preview tbody tr').evaluateAll((rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
-  const significant5 = (v) => String(Number(v.toFixed(Math.min(8, Math.max(0, 4 - Math.floor(Math.log10(Math.abs(v)))))))); // format.js num(v, 5)
-  assert.deepEqual(shown, expected.runs.map((r) => [String(r.std_order), String(r.run_order), ...kFactors.map((f) => (r.settings[f.key] === 0 ? '0' : significant5(r.settings[f.key])))]));
+  const kDecimals = { omega: 3, theta: 0, lM: 0 };
+  assert.deepEqual(shown, expected.runs.map((r) => [String(r.std_order), String(r.run_order), ...kFactors.map((f) => String(Number(r.settings[f.key].toFixed(kDecimals[f.key]))))]));
+  assert.ok(shown.some((cells) => cells[2] === '3.005'), 'the centre at 3.005 rad/s, a multiple of the 0.005 step');
   // Offline the preview says it is unavailable instead of guessing.
   await browser.context.setOffline(true);
   await form.locator('[name=centre-points]').fill('4');
@@ -130,7 +132,7 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await page.waitForURL(/#\/s\/\d+\/run$/);
   studyId = Number(/#\/s\/(\d+)\//.exec(page.url())[1]);
   const study = await api('GET', `/studies/${studyId}`);
-  assert.deepEqual(study.factors.map((f) => [f.key, f.label, f.unit, f.low, f.high]), kFactors.map((f) => [f.key, f.label, f.unit, Number(f.low), Number(f.high)]));
+  assert.deepEqual(study.factors.map((f) => [f.key, f.label, f.unit, f.low, f.high, f.step]), kFactors.map((f) => [f.key, f.label, f.unit, Number(f.low), Number(f.high), f.step ? Number(f.step) : null]));
   assert.equal(study.design.type, 'box_behnken');
   assert.equal(study.design.centre_points, 5);
   const runs = (await api('GET', `/studies/${studyId}/runs`)).runs;

@@ -27,7 +27,14 @@ export function num(value, significant = 5) {
 // (omega 2.62..3.39 rad/s -> 3 decimals: 3.236, not 3.23585 on the card and 3.2358 in the table).
 export function settingDecimals(factor) {
   const step = Number(factor && factor.step);
-  const unit = step > 0 ? step : Math.abs(Number(factor.high) - Number(factor.low)) / 100;
+  if (step > 0 && Number.isFinite(step)) {
+    // The step's own decimal places (0.25 -> 2, 5 -> 0), as the server's rounding (core/setting_step.h) writes them.
+    for (let d = 0, scale = 1; d <= 8; d += 1, scale *= 10) {
+      if (Math.abs(step * scale - Math.round(step * scale)) <= 1e-6) return d; // as core/setting_step.cc
+    }
+    return 8;
+  }
+  const unit = Math.abs(Number(factor.high) - Number(factor.low)) / 100;
   if (!(unit > 0) || !Number.isFinite(unit)) return 4;
   return Math.min(8, Math.max(0, Math.ceil(-Math.log10(unit) - 1e-9)));
 }

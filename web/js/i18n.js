@@ -127,6 +127,8 @@ export const kMessages = {
   'factor.unit': { en: 'Unit', zh: '单位' },
   'factor.low': { en: 'Low (−1)', zh: '低水平 (−1)' },
   'factor.high': { en: 'High (+1)', zh: '高水平 (+1)' },
+  'factor.step': { en: 'Resolution (step)', zh: '调节精度（步长）' },
+  'factor.step_hint': { en: 'e.g. 0.01', zh: '如 0.01' },
   'response.key': { en: 'Key', zh: '代号' },
   'response.label': { en: 'Label', zh: '名称' },
   'response.unit': { en: 'Unit', zh: '单位' },

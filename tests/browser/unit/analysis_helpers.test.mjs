@@ -122,6 +122,12 @@ test('factor settings: one rounding everywhere, from the step or a hundredth of 
   assert.equal(settingText({ low: 140, high: 170 }, 155.0000001), '155');
   assert.equal(settingText({ low: 40, high: 58 }, 48.99), '49');
   assert.equal(settingText({ low: 2.62, high: 3.39, step: 0.01 }, 3.23585), '3.24', 'a step of 0.01 rad/s');
+  // A step's decimals are its own (0.25 has two, though a tenth of it is below 0.1), as the server writes them.
+  assert.equal(settingDecimals({ low: 0, high: 10, step: 0.25 }), 2);
+  assert.equal(settingText({ low: 0, high: 10, step: 0.25 }, 7.75), '7.75');
+  assert.equal(settingDecimals({ low: 140, high: 170, step: 5 }), 0);
+  assert.equal(settingText({ low: 140, high: 170, step: 5 }, 152.994), '153');
+  assert.equal(settingDecimals({ low: 0, high: 1, step: 0.001 }), 3);
   assert.equal(settingText({ low: -1, high: 1 }, -0.0001), '0');
   assert.equal(settingText(omega, null), '—');
 });

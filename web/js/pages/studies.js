@@ -103,6 +103,7 @@ function factorRow(remove) {
     namedFields('factor', 'omega'),
     field('factor.low', input('low', { type: 'number', step: 'any', required: true })),
     field('factor.high', input('high', { type: 'number', step: 'any', required: true })),
+    field('factor.step', input('step', { type: 'number', step: 'any', min: 0, placeholder: t('factor.step_hint') })),
     h('button.icon', { type: 'button', title: t('action.remove'), 'aria-label': t('action.remove'), onclick: remove }, '×'),
   );
 }
@@ -139,13 +140,12 @@ const numberOrNull = (text) => (text === '' ? null : Number(text));
 
 // Reads the form into the POST /studies body.
 function readForm(form) {
-  const factors = [...form.querySelectorAll('[data-row=factor]')].map((row) => ({
-    key: value(row, 'key'),
-    label: value(row, 'label') || value(row, 'key'),
-    unit: value(row, 'unit'),
-    low: Number(value(row, 'low')),
-    high: Number(value(row, 'high')),
-  }));
+  const factors = [...form.querySelectorAll('[data-row=factor]')].map((row) => {
+    const f = { key: value(row, 'key'), label: value(row, 'label') || value(row, 'key'), unit: value(row, 'unit'), low: Number(value(row, 'low')), high: Number(value(row, 'high')) };
+    const step = numberOrNull(value(row, 'step')); // the resolution: the server rounds generated runs to it
+    if (step !== null) f.step = step;
+    return f;
+  });
   const responses = [...form.querySelectorAll('[data-row=response]')].map((row) => {
     const r = { key: value(row, 'key'), label: value(row, 'label') || value(row, 'key'), unit: value(row, 'unit'), goal: value(row, 'goal') };
     for (const name of ['lower', 'upper', 'target', 'min_value', 'max_value']) {
@@ -203,7 +203,7 @@ async function previewTable(body) {
             h('td', run.std_order),
             h('td', run.run_order),
             blocks ? h('td', run.block) : null,
-            body.factors.map((f) => h('td', num(run.settings[f.key], 5))),
+            body.factors.map((f) => h('td', settingText(f, run.settings[f.key]))),
           ),
         ),
       ),

@@ -1,6 +1,7 @@
-// Store against a real temporary SQLite file: a study's region, linear constraints and engineering limits
-// (schema/002_constraints.sql) round-trip through CreateStudy/GetStudy and survive a reopen, and a database written at
-// schema version 1 is migrated in place (its studies read as cube, no constraints, no engineering limits).
+// Store against a real temporary SQLite file: a study's region, linear constraints, engineering limits
+// (schema/002_constraints.sql) and factor steps (schema/005_factor_step.sql) round-trip through CreateStudy/GetStudy
+// and survive a reopen, and a database written at schema version 1 is migrated in place (its studies read as cube, no
+// constraints, no engineering limits, no steps).
 #include <sqlite3.h>
 
 #include <filesystem>
@@ -34,6 +35,7 @@ NewStudy ConstrainedStudy() {
                           StudyConstraint{{{"lM", 1.0}}, ">=", 38.61}};
   s.limits.engineering_low = {std::nullopt, 38.61};
   s.limits.engineering_high = {3.39, std::nullopt};
+  s.limits.step = {0.01, std::nullopt};
   return s;
 }
 
@@ -53,6 +55,9 @@ void ExpectLimits(const Study& s) {
   EXPECT_NEAR(*s.limits.engineering_low[1], 38.61, kExact);
   EXPECT_NEAR(*s.limits.engineering_high[0], 3.39, kExact);
   EXPECT_FALSE(s.limits.engineering_high[1].has_value());
+  ASSERT_EQ(s.limits.step.size(), 2u);
+  EXPECT_NEAR(*s.limits.step[0], 0.01, kExact);
+  EXPECT_FALSE(s.limits.step[1].has_value());
 }
 
 TEST_F(StudyLimitsStoreTest, RoundTripAndReopen) {
@@ -99,6 +104,8 @@ TEST_F(StudyLimitsStoreTest, VersionOneDatabaseIsMigrated) {
   ASSERT_EQ(old->limits.engineering_low.size(), 1u);
   EXPECT_FALSE(old->limits.engineering_low[0].has_value());
   EXPECT_FALSE(old->limits.engineering_high[0].has_value());
+  ASSERT_EQ(old->limits.step.size(), 1u);
+  EXPECT_FALSE(old->limits.step[0].has_value());
   // And new studies with limits go into the migrated file.
   StatusOr<Study> created = store->CreateStudy(ConstrainedStudy(), "admin");
   ASSERT_TRUE(created.ok()) << created.status().ToString();
