@@ -510,6 +510,31 @@ paths:
         '503': {$ref: '#/components/responses/Problem'}
         '507': {$ref: '#/components/responses/Problem'}
         default: {$ref: '#/components/responses/Default'}
+  /studies/{id}/runs/{rid}:
+    parameters:
+      - $ref: '#/components/parameters/StudyId'
+      - $ref: '#/components/parameters/RunId'
+    delete:
+      tags: [studies]
+      operationId: removeRun
+      summary: Take an added run that nobody ran off the sheet (an adopted suggestion that will not be run). Role field.
+      description: >-
+        Only a run added by POST /studies/{id}/runs (or a claim's adopted suggestion) with no trial naming it and no
+        unexpired claim; a design run, a run with a trial (exclude the trial instead) or a claimed run is 409
+        conflict with the reason in detail. Audited run.remove with the run's settings, reason and run order.
+      responses:
+        '200':
+          description: The run as it was before it was removed.
+          content:
+            application/json:
+              schema: {$ref: '#/components/schemas/RemovedRun'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {description: 'forbidden - the token''s role is read', $ref: '#/components/responses/Problem'}
+        '404': {description: 'not-found - no such study, or the run is not one of its runs', $ref: '#/components/responses/Problem'}
+        '409': {description: 'conflict - a design run, a run with a trial, a claimed run, or the study is archived; the problem''s run_id and state say which', $ref: '#/components/responses/RunRemoveConflict'}
+        '503': {$ref: '#/components/responses/Problem'}
+        '507': {$ref: '#/components/responses/Problem'}
+        default: {$ref: '#/components/responses/Default'}
   /studies/{id}/trials:
     parameters:
       - $ref: '#/components/parameters/StudyId'
@@ -1185,6 +1210,11 @@ components:
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/ClaimConflict'}
+    RunRemoveConflict:
+      description: 'urn:fieldtune:problem:conflict - the run stays on the sheet; state says why.'
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/RunRemoveConflict'}
   schemas:
     Problem:
       type: object
@@ -1380,6 +1410,13 @@ components:
         lease_expires_at:
           type: [string, 'null']
           description: UTC end of the holder's lease, YYYY-MM-DDTHH:MM:SS.mmmZ; null when nobody holds the run.
+    RemovedRun:
+      type: object
+      additionalProperties: false
+      required: [study_id, removed]
+      properties:
+        study_id: {type: integer}
+        removed: {$ref: '#/components/schemas/Run'}
     LeaseRequest:
       type: object
       additionalProperties: false
@@ -1410,6 +1447,18 @@ components:
                 claimed_by_other - another client holds an unexpired lease; not_claimed - nobody holds it (released,
                 or the lease expired: claim again); done - it has a trial.
             claimed_by: {type: [string, 'null']}
+    RunRemoveConflict:
+      allOf:
+        - {$ref: '#/components/schemas/Problem'}
+        - type: object
+          properties:
+            run_id: {type: integer}
+            state:
+              type: string
+              enum: [design_run, has_trial, claimed, archived]
+              description: >-
+                design_run - one of the design's runs; has_trial - a trial names it (exclude the trial instead);
+                claimed - a client holds an unexpired lease on it; archived - the study is archived.
     RunRequest:
       type: object
       additionalProperties: false

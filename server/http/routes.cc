@@ -62,6 +62,7 @@ const std::vector<Route>& Routes() {
       {"PATCH", "/studies/{id}", Role::kAdmin, HandlePatchStudy},
       {"GET", "/studies/{id}/runs", Role::kRead, HandleListRuns},
       {"POST", "/studies/{id}/runs", Role::kField, HandleAddRun},
+      {"DELETE", "/studies/{id}/runs/{rid}", Role::kField, HandleRemoveRun},  // an added run without a trial
       {"POST", "/studies/{id}/runs:claim", Role::kField, HandleClaimRun},
       {"POST", "/studies/{id}/runs/{rid}:heartbeat", Role::kField, HandleHeartbeatRun},
       {"POST", "/studies/{id}/runs/{rid}:release", Role::kField, HandleReleaseRun},

@@ -80,6 +80,7 @@ Outcome HandleGetStudy(Context& ctx);
 Outcome HandlePatchStudy(Context& ctx);
 Outcome HandleListRuns(Context& ctx);
 Outcome HandleAddRun(Context& ctx);
+Outcome HandleRemoveRun(Context& ctx);
 Outcome HandleClaimRun(Context& ctx);
 Outcome HandleHeartbeatRun(Context& ctx);
 Outcome HandleReleaseRun(Context& ctx);

@@ -1,5 +1,8 @@
 // POST /studies/{id}/runs: a run appended to the plan (one click turns a suggestion into a run on the sheet).
-// The settings are checked like a trial's (same decoding, same region rule and allow_outside).
+// The settings are checked like a trial's (same decoding, same region rule and allow_outside). DELETE
+// /studies/{id}/runs/{rid}: an added run that nobody ran taken off the sheet again (audited; 409 for a design run,
+// a run with a trial or a claimed one).
+#include <algorithm>
 #include <set>
 #include <string>
 
@@ -64,6 +67,41 @@ Outcome HandleAddRun(Context& ctx) {
   out["outside_region"] = check.trial.data.outside;
   out["client_id"] = run.client_id.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.client_id);
   return ReplyJson(ctx, written->replay ? 200 : 201, out);
+}
+
+Outcome HandleRemoveRun(Context& ctx) {
+  std::optional<std::int64_t> id = ctx.Id(0);
+  std::shared_ptr<const ModelSnapshot> snapshot = id ? ctx.app.models->Get(*id) : nullptr;
+  if (!snapshot) return NotFound("study " + ctx.params[0] + " does not exist");
+  const Study& study = *snapshot->study;
+  // No body, or an empty object (as POST /admin/backup): a DELETE names everything in its path.
+  if (!ctx.req.body.empty()) {
+    nlohmann::json body;
+    if (auto p = ReadJsonBody(ctx, &body)) return p;
+    JsonReader r(body, "");
+    if (!r.Finish()) return r.problem();
+  }
+  std::optional<std::int64_t> rid = ctx.Id(1);
+  const std::string not_found = "run " + ctx.params[1] + " is not a run of study " + std::to_string(study.id);
+  if (!rid) return NotFound(not_found);
+  // The refusal names its state (a client shows its own words for each); the store checks again in its write.
+  StatusOr<std::vector<PlannedRun>> runs = ctx.app.store->ListRuns(study.id);
+  if (!runs.ok()) return ProblemFromStatus(runs.status());
+  const auto it = std::find_if(runs->begin(), runs->end(), [&](const PlannedRun& r) { return r.id == *rid; });
+  if (it == runs->end()) return NotFound(not_found);
+  const char* state = study.archived              ? "archived"
+                      : it->source != "added"     ? "design_run"
+                      : !it->trial_ids.empty()    ? "has_trial"
+                      : !it->claimed_by.empty()   ? "claimed"
+                                                  : nullptr;
+  StatusOr<PlannedRun> removed = ctx.app.store->RemoveRun(study.id, *rid, ctx.who.name);
+  if (!removed.ok() && state != nullptr && removed.status().code() == StatusCode::kFailedPrecondition) {
+    return Problem{ProblemKind::kConflict, removed.status().message(), "", {{"run_id", *rid}, {"state", state}}};
+  }
+  if (!removed.ok()) return ProblemFromStatus(removed.status());
+  PlannedRun as_planned = std::move(removed).value();
+  as_planned.status.clear();  // no status, trials or claim: it is off the sheet
+  return ReplyJson(ctx, 200, {{"study_id", study.id}, {"removed", RunJson(study, as_planned)}});
 }
 
 }  // namespace fieldtune

@@ -70,6 +70,7 @@ class SqliteStore final : public Store {
   StatusOr<Trial> CorrectTrial(std::int64_t study_id, std::int64_t trial_id, int expected_version,
                                const TrialData& data, const std::string& reason, const std::string& actor) override;
   StatusOr<RunWrite> AddRun(std::int64_t study_id, const NewRun& run, const std::string& actor) override;
+  StatusOr<PlannedRun> RemoveRun(std::int64_t study_id, std::int64_t run_id, const std::string& actor) override;
   StatusOr<TokenRecord> CreateToken(const std::string& name, const std::string& role, const Sha256Digest& hash,
                                     const std::string& actor) override;
   StatusOr<ClaimWrite> ClaimRun(std::int64_t study_id, const ClaimRequest& request, const std::string& actor) override;

@@ -66,6 +66,11 @@ class Store {
   // A client_id already used for a run of the study returns that run (replay = true) and writes nothing.
   // NotFound for a missing study, FailedPrecondition when it is archived.
   virtual StatusOr<RunWrite> AddRun(std::int64_t study_id, const NewRun& run, const std::string& actor) = 0;
+  // Removes an added run that no trial names (store_runs.cc): an adopted suggestion nobody will run. Audited
+  // "run.remove" with the run's settings, reason and run order (the audit log keeps it; no trial is ever deleted).
+  // Returns the run as it was. NotFound when the run is not in the study; FailedPrecondition (naming why) when the
+  // study is archived, the run is one of the design's, a trial names it, or a client holds an unexpired claim on it.
+  virtual StatusOr<PlannedRun> RemoveRun(std::int64_t study_id, std::int64_t run_id, const std::string& actor) = 0;
   // The work queue (store_claims.cc). Every claim write first returns the study's expired leases to the pool
   // (audited "run.lease_expired"). ClaimRun: see ClaimRequest; a new claim is audited "run.claim" (and an adopted
   // fallback "run.create" as AddRun). NotFound for a missing study, FailedPrecondition when it is archived.

@@ -1,4 +1,5 @@
-// SqliteStore::AddRun: a run appended to a study's plan (an adopted suggestion or a manual run).
+// SqliteStore::AddRun and RemoveRun: a run appended to a study's plan (an adopted suggestion or a manual run), and an
+// added run nobody ran taken off it again.
 #include <algorithm>
 
 #include <nlohmann/json.hpp>
@@ -75,6 +76,45 @@ StatusOr<RunWrite> SqliteStore::AddRun(std::int64_t study_id, const NewRun& run,
   });
   if (!s.ok()) return s;
   return written;
+}
+
+StatusOr<PlannedRun> SqliteStore::RemoveRun(std::int64_t study_id, std::int64_t run_id, const std::string& actor) {
+  PlannedRun removed;
+  Status s = Submit([&](Tx& tx) -> Status {
+    FIELDTUNE_RETURN_IF_ERROR(store_tx::CheckStudyWritable(tx.db, study_id));
+    StatusOr<PlannedRun> run = store_tx::LoadRunRow(tx.db, study_id, run_id);
+    if (!run.ok()) return run.status();
+    const std::string name = "run " + std::to_string(run_id);
+    if (run->source != "added") {
+      return FailedPreconditionError(name + " is one of the design's runs; only an added run can be removed");
+    }
+    // Any row that names the run (a result, its corrections, exclusions): the run was run, and stays on the sheet.
+    Stmt q(tx.db, "SELECT count(*) FROM trials WHERE run_id = ?1");
+    q.Bind(1, run_id);
+    if (!q.Step()) {
+      FIELDTUNE_RETURN_IF_ERROR(q.status());
+      return InternalError("cannot count the trials of " + name);
+    }
+    if (q.Int(0) > 0) return FailedPreconditionError(name + " has a trial; exclude the trial instead");
+    if (!run->claimed_by.empty()) {
+      return FailedPreconditionError(name + " is claimed by '" + run->claimed_by + "' until " + run->lease_expires_at +
+                                     "; it can be removed once released");
+    }
+    Stmt del(tx.db, "DELETE FROM runs WHERE id = ?1 AND study_id = ?2");
+    del.Bind(1, run_id).Bind(2, study_id);
+    FIELDTUNE_RETURN_IF_ERROR(del.Run());
+    const json detail = {{"run", run_id},           {"run_order", run->run_order}, {"std_order", run->std_order},
+                         {"reason", run->reason},   {"settings", run->settings}};
+    FIELDTUNE_RETURN_IF_ERROR(store_tx::Audit(tx.db, actor, "run.remove", study_id, detail.dump()));
+    StatusOr<Study> study = store_tx::LoadStudy(tx.db, study_id);
+    if (!study.ok()) return study.status();
+    tx.changes.push_back({study_id, std::move(study).value(), {}});
+    removed = std::move(run).value();
+    removed.status = "pending";
+    return Status::Ok();
+  });
+  if (!s.ok()) return s;
+  return removed;
 }
 
 }  // namespace fieldtune

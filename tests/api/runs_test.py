@@ -2,12 +2,14 @@
 `fieldtune serve` binary: the added run is the next on the sheet (std/run order 18 after the seed's 17), pending
 until a trial names it, listed with source "added" and its reason (design runs: source "design"), replayed once per
 client_id, fed to the suggestions as a pending point (never as a planned design run), and every refused request leaves
-the database as it was.
+the database as it was. DELETE /studies/{id}/runs/{rid} takes an added run nobody ran off the sheet again (audited
+run.remove; a design run, a run with a trial, a claimed run or an archived study's is 409 with its state).
 
 Usage: runs_test.py --binary PATH/fieldtune --data tests/data
 """
 import json
 import math
+import sqlite3
 import unittest
 
 import api_test
@@ -24,7 +26,9 @@ def distance(a, b):
     return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
 
 
-class AddRunTest(unittest.TestCase):
+class SeedRunsCase(unittest.TestCase):
+    """One server per test class with the seed study and its 17 results."""
+
     @classmethod
     def setUpClass(cls):
         cls.server = Server(api_test.ARGS.binary).start()
@@ -40,6 +44,10 @@ class AddRunTest(unittest.TestCase):
     def runs(self, sid=None):
         _, _, out = self.server.json("GET", f"/studies/{sid or self.sid}/runs", role="read", expect=200)
         return out["runs"]
+
+
+class AddRunTest(SeedRunsCase):
+    """POST /studies/{id}/runs: the adopted suggestion on the sheet."""
 
     def state(self, sid=None):
         sid = sid or self.sid
@@ -149,6 +157,94 @@ class AddRunTest(unittest.TestCase):
         self.expect_problem(f"/studies/{sid}/runs", {"settings": {"omega": 3.0, "theta": 150, "lM": 45}}, 409,
                             "conflict", sid=sid)
         self.assertEqual(len(self.runs(sid)), 18)
+
+
+class RemoveRunTest(SeedRunsCase):
+    """An adopted suggestion that will not be run goes off the sheet; nothing else does."""
+
+    def suggestions(self):
+        out = self.server.json("GET", f"/studies/{self.sid}/suggestions?count=4", role="read", expect=200)[2]
+        return [(s["reason"], s["settings"]["actual"]) for s in out["suggestions"]]
+
+    def add(self, settings, reason="explore", sid=None):
+        return self.server.json("POST", f"/studies/{sid or self.sid}/runs", {"settings": settings, "reason": reason},
+                                role="field", expect=201)[2]
+
+    def refused(self, rid, state, sid=None):
+        sid = sid or self.sid
+        before = json.dumps(self.runs(sid), sort_keys=True)
+        problem = assert_problem(self, "DELETE", f"run {rid}",
+                                 self.server.request("DELETE", f"/studies/{sid}/runs/{rid}", role="field"), 409,
+                                 "conflict")
+        self.assertEqual((problem.get("run_id"), problem.get("state")), (rid, state))
+        self.assertEqual(json.dumps(self.runs(sid), sort_keys=True), before, "a refused removal changed the sheet")
+
+    def test_1_an_adopted_run_without_a_trial_is_removed_and_audited(self):
+        before = self.suggestions()
+        reason, settings = next(s for s in before if s[0] != "planned")
+        run = self.add(settings, reason)
+        self.assertEqual(len(self.runs()), 18)
+        self.assertNotEqual(self.suggestions(), before, "the pending run keeps suggestions away from it")
+        # A read token may not; a field token may (it adopted the suggestion).
+        got, _, _ = self.server.request("DELETE", f"/studies/{self.sid}/runs/{run['id']}", role="read")
+        self.assertEqual(got, 403)
+        _, _, out = self.server.json("DELETE", f"/studies/{self.sid}/runs/{run['id']}", role="field", expect=200)
+        print(f"  removed run {run['id']} ({reason} at {settings}): {out}")
+        self.assertEqual(out["study_id"], self.sid)
+        self.assertEqual((out["removed"]["id"], out["removed"]["reason"]), (run["id"], reason))
+        self.assertEqual(out["removed"]["settings"], run["settings"])
+        runs = self.runs()
+        self.assertEqual(len(runs), 17)
+        self.assertNotIn(run["id"], [r["id"] for r in runs])
+        # The suggestions are those of the sheet without it again (the same state, deterministic).
+        self.assertEqual(self.suggestions(), before)
+        # Gone: a second removal is 404.
+        assert_problem(self, "DELETE", "again", self.server.request("DELETE", f"/studies/{self.sid}/runs/{run['id']}",
+                                                                     role="field"), 404, "not-found")
+        # The audit log keeps what was removed and who removed it.
+        db = sqlite3.connect(f"file:{self.server.db}?mode=ro", uri=True)
+        try:
+            rows = db.execute("SELECT actor, detail FROM audit_log WHERE action = 'run.remove' AND study_id = ?",
+                              (self.sid,)).fetchall()
+        finally:
+            db.close()
+        self.assertEqual(len(rows), 1)
+        detail = json.loads(rows[0][1])
+        print(f"  audit run.remove by {rows[0][0]}: {detail}")
+        self.assertEqual(rows[0][0], "field-user")
+        self.assertEqual((detail["run"], detail["reason"], detail["run_order"]), (run["id"], reason, 18))
+        self.assertEqual(detail["settings"], [run["settings"][f["key"]] for f in self.study["factors"]])
+
+    def test_2_design_runs_runs_with_trials_and_claimed_runs_stay(self):
+        design = self.runs()[0]
+        self.refused(design["id"], "design_run")
+        done = self.add({"omega": 3.0, "theta": 150, "lM": 45}, "manual")
+        self.server.json("POST", f"/studies/{self.sid}/trials", {"run_id": done["id"], "responses": {"success": 55}},
+                         role="field", expect=201)
+        self.refused(done["id"], "has_trial")
+        # Even excluded, the trial names the run: it stays.
+        trial = self.server.json("GET", f"/studies/{self.sid}/trials", role="read", expect=200)[2]["trials"][-1]
+        self.server.json("POST", f"/studies/{self.sid}/trials/{trial['id']}:exclude", {"reason": "test"},
+                         role="field", expect=200)
+        self.refused(done["id"], "has_trial")
+        held = self.add({"omega": 2.8, "theta": 165, "lM": 55}, "manual")
+        _, _, claim = self.server.json("POST", f"/studies/{self.sid}/runs:claim", {"client": "rig-1", "lease_seconds": 60},
+                                       role="field", expect=201)
+        self.assertEqual(claim["id"], held["id"], "the only pending run")
+        self.refused(held["id"], "claimed")
+        self.server.json("POST", f"/studies/{self.sid}/runs/{held['id']}:release", {"client": "rig-1"}, role="field",
+                         expect=200)
+        self.server.json("DELETE", f"/studies/{self.sid}/runs/{held['id']}", role="field", expect=200)
+        # Not a run of this study, or not a number: 404.
+        for rid in ("999999", "abc"):
+            assert_problem(self, "DELETE", rid, self.server.request("DELETE", f"/studies/{self.sid}/runs/{rid}",
+                                                                     role="field"), 404, "not-found")
+
+    def test_3_an_archived_studys_runs_stay(self):
+        _, _, other = self.server.json("POST", "/studies", {**api_test.SEED_STUDY, "name": "archived"}, expect=201)
+        run = self.add({"omega": 3.0, "theta": 150, "lM": 45}, "manual", sid=other["id"])
+        self.server.json("PATCH", f"/studies/{other['id']}", {"archived": True}, expect=200)
+        self.refused(run["id"], "archived", sid=other["id"])
 
 
 if __name__ == "__main__":

@@ -424,6 +424,46 @@ test('offline: adopting a suggestion without network queues it and adds the run 
   assert.equal((await api('GET', `/studies/${studyId}/runs`)).runs.length, runsBefore + 1);
 });
 
+test('an adopted run nobody ran is removed from the sheet; one with a result has no remove button; a claimed one is refused in 中文', async () => {
+  await page.goto(`${server.url}/#/s/${studyId}/run`);
+  const runs = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  const pending = runs.filter((r) => r.source === 'added' && r.status === 'pending');
+  assert.equal(pending.length, 1, 'the suggestion adopted offline above, not run yet');
+  const card = page.locator(`.next-run[data-run-id="${pending[0].id}"]`);
+  await card.waitFor();
+  // A run with a result keeps its place: no remove control on its card.
+  const done = runs.find((r) => r.source === 'added' && r.status === 'done');
+  await page.locator(`.runs-table tr[data-run-id="${done.id}"] button[name=pick-run]`).click();
+  await page.locator(`.next-run[data-run-id="${done.id}"]`).waitFor();
+  assert.equal(await page.locator('.next-run [data-section=remove-run]').count(), 0, 'a run with a trial cannot be removed');
+  // A claimed run: the server refuses (409 conflict, state claimed) and the sheet says why in 中文.
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
+  await card.locator('button[name=remove-run]').waitFor();
+  await api('POST', `/studies/${studyId}/runs:claim`, { client: 'rig-9', lease_seconds: 60 });
+  await page.selectOption('#lang', 'zh');
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
+  await card.locator('button[name=remove-run]').click();
+  await card.locator('button[name=remove-run-yes]').click();
+  const refused = card.locator('[data-state=remove-refused][data-problem=claimed]');
+  await refused.waitFor();
+  assert.match(await refused.textContent(), /已被其他人或设备领取，归还后才能删除/);
+  await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-remove-refused-zh-desktop.png'), fullPage: true });
+  assert.equal((await api('GET', `/studies/${studyId}/runs`)).runs.length, runs.length, 'nothing removed');
+  await page.selectOption('#lang', 'en');
+  await api('POST', `/studies/${studyId}/runs/${pending[0].id}:release`, { client: 'rig-9' });
+  // Released: removed after the question, with a toast; the sheet is one run shorter and the row is gone.
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
+  await card.locator('button[name=remove-run]').click();
+  assert.match(await card.locator('[data-section=remove-run] p').textContent(), new RegExp(`Remove run ${pending[0].run_order}\\?`));
+  await card.locator('button[name=remove-run-yes]').click();
+  await page.waitForSelector(`#toast[data-state=run-removed][data-run-id="${pending[0].id}"]`);
+  await page.waitForSelector(`.runs-table tr[data-run-id="${pending[0].id}"]`, { state: 'detached' });
+  const after = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  assert.equal(after.length, runs.length - 1);
+  assert.ok(!after.some((r) => r.id === pending[0].id));
+  await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-removed-desktop.png'), fullPage: true });
+});
+
 test('empty states: zero trials, one trial, all trials excluded — every page says what is missing', async () => {
   const created = await api('POST', '/studies', {
     name: 'Empty states',

@@ -69,6 +69,7 @@ export async function request(method, path, { body, headers = {}, contentType } 
 export const get = (path, options) => request('GET', path, options).then((r) => r.data);
 export const post = (path, body, options = {}) => request('POST', path, { ...options, body }).then((r) => r.data);
 export const patch = (path, body) => request('PATCH', path, { body }).then((r) => r.data);
+export const del = (path) => request('DELETE', path).then((r) => r.data);
 
 // Lists come either bare or wrapped ({studies: [...]}, {items: [...]}); this returns the array.
 export function listOf(data, key) {

@@ -33,6 +33,12 @@ export const kMessages = {
   'run.pick': { en: 'Open run {run}', zh: '打开第 {run} 次试验' },
   'run.saved_toast': { en: 'Run {run} saved: {value}', zh: '第 {run} 次试验已保存：{value}' },
   'run.undo': { en: 'Undo', zh: '撤销' },
+  'run.remove': { en: 'Remove this run from the sheet', zh: '从试验表中删除此试验' },
+  'run.remove_ask': { en: 'Remove run {run}? Nobody has run it; the audit log keeps a record.', zh: '删除第 {run} 次试验？尚无人做过该试验；审计日志会保留记录。' },
+  'run.remove_yes': { en: 'Remove', zh: '删除' },
+  'run.remove_no': { en: 'Keep it', zh: '保留' },
+  'run.removed_toast': { en: 'Run {run} removed from the sheet.', zh: '第 {run} 次试验已从试验表中删除。' },
+  'run.remove_failed': { en: 'Run {run} was not removed: {detail}', zh: '第 {run} 次试验未删除：{detail}' },
   'run.undo_reason': { en: 'undone on the run sheet right after saving', zh: '保存后立即在试验记录表中撤销' },
   'run.undone_toast': { en: 'Run {run}: the result is excluded (undone).', zh: '第 {run} 次试验：结果已剔除（已撤销）。' },
   'run.undo_failed': { en: 'Undo failed: {detail}', zh: '撤销失败：{detail}' },
@@ -95,6 +101,10 @@ export const kMessages = {
   'problem.storage-unavailable': { en: 'The server could not store this (a storage error); nothing was saved. Try again in a moment.', zh: '服务器存储出错，未保存任何数据，请稍后重试。' },
   'problem.insufficient-storage': { en: 'The server\'s disk is full; nothing was saved. Try again once space is freed.', zh: '服务器磁盘已满，未保存任何数据，请释放空间后重试。' },
   'problem.internal': { en: 'The server could not complete the request.', zh: '服务器无法完成该请求。' },
+  'problem.conflict.design_run': { en: 'This run is one of the design\'s runs; only an added run can be removed.', zh: '这是设计中的试验，只能删除后来添加的试验。' },
+  'problem.conflict.has_trial': { en: 'This run already has a result; exclude the result instead of removing the run.', zh: '该试验已有结果，请剔除结果而不是删除试验。' },
+  'problem.conflict.claimed': { en: 'A crew or machine holds this run; it can be removed once they give it back.', zh: '该试验已被其他人或设备领取，归还后才能删除。' },
+  'problem.conflict.archived': { en: 'The study is archived; restore it first.', zh: '该方案已归档，请先恢复。' },
   'problem.field': { en: ' (field {name})', zh: '（字段 {name}）' },
   'action.remove': { en: 'Remove', zh: '删除' },
   'action.cancel': { en: 'Cancel', zh: '取消' },
@@ -464,7 +474,10 @@ export function problemCode(problem) {
 // unknown. `fieldName(pointer)` may turn a JSON pointer into the label the user typed.
 export function problemText(problem, fieldName = (pointer) => pointer.split('/').pop().replace(/~1/g, '/').replace(/~0/g, '~')) {
   const detail = (problem && (problem.detail || problem.title)) || '';
-  const key = `problem.${problemCode(problem)}`;
+  // A refusal that names its state (a conflict's "state": design_run, has_trial, ...) has a message of its own.
+  const code = problemCode(problem);
+  const stateKey = `problem.${code}.${(problem && problem.state) || ''}`;
+  const key = stateKey in kMessages ? stateKey : `problem.${code}`;
   if (!(key in kMessages) || (getLang() === 'en' && detail)) return detail || t('error.generic');
   const field = problem.pointer ? t('problem.field', { name: fieldName(problem.pointer) }) : '';
   return t(key, { field });

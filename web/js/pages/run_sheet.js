@@ -7,6 +7,7 @@ import { num, settingText } from '../format.js';
 import { t } from '../i18n.js';
 import { newClientId } from '../queue.js';
 import { adoptedReasons, cachedSince, isRunItem, loadRuns, loadStudy, settingsOf, takeSelectedRun } from '../study_data.js';
+import { canField } from '../session.js';
 import { cachedNotice, emptyState, errorBox, factorName, field, scrollBox, showToast } from '../ui.js';
 
 const kOperatorKey = 'fieldtune.operator';
@@ -150,10 +151,44 @@ export async function render(ctx) {
           ),
         ),
         resultForm(run),
+        removable(run) ? removeControl(run) : null,
         messageSlot,
       );
     }
     showMessage();
+  }
+
+  // An added run (an adopted suggestion) that nobody has run or holds can go off the sheet again (DELETE, audited).
+  const removable = (run) =>
+    canField() && !view.study.archived && run.source === 'added' && run.status === 'pending' && !(run.trial_ids || []).length && !run.claimed_by;
+
+  function removeControl(run) {
+    const box = h('div.remove-run', { dataset: { section: 'remove-run' } });
+    const ask = () =>
+      put(
+        clear(box),
+        h('p', t('run.remove_ask', { run: run.run_order })),
+        h(
+          'div.row',
+          h('button.danger', { type: 'button', name: 'remove-run-yes', onclick: remove }, t('run.remove_yes')),
+          h('button.secondary', { type: 'button', name: 'remove-run-no', onclick: idle }, t('run.remove_no')),
+        ),
+      );
+    const idle = () => put(clear(box), h('button.secondary', { type: 'button', name: 'remove-run', onclick: ask }, t('run.remove')));
+    async function remove() {
+      try {
+        await api.del(`/studies/${studyId}/runs/${run.id}`);
+        view.selected = null;
+        showToast(t('run.removed_toast', { run: run.run_order }), { state: 'run-removed', data: { runId: run.id } });
+        await load();
+      } catch (error) {
+        idle();
+        view.message = h('p.notice.error', { role: 'alert', dataset: { state: 'remove-refused', problem: (error.problem && error.problem.state) || '' } }, t('run.remove_failed', { run: run.run_order, detail: error.message }));
+        showMessage();
+      }
+    }
+    idle();
+    return box;
   }
 
   function showMessage() {
