@@ -1,8 +1,13 @@
 // GET /studies/{id}/export.csv and POST /studies/{id}/import (text/csv; all rows or none, with a per-row report).
+// The export opens with a UTF-8 BOM (Excel then reads Chinese labels and notes as UTF-8) and two '#' rows above the
+// header that give each factor's and response's label and unit in its column ("# label", "# unit"; the CSV reader
+// skips '#' lines before the header, so the export imports back and `fieldtune analyze` reads it); its file name is
+// the study's name (Content-Disposition filename*, RFC 6266, with an ASCII fallback).
 // Columns: std (the planned run's standard order, optional), one per factor key, one per response key (a number,
 // or "successes/attempts"), and optional operator, notes, client_id. The export's own columns import back: trial_id
 // (a trial of this study with the same result is a replay), source (an added run's std is this study's only), excluded
 // and exclusion_reason (stored excluded); run_id, outside_region, version, correction_reason and created_at are ignored.
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <map>
@@ -83,6 +88,48 @@ std::size_t FirstInvalidUtf8(std::string_view s) {
   return std::string_view::npos;
 }
 
+// A label or unit for a '#' row: one line (the reader skips '#' rows line by line, before any quote is parsed).
+std::string CommentCell(const std::string& s) {
+  std::string one_line = s;
+  for (char& c : one_line) {
+    if (c == '\r' || c == '\n') c = ' ';
+  }
+  return CsvField(one_line);
+}
+
+// Content-Disposition for the study's export: filename* is the name in UTF-8, percent-encoded (RFC 8187), with path
+// separators, quotes and control characters as '_' and leading '.', '_' and spaces dropped; filename the same with every byte outside [A-Za-z0-9._-] as '_'
+// (runs of them once), or study-<id> when nothing is left. At most the name's first 120 bytes, whole characters.
+std::string ExportDisposition(const Study& study) {
+  std::string ascii, encoded;
+  constexpr std::size_t kMaxNameBytes = 120;
+  std::size_t cut = std::min(study.name.size(), kMaxNameBytes);
+  while (cut > 0 && cut < study.name.size() && (static_cast<unsigned char>(study.name[cut]) & 0xC0) == 0x80) --cut;
+  std::string name = study.name.substr(0, cut);
+  for (char& c : name) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7F || c == '/' || c == '\\' || c == '"') c = '_';
+  }
+  name.erase(0, name.find_first_not_of("._ "));  // no hidden file, no leading separator left
+  for (unsigned char c : name) {
+    const bool plain = std::isalnum(c) || c == '.' || c == '_' || c == '-';
+    if (plain && c < 0x80) {
+      if (c != '_' || ascii.empty() || ascii.back() != '_') ascii += static_cast<char>(c);
+      encoded += static_cast<char>(c);
+    } else {
+      if (ascii.empty() || ascii.back() != '_') ascii += '_';
+      char hex[4];
+      std::snprintf(hex, sizeof hex, "%%%02X", c);
+      encoded += hex;
+    }
+  }
+  while (!ascii.empty() && (ascii.front() == '_' || ascii.front() == '.')) ascii.erase(0, 1);
+  while (!ascii.empty() && (ascii.back() == '_' || ascii.back() == '.')) ascii.pop_back();
+  if (ascii.empty()) ascii = "study-" + std::to_string(study.id);
+  if (encoded.empty()) encoded = ascii;
+  return "attachment; filename=\"" + ascii + ".csv\"; filename*=UTF-8''" + encoded + ".csv";
+}
+
 }  // namespace
 
 Outcome HandleExportCsv(Context& ctx) {
@@ -96,7 +143,19 @@ Outcome HandleExportCsv(Context& ctx) {
   if (!trials.ok()) return ProblemFromStatus(trials.status());
   std::map<std::int64_t, const PlannedRun*> run_of_id;
   for (const PlannedRun& r : *runs) run_of_id[r.id] = &r;
-  std::string out = "trial_id,run_id,std,source";
+  // The BOM, then each factor's and response's label and unit in its column, then the keys.
+  std::string out = "\xEF\xBB\xBF";
+  constexpr const char* kTrailing = ",,,,,,,,,\r\n";  // excluded ... created_at
+  auto comment_row = [&](const char* first, auto text_of) {
+    out += first;
+    out += ",,,";
+    for (const Factor& f : study.factors) out.append(",").append(CommentCell(text_of(f.label, f.unit)));
+    for (const ResponseDef& r : study.responses) out.append(",").append(CommentCell(text_of(r.label, r.unit)));
+    out += kTrailing;
+  };
+  comment_row("# label", [](const std::string& label, const std::string&) { return label; });
+  comment_row("# unit", [](const std::string&, const std::string& unit) { return unit; });
+  out += "trial_id,run_id,std,source";
   for (const Factor& f : study.factors) out += "," + CsvField(f.key);
   for (const ResponseDef& r : study.responses) out += "," + CsvField(r.key);
   out += ",excluded,exclusion_reason,outside_region,operator,notes,client_id,version,correction_reason,created_at\r\n";
@@ -123,8 +182,7 @@ Outcome HandleExportCsv(Context& ctx) {
            CsvField(t.data.notes) + "," + CsvField(t.client_id) + "," + std::to_string(t.version) + "," +
            CsvField(t.correction_reason) + "," + t.created_at + "\r\n";
   }
-  ctx.res.set_header("Content-Disposition",
-                     "attachment; filename=\"study-" + std::to_string(study.id) + ".csv\"");
+  ctx.res.set_header("Content-Disposition", ExportDisposition(study));
   ctx.res.set_content(out, "text/csv; charset=utf-8");
   return std::nullopt;
 }

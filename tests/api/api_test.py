@@ -291,8 +291,11 @@ class SeedStudyTest(unittest.TestCase):
             status, headers, csv_body = server.request("GET", f"/studies/{sid}/export.csv", role="read")
             self.assertEqual(status, 200)
             self.assertTrue(headers["content-type"].startswith("text/csv"))
-            lines = csv_body.decode().strip().split("\r\n")
-            self.assertEqual(len(lines), 18)
+            # A BOM, the label and unit rows ('#', skipped on import), the header and the 17 rows.
+            self.assertTrue(csv_body.startswith(b"\xef\xbb\xbf"))
+            lines = csv_body.decode("utf-8-sig").strip().split("\r\n")
+            self.assertEqual([l.split(",")[0] for l in lines[:3]], ["# label", "# unit", "trial_id"])
+            self.assertEqual(len(lines), 20)
             # Export -> import into a fresh study of the same design gives the same model.
             other = server.json("POST", "/studies", dict(SEED_STUDY, name="reimport"), expect=201)[2]
             _, _, imported = server.json("POST", f"/studies/{other['id']}/import", raw=csv_body,

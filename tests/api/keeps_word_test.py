@@ -5,12 +5,16 @@ HEAD on every GET). Every exchange also passes the contract check of fieldtune_s
 
 Usage: keeps_word_test.py --binary PATH/fieldtune --data tests/data
 """
+import csv
+import io
 import json
 import os
+import re
 import socket
 import subprocess
 import time
 import unittest
+import urllib.parse
 
 from fieldtune_server import TOKENS, read_reply, start_demo, run_unittests
 
@@ -183,6 +187,29 @@ class RoundTripTest(DemoServerCase):
         self.assertLessEqual(worst, tolerance, f"{what}{worst_key}: {na.get(worst_key)} vs {nb.get(worst_key)}")
         return len(na), worst
 
+    def assert_named_after(self, disposition, name):
+        """Content-Disposition names the file after the study: filename* its name in UTF-8 (path separators and
+        quotes as '_', no leading dots), filename an ASCII fallback of letters, digits, '.', '_' and '-' only."""
+        star = re.search(r"filename\*=UTF-8''([^;]+)", disposition)
+        plain = re.search(r'filename="([^"]*)"', disposition)
+        self.assertTrue(star and plain, disposition)
+        expected = name.replace("/", "_").replace("\\", "_").replace('"', "_").lstrip("._ ") + ".csv"
+        self.assertEqual(urllib.parse.unquote(star.group(1), errors="strict"), expected)
+        self.assertRegex(plain.group(1), r"^[A-Za-z0-9._-]+\.csv$")
+        print(f"  {name!r}: {disposition}")
+        return plain.group(1)
+
+    def test_export_file_name_is_the_studys_and_safe(self):
+        s = self.server
+        for name, ascii_name in (('茶/采摘 "A" 2026', "A_2026.csv"), ("采摘试验", None), ("../../etc/passwd", "etc_passwd.csv")):
+            body = {"name": name, "factors": [{"key": "x", "low": 0, "high": 1}],
+                    "responses": [{"key": "y"}], "design": {"type": "factorial_2level"}}
+            other = s.json("POST", "/studies", body, expect=201)[2]
+            status, headers, _ = s.request("GET", f"/studies/{other['id']}/export.csv", role="read")
+            self.assertEqual(status, 200)
+            got = self.assert_named_after(headers["content-disposition"], name)
+            self.assertEqual(got, ascii_name or f"study-{other['id']}.csv")
+
     def test_export_imports_back(self):
         s, sid = self.server, self.sid
         trials = s.json("GET", f"/studies/{sid}/trials", role="read", expect=200)[2]["trials"]
@@ -199,13 +226,30 @@ class RoundTripTest(DemoServerCase):
                expect=201)
         s.json("POST", f"/studies/{sid}/trials", {"settings": {"omega": 2.9, "theta": 145, "lM": 44},
                                                   "responses": {"success": 59}}, role="field", expect=201)
-        status, _, csv_body = s.request("GET", f"/studies/{sid}/export.csv", role="read")
+        status, headers, csv_body = s.request("GET", f"/studies/{sid}/export.csv", role="read")
         self.assertEqual(status, 200)
-        rows = csv_body.decode().strip().split("\r\n")
-        header = rows[0].split(",")
+        # Issue 12: a UTF-8 BOM (Excel), each factor's and response's label and unit in its column in two '#' rows
+        # above the keys, and the study's name as the file name.
+        self.assertTrue(csv_body.startswith(b"\xef\xbb\xbf"), csv_body[:20])
+        table = list(csv.reader(io.StringIO(csv_body.decode("utf-8-sig"), newline="")))
+        labels, units, header = table[0], table[1], table[2]
+        self.assertEqual((labels[0], units[0]), ("# label", "# unit"))
+        self.assertEqual(len(labels), len(header))
+        self.assertEqual(len(units), len(header))
+        study = s.json("GET", f"/studies/{sid}", role="read", expect=200)[2]
+        for item in study["factors"] + study["responses"]:
+            column = header.index(item["key"])
+            self.assertEqual((labels[column], units[column]), (item["label"], item["unit"]), item["key"])
+        print(f"  export label row: {[labels[header.index(f['key'])] for f in study['factors']]}, units "
+              f"{[units[header.index(f['key'])] for f in study['factors']]}")
+        self.assert_named_after(headers["content-disposition"], study["name"])
+        rows = table[2:]
         for column in ("trial_id", "source", "excluded", "exclusion_reason", "client_id", "correction_reason"):
             self.assertIn(column, header)
         n_trials = len(rows) - 1
+        excluded_reasons = [r[header.index("exclusion_reason")] for r in rows[1:] if r[header.index("excluded")] == "true"]
+        self.assertEqual(excluded_reasons, ["magnet slipped"])
+        self.assertIn("misread", [r[header.index("correction_reason")] for r in rows[1:]])
         model = s.json("GET", f"/studies/{sid}/model", role="read", expect=200)[2]
         optimum = s.json("GET", f"/studies/{sid}/optimum", role="read", expect=200)[2]
 

@@ -323,9 +323,15 @@ test('results: sort, filter, correct a value (If-Match), CSV export and import',
   assert.deepEqual(recounted.responses.success, { successes: 58, attempts: 100, value: 58 }, 'a count is corrected as a count');
 
   const [download] = await Promise.all([page.waitForEvent('download'), page.locator('button[name=export]').click()]);
-  const csv = fs.readFileSync(await download.path(), 'utf8');
-  assert.match(csv.split('\n')[0], /omega/);
-  assert.equal(csv.trim().split('\n').filter((l) => !l.startsWith('#')).length, 1 + 19, 'header + 19 trials');
+  // Issue 12: named after the study (Content-Disposition filename*), a BOM, labels and units above the keys.
+  assert.equal(download.suggestedFilename(), 'Tea picker BBD.csv');
+  const bytes = fs.readFileSync(await download.path());
+  assert.deepEqual([...bytes.subarray(0, 3)], [0xef, 0xbb, 0xbf], 'a UTF-8 BOM for Excel');
+  const lines = bytes.toString('utf8').replace(/^\uFEFF/, '').trim().split('\r\n');
+  assert.match(lines[0], /^# label,.*ω 主动手指角速度/);
+  assert.match(lines[1], /^# unit,.*rad\/s/);
+  assert.match(lines[2], /^trial_id,.*omega/);
+  assert.equal(lines.filter((l) => !l.startsWith('#')).length, 1 + 19, 'header + 19 trials');
 
   const file = path.join(kArtifacts, 'import-one-row.csv');
   fs.writeFileSync(file, 'omega,theta,lM,success,operator\n3.005,155,49,44,import\n');

@@ -101,7 +101,7 @@ def stored_trials(port, sid):
 def cli_analysis(binary, csv_text, folder):
     """`fieldtune analyze` on the export. The export's std column is empty for trials given by settings (no planned
     run) and analyze reads a std column as run numbers, so it is dropped; every other column is kept as exported."""
-    rows = list(csv.reader(csv_text.splitlines()))
+    rows = [r for r in csv.reader(csv_text.splitlines()) if r and not r[0].startswith("#")]  # label and unit rows
     drop = rows[0].index("std")
     path = os.path.join(folder, "export.csv")
     with open(path, "w", newline="") as f:
@@ -126,7 +126,7 @@ def assert_model_matches_cli(test, port, sid, trials, stored, binary, folder):
     test.assertEqual(model["version"], max(t["id"] for t in trials))
     status, export = once(port, "GET", f"/studies/{sid}/export.csv", role="read")
     test.assertEqual(status, 200)
-    offline, rows = cli_analysis(binary, export.decode(), folder)
+    offline, rows = cli_analysis(binary, export.decode("utf-8-sig"), folder)
     test.assertEqual(rows, stored)
     test.assertEqual(offline["n"], model["n"])
     compared = 0

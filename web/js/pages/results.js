@@ -11,6 +11,21 @@ import { cachedNotice, emptyState, errorBox, factorName, field, scrollBox } from
 const responseText = (v) => (v && typeof v === 'object' ? `${v.successes}/${v.attempts} (${num(v.value, 4)})` : num(v, 6));
 const responseNumber = (v) => (v && typeof v === 'object' ? v.value : v);
 
+// The file name the server gives an export (Content-Disposition: filename*=UTF-8''… first, RFC 6266), else `fallback`.
+export function downloadName(header, fallback) {
+  const star = /filename\*=UTF-8''([^;]+)/i.exec(header || '');
+  if (star) {
+    try {
+      const name = decodeURIComponent(star[1].trim());
+      if (name && !/[\\/]/.test(name)) return name;
+    } catch {
+      // a malformed escape: the plain filename instead
+    }
+  }
+  const plain = /filename="([^"]+)"/i.exec(header || '');
+  return plain ? plain[1] : fallback;
+}
+
 export async function render(ctx) {
   const { root, studyId } = ctx;
   const view = { study: null, runs: [], trials: [], sort: { key: 'id', dir: 1 }, filter: '', state: 'all', open: null };
@@ -111,7 +126,8 @@ export async function render(ctx) {
       const response = await fetch(`${api.kApiBase}/studies/${studyId}/export.csv`, { headers: api.authHeaders() });
       if (!response.ok) throw new api.ApiError(response.status, await response.json().catch(() => null));
       const blob = await response.blob();
-      const link = h('a', { href: URL.createObjectURL(blob), download: `study-${studyId}.csv` }, t('results.download'));
+      const name = downloadName(response.headers.get('Content-Disposition'), `study-${studyId}.csv`);
+      const link = h('a', { href: URL.createObjectURL(blob), download: name }, t('results.download'));
       put(report, link);
       link.click();
     } catch (error) {
