@@ -248,6 +248,64 @@ test('a field token sees no admin controls and the header says who is signed in'
   }
 });
 
+test('an admin\'s sign-in link signs a phone in once: the token leaves the address bar, "remember" keeps it', async () => {
+  await page.setViewportSize(kSizes.phone);
+  await setLang(page, 'en');
+  await open(page, 'studies');
+  const form = page.locator('form[name=phone-link]');
+  await form.locator('[name=link-name]').fill('crew-2-phone');
+  await form.locator('[name=link-role]').selectOption('field');
+  const links = {};
+  for (const remember of [true, false]) {
+    await form.locator('[name=link-remember]').setChecked(remember);
+    await form.locator('button[name=create-link]').click();
+    await form.locator('[data-state=link-created]').waitFor();
+    links[remember] = await form.locator('[name=link-text]').inputValue();
+    await form.locator('[data-state=link-created]').evaluate((el) => el.remove()); // the next link's notice
+  }
+  await page.screenshot({ path: path.join(kArtifacts, 'studies-signin-link-phone.png'), fullPage: true });
+  const tokens = (await api('GET', '/tokens')).tokens.filter((t) => t.name === 'crew-2-phone');
+  assert.deepEqual(tokens.map((t) => t.role), ['field', 'field'], 'two new field tokens, one per link');
+  const phone = await launchPlainBrowser();
+  try {
+    for (const remember of [true, false]) {
+      const link = links[remember];
+      const match = /^(.*)#signin=([^&]+)(&remember=1)?$/.exec(link);
+      assert.ok(match, link);
+      assert.equal(match[1], `${server.url}/`);
+      assert.equal(Boolean(match[3]), remember);
+      const token = decodeURIComponent(match[2]);
+      const me = await (await fetch(`${server.url}/api/v1/me`, { headers: { Authorization: `Bearer ${token}` } })).json();
+      assert.deepEqual(me, { name: 'crew-2-phone', role: 'field' }, 'the link carries a working field token');
+      const context = await phone.newContext({ viewport: kSizes.phone }); // a fresh phone: nothing stored
+      const p = await context.newPage();
+      watch(p);
+      const sent = [];
+      p.on('request', (r) => {
+        if (!r.isNavigationRequest()) sent.push(r.url()); // the page's own address: its fragment stays in the browser
+      });
+      await p.goto(link);
+      await p.waitForSelector('.study-list [data-study-id]');
+      assert.equal(p.url(), `${server.url}/#/studies`, 'the token is gone from the address bar');
+      assert.ok(sent.length > 0 && !sent.some((u) => u.includes(match[2]) || u.includes(token)), 'no request URL carries the token');
+      assert.equal(await p.locator('#whoami').getAttribute('data-role'), 'field');
+      assert.match(await p.locator('#whoami').textContent(), /crew-2-phone/);
+      assert.equal(await p.locator('form[name=create-study], form[name=phone-link]').count(), 0, 'no admin forms');
+      const stored = await p.evaluate(() => [localStorage.getItem('fieldtune.token'), sessionStorage.getItem('fieldtune.token')]);
+      assert.deepEqual(stored, remember ? [token, null] : [null, token], 'remember: localStorage, else this tab only');
+      // A second tab of the same phone is signed in only when the device was remembered.
+      const tab = await context.newPage();
+      watch(tab);
+      await tab.goto(`${server.url}/#/studies`);
+      await tab.waitForSelector(remember ? '.study-list [data-study-id]' : '#token');
+      assert.equal(await tab.locator('#whoami').getAttribute('data-role'), remember ? 'field' : '');
+      await context.close();
+    }
+  } finally {
+    await phone.close();
+  }
+});
+
 // Bytes on the wire (headers and bodies, as Chromium counts them) for every request a page makes until `ready`.
 async function transferred(p, cdp, action, ready) {
   const sizes = new Map();

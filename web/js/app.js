@@ -7,7 +7,7 @@ import { applyStatic, getLang, setLang, t } from './i18n.js';
 import { SubmissionQueue } from './queue.js';
 import { rememberAdopted } from './study_data.js';
 import { watchHealth } from './health.js';
-import { currentMe, forgetMe, refreshMe } from './session.js';
+import { currentMe, forgetMe, parseSignInFragment, refreshMe } from './session.js';
 import { errorBox, hideToast, showBanner } from './ui.js';
 import * as studiesPage from './pages/studies.js';
 import * as runSheetPage from './pages/run_sheet.js';
@@ -207,6 +207,13 @@ function boot() {
   renderSession();
   // Offline reloads of the run sheet (service workers need a secure context: https or localhost).
   if ('serviceWorker' in navigator && window.isSecureContext) navigator.serviceWorker.register('sw.js').catch(() => {});
+  // A sign-in link (#signin=TOKEN): read once, then gone from the address bar and the history, before any page sees it.
+  const link = parseSignInFragment(location.hash);
+  if (link) {
+    history.replaceState(null, '', `${location.pathname}${location.search}#/studies`);
+    signIn(link.token, link.remember);
+    return;
+  }
   if (!location.hash) location.hash = '#/studies';
   refreshMe().then(() => {
     renderSession();

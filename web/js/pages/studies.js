@@ -4,7 +4,7 @@ import * as api from '../api.js';
 import { h, clear, put } from '../dom.js';
 import { t } from '../i18n.js';
 import { num, settingText } from '../format.js';
-import { canAdmin } from '../session.js';
+import { canAdmin, signInLink } from '../session.js';
 import { emptyState, errorBox, field, factorName, scrollBox } from '../ui.js';
 
 const kGoals = ['maximize', 'minimize', 'target', 'in_range', 'none'];
@@ -20,6 +20,7 @@ export async function render(ctx) {
   put(root, 
     h('section.card', h('div.row.between', h('h1', t('studies.title')), field('studies.show_archived', showArchived, 'inline')), list),
     canAdmin() ? createForm() : null, // a field or read token may not create studies: no form to fail with
+    canAdmin() ? phoneLinkForm() : null,
   );
   async function load() {
     clear(list);
@@ -230,6 +231,45 @@ function outsideNotice(result, factors) {
     spans.length ? h('ul', spans.map((text) => h('li', text))) : null,
     h('button.secondary', { type: 'button', name: 'use-face-centred', dataset: { action: 'face-centred' } }, t('preview.use_face_centred')),
   );
+}
+
+// An admin hands a phone a sign-in link: a new token (POST /tokens, its secret shown this once) in the link's
+// fragment, which the phone reads once and removes from its address bar.
+function phoneLinkForm() {
+  const name = input('link-name', { required: true, placeholder: t('link.name_hint'), autocomplete: 'off' });
+  const role = h('select', { name: 'link-role' }, ['field', 'read'].map((r) => h('option', { value: r }, t(`role.${r}`))));
+  const remember = input('link-remember', { type: 'checkbox', checked: true });
+  const out = h('div.link-out', { 'aria-live': 'polite' });
+  const form = h(
+    'form.card.phone-link',
+    { name: 'phone-link', novalidate: true },
+    h('h2', t('link.title')),
+    h('p.muted', t('link.explain')),
+    h('div.row', field('link.name', name), field('link.role', role), field('link.remember', remember, 'inline'), h('button', { type: 'submit', name: 'create-link' }, t('link.create'))),
+    out,
+  );
+  form.addEventListener('submit', async (event) => {
+    event.preventDefault();
+    clear(out);
+    if (!name.value.trim()) {
+      put(out, h('p.notice.error', t('link.need_name')));
+      return;
+    }
+    try {
+      const token = await api.post('/tokens', { name: name.value.trim(), role: role.value });
+      const link = signInLink(location.href, token.token, remember.checked);
+      const box = h('input.link-text', { name: 'link-text', readonly: true, value: link, 'aria-label': t('link.title'), onfocus: (e) => e.target.select() });
+      put(
+        out,
+        h('p.notice.ok', { dataset: { state: 'link-created', tokenName: token.name } }, t('link.created', { name: token.name, role: t(`role.${token.role}`) })),
+        box,
+        h('button.secondary', { type: 'button', name: 'copy-link', onclick: () => navigator.clipboard && navigator.clipboard.writeText(link).catch(() => box.select()) }, t('link.copy')),
+      );
+    } catch (error) {
+      put(out, errorBox(error));
+    }
+  });
+  return form;
 }
 
 function createForm() {
