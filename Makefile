@@ -27,16 +27,16 @@ run: build
 # Four stages: the release tests; the unit, API and reliability tests under ASan + UBSan (clang, build/sanitize); the
 # same under ThreadSanitizer (clang, build/tsan); a fuzz smoke run of the libFuzzer targets built in build/sanitize.
 test:
-	@echo "==== make test [1/4]: $(PRESET) build, ctest --preset $(PRESET) ===="
+	@echo "==== make test [1/4]: $(PRESET) build, ctest --preset $(PRESET) ($$(date +%T)) ===="
 	@$(MAKE) --no-print-directory build
 	ctest --preset $(PRESET)
-	@echo "==== make test [2/4]: AddressSanitizer + UndefinedBehaviorSanitizer (clang), ctest --preset sanitize ===="
+	@echo "==== make test [2/4]: AddressSanitizer + UndefinedBehaviorSanitizer (clang), ctest --preset sanitize ($$(date +%T)) ===="
 	@$(MAKE) --no-print-directory sanitize
-	@echo "==== make test [3/4]: ThreadSanitizer (clang), ctest --preset tsan ===="
+	@echo "==== make test [3/4]: ThreadSanitizer (clang), ctest --preset tsan ($$(date +%T)) ===="
 	@$(MAKE) --no-print-directory tsan
-	@echo "==== make test [4/4]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target (build/sanitize) ===="
+	@echo "==== make test [4/4]: fuzz smoke, $(FUZZ_SMOKE_SECONDS) s per libFuzzer target (build/sanitize) ($$(date +%T)) ===="
 	@$(MAKE) --no-print-directory fuzz-run FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS)
-	@echo "==== make test: all four stages passed ===="
+	@echo "==== make test: all four stages passed ($$(date +%T)) ===="
 
 # The clang tree (build/sanitize): ASan + UBSan on every target, and the libFuzzer targets of tests/fuzz.
 sanitize-build: deps
@@ -44,7 +44,8 @@ sanitize-build: deps
 	@cmake --build --preset sanitize
 
 # Unit, API and reliability tests (labels unit, integration, reliability; not browser, sim or the timing- and
-# RSS-sensitive connections and memory tests) under ASan + UBSan.
+# RSS-sensitive connections and memory tests, nor the pure-Python source checks that the release stage ran) under
+# ASan + UBSan.
 sanitize: sanitize-build
 	ctest --preset sanitize
 
