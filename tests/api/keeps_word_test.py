@@ -83,20 +83,23 @@ class KeepsWordTest(DemoServerCase):
     def test_bodyless_post_is_an_empty_body(self):
         auth = "Authorization: Bearer " + TOKENS["admin"] + "\r\n"
         # curl -X POST .../admin/backup: no Content-Length, no Transfer-Encoding, keep-alive. The backup itself
-        # fsyncs a file, so the best of BODYLESS_TRIES is held to the budget (a machine busy with builds), each try
-        # to a tenth of the read timeout a hang would take; the same request with Content-Length: 0 beside it.
+        # fsyncs a file, which on a machine busy with builds can take longer than the budget on its own, so what is
+        # held to the budget is what the missing framing adds: the best of BODYLESS_TRIES against the best of the
+        # same request with Content-Length: 0, the two tried in turn. A hang would add the read timeout; each try is
+        # also held to a tenth of it.
         times = {}
-        for framing in ("", "Content-Length: 0\r\n"):
-            for _ in range(BODYLESS_TRIES):
+        for _ in range(BODYLESS_TRIES):
+            for framing in ("", "Content-Length: 0\r\n"):
                 reply, elapsed = self.raw("POST /api/v1/admin/backup HTTP/1.1\r\nHost: t\r\n" + auth + framing +
                                           "\r\n")
                 self.assertEqual(reply.split(b"\r\n", 1)[0], b"HTTP/1.1 201 Created", framing)
                 self.assertLess(elapsed, READ_TIMEOUT_S / 10)
                 times.setdefault(framing, []).append(elapsed)
         best, framed = min(times[""]), min(times["Content-Length: 0\r\n"])
-        print(f"  bodyless POST /admin/backup -> 201 in {best * 1000:.1f} ms (best of {BODYLESS_TRIES}; budget "
-              f"{BODYLESS_BUDGET_S * 1000:.0f} ms); with Content-Length: 0 {framed * 1000:.1f} ms")
-        self.assertLess(best, BODYLESS_BUDGET_S)
+        print(f"  bodyless POST /admin/backup -> 201 in {best * 1000:.1f} ms (best of {BODYLESS_TRIES}); with "
+              f"Content-Length: 0 {framed * 1000:.1f} ms; the difference {(best - framed) * 1000:.1f} ms (budget "
+              f"{BODYLESS_BUDGET_S * 1000:.0f} ms)")
+        self.assertLess(best - framed, BODYLESS_BUDGET_S)
         # A bodyless POST where a body is required is refused at once, not after the read timeout.
         reply, elapsed = self.raw(f"POST /api/v1/studies/{self.sid}/trials HTTP/1.1\r\nHost: t\r\n" + auth + "\r\n")
         status_line = reply.split(b"\r\n", 1)[0]
