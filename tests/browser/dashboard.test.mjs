@@ -442,12 +442,12 @@ test('an adopted run nobody ran is removed from the sheet; one with a result has
   await page.locator(`.runs-table tr[data-run-id="${done.id}"] button[name=pick-run]`).click();
   await page.locator(`.next-run[data-run-id="${done.id}"]`).waitFor();
   assert.equal(await page.locator('.next-run [data-section=remove-run]').count(), 0, 'a run with a trial cannot be removed');
-  // A claimed run: the server refuses (409 conflict, state claimed) and the sheet says why in 中文.
+  // Claimed by a rig after the sheet was drawn: the server refuses (409 conflict, state claimed) and the sheet says
+  // why in 中文.
+  await page.selectOption('#lang', 'zh');
   await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
   await card.locator('button[name=remove-run]').waitFor();
   await api('POST', `/studies/${studyId}/runs:claim`, { client: 'rig-9', lease_seconds: 60 });
-  await page.selectOption('#lang', 'zh');
-  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
   await card.locator('button[name=remove-run]').click();
   await card.locator('button[name=remove-run-yes]').click();
   const refused = card.locator('[data-state=remove-refused][data-problem=claimed]');
@@ -455,9 +455,16 @@ test('an adopted run nobody ran is removed from the sheet; one with a result has
   assert.match(await refused.textContent(), /已被其他人或设备领取，归还后才能删除/);
   await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-remove-refused-zh-desktop.png'), fullPage: true });
   assert.equal((await api('GET', `/studies/${studyId}/runs`)).runs.length, runs.length, 'nothing removed');
+  // Drawn afresh (the language switch reloads the page), a claimed run offers no removal at all.
   await page.selectOption('#lang', 'en');
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] .holder`).waitFor();
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
+  await page.locator('.next-run p.notice.held').waitFor();
+  assert.equal(await card.locator('[data-section=remove-run]').count(), 0, 'a claimed run cannot be removed');
   await api('POST', `/studies/${studyId}/runs/${pending[0].id}:release`, { client: 'rig-9' });
   // Released: removed after the question, with a toast; the sheet is one run shorter and the row is gone.
+  await page.goto(`${server.url}/#/s/${studyId}/results`);
+  await page.goto(`${server.url}/#/s/${studyId}/run`);
   await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
   await card.locator('button[name=remove-run]').click();
   assert.match(await card.locator('[data-section=remove-run] p').textContent(), new RegExp(`Remove run ${pending[0].run_order}\\?`));
