@@ -26,7 +26,7 @@ OTHER_ORIGIN = "https://evil.example"
 DEFAULT_FAILURE_LIMIT = 20  # AuthRateLimit::Options defaults: 20 failures per 60 s
 DEFAULT_FAILURE_WINDOW_S = 60
 TEST_FAILURE_LIMIT = 5
-TEST_FAILURE_WINDOW_S = 2
+TEST_FAILURE_WINDOW_S = 5  # long enough for the checks inside one window on a loaded machine under a sanitizer
 
 SECRETS = set(TOKENS.values())  # every secret this test used: none may appear in any server output
 SHOWN_ONCE = {}                 # server label -> the first-start admin secret it may print once
@@ -376,12 +376,13 @@ class AuthRateLimitTest(unittest.TestCase):
             retry = int(h["retry-after"])
             self.assertGreaterEqual(retry, 1)
             self.assertLessEqual(retry, TEST_FAILURE_WINDOW_S)
-            # Successful requests are not limited, nor public ones; another address is counted apart.
+            self.assertEqual(self.bad(server, 101)[0], 429)
+            # Successful requests are not limited while the address is blocked, nor public ones; another address is
+            # counted apart.
             for _ in range(30):
                 self.assertEqual(server.request("GET", "/studies", role="read")[0], 200)
             self.assertEqual(server.request("GET", "/health", role=None)[0], 200)
             self.assertEqual(self.bad(server, 100, source="127.0.0.2")[0], 401)
-            self.assertEqual(self.bad(server, 101)[0], 429)
             # After Retry-After the address starts a new window.
             time.sleep(retry + 0.2)
             status = self.bad(server, 102)[0]
