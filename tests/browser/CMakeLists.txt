@@ -22,8 +22,10 @@ set_tests_properties(browser_empty_states PROPERTIES
 # The second pass (issue 12): every page at phone and desktop size in both languages without sideways scroll and
 # with zero critical/serious axe-core violations, run-sheet tap targets, save/undo, refused and unusual values, a
 # field token's view, the server-down banner (`fieldtune serve --demo`, the seed study).
+# About 200 s on a quiet machine (the axe survey of 20 page views is most of it); the cap is the other browser tests'
+# 600 s, as at a load of 18 on two cores the survey alone took 263 s and the whole file passed 300 s.
 add_test(NAME browser_phone COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/phone.test.mjs)
 set_tests_properties(browser_phone PROPERTIES
   LABELS browser
-  TIMEOUT 300
+  TIMEOUT 600
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
