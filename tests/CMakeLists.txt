@@ -60,7 +60,7 @@ set_tests_properties(one_definition PROPERTIES LABELS unit TIMEOUT 60)
 # clang's thread-safety analysis on the store and the model cache (clean), with planted violations that must be found.
 add_test(NAME thread_safety
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/thread_safety_check.py --root ${PROJECT_SOURCE_DIR})
-set_tests_properties(thread_safety PROPERTIES LABELS unit TIMEOUT 300)
+set_tests_properties(thread_safety PROPERTIES LABELS unit TIMEOUT 300 COST 12)  # started early (tests/api COST)
 
 # The Python tests that start the real binary (tests/api, reliability, deploy) run on the system interpreter, whose
 # Debian packages (python3-yaml, python3-jsonschema: scripts/install-deps.sh test) check every exchange against

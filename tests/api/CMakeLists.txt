@@ -1,10 +1,12 @@
 # tests/api: HTTP integration tests (python3 stdlib) against the real `fieldtune serve` binary, and the OpenAPI check.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
-# fieldtune_api_test(NAME SCRIPT [TIMEOUT s] [PYTHON interpreter] [ARGS ...]): runs SCRIPT --binary <fieldtune> ARGS
-# in this folder, labelled integration.
+# fieldtune_api_test(NAME SCRIPT [TIMEOUT s] [COST s] [PYTHON interpreter] [ARGS ...]): runs SCRIPT --binary
+# <fieldtune> ARGS in this folder, labelled integration. COST, about the seconds it takes in the release tree on a quiet
+# machine, makes ctest start the long tests first (a fresh clone has no timing record, and a long test started last
+# runs alone on one core at the end of the stage).
 function(fieldtune_api_test name script)
-  cmake_parse_arguments(API "" "TIMEOUT;PYTHON" "ARGS" ${ARGN})
+  cmake_parse_arguments(API "" "TIMEOUT;COST;PYTHON" "ARGS" ${ARGN})
   if(NOT API_TIMEOUT)
     set(API_TIMEOUT 300)
   endif()
@@ -15,6 +17,9 @@ function(fieldtune_api_test name script)
            COMMAND ${API_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script} --binary $<TARGET_FILE:fieldtune> ${API_ARGS}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES LABELS integration TIMEOUT ${API_TIMEOUT})
+  if(API_COST)
+    set_tests_properties(${name} PROPERTIES COST ${API_COST})
+  endif()
 endfunction()
 
 set(FIELDTUNE_TEST_DATA_ARGS --data ${PROJECT_SOURCE_DIR}/tests/data)
@@ -33,13 +38,13 @@ fieldtune_api_test(api_recommendation recommendation_test.py ARGS ${FIELDTUNE_TE
 # Bad input on every write endpoint (4xx problem, database unchanged), ../ paths, slow clients cut by the deadline.
 # POST /designs:preview is what POST /studies stores; GET /surface equals POST /predict on the seed study.
 fieldtune_api_test(api_designs_surface designs_surface_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
-fieldtune_api_test(api_bad_input bad_input_test.py)
+fieldtune_api_test(api_bad_input bad_input_test.py COST 30)
 # Role matrix of every route, token secrecy (responses, database, logs), security headers, CORS, failed-auth limit.
 fieldtune_api_test(api_security security_test.py)
 # The dashboard's static files: precompressed gzip, immutable hashed names, ETag and 304 (static_files.cc).
 fieldtune_api_test(api_static_files static_files_test.py)
 # Online backup while writers go on, and fieldtune restore (round trip, bad inputs, a held target).
-fieldtune_api_test(backup_restore backup_restore_test.py)
+fieldtune_api_test(backup_restore backup_restore_test.py COST 6)
 
 # Issue 13: a reused idempotency key with another body refused (nothing stored), a bodyless POST answered at once,
 # conditional requests per RFC 9110, exports that import back.

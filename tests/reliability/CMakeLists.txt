@@ -11,3 +11,8 @@ foreach(test_name crash_safety concurrency memory connections storage_faults)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(reliability_${test_name} PROPERTIES LABELS reliability TIMEOUT 300)
 endforeach()
+# About their seconds in the release tree on a quiet machine: ctest starts the long tests first (tests/api's COST).
+set_tests_properties(reliability_crash_safety PROPERTIES COST 21)
+set_tests_properties(reliability_concurrency PROPERTIES COST 22)
+set_tests_properties(reliability_connections PROPERTIES COST 21)
+set_tests_properties(reliability_memory PROPERTIES COST 10)
