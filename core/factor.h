@@ -17,8 +17,21 @@ struct Factor {
 
   double Mid() const { return 0.5 * (low + high); }
   double HalfRange() const { return 0.5 * (high - low); }
-  double ToCoded(double natural) const { return (natural - Mid()) / HalfRange(); }
-  double ToNatural(double coded) const { return Mid() + coded * HalfRange(); }
+  // Exact at the limits and the centre (low <-> -1, high <-> +1, mid <-> 0): mid + half-range rounds (3.39 came back
+  // as 3.3899999999999997 and coded 1 as 0.9999999999999994), so a planned run's natural settings are the factor's
+  // own numbers and its coded ones exactly +-1 and 0.
+  double ToCoded(double natural) const {
+    if (natural == low) return -1.0;
+    if (natural == high) return 1.0;
+    if (natural == Mid()) return 0.0;
+    return (natural - Mid()) / HalfRange();
+  }
+  double ToNatural(double coded) const {
+    if (coded == -1.0) return low;
+    if (coded == 1.0) return high;
+    if (coded == 0.0) return Mid();
+    return Mid() + coded * HalfRange();
+  }
 };
 
 // Letter of the factor at `index` in factor order: A, B, ..., Z (then the letter is not defined; see terms.h).
