@@ -6,6 +6,21 @@ info:
   description: |
     Every path is under /api/v1. Requests and responses are JSON (CSV for import/export, text for metrics).
     Errors are RFC 9457 problem details (application/problem+json) with the offending field as a JSON pointer.
+    One rule for 400 against 422, the same for every field of every body: 400 when the body is not JSON (or not
+    UTF-8, or holds NaN/Infinity) or not of the schema's shape - a wrong JSON type, an unknown field, a missing
+    required field; 422 when it is well-formed and of the right shape but a value is invalid - out of its range,
+    too long, empty where text is needed, not one of a string's allowed values, inconsistent with another field (low
+    >= high), outside the region or the physical bounds. A bad query parameter or header (?archived=maybe,
+    ?page_size=-1, a malformed If-Match) is always 400 invalid-parameter, naming it in `parameter`. Every problem
+    found in a body is reported in one answer: `errors` lists each as {pointer, detail, type}; the problem's own
+    type, status, detail and pointer are those of its first item (a 400 one when the body has any).
+    Numbers: natural values are written as stored (a factor limit or a run's setting of 3.39 is 3.39), coded values
+    are rounded to 12 significant digits (1, not 0.9999999999999994), and a number with an integral value is
+    written as an integer wherever it appears (170, on create as on GET). The CSV export writes the shortest text
+    that reads back to the stored value.
+    Paging (AIP-158): GET /studies, /tokens and /studies/{id}/trials take ?page_size (at most 1000 are served; absent
+    or 0: all, as without paging) and ?page_token (a next_page_token of the same listing with the same filters,
+    otherwise 400) and answer next_page_token ("" on the last page). Tokens are opaque.
     HTTP: every GET also answers HEAD (the same status and headers, no body; 405 answers list both in Allow). A
     request with neither Content-Length nor Transfer-Encoding has an empty body (RFC 9112 section 6.3), answered at
     once. Conditional requests follow RFC 9110: If-Match compares strongly (a weak tag never matches; `*` matches
@@ -149,7 +164,10 @@ paths:
     get:
       tags: [system]
       operationId: listTokens
-      summary: List tokens (never their secrets). Role admin.
+      summary: List tokens (never their secrets), in id order, paged. Role admin.
+      parameters:
+        - $ref: '#/components/parameters/PageSize'
+        - $ref: '#/components/parameters/PageToken'
       responses:
         '200':
           description: The tokens.
@@ -157,11 +175,13 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [tokens]
+                required: [tokens, next_page_token]
                 properties:
                   tokens:
                     type: array
                     items: {$ref: '#/components/schemas/Token'}
+                  next_page_token: {$ref: '#/components/schemas/NextPageToken'}
+        '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '403': {$ref: '#/components/responses/Problem'}
         default: {$ref: '#/components/responses/Default'}
@@ -200,11 +220,14 @@ paths:
     get:
       tags: [studies]
       operationId: listStudies
-      summary: List studies (archived ones with ?archived=true). Role read.
+      summary: List studies in id order, paged (archived ones too with ?archived=true). Role read.
       parameters:
         - name: archived
           in: query
-          schema: {type: boolean}
+          description: true or false (the default); any other text is 400 invalid-parameter.
+          schema: {type: boolean, default: false}
+        - $ref: '#/components/parameters/PageSize'
+        - $ref: '#/components/parameters/PageToken'
       responses:
         '200':
           description: The studies.
@@ -212,11 +235,13 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [studies]
+                required: [studies, next_page_token]
                 properties:
                   studies:
                     type: array
                     items: {$ref: '#/components/schemas/Study'}
+                  next_page_token: {$ref: '#/components/schemas/NextPageToken'}
+        '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         default: {$ref: '#/components/responses/Default'}
   /designs:preview:
@@ -563,11 +588,16 @@ paths:
     get:
       tags: [trials]
       operationId: listTrials
-      summary: Trials changed after a cursor (all with after=0), in id order, with the new cursor. Role read.
+      summary: Trials changed after a cursor (all with after=0), in id order, with the new cursor, paged. Role read.
+      description: >-
+        Pages (AIP-158) cut the trials changed after `after` in id order; a page token is valid with the same
+        `after` only. `cursor` is the study's latest change on every page: read all pages, then poll with it.
       parameters:
         - name: after
           in: query
           schema: {type: integer, minimum: 0}
+        - $ref: '#/components/parameters/PageSize'
+        - $ref: '#/components/parameters/PageToken'
       responses:
         '200':
           description: The trials.
@@ -575,7 +605,7 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [study_id, after, cursor, trials]
+                required: [study_id, after, cursor, trials, next_page_token]
                 properties:
                   study_id: {type: integer}
                   after: {type: integer}
@@ -583,6 +613,7 @@ paths:
                   trials:
                     type: array
                     items: {$ref: '#/components/schemas/Trial'}
+                  next_page_token: {$ref: '#/components/schemas/NextPageToken'}
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
@@ -595,6 +626,9 @@ paths:
       tags: [trials]
       operationId: excludeTrial
       summary: Exclude a trial from the model, with a reason (appended; nothing is deleted). Role field.
+      description: >-
+        Idempotent: excluding a trial that is already excluded changes nothing - 200 with the trial as it is, its
+        version, ETag and exclusion_reason unchanged, and no new model version.
       requestBody:
         required: true
         content:
@@ -624,6 +658,9 @@ paths:
       tags: [trials]
       operationId: includeTrial
       summary: Include an excluded trial again, with a reason. Role field.
+      description: >-
+        Idempotent: including a trial that is not excluded changes nothing - 200 with the trial as it is, its
+        version and ETag unchanged, and no new model version.
       requestBody:
         required: true
         content:
@@ -1135,6 +1172,16 @@ components:
       in: path
       required: true
       schema: {type: integer, minimum: 1}
+    PageSize:
+      name: page_size
+      in: query
+      description: 'Items per page (AIP-158): at most 1000 are served; absent or 0, all. Not digits: 400.'
+      schema: {type: integer, minimum: 0}
+    PageToken:
+      name: page_token
+      in: query
+      description: A next_page_token of the same listing with the same filters ("" is the first page); else 400.
+      schema: {type: string}
   headers:
     Location:
       description: The path of the created (or, on a replay, the first) resource.
@@ -1196,20 +1243,27 @@ components:
         detail: {type: string}
         pointer: {type: string, description: JSON pointer (RFC 6901) of the offending field}
         trial_id: {type: integer, description: 'idempotency-key-reused: the trial stored with that key.'}
+        parameter: {type: string, description: 'invalid-parameter: the query parameter (or header) refused.'}
         errors:
           type: array
-          description: Every problem found in the body (row errors of an import), the first one also as detail and pointer.
+          description: >-
+            Every problem found in the body (row errors of an import), the first one also as detail and pointer; a
+            problem with a pointer always lists itself here.
           items:
             type: object
             properties:
               pointer: {type: string}
               detail: {type: string}
+              type: {type: string, description: 'The item''s own problem type, e.g. urn:fieldtune:problem:wrong-type.'}
               row: {type: integer, description: 1-based data row (0 for the header)}
               line: {type: integer}
               column: {type: string}
     Role:
       type: string
       enum: [admin, field, read]
+    NextPageToken:
+      type: string
+      description: Pass as ?page_token= for the next page; "" on the last page.
     Token:
       type: object
       required: [id, name, role, created_at]

@@ -116,8 +116,8 @@ std::optional<Problem> ParseJsonBody(std::string_view content_type, std::string_
 
 JsonReader::JsonReader(const nlohmann::json& value, std::string pointer) : value_(value), pointer_(std::move(pointer)) {
   if (!value_.is_object()) {
-    problem_ = Problem{ProblemKind::kWrongType, std::string("expected an object, got ") + JsonTypeName(value_),
-                       pointer_.empty() ? "/" : pointer_, nullptr};
+    problems_.push_back(Problem{ProblemKind::kWrongType, std::string("expected an object, got ") + JsonTypeName(value_),
+                                pointer_.empty() ? "/" : pointer_, nullptr});
   }
 }
 
@@ -125,13 +125,11 @@ void JsonReader::Fail(ProblemKind kind, const std::string& key, std::string deta
   Fail(Problem{kind, std::move(detail), key.empty() ? pointer_ : PointerTo(key), nullptr});
 }
 
-void JsonReader::Fail(Problem problem) {
-  if (!problem_) problem_ = std::move(problem);
-}
+void JsonReader::Fail(Problem problem) { problems_.push_back(std::move(problem)); }
 
 const nlohmann::json* JsonReader::Find(const char* key, bool required) {
-  if (problem_) return nullptr;
   known_.insert(key);
+  if (!value_.is_object()) return nullptr;
   auto it = value_.find(key);
   if (it == value_.end()) {
     if (required) Fail(ProblemKind::kMissingField, key, std::string("'") + key + "' is required");
@@ -142,7 +140,7 @@ const nlohmann::json* JsonReader::Find(const char* key, bool required) {
 
 bool JsonReader::String(const char* key, std::string* out, bool required, std::size_t max_length) {
   const nlohmann::json* v = Find(key, required);
-  if (!v) return ok();
+  if (!v) return !required;
   if (!v->is_string()) {
     Fail(ProblemKind::kWrongType, key, std::string("'") + key + "' must be a string, not " + JsonTypeName(*v));
     return false;
@@ -161,8 +159,10 @@ bool JsonReader::Number(const char* key, double* out, bool required, double min,
   std::optional<double> v;
   if (!OptionalNumber(key, &v, min, max)) return false;
   if (!v) {
-    if (required) Fail(ProblemKind::kMissingField, key, std::string("'") + key + "' is required");
-    return ok();
+    if (required && value_.is_object()) {
+      Fail(ProblemKind::kMissingField, key, std::string("'") + key + "' is required");
+    }
+    return !required;
   }
   *out = *v;
   return true;
@@ -170,7 +170,7 @@ bool JsonReader::Number(const char* key, double* out, bool required, double min,
 
 bool JsonReader::OptionalNumber(const char* key, std::optional<double>* out, double min, double max) {
   const nlohmann::json* v = Find(key, false);
-  if (!v || v->is_null()) return ok();  // null is unset, as a study's GET returns it (the document's [number, null])
+  if (!v || v->is_null()) return true;  // null is unset, as a study's GET returns it (the document's [number, null])
   if (!v->is_number()) {
     Fail(ProblemKind::kWrongType, key, std::string("'") + key + "' must be a number, not " + JsonTypeName(*v));
     return false;
@@ -187,7 +187,7 @@ bool JsonReader::OptionalNumber(const char* key, std::optional<double>* out, dou
 
 bool JsonReader::Integer(const char* key, std::int64_t* out, bool required, std::int64_t min, std::int64_t max) {
   const nlohmann::json* v = Find(key, required);
-  if (!v) return ok();
+  if (!v) return !required;
   if (!v->is_number_integer()) {
     Fail(ProblemKind::kWrongType, key, std::string("'") + key + "' must be an integer, not " + JsonTypeName(*v));
     return false;
@@ -208,7 +208,7 @@ bool JsonReader::Integer(const char* key, std::int64_t* out, bool required, std:
 
 bool JsonReader::Bool(const char* key, bool* out, bool required) {
   const nlohmann::json* v = Find(key, required);
-  if (!v) return ok();
+  if (!v) return !required;
   if (!v->is_boolean()) {
     Fail(ProblemKind::kWrongType, key, std::string("'") + key + "' must be true or false, not " + JsonTypeName(*v));
     return false;
@@ -238,14 +238,12 @@ const nlohmann::json* JsonReader::Array(const char* key, bool required) {
 const nlohmann::json* JsonReader::Any(const char* key, bool required) { return Find(key, required); }
 
 bool JsonReader::Finish() {
-  if (problem_) return false;
-  for (const auto& [key, v] : value_.items()) {
-    if (!known_.count(key)) {
-      Fail(ProblemKind::kUnknownField, key, "unknown field '" + key + "'");
-      return false;
+  if (value_.is_object()) {
+    for (const auto& [key, v] : value_.items()) {
+      if (!known_.count(key)) Fail(ProblemKind::kUnknownField, key, "unknown field '" + key + "'");
     }
   }
-  return true;
+  return ok();
 }
 
 }  // namespace fieldtune

@@ -7,6 +7,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -26,15 +27,18 @@ inline constexpr double kMaxMagnitude = 1e15;
 // nothing (with `*out` set).
 std::optional<Problem> ParseJsonBody(std::string_view content_type, std::string_view body, nlohmann::json* out);
 
-// Reads the fields of one JSON object. Each getter records the first problem and returns false; later calls are
-// no-ops once a problem is recorded. Finish() reports the first field nobody asked for.
+// Reads the fields of one JSON object. Each getter records a problem for its field and returns false (true when the
+// field is fine or absent and optional); it goes on after a problem, so every field's problem is recorded (issue
+// 13: all body errors in one answer). Finish() reports every field nobody asked for.
 class JsonReader {
  public:
   // `pointer` is the object's JSON pointer ("" for the root). A non-object value records a kWrongType problem.
   JsonReader(const nlohmann::json& value, std::string pointer);
 
-  bool ok() const { return !problem_; }
-  const Problem& problem() const { return *problem_; }
+  bool ok() const { return problems_.empty(); }
+  // Every problem recorded, combined (CombineProblems); only when !ok().
+  Problem problem() const { return CombineProblems(problems_); }
+  const std::vector<Problem>& problems() const { return problems_; }
 
   // Required fields fail with kMissingField when absent; optional ones leave `*out` unchanged.
   bool String(const char* key, std::string* out, bool required, std::size_t max_length = kMaxStringLength);
@@ -49,6 +53,7 @@ class JsonReader {
   // Any member without type checks (marks it as known); nullptr when absent.
   const nlohmann::json* Any(const char* key, bool required);
 
+  // Records every unknown field; true when no problem was recorded at all.
   bool Finish();
   void Fail(ProblemKind kind, const std::string& key, std::string detail);
   void Fail(Problem problem);
@@ -60,7 +65,7 @@ class JsonReader {
   const nlohmann::json& value_;
   std::string pointer_;
   std::set<std::string> known_;
-  std::optional<Problem> problem_;
+  std::vector<Problem> problems_;
 };
 
 // A description of a JSON value's type for error messages: "string", "number", "object", ...

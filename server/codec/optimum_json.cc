@@ -7,6 +7,7 @@
 #include "core/optimize.h"
 #include "core/point_class.h"
 #include "server/codec/analysis_json.h"
+#include "server/codec/json_numbers.h"
 
 namespace fieldtune {
 namespace {
@@ -93,7 +94,7 @@ json GoalJson(const std::string& response, const DesirabilitySpec& g) {
 json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>& coded) {
   json c = json::object(), a = json::object();
   for (std::size_t j = 0; j < factors.size() && j < coded.size(); ++j) {
-    c[factors[j].key] = JsonNumber(coded[j]);
+    c[factors[j].key] = CodedNumber(coded[j]);
     a[factors[j].key] = JsonNumber(factors[j].ToNatural(coded[j]));
   }
   return {{"coded", std::move(c)}, {"actual", std::move(a)}};

@@ -58,6 +58,43 @@ Problem IdempotencyKeyReused(const std::string& client_id, std::int64_t trial_id
           "/client_id", nlohmann::json{{"trial_id", trial_id}}};
 }
 
+namespace {
+
+nlohmann::json ErrorItem(const Problem& p) {
+  return {{"pointer", p.pointer}, {"detail", p.detail},
+          {"type", std::string("urn:fieldtune:problem:") + ProblemSlug(p.kind)}};
+}
+
+void AppendErrors(const Problem& p, nlohmann::json* errors) {
+  if (p.extra.is_object() && p.extra.contains("errors") && p.extra["errors"].is_array()) {
+    for (const nlohmann::json& item : p.extra["errors"]) errors->push_back(item);
+  } else {
+    errors->push_back(ErrorItem(p));
+  }
+}
+
+}  // namespace
+
+Problem CombineProblems(const std::vector<Problem>& problems) {
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    if (HttpStatus(problems[i].kind) == 400) {
+      first = i;
+      break;
+    }
+  }
+  Problem out = problems[first];
+  if (problems.size() == 1) return out;
+  nlohmann::json errors = nlohmann::json::array();
+  AppendErrors(out, &errors);
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    if (i != first) AppendErrors(problems[i], &errors);
+  }
+  if (!out.extra.is_object()) out.extra = nlohmann::json::object();
+  out.extra["errors"] = std::move(errors);
+  return out;
+}
+
 Problem ProblemFromStatus(const Status& status, std::string pointer) {
   ProblemKind kind = ProblemKind::kInternal;
   switch (status.code()) {
@@ -91,7 +128,10 @@ std::string ProblemBody(const Problem& problem) {
   body["title"] = ProblemTitle(problem.kind);
   body["status"] = HttpStatus(problem.kind);
   body["detail"] = problem.detail;
-  if (!problem.pointer.empty()) body["pointer"] = problem.pointer;
+  if (!problem.pointer.empty()) {
+    body["pointer"] = problem.pointer;
+    if (!body.contains("errors")) body["errors"] = nlohmann::json::array({ErrorItem(problem)});
+  }
   return body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

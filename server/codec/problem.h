@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -70,8 +71,17 @@ Problem ProblemFromStatus(const Status& status, std::string pointer = "");
 // The Retry-After seconds for a problem kind, or 0 when the kind carries none.
 int RetryAfterSeconds(ProblemKind kind);
 
-// The application/problem+json body: {type, title, status, detail, pointer?, ...extra}.
+// The application/problem+json body: {type, title, status, detail, pointer?, errors?, ...extra}. A problem with a
+// pointer and no `errors` of its own lists itself as the one item of `errors`, so a client reads every body error
+// from `errors` whatever their number.
 std::string ProblemBody(const Problem& problem);
+
+// Several problems of one request as one problem (issue 13: every body error in one answer). Its kind, detail,
+// pointer and extension members are those of the first problem of status 400 (the body's shape: not JSON, a wrong
+// type, an unknown or missing field) when there is one, else of the first problem (422: a well-formed but invalid
+// value); `errors` lists every problem as {pointer, detail, type}, that one first, then the others in the order
+// found (a problem that already lists errors contributes its list). `problems` must not be empty.
+Problem CombineProblems(const std::vector<Problem>& problems);
 
 // The answer to a client_id / Idempotency-Key already stored with another request: 422 idempotency-key-reused
 // naming the first trial (extension member trial_id); nothing was stored.

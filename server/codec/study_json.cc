@@ -8,6 +8,7 @@
 #include "core/design.h"
 #include "core/terms.h"
 #include "server/codec/analysis_json.h"
+#include "server/codec/json_numbers.h"
 #include "server/codec/json_request.h"
 #include "server/codec/study_limits_json.h"
 
@@ -163,16 +164,22 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study, Design* gene
   return std::nullopt;
 }
 
-// /factors: 1 to 12 factors with distinct keys (added to `keys`).
+// /factors: 1 to 12 factors with distinct keys (added to `keys`); the problems of every factor.
 std::optional<Problem> DecodeFactors(const json& factors, std::set<std::string>* keys, std::vector<Factor>* out) {
   if (factors.empty() || factors.size() > 12) return Invalid("/factors", "a study has 1 to 12 factors");
+  std::vector<Problem> problems;
   for (std::size_t i = 0; i < factors.size(); ++i) {
     Factor f;
     std::string p = "/factors/" + std::to_string(i);
-    if (auto problem = DecodeFactor(factors[i], p, &f)) return problem;
-    if (!keys->insert(f.key).second) return Invalid(p + "/key", "duplicate key '" + f.key + "'");
-    out->push_back(f);
+    if (auto problem = DecodeFactor(factors[i], p, &f)) {
+      problems.push_back(std::move(*problem));
+    } else if (!keys->insert(f.key).second) {
+      problems.push_back(Invalid(p + "/key", "duplicate key '" + f.key + "'"));
+    } else {
+      out->push_back(f);
+    }
   }
+  if (!problems.empty()) return CombineProblems(problems);
   return std::nullopt;
 }
 
@@ -181,7 +188,7 @@ json RunSettingsJson(const std::vector<Factor>& factors, const PlannedRun& run, 
   *coded = json::object();
   for (std::size_t i = 0; i < factors.size() && i < run.settings.size(); ++i) {
     settings[factors[i].key] = run.settings[i];
-    (*coded)[factors[i].key] = factors[i].ToCoded(run.settings[i]);
+    (*coded)[factors[i].key] = CodedNumber(factors[i].ToCoded(run.settings[i]));
   }
   return settings;
 }
@@ -271,21 +278,37 @@ std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
   const json* design = r.Object("design", true);
   r.Any("constraints", false);  // decoded by DecodeStudyLimits
   r.Any("region", false);
-  if (!r.Finish()) return r.problem();
-  if (out->name.empty()) return Invalid("/name", "name must not be empty");
+  // Every problem of the top level, the factors and the responses in one answer; the design (built from the
+  // factors) and the limits (checked against its runs) once those are sound.
+  r.Finish();
+  std::vector<Problem> problems = r.problems();
+  if (!body.is_object()) return CombineProblems(problems);
+  if (body.contains("name") && body["name"].is_string() && out->name.empty()) {
+    problems.push_back(Invalid("/name", "name must not be empty"));
+  }
   if (!ParseModelOrder(out->model_order).ok()) {
-    return Invalid("/model", "model must be mean, linear, 2fi, quadratic or cubic");
+    problems.push_back(Invalid("/model", "model must be mean, linear, 2fi, quadratic or cubic"));
   }
-  if (responses->empty() || responses->size() > 20) return Invalid("/responses", "a study has 1 to 20 responses");
   std::set<std::string> keys;
-  if (auto problem = DecodeFactors(*factors, &keys, &out->factors)) return problem;
-  for (std::size_t i = 0; i < responses->size(); ++i) {
-    ResponseDef d;
-    std::string p = "/responses/" + std::to_string(i);
-    if (auto problem = DecodeResponse((*responses)[i], p, &d)) return problem;
-    if (!keys.insert(d.key).second) return Invalid(p + "/key", "duplicate key '" + d.key + "'");
-    out->responses.push_back(d);
+  if (factors) {
+    if (auto problem = DecodeFactors(*factors, &keys, &out->factors)) problems.push_back(std::move(*problem));
   }
+  if (responses && (responses->empty() || responses->size() > 20)) {
+    problems.push_back(Invalid("/responses", "a study has 1 to 20 responses"));
+  } else if (responses) {
+    for (std::size_t i = 0; i < responses->size(); ++i) {
+      ResponseDef d;
+      std::string p = "/responses/" + std::to_string(i);
+      if (auto problem = DecodeResponse((*responses)[i], p, &d)) {
+        problems.push_back(std::move(*problem));
+      } else if (!keys.insert(d.key).second) {
+        problems.push_back(Invalid(p + "/key", "duplicate key '" + d.key + "'"));
+      } else {
+        out->responses.push_back(d);
+      }
+    }
+  }
+  if (!problems.empty()) return CombineProblems(problems);
   if (auto problem = DecodeDesign(*design, out)) return problem;
   return DecodeStudyLimits(body, out);
 }
@@ -333,6 +356,7 @@ json DesignPreviewJson(const DesignPreview& preview) {
 
 std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, const std::string& pointer,
                                           TrialRequest* out) {
+  // Every problem of the body is collected (issue 13): the top level's, the settings' and each response's.
   JsonReader r(body, pointer);
   std::int64_t run_id = 0;
   r.Integer("run_id", &run_id, false, 1, INT64_MAX);
@@ -343,13 +367,16 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
   r.String("client_id", &out->trial.client_id, false, kMaxClientIdLength);
   r.String("client", &out->trial.claim_client, false, kMaxClientIdLength);
   r.Bool("allow_outside", &out->allow_outside, false);
-  if (!r.Finish()) return r.problem();
+  r.Finish();
+  std::vector<Problem> problems = r.problems();
+  if (!body.is_object()) return CombineProblems(problems);
   if (run_id > 0) out->trial.data.run_id = run_id;
   if (run_id > 0 && settings) {
-    return Invalid(pointer + "/settings", "give run_id or settings, not both");
+    problems.push_back(Invalid(pointer + "/settings", "give run_id or settings, not both"));
   }
-  if (run_id == 0 && !settings) {
-    return Problem{ProblemKind::kMissingField, "a trial needs run_id or settings", pointer + "/settings", nullptr};
+  if (run_id == 0 && !settings && !body.contains("settings") && !body.contains("run_id")) {
+    problems.push_back(
+        Problem{ProblemKind::kMissingField, "a trial needs run_id or settings", pointer + "/settings", nullptr});
   }
   if (settings) {
     out->has_settings = true;
@@ -360,41 +387,56 @@ std::optional<Problem> DecodeTrialRequest(const json& body, const Study& study, 
       sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
       out->trial.data.settings.push_back(x);
     }
-    if (!sr.Finish()) return sr.problem();
+    sr.Finish();
+    problems.insert(problems.end(), sr.problems().begin(), sr.problems().end());
   }
-  std::string rp = pointer + "/responses";
-  if (responses->empty()) return Invalid(rp, "a trial needs at least one response");
-  JsonReader rr(*responses, rp);
-  for (const ResponseDef& def : study.responses) {
-    const json* v = rr.Any(def.key.c_str(), false);
-    if (!v) continue;
-    std::string vp = JsonPointerAppend(rp, def.key);
-    ResponseInput input;
-    std::optional<double> given_value;
-    if (v->is_number()) {
-      input.number = v->get<double>();
-    } else if (v->is_object()) {
-      JsonReader cr(*v, vp);
-      input.counts = true;
-      cr.Integer("successes", &input.successes, true, 0, kMaxAttempts);
-      cr.Integer("attempts", &input.attempts, true, 1, kMaxAttempts);
-      cr.OptionalNumber("value", &given_value);  // a trial's own `value`, as GET /trials returns it, may come back
-      if (!cr.Finish()) return cr.problem();
-    } else {
-      return Problem{ProblemKind::kWrongType,
-                     "'" + def.key + "' must be a number or {successes, attempts}, not " + JsonTypeName(*v), vp,
-                     nullptr};
+  if (responses) {
+    std::string rp = pointer + "/responses";
+    if (responses->empty()) problems.push_back(Invalid(rp, "a trial needs at least one response"));
+    JsonReader rr(*responses, rp);
+    for (const ResponseDef& def : study.responses) {
+      const json* v = rr.Any(def.key.c_str(), false);
+      if (!v) continue;
+      std::string vp = JsonPointerAppend(rp, def.key);
+      ResponseInput input;
+      std::optional<double> given_value;
+      if (v->is_number()) {
+        input.number = v->get<double>();
+      } else if (v->is_object()) {
+        JsonReader cr(*v, vp);
+        input.counts = true;
+        cr.Integer("successes", &input.successes, true, 0, kMaxAttempts);
+        cr.Integer("attempts", &input.attempts, true, 1, kMaxAttempts);
+        cr.OptionalNumber("value", &given_value);  // a trial's own `value`, as GET /trials returns it, may come back
+        if (!cr.Finish()) {
+          problems.insert(problems.end(), cr.problems().begin(), cr.problems().end());
+          continue;
+        }
+      } else {
+        problems.push_back(Problem{ProblemKind::kWrongType,
+                                   "'" + def.key + "' must be a number or {successes, attempts}, not " +
+                                       JsonTypeName(*v),
+                                   vp, nullptr});
+        continue;
+      }
+      ResponseValue value;
+      if (auto p = DecodeResponseValue(def, input, vp, &value)) {
+        problems.push_back(std::move(*p));
+        continue;
+      }
+      if (given_value &&
+          std::abs(*given_value - value.value) > kCountValueTolerance * std::max(1.0, std::abs(value.value))) {
+        problems.push_back(Problem{ProblemKind::kInvalidValue,
+                                   "value must be 100 * successes / attempts (or be left out)", vp + "/value",
+                                   nullptr});
+        continue;
+      }
+      out->trial.data.responses[def.key] = value;
     }
-    ResponseValue value;
-    if (auto p = DecodeResponseValue(def, input, vp, &value)) return p;
-    if (given_value &&
-        std::abs(*given_value - value.value) > kCountValueTolerance * std::max(1.0, std::abs(value.value))) {
-      return Problem{ProblemKind::kInvalidValue, "value must be 100 * successes / attempts (or be left out)",
-                     vp + "/value", nullptr};
-    }
-    out->trial.data.responses[def.key] = value;
+    rr.Finish();
+    problems.insert(problems.end(), rr.problems().begin(), rr.problems().end());
   }
-  if (!rr.Finish()) return rr.problem();
+  if (!problems.empty()) return CombineProblems(problems);
   return std::nullopt;
 }
 

@@ -6,6 +6,7 @@
 #include <exception>
 #include <string>
 
+#include "server/codec/json_numbers.h"
 #include "server/codec/json_request.h"
 #include "server/http/http_server.h"
 
@@ -102,7 +103,7 @@ void WriteProblem(httplib::Response& res, const Problem& problem) {
 
 Outcome ReplyJson(Context& ctx, int status, const nlohmann::json& body) {
   ctx.res.status = status;
-  ctx.res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), kJsonContentType);
+  ctx.res.set_content(CanonicalJsonText(body), kJsonContentType);
   return std::nullopt;
 }
 

@@ -13,6 +13,7 @@
 #include "server/codec/csv_reader.h"
 #include "server/codec/json_request.h"
 #include "server/codec/study_json.h"
+#include "server/http/paging.h"
 #include "server/http/routes.h"
 
 namespace fieldtune {
@@ -140,7 +141,8 @@ Outcome HandleImportCsv(Context& ctx) {
   if (Trim(type) != "text/csv") {
     return Problem{ProblemKind::kUnsupportedMediaType, "the body must be text/csv, not '" + type + "'", "", nullptr};
   }
-  bool allow_outside = ctx.req.get_param_value("allow_outside") == "true";
+  bool allow_outside = false;
+  if (auto p = BoolParam(ctx, "allow_outside", false, &allow_outside)) return p;
   if (std::size_t bad = FirstInvalidUtf8(ctx.req.body); bad != std::string_view::npos) {
     return Problem{ProblemKind::kInvalidCsv, "the CSV is not valid UTF-8 (at byte " + std::to_string(bad) + ")", "",
                    {{"errors", nlohmann::json::array()}}};

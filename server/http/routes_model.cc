@@ -15,6 +15,7 @@
 #include "server/codec/analysis_json.h"
 #include "server/codec/csv_reader.h"
 #include "server/codec/gzip.h"
+#include "server/codec/json_numbers.h"
 #include "server/codec/json_request.h"
 #include "server/codec/optimum_json.h"
 #include "server/codec/study_json.h"
@@ -85,7 +86,7 @@ Outcome ReplyCachedJson(Context& ctx, const std::string& body) {
 // Replies 200 with `body` and keeps its text with the snapshot under `key` for the next identical request.
 Outcome ReplyAndRemember(Context& ctx, const ModelSnapshot& snapshot, const std::string& key,
                          const nlohmann::json& body) {
-  std::string text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  std::string text = CanonicalJsonText(body);
   ReplyCachedJson(ctx, text);
   snapshot.RememberAnswer(key, std::move(text));
   return std::nullopt;
@@ -319,16 +320,21 @@ Outcome HandlePredict(Context& ctx) {
   double confidence = 0.95;
   r.Integer("m", &m, false, 1, 1000);
   r.Number("confidence", &confidence, false, 0.5, 0.999);
-  if (!r.Finish()) return r.problem();
+  r.Finish();
+  std::vector<Problem> problems = r.problems();  // the top level's and the settings' problems in one answer
   const Study& study = *snapshot->study;
-  JsonReader sr(*settings, "/settings");
   std::vector<double> natural;
-  for (const Factor& f : study.factors) {
-    double x = 0;
-    sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
-    natural.push_back(x);
+  if (settings) {
+    JsonReader sr(*settings, "/settings");
+    for (const Factor& f : study.factors) {
+      double x = 0;
+      sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
+      natural.push_back(x);
+    }
+    sr.Finish();
+    problems.insert(problems.end(), sr.problems().begin(), sr.problems().end());
   }
-  if (!sr.Finish()) return sr.problem();
+  if (!problems.empty()) return CombineProblems(problems);
   std::vector<double> coded = ToCoded(study.factors, natural);
   nlohmann::json predictions = nlohmann::json::array(), missing = nlohmann::json::array();
   for (const ResponseModel& rm : snapshot->responses) {
@@ -340,7 +346,13 @@ Outcome HandlePredict(Context& ctx) {
     for (const ResponseDef& r : study.responses) {
       if (r.key == rm.key) bounds = {r.min_value, r.max_value};
     }
-    predictions.push_back(PredictionJson(rm.key, rm.Full()->fitted, coded, static_cast<int>(m), confidence, bounds));
+    nlohmann::json prediction =
+        PredictionJson(rm.key, rm.Full()->fitted, coded, static_cast<int>(m), confidence, bounds);
+    // The settings as sent, not recomputed from the coded ones (3.39, not 3.3899999999999997).
+    for (std::size_t j = 0; j < study.factors.size(); ++j) {
+      prediction["settings"]["actual"][study.factors[j].key] = natural[j];
+    }
+    predictions.push_back(std::move(prediction));
   }
   return ReplyJson(ctx, 200,
                    {{"study_id", snapshot->study_id},
@@ -405,7 +417,7 @@ Outcome HandleEvents(Context& ctx) {
         if (s) {
           *last = s->version;
           nlohmann::json data = {{"study_id", study_id}, {"version", s->version}, {"active_trials", s->active_trials}};
-          chunk = "id: " + std::to_string(s->version) + "\nevent: model\ndata: " + data.dump() + "\n\n";
+          chunk = "id: " + std::to_string(s->version) + "\nevent: model\ndata: " + CanonicalJsonText(data) + "\n\n";
         } else {
           chunk = ": keep-alive\n\n";
         }

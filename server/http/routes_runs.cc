@@ -31,18 +31,23 @@ Outcome HandleAddRun(Context& ctx) {
   r.String("reason", &run.reason, false, 20);
   r.String("client_id", &run.client_id, false, 200);
   r.Bool("allow_outside", &check.allow_outside, false);
-  if (!r.Finish()) return r.problem();
-  if (!kReasons.count(run.reason)) {
-    return Problem{ProblemKind::kInvalidValue, "reason must be manual, explore, confirm, augment or relocate",
-                   "/reason", nullptr};
+  r.Finish();
+  std::vector<Problem> problems = r.problems();  // the top level's and the settings' problems in one answer
+  if (body.is_object() && !kReasons.count(run.reason)) {
+    problems.push_back(Problem{ProblemKind::kInvalidValue,
+                               "reason must be manual, explore, confirm, augment or relocate", "/reason", nullptr});
   }
-  JsonReader sr(*settings, "/settings");
-  for (const Factor& f : study.factors) {
-    double x = 0;
-    sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
-    run.settings.push_back(x);
+  if (settings) {
+    JsonReader sr(*settings, "/settings");
+    for (const Factor& f : study.factors) {
+      double x = 0;
+      sr.Number(f.key.c_str(), &x, true, -kMaxMagnitude, kMaxMagnitude);
+      run.settings.push_back(x);
+    }
+    sr.Finish();
+    problems.insert(problems.end(), sr.problems().begin(), sr.problems().end());
   }
-  if (!sr.Finish()) return sr.problem();
+  if (!problems.empty()) return CombineProblems(problems);
   check.has_settings = true;
   check.trial.data.settings = run.settings;
   if (auto p = ResolveTrial(study, study.runs, "", &check)) return p;

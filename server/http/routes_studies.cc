@@ -1,6 +1,7 @@
 // POST/GET /studies, GET/PATCH /studies/{id}, GET /studies/{id}/runs, POST /designs:preview.
 #include "server/codec/json_request.h"
 #include "server/codec/study_json.h"
+#include "server/http/paging.h"
 #include "server/http/routes.h"
 
 namespace fieldtune {
@@ -29,15 +30,25 @@ Outcome HandlePreviewDesign(Context& ctx) {
 }
 
 Outcome HandleListStudies(Context& ctx) {
+  bool include_archived = false;
+  if (auto p = BoolParam(ctx, "archived", false, &include_archived)) return p;
+  const std::string scope = include_archived ? "studies/archived=true" : "studies/archived=false";
+  PageRequest page;
+  if (auto p = ParsePage(ctx, scope, &page)) return p;
   StatusOr<std::vector<Study>> studies = ctx.app.store->ListStudies();
   if (!studies.ok()) return ProblemFromStatus(studies.status());
-  bool include_archived = ctx.req.get_param_value("archived") == "true";
-  nlohmann::json out = nlohmann::json::array();
+  std::vector<const Study*> listed;  // in id order
+  std::vector<std::int64_t> ids;
   for (const Study& s : *studies) {
     if (s.archived && !include_archived) continue;
-    out.push_back(StudyJson(s));
+    listed.push_back(&s);
+    ids.push_back(s.id);
   }
-  return ReplyJson(ctx, 200, {{"studies", out}});
+  std::size_t first = 0, last = 0;
+  std::string next = CutPage(page, scope, ids, &first, &last);
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t i = first; i < last; ++i) out.push_back(StudyJson(*listed[i]));
+  return ReplyJson(ctx, 200, {{"studies", out}, {"next_page_token", next}});
 }
 
 Outcome HandleGetStudy(Context& ctx) {

@@ -4,6 +4,7 @@
 #include "schema/embedded.h"
 #include "server/base/version.h"
 #include "server/codec/json_request.h"
+#include "server/http/paging.h"
 #include "server/http/routes.h"
 #include "server/store/fault_vfs.h"
 
@@ -78,13 +79,20 @@ Outcome HandleCreateToken(Context& ctx) {
 }
 
 Outcome HandleListTokens(Context& ctx) {
+  PageRequest page;
+  if (auto p = ParsePage(ctx, "tokens", &page)) return p;
   StatusOr<std::vector<TokenRecord>> tokens = ctx.app.store->ListTokens();
   if (!tokens.ok()) return ProblemFromStatus(tokens.status());
+  std::vector<std::int64_t> ids;  // in id order
+  for (const TokenRecord& t : *tokens) ids.push_back(t.id);
+  std::size_t first = 0, last = 0;
+  std::string next = CutPage(page, "tokens", ids, &first, &last);
   nlohmann::json out = nlohmann::json::array();
-  for (const TokenRecord& t : *tokens) {
+  for (std::size_t i = first; i < last; ++i) {
+    const TokenRecord& t = (*tokens)[i];
     out.push_back({{"id", t.id}, {"name", t.name}, {"role", t.role}, {"created_at", t.created_at}});
   }
-  return ReplyJson(ctx, 200, {{"tokens", out}});
+  return ReplyJson(ctx, 200, {{"tokens", out}, {"next_page_token", next}});
 }
 
 }  // namespace fieldtune

@@ -6,6 +6,7 @@
 #include "server/base/decimal_text.h"
 #include "server/codec/json_request.h"
 #include "server/codec/study_json.h"
+#include "server/http/paging.h"
 #include "server/http/routes.h"
 
 namespace fieldtune {
@@ -29,7 +30,7 @@ Outcome SetExcluded(Context& ctx, bool excluded) {
   std::string reason;
   r.String("reason", &reason, true, kMaxReasonLength);
   if (!r.Finish()) return r.problem();
-  if (reason.empty()) return Problem{ProblemKind::kInvalidValue, "a reason is required", "/reason", nullptr};
+  if (reason.empty()) return Problem{ProblemKind::kInvalidValue, "reason must not be empty", "/reason", nullptr};
   StatusOr<Trial> trial = ctx.app.store->SetExcluded(study->id, *tid, excluded, reason, ctx.who.name);
   if (!trial.ok()) return ProblemFromStatus(trial.status());
   ctx.res.set_header("ETag", "\"" + std::to_string(trial->version) + "\"");
@@ -113,15 +114,24 @@ Outcome HandleListTrials(Context& ctx) {
   std::int64_t after = 0;
   if (ctx.req.has_param("after")) {
     if (!ParseDecimalDigits(ctx.req.get_param_value("after"), 18, &after)) {
-      return Problem{ProblemKind::kInvalidParameter, "after must be a non-negative integer (a cursor)", "", nullptr};
+      return InvalidParameter("after", "after must be a non-negative integer (a cursor)");
     }
   }
+  // Pages (AIP-158) in trial id order of the trials changed after `after`; a token is for that `after` only.
+  const std::string scope = "trials/" + std::to_string(study->id) + "/after=" + std::to_string(after);
+  PageRequest page;
+  if (auto p = ParsePage(ctx, scope, &page)) return p;
   std::int64_t cursor = 0;
   StatusOr<std::vector<Trial>> trials = ctx.app.store->ListTrials(study->id, after, &cursor);
   if (!trials.ok()) return ProblemFromStatus(trials.status());
+  std::vector<std::int64_t> ids;
+  for (const Trial& t : *trials) ids.push_back(t.id);
+  std::size_t first = 0, last = 0;
+  std::string next = CutPage(page, scope, ids, &first, &last);
   nlohmann::json out = nlohmann::json::array();
-  for (const Trial& t : *trials) out.push_back(TrialJson(*study, t));
-  return ReplyJson(ctx, 200, {{"study_id", study->id}, {"after", after}, {"cursor", cursor}, {"trials", out}});
+  for (std::size_t i = first; i < last; ++i) out.push_back(TrialJson(*study, (*trials)[i]));
+  return ReplyJson(ctx, 200, {{"study_id", study->id}, {"after", after}, {"cursor", cursor}, {"trials", out},
+                              {"next_page_token", next}});
 }
 
 Outcome HandleExcludeTrial(Context& ctx) { return SetExcluded(ctx, true); }
@@ -143,6 +153,7 @@ Outcome HandleCorrectTrial(Context& ctx) {
   nlohmann::json body;
   if (auto p = ReadJsonBody(ctx, &body)) return p;
   std::string reason;
+  bool has_reason = false;
   if (!body.is_object()) {
     return Problem{ProblemKind::kWrongType, std::string("expected an object, got ") + JsonTypeName(body), "/",
                    nullptr};
@@ -152,13 +163,16 @@ Outcome HandleCorrectTrial(Context& ctx) {
       return Problem{ProblemKind::kWrongType, "'reason' must be a string", "/reason", nullptr};
     }
     reason = body["reason"].get<std::string>();
+    has_reason = true;
     body.erase("reason");
   }
   if (reason.size() > kMaxReasonLength) {
     return Problem{ProblemKind::kOutOfRange, "'reason' is longer than " + std::to_string(kMaxReasonLength) + " bytes",
                    "/reason", nullptr};
   }
-  if (reason.empty()) return Problem{ProblemKind::kMissingField, "a correction needs a reason", "/reason", nullptr};
+  // The one rule (the document's info): absent is the body's shape (400), an empty string an invalid value (422).
+  if (!has_reason) return Problem{ProblemKind::kMissingField, "a correction needs a reason", "/reason", nullptr};
+  if (reason.empty()) return Problem{ProblemKind::kInvalidValue, "reason must not be empty", "/reason", nullptr};
   TrialRequest request;
   if (auto p = DecodeTrialRequest(body, *study, "", &request)) return p;
   if (auto p = ResolveTrial(*study, study->runs, "", &request)) return p;

@@ -9,6 +9,7 @@
 #include "core/terms.h"
 #include "server/codec/analysis_json.h"
 #include "server/codec/gzip.h"
+#include "server/codec/json_numbers.h"
 
 namespace fieldtune {
 
@@ -53,7 +54,7 @@ const std::string& ResponseModel::Body(bool with_diagnostics) const {
     body["estimable"] = estimable;
     body["study_id"] = study_id;
     body["version"] = version;
-    r.text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    r.text = CanonicalJsonText(body);
   });
   return r.text;
 }

@@ -754,6 +754,10 @@ StatusOr<Trial> SqliteStore::SetExcluded(std::int64_t study_id, std::int64_t tri
     FIELDTUNE_RETURN_IF_ERROR(CheckStudyWritable(tx.db, study_id));
     StatusOr<Trial> current = LoadTrial(tx.db, study_id, trial_id);
     if (!current.ok()) return current.status();
+    if (current->excluded == excluded) {  // already so: nothing written, the version unchanged (idempotent)
+      result = *current;
+      return Status::Ok();
+    }
     Stmt ins(tx.db,
              "INSERT INTO trials (study_id, kind, target_id, reason, created_by, created_at) "
              "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");

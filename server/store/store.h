@@ -55,7 +55,8 @@ class Store {
   // NotFound for a missing study or run.
   virtual StatusOr<std::vector<TrialWrite>> AddTrials(std::int64_t study_id, const std::vector<NewTrial>& trials,
                                               const std::string& actor) = 0;
-  // Exclude (true) or include (false) with a reason. NotFound when the trial is not in the study.
+  // Exclude (true) or include (false) with a reason. NotFound when the trial is not in the study. A trial already
+  // so is returned as it is: nothing written, its version and reason unchanged (a retried exclusion is a no-op).
   virtual StatusOr<Trial> SetExcluded(std::int64_t study_id, std::int64_t trial_id, bool excluded, const std::string& reason,
                               const std::string& actor) = 0;
   // A correction: new settings and responses. Aborted when `expected_version` is not the current version

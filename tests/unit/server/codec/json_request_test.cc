@@ -3,6 +3,7 @@
 #include "server/codec/json_request.h"
 
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -83,6 +84,55 @@ TEST(JsonReaderTest, FieldsAreCheckedWithPointers) {
   }
   JsonReader not_object(json::array(), "/settings");
   EXPECT_EQ(not_object.problem().kind, ProblemKind::kWrongType);
+}
+
+// Issue 13: every field's problem is recorded, not only the first, and combined into one problem whose top is the
+// first 400 (shape) one; the body lists every problem in `errors`.
+TEST(JsonReaderTest, EveryFieldProblemIsRecordedAndCombined) {
+  json body = json::parse(R"({"low": 50, "count": "two", "flag": 1, "extra": 1})");
+  JsonReader r(body, "");
+  double low = 0;
+  std::int64_t count = 0;
+  bool flag = false;
+  std::string name;
+  EXPECT_FALSE(r.Number("low", &low, true, 0, 10));  // 422 out-of-range, found first
+  EXPECT_FALSE(r.Integer("count", &count, true, 0, 10));
+  EXPECT_FALSE(r.Bool("flag", &flag, false));
+  EXPECT_FALSE(r.String("name", &name, true));
+  EXPECT_TRUE(r.String("label", &name, false));  // absent and optional: fine despite the others
+  EXPECT_FALSE(r.Finish());
+  ASSERT_EQ(r.problems().size(), 5u);
+  Problem p = r.problem();
+  EXPECT_EQ(p.kind, ProblemKind::kWrongType);  // the first 400 one, not the earlier 422
+  EXPECT_EQ(p.pointer, "/count");
+  json out = json::parse(ProblemBody(p));
+  EXPECT_EQ(out["status"], 400);
+  std::vector<std::string> pointers;
+  for (const json& e : out["errors"]) pointers.push_back(e["pointer"]);
+  EXPECT_EQ(pointers, (std::vector<std::string>{"/count", "/low", "/flag", "/name", "/extra"}));
+  EXPECT_EQ(out["errors"][1]["type"], "urn:fieldtune:problem:out-of-range");
+  EXPECT_EQ(out["errors"][0]["detail"], out["detail"]);
+}
+
+TEST(ProblemTest, CombinedProblemsFlattenAndKeepExtensions) {
+  Problem shape{ProblemKind::kUnknownField, "unknown field 'x'", "/x", nullptr};
+  Problem value{ProblemKind::kOutOfRange, "'y' must be within [0, 1]", "/y", nullptr};
+  Problem reused = IdempotencyKeyReused("k", 7);
+  // Only 422s: the first one on top, with its extension member.
+  Problem only_values = CombineProblems({reused, value});
+  EXPECT_EQ(only_values.kind, ProblemKind::kIdempotencyKeyReused);
+  EXPECT_EQ(only_values.extra["trial_id"], 7);
+  EXPECT_EQ(only_values.extra["errors"].size(), 2u);
+  // A combined problem inside another contributes its items, not itself.
+  Problem all = CombineProblems({only_values, shape});
+  EXPECT_EQ(all.kind, ProblemKind::kUnknownField);
+  ASSERT_EQ(all.extra["errors"].size(), 3u);
+  EXPECT_EQ(all.extra["errors"][0]["pointer"], "/x");
+  EXPECT_EQ(all.extra["errors"][1]["pointer"], "/client_id");
+  EXPECT_EQ(all.extra["errors"][2]["pointer"], "/y");
+  // One problem with a pointer lists itself; one without a pointer (a query parameter) has no errors.
+  EXPECT_EQ(json::parse(ProblemBody(value))["errors"].size(), 1u);
+  EXPECT_FALSE(json::parse(ProblemBody({ProblemKind::kInvalidParameter, "bad", "", nullptr})).contains("errors"));
 }
 
 TEST(ProblemTest, StatusesAndBody) {
