@@ -44,6 +44,9 @@ fieldtune_api_test(backup_restore backup_restore_test.py)
 # Issue 13: a reused idempotency key with another body refused (nothing stored), a bodyless POST answered at once,
 # conditional requests per RFC 9110, exports that import back.
 fieldtune_api_test(api_keeps_word keeps_word_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
+# Issue 13, the rest: bad query parameters 400 naming them, idempotent :exclude/:include, every body error in one
+# problem, one 400/422 rule, canonical numbers (JSON and CSV), AIP-158 paging of trials, studies and tokens.
+fieldtune_api_test(api_strict strict_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # The contract check every exchange above passes (tests/api/openapi_contract.py) fails on deliberately broken answers.
 fieldtune_api_test(api_contract contract_test.py TIMEOUT 120 ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 fieldtune_api_test(openapi_check openapi_check.py TIMEOUT 120

@@ -178,7 +178,22 @@ def run_unittests(module_globals, required=(), **options):
     for name, (kind, default) in options.items():
         parser.add_argument("--" + name, type=kind, default=default)
     module_globals["ARGS"], rest = parser.parse_known_args()
+    DemoServerCase.ARGS = module_globals["ARGS"]
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
+
+
+class DemoServerCase(unittest.TestCase):
+    """One seed-study server (start_demo) per test class, from the script's --binary and --data (run_unittests)."""
+    ARGS = None
+
+    @classmethod
+    def setUpClass(cls):
+        cls.server, cls.sid = start_demo(DemoServerCase.ARGS.binary, DemoServerCase.ARGS.data)
+
+    @classmethod
+    def tearDownClass(cls):
+        code = cls.server.stop()
+        assert code == 0, code
 
 
 def start_demo(binary, data_dir):

@@ -10,28 +10,14 @@ import os
 import socket
 import subprocess
 import time
-import unittest
 
-from fieldtune_server import TOKENS, read_reply, start_demo, run_unittests
+from fieldtune_server import TOKENS, DemoServerCase, read_reply, run_unittests
 
 ARGS = None
 ROUND_TRIP_TOLERANCE = 1e-12  # relative; the same data give the same numbers (the issue's bound)
 BODYLESS_BUDGET_S = 0.100  # the issue's bound
 BODYLESS_TRIES = 3
 READ_TIMEOUT_S = 5  # serve --read-timeout's default: what a bodyless POST used to hang for (then 408)
-
-
-class DemoServerCase(unittest.TestCase):
-    """One seed-study server per test class."""
-
-    @classmethod
-    def setUpClass(cls):
-        cls.server, cls.sid = start_demo(ARGS.binary, ARGS.data)
-
-    @classmethod
-    def tearDownClass(cls):
-        code = cls.server.stop()
-        assert code == 0, code
 
 
 class KeepsWordTest(DemoServerCase):
