@@ -1110,6 +1110,8 @@ paths:
                             line: {type: integer}
                             column: {type: string}
                             detail: {type: string}
+                            pointer: {type: string, description: 'A problem that is not a row''s (a reused client_id).'}
+                            type: {type: string}
         default: {$ref: '#/components/responses/Default'}
   /admin/backup:
     post:

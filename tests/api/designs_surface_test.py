@@ -20,6 +20,7 @@ ARGS = None
 
 PREDICT_TOLERANCE = 1e-12   # the same core sum through two routes (coded -> natural -> coded rounding only)
 CODING_TOLERANCE = 1e-12    # natural <-> coded round trips
+CODED_TOLERANCE = 5e-12     # a coded value in an answer has 12 significant digits (issue 13): half a unit of the 12th
 PAPER_TWO_DECIMALS = 0.005  # the paper prints its coefficients to 2 decimals (intercept 40.80)
 
 SEED_FACTORS = [
@@ -95,7 +96,7 @@ class DesignPreviewTest(unittest.TestCase):
                  and max(abs(c) for c in r["coded"].values()) > 0]
         self.assertEqual(len(axial), 6)
         for r in axial:
-            self.assertAlmostEqual(max(abs(c) for c in r["coded"].values()), alpha, delta=CODING_TOLERANCE)
+            self.assertAlmostEqual(max(abs(c) for c in r["coded"].values()), alpha, delta=CODED_TOLERANCE)
             self.assertTrue(r["outside_range"], "an axial run at alpha > 1 leaves [low, high]")
         self.assertEqual(preview["outside_range"], 6)
         self.assertEqual(sum(r["outside_range"] for r in preview["runs"]), 6)
