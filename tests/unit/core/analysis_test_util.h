@@ -88,11 +88,18 @@ inline const CoefficientRow* FindCoefficient(const Analysis& a, const std::strin
   return nullptr;
 }
 
-// Asserts that `actual` rounded to `decimals` places prints as `expected` (the published, rounded number).
+// Asserts that `actual` rounded to `decimals` places prints as `expected` (the published, rounded number). An exact
+// tie prints either way: the table rounds the exact value (the seed's B SS is 25^2 / 8 = 78.125, printed 78.13) and a
+// floating-point sum lands within kTieSlack on either side of it (78.124999999999901 with exactly coded +-1 runs).
 inline void ExpectPrintsAs(const std::string& what, double actual, double expected, int decimals) {
   const double scale = std::pow(10.0, decimals);
-  const double rounded = std::round(actual * scale) / scale;
+  double rounded = std::round(actual * scale) / scale;
   constexpr double kRoundingSlack = 1e-9;  // representation error of the printed decimal only
+  constexpr double kTieSlack = 1e-9;       // in units of the last printed place
+  const double below = std::floor(actual * scale);
+  if (std::abs(actual * scale - below - 0.5) < kTieSlack && std::abs((below + 1) / scale - expected) < kRoundingSlack) {
+    rounded = (below + 1) / scale;  // the tie, rounded up as the table did
+  }
   EXPECT_NEAR(rounded, expected, kRoundingSlack)
       << what << ": expected " << expected << " (" << decimals << " dp), actual " << actual;
 }
