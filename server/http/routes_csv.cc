@@ -18,6 +18,7 @@
 #include "server/codec/csv_reader.h"
 #include "server/codec/json_request.h"
 #include "server/codec/study_json.h"
+#include "server/http/paging.h"
 #include "server/http/routes.h"
 
 namespace fieldtune {
@@ -98,8 +99,9 @@ std::string CommentCell(const std::string& s) {
 }
 
 // Content-Disposition for the study's export: filename* is the name in UTF-8, percent-encoded (RFC 8187), with path
-// separators, quotes and control characters as '_' and leading '.', '_' and spaces dropped; filename the same with every byte outside [A-Za-z0-9._-] as '_'
-// (runs of them once), or study-<id> when nothing is left. At most the name's first 120 bytes, whole characters.
+// separators, quotes and control characters as '_' and leading '.', '_' and spaces dropped; filename the same with
+// every byte outside [A-Za-z0-9._-] as '_' (runs of them once), or study-<id> when nothing is left. At most the
+// name's first 120 bytes, whole characters.
 std::string ExportDisposition(const Study& study) {
   std::string ascii, encoded;
   constexpr std::size_t kMaxNameBytes = 120;
@@ -198,7 +200,8 @@ Outcome HandleImportCsv(Context& ctx) {
   if (Trim(type) != "text/csv") {
     return Problem{ProblemKind::kUnsupportedMediaType, "the body must be text/csv, not '" + type + "'", "", nullptr};
   }
-  bool allow_outside = ctx.req.get_param_value("allow_outside") == "true";
+  bool allow_outside = false;
+  if (auto p = BoolParam(ctx, "allow_outside", false, &allow_outside)) return p;
   if (std::size_t bad = FirstInvalidUtf8(ctx.req.body); bad != std::string_view::npos) {
     return Problem{ProblemKind::kInvalidCsv, "the CSV is not valid UTF-8 (at byte " + std::to_string(bad) + ")", "",
                    {{"errors", nlohmann::json::array()}}};
