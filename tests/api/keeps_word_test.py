@@ -76,14 +76,14 @@ class KeepsWordTest(DemoServerCase):
         # fsyncs a file, which on a machine busy with builds can take longer than the budget on its own, so what is
         # held to the budget is what the missing framing adds: the best of BODYLESS_TRIES against the best of the
         # same request with Content-Length: 0, the two tried in turn. A hang would add the read timeout; each try is
-        # also held to a tenth of it.
+        # also held to half of it (a tenth, 0.5 s, was once exceeded by the fsync alone on a machine at load 18).
         times = {}
         for _ in range(BODYLESS_TRIES):
             for framing in ("", "Content-Length: 0\r\n"):
                 reply, elapsed = self.raw("POST /api/v1/admin/backup HTTP/1.1\r\nHost: t\r\n" + auth + framing +
                                           "\r\n")
                 self.assertEqual(reply.split(b"\r\n", 1)[0], b"HTTP/1.1 201 Created", framing)
-                self.assertLess(elapsed, READ_TIMEOUT_S / 10)
+                self.assertLess(elapsed, READ_TIMEOUT_S / 2)
                 times.setdefault(framing, []).append(elapsed)
         best, framed = min(times[""]), min(times["Content-Length: 0\r\n"])
         print(f"  bodyless POST /admin/backup -> 201 in {best * 1000:.1f} ms (best of {BODYLESS_TRIES}); with "
