@@ -218,21 +218,14 @@ void FillSeparation(const BinomialDataset& data, const BinomialDesign& design, c
 }
 
 void FillOptimum(const BinomialGlmOptions& options, BinomialAnalysis* out, Status* status) {
-  ResponseGoal goal;
-  goal.name = out->response;
-  goal.model = LinkScaleModel(out->model);
-  goal.desirability.goal = Goal::kNone;
-  StatusOr<std::vector<Solution>> best = OptimizeModel({goal}, 0, options.maximize, options.optimize);
+  OptimizeOptions optimize = options.optimize;
+  optimize.confidence = options.confidence;
+  StatusOr<RateOptimum> best = OptimizeRate(out->model, options.maximize, optimize);
   if (!best.ok()) {
     *status = best.status();
     return;
   }
-  const Solution& s = best->front();
-  out->optimum.available = true;
-  out->optimum.coded = s.coded;
-  out->optimum.actual = s.actual;
-  out->optimum.prediction = PredictRate(out->model, s.coded, options.confidence);
-  out->optimum.flags = s.flags;
+  out->optimum = std::move(best).value();
 }
 
 void AddWarnings(const BinomialGlmOptions& options, BinomialAnalysis* out) {
@@ -264,6 +257,23 @@ void AddWarnings(const BinomialGlmOptions& options, BinomialAnalysis* out) {
 }
 
 }  // namespace
+
+StatusOr<RateOptimum> OptimizeRate(const BinomialModel& model, bool maximize, const OptimizeOptions& options) {
+  ResponseGoal goal;
+  goal.name = "rate";
+  goal.model = LinkScaleModel(model);
+  goal.desirability.goal = Goal::kNone;
+  StatusOr<std::vector<Solution>> best = OptimizeModel({goal}, 0, maximize, options);
+  if (!best.ok()) return best.status();
+  const Solution& s = best->front();
+  RateOptimum out;
+  out.available = true;
+  out.coded = s.coded;
+  out.actual = s.actual;
+  out.prediction = PredictRate(model, s.coded, options.confidence);
+  out.flags = s.flags;
+  return out;
+}
 
 const char* BinomialFamilyName(BinomialFamily family) {
   return family == BinomialFamily::kBinomial ? "binomial" : "quasibinomial";

@@ -142,6 +142,11 @@ struct BinomialAnalysis {
   std::vector<std::string> warnings;
 };
 
+// The rate's optimum of `model` over options.region (the maximum when `maximize`, else the minimum): the linear
+// predictor's, searched with core/optimize.h (m unused), its rate and interval at options.confidence. Optimize's
+// status on error (InvalidArgument for bad options).
+StatusOr<RateOptimum> OptimizeRate(const BinomialModel& model, bool maximize, const OptimizeOptions& options);
+
 // Fits the binomial surface. InvalidArgument for bad options, a run with 0 (or negative) attempts, successes outside
 // 0..attempts, non-finite input or fewer runs than terms; FailedPrecondition when no term is estimable.
 StatusOr<BinomialAnalysis> FitBinomialGlm(const BinomialDataset& data, const BinomialGlmOptions& options);

@@ -704,6 +704,19 @@ paths:
             trial, so they are computed on the first request for a version and kept with it; everything else
             (coefficients, ANOVA, fit statistics, fit summary, canonical analysis) is the same with or without.
           schema: {type: string, enum: [diagnostics]}
+        - name: family
+          in: query
+          description: >-
+            `gaussian` (the default, for every response kind, proportions included): the least-squares analysis in
+            Design-Expert's form, the pre-rendered body described here. `binomial` or `quasibinomial`: the logit
+            surface of a proportion (successes out of attempts) with the same terms - Wald and Type III
+            likelihood-ratio tests (analysis of deviance), deviance lack of fit, dispersion, deviance and McFadden
+            R², the rate's optimum with its CI computed on the logit scale (inside 0..100 %), a separation report and
+            `read_me`, the sentence on which analysis to read (quasibinomial is the one to read for a field success
+            rate: its dispersion takes the run-to-run variation beyond binomial sampling into account). Fitted on the
+            first request of a model version and kept with it (its own ETag); estimable false with a detail when a
+            trial of the response is a number rather than counts. `include` applies to gaussian only.
+          schema: {type: string, enum: [gaussian, binomial, quasibinomial], default: gaussian}
         - name: If-None-Match
           in: header
           description: An ETag of this model (weak comparison), a list, or *; a match is 304.
@@ -724,7 +737,11 @@ paths:
             Vary: {schema: {type: string}}
           content:
             application/json:
-              schema: {$ref: '#/components/schemas/Model'}
+              schema:
+                description: The least-squares analysis (family gaussian), or the binomial surface (family binomial or quasibinomial).
+                if: {required: [family]}
+                then: {$ref: '#/components/schemas/BinomialModel'}
+                else: {$ref: '#/components/schemas/Model'}
         '304':
           description: Not modified since the given ETag.
           headers:
@@ -758,37 +775,49 @@ paths:
           in: query
           description: Confidence level of the CI and PI (as POST /predict).
           schema: {type: number, minimum: 0.5, maximum: 0.999, default: 0.95}
+        - name: family
+          in: query
+          description: >-
+            `gaussian` (the default): the least-squares models' optima and the desirability, as described here.
+            `binomial` or `quasibinomial`: the optimum of each proportion response's rate on its logit surface (its
+            maximum, the minimum for goal minimize) over the region, with the CI at `confidence` computed on the logit
+            scale, so inside 0..100 %; responses whose trials are not all successes out of attempts are listed in
+            not_estimable.
+          schema: {type: string, enum: [gaussian, binomial, quasibinomial], default: gaussian}
       responses:
         '200':
           description: The optima.
           content:
             application/json:
               schema:
-                type: object
-                required: [study_id, version, model_optima, desirability, not_estimable]
-                properties:
-                  study_id: {type: integer}
-                  version: {type: integer}
-                  method: {type: string}
-                  region:
-                    type: object
-                    properties:
-                      shape: {type: string, enum: [cube, sphere]}
-                      radius: {type: number}
-                      constraints:
-                        type: array
-                        description: The study's constraints as searched, each in the "<=" form.
-                        items: {$ref: '#/components/schemas/Constraint'}
-                  model_optima:
-                    type: array
-                    items: {$ref: '#/components/schemas/Prediction'}
-                  desirability: {$ref: '#/components/schemas/Desirability'}
-                  recommended: {$ref: '#/components/schemas/Recommendation'}
-                  starts: {type: integer}
-                  failed_starts: {type: integer}
-                  not_estimable:
-                    type: array
-                    items: {type: string}
+                if: {required: [family]}
+                then: {$ref: '#/components/schemas/BinomialOptimum'}
+                else:
+                  type: object
+                  required: [study_id, version, model_optima, desirability, not_estimable]
+                  properties:
+                    study_id: {type: integer}
+                    version: {type: integer}
+                    method: {type: string}
+                    region:
+                      type: object
+                      properties:
+                        shape: {type: string, enum: [cube, sphere]}
+                        radius: {type: number}
+                        constraints:
+                          type: array
+                          description: The study's constraints as searched, each in the "<=" form.
+                          items: {$ref: '#/components/schemas/Constraint'}
+                    model_optima:
+                      type: array
+                      items: {$ref: '#/components/schemas/Prediction'}
+                    desirability: {$ref: '#/components/schemas/Desirability'}
+                    recommended: {$ref: '#/components/schemas/Recommendation'}
+                    starts: {type: integer}
+                    failed_starts: {type: integer}
+                    not_estimable:
+                      type: array
+                      items: {type: string}
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
@@ -1276,6 +1305,16 @@ components:
         importance: {type: integer, minimum: 1, maximum: 5, default: 3}
         min_value: {type: [number, 'null'], description: Physical lower bound (e.g. 0 for a success rate)}
         max_value: {type: [number, 'null'], description: Physical upper bound (e.g. 100 for a percentage)}
+        kind:
+          type: string
+          enum: [value, proportion]
+          default: value
+          description: >-
+            `value`: a measured number. `proportion`: a success rate recorded as successes out of attempts - every
+            trial must give `{successes, attempts}` (a plain number is 422 invalid-value, 0 attempts 422 out-of-range),
+            min_value and max_value default to 0 and 100, and GET /model?family=quasibinomial (or binomial) fits its
+            logit surface. A `value` response whose trials all come as counts is a proportion by implication: the
+            binomial families work on it too.
     Design:
       type: object
       additionalProperties: false
@@ -1680,6 +1719,213 @@ components:
         aliased: {type: array, items: {type: string}}
         removed: {type: array, items: {type: string}}
         warnings: {type: array, items: {type: string}}
+    BinomialModel:
+      description: |
+        The binomial (logit) surface of one proportion response (GET /model?family=binomial|quasibinomial): when
+        estimable, the `binomial` object of `fieldtune analyze --family ... --format json` plus estimable, study_id and
+        version; otherwise response, family, n and a detail. Rates are percentages; logit-scale estimates are in coded
+        units. Numbers that are not finite are null.
+      type: object
+      required: [estimable, family]
+      if:
+        properties:
+          estimable: {const: true}
+      then: {$ref: '#/components/schemas/EstimableBinomialModel'}
+      else: {$ref: '#/components/schemas/NotEstimableBinomialModel'}
+    NotEstimableBinomialModel:
+      type: object
+      additionalProperties: false
+      required: [response, family, estimable, study_id, version, n, detail]
+      properties:
+        response: {type: string}
+        family: {type: string, enum: [binomial, quasibinomial]}
+        estimable: {const: false}
+        study_id: {type: integer}
+        version: {$ref: '#/components/schemas/ModelVersion'}
+        n: {type: integer, minimum: 0}
+        detail: {type: string}
+    RateInterval:
+      type: object
+      description: A predicted rate (percent) with its CI from the logit scale (eta -+ q se_eta, transformed).
+      required: [rate, ci_low, ci_high, eta, se_eta]
+      properties:
+        rate: {$ref: '#/components/schemas/NumberOrNull'}
+        ci_low: {$ref: '#/components/schemas/NumberOrNull'}
+        ci_high: {$ref: '#/components/schemas/NumberOrNull'}
+        eta: {$ref: '#/components/schemas/NumberOrNull'}
+        se_eta: {$ref: '#/components/schemas/NumberOrNull'}
+    EstimableBinomialModel:
+      type: object
+      additionalProperties: false
+      required: [response, family, link, model, n, attempts, successes, terms, aliased, coefficients, deviance_table,
+                 lack_of_fit, fit, contribution, optimum, separation, runs, warnings, read_me, estimable, study_id,
+                 version]
+      properties:
+        response: {type: string}
+        family: {type: string, enum: [binomial, quasibinomial]}
+        link: {const: logit}
+        model: {type: string}
+        n: {type: integer, minimum: 1}
+        attempts: {$ref: '#/components/schemas/NumberOrNull'}
+        successes: {$ref: '#/components/schemas/NumberOrNull'}
+        terms: {type: array, items: {type: string}}
+        aliased: {type: array, items: {type: string}}
+        coefficients:
+          type: array
+          description: Logit-scale estimates in coded units; statistic is Wald z (binomial) or t (quasibinomial), as R's summary.glm.
+          items:
+            type: object
+            additionalProperties: false
+            required: [term, estimate, std_error, statistic, p, ci_low, ci_high]
+            properties:
+              term: {type: string}
+              estimate: {$ref: '#/components/schemas/NumberOrNull'}
+              std_error: {$ref: '#/components/schemas/NumberOrNull'}
+              statistic: {$ref: '#/components/schemas/NumberOrNull'}
+              p: {$ref: '#/components/schemas/NumberOrNull'}
+              ci_low: {$ref: '#/components/schemas/NumberOrNull'}
+              ci_high: {$ref: '#/components/schemas/NumberOrNull'}
+        deviance_table:
+          type: array
+          description: >-
+            Type III analysis of deviance, one row per term (the model refitted without it): the deviance increase,
+            lr_chisq = deviance / dispersion with its chi-squared p (R drop1(test = "Chisq")), f = (deviance / df) /
+            dispersion with its F p (quasibinomial; null for binomial), and p, the family's test.
+          items:
+            type: object
+            additionalProperties: false
+            required: [term, df, deviance, lr_chisq, chisq_p, f, f_p, p]
+            properties:
+              term: {type: string}
+              df: {type: integer}
+              deviance: {$ref: '#/components/schemas/NumberOrNull'}
+              lr_chisq: {$ref: '#/components/schemas/NumberOrNull'}
+              chisq_p: {$ref: '#/components/schemas/NumberOrNull'}
+              f: {$ref: '#/components/schemas/NumberOrNull'}
+              f_p: {$ref: '#/components/schemas/NumberOrNull'}
+              p: {$ref: '#/components/schemas/NumberOrNull'}
+        lack_of_fit:
+          description: Deviance lack of fit against the settings' own rates; null without replicated settings.
+          oneOf:
+            - type: 'null'
+            - type: object
+              additionalProperties: false
+              required: [settings, lof_deviance, lof_df, pe_deviance, pe_df, pe_dispersion, chisq_p, f, f_p, p]
+              properties:
+                settings: {type: integer}
+                lof_deviance: {$ref: '#/components/schemas/NumberOrNull'}
+                lof_df: {type: integer}
+                pe_deviance: {$ref: '#/components/schemas/NumberOrNull'}
+                pe_df: {type: integer}
+                pe_dispersion: {$ref: '#/components/schemas/NumberOrNull'}
+                chisq_p: {$ref: '#/components/schemas/NumberOrNull'}
+                f: {$ref: '#/components/schemas/NumberOrNull'}
+                f_p: {$ref: '#/components/schemas/NumberOrNull'}
+                p: {$ref: '#/components/schemas/NumberOrNull'}
+        fit:
+          type: object
+          additionalProperties: false
+          required: [deviance, df_residual, null_deviance, df_null, deviance_p, pearson_chisq, dispersion,
+                     pearson_dispersion, deviance_r2, mcfadden_r2, log_likelihood, aic, iterations, converged]
+          properties:
+            deviance: {$ref: '#/components/schemas/NumberOrNull'}
+            df_residual: {type: integer}
+            null_deviance: {$ref: '#/components/schemas/NumberOrNull'}
+            df_null: {type: integer}
+            deviance_p: {$ref: '#/components/schemas/NumberOrNull'}
+            pearson_chisq: {$ref: '#/components/schemas/NumberOrNull'}
+            dispersion: {$ref: '#/components/schemas/NumberOrNull'}
+            pearson_dispersion: {$ref: '#/components/schemas/NumberOrNull'}
+            deviance_r2: {$ref: '#/components/schemas/NumberOrNull'}
+            mcfadden_r2: {$ref: '#/components/schemas/NumberOrNull'}
+            log_likelihood: {$ref: '#/components/schemas/NumberOrNull'}
+            aic: {$ref: '#/components/schemas/NumberOrNull'}
+            iterations: {type: integer}
+            converged: {type: boolean}
+        contribution:
+          type: array
+          description: Contribution rate per factor with the LR statistics in place of F.
+          items:
+            type: object
+            additionalProperties: false
+            required: [factor, k, rank]
+            properties:
+              factor: {type: string}
+              k: {$ref: '#/components/schemas/NumberOrNull'}
+              rank: {type: integer}
+        optimum:
+          description: The rate's optimum over the study's region (its maximum, the minimum for goal minimize) at 95 %.
+          oneOf:
+            - type: 'null'
+            - allOf:
+                - $ref: '#/components/schemas/RateInterval'
+                - type: object
+                  required: [coded, actual, on_boundary, outside_design_hull, unvisited_corner]
+                  properties:
+                    coded: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                    actual: {type: array, items: {$ref: '#/components/schemas/NumberOrNull'}}
+                    on_boundary: {type: boolean}
+                    outside_design_hull: {type: boolean}
+                    unvisited_corner: {type: boolean}
+        separation:
+          type: object
+          additionalProperties: false
+          required: [detected, runs, terms]
+          properties:
+            detected: {type: boolean, description: 'Runs with no or all successes fitted at 0 or 100 % (the estimate diverges) - read the warning.'}
+            runs: {type: array, items: {type: integer}, description: Trial ids of the boundary runs.}
+            terms: {type: array, items: {type: string}, description: Terms whose estimates were still diverging.}
+        runs:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [run, observed, fitted, pearson_residual, deviance_residual]
+            properties:
+              run: {type: integer, description: The trial id.}
+              observed: {$ref: '#/components/schemas/NumberOrNull'}
+              fitted: {$ref: '#/components/schemas/NumberOrNull'}
+              pearson_residual: {$ref: '#/components/schemas/NumberOrNull'}
+              deviance_residual: {$ref: '#/components/schemas/NumberOrNull'}
+        warnings: {type: array, items: {type: string}}
+        read_me: {type: string, description: 'One sentence on which analysis to read: this surface or the least-squares table.'}
+        estimable: {const: true}
+        study_id: {type: integer}
+        version: {$ref: '#/components/schemas/ModelVersion'}
+    BinomialOptimum:
+      type: object
+      additionalProperties: false
+      required: [study_id, version, family, region, method, model_optima, not_estimable]
+      properties:
+        study_id: {type: integer}
+        version: {type: integer}
+        family: {type: string, enum: [binomial, quasibinomial]}
+        method: {type: string}
+        region:
+          type: object
+          properties:
+            shape: {type: string, enum: [cube, sphere]}
+            radius: {type: number}
+            constraints:
+              type: array
+              items: {$ref: '#/components/schemas/Constraint'}
+        model_optima:
+          type: array
+          items:
+            allOf:
+              - $ref: '#/components/schemas/RateInterval'
+              - type: object
+                required: [response, goal, settings, confidence, separation, flags]
+                properties:
+                  response: {type: string}
+                  goal: {type: string, enum: [maximize, minimize]}
+                  settings: {$ref: '#/components/schemas/CodedActualSettings'}
+                  confidence: {type: number}
+                  separation: {type: boolean, description: 'The fit shows separation (see GET /model with family).'}
+                  flags: {$ref: '#/components/schemas/SolutionFlags'}
+        not_estimable:
+          type: array
+          items: {type: string}
     NumberOrNull:
       type: [number, 'null']
       description: A number; null where it is not finite (or not defined).

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "server/codec/analysis_json.h"
+#include "server/codec/optimum_json.h"
 
 namespace fieldtune {
 namespace {
@@ -52,6 +53,15 @@ json OptimumJson(const RateOptimum& o) {
 }
 
 }  // namespace
+
+nlohmann::json RateOptimumJson(const std::vector<Factor>& factors, const RateOptimum& o) {
+  json j = RateJson(o.prediction);
+  j["settings"] = SettingsJson(factors, o.coded);
+  j["flags"] = {{"on_boundary", o.flags.on_boundary},
+                {"outside_design_hull", o.flags.outside_design_hull},
+                {"unvisited_corner", o.flags.unvisited_corner}};
+  return j;
+}
 
 std::string BinomialReadMe(const BinomialAnalysis& a) {
   const double phi = a.fit.pearson_dispersion;

@@ -14,6 +14,10 @@ namespace fieldtune {
 // and read_me: a sentence on which analysis to read. Non-finite numbers become null.
 nlohmann::json BinomialAnalysisToJson(const BinomialAnalysis& analysis);
 
+// The rate's optimum of a study's response (GET /optimum?family=): {settings{coded, actual}, rate, ci_low, ci_high
+// (percent, inside 0..100), eta, se_eta, flags{on_boundary, outside_design_hull, unvisited_corner}}.
+nlohmann::json RateOptimumJson(const std::vector<Factor>& factors, const RateOptimum& optimum);
+
 // The sentence on which to read, the binomial surface or the least-squares (Design-Expert) table.
 std::string BinomialReadMe(const BinomialAnalysis& analysis);
 

@@ -90,6 +90,20 @@ json GoalJson(const std::string& response, const DesirabilitySpec& g) {
 
 }  // namespace
 
+json RegionJson(const std::vector<Factor>& factors, const Region& r) {
+  json region = {{"shape", RegionShapeName(r.shape)}};
+  if (r.shape == RegionShape::kSphere) region["radius"] = JsonNumber(r.radius);
+  region["constraints"] = json::array();
+  for (const LinearConstraint& c : r.constraints) {
+    json terms = json::object();
+    for (std::size_t j = 0; j < factors.size() && j < c.a.size(); ++j) {
+      if (c.a[j] != 0.0) terms[factors[j].key] = JsonNumber(c.a[j]);
+    }
+    region["constraints"].push_back({{"terms", std::move(terms)}, {"op", "<="}, {"rhs", JsonNumber(c.b)}});
+  }
+  return region;
+}
+
 json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>& coded) {
   json c = json::object(), a = json::object();
   for (std::size_t j = 0; j < factors.size() && j < coded.size(); ++j) {
@@ -113,17 +127,7 @@ StatusOr<json> OptimumJson(const std::vector<ResponseGoal>& responses, const Opt
   for (std::size_t i = 0; i < result->goals.size() && i < responses.size(); ++i) {
     resolved.push_back(GoalJson(responses[i].name, result->goals[i]));
   }
-  json region = {{"shape", RegionShapeName(request.region.shape)}};
-  if (request.region.shape == RegionShape::kSphere) region["radius"] = JsonNumber(request.region.radius);
-  region["constraints"] = json::array();
-  for (const LinearConstraint& c : request.region.constraints) {
-    json terms = json::object();
-    for (std::size_t j = 0; j < factors.size() && j < c.a.size(); ++j) {
-      if (c.a[j] != 0.0) terms[factors[j].key] = JsonNumber(c.a[j]);
-    }
-    region["constraints"].push_back({{"terms", std::move(terms)}, {"op", "<="}, {"rhs", JsonNumber(c.b)}});
-  }
-  return json{{"region", std::move(region)},
+  return json{{"region", RegionJson(factors, request.region)},
               {"model_optima", std::move(optima)},
               {"desirability",
                {{"solutions", std::move(solutions)},

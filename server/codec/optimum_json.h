@@ -51,6 +51,9 @@ nlohmann::json PredictionJson(const std::string& response, const FittedModel& mo
 // The same object in GET /optimum and GET /suggestions.
 nlohmann::json RecommendationJson(const std::vector<Factor>& factors, const Recommendation& recommendation);
 
+// {shape, radius (sphere only), constraints[{terms{key: coefficient}, op "<=", rhs}]} in coded units.
+nlohmann::json RegionJson(const std::vector<Factor>& factors, const Region& region);
+
 // {coded{key: value}, actual{key: value}} in factor order.
 nlohmann::json SettingsJson(const std::vector<Factor>& factors, const std::vector<double>& coded);
 

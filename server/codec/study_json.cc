@@ -67,11 +67,19 @@ std::optional<Problem> DecodeResponse(const json& v, const std::string& pointer,
   d->importance = static_cast<int>(importance);
   r.OptionalNumber("min_value", &d->min_value, -kMaxMagnitude, kMaxMagnitude);
   r.OptionalNumber("max_value", &d->max_value, -kMaxMagnitude, kMaxMagnitude);
+  r.String("kind", &d->kind, false, 20);
   if (!r.Finish()) return r.problem();
   if (!ValidKey(d->key)) return Invalid(r.PointerTo("key"), "a key is letters, digits and '_', not starting with a digit");
   static const std::set<std::string> kGoals = {"maximize", "minimize", "target", "in_range", "none"};
   if (!kGoals.count(d->goal)) {
     return Invalid(r.PointerTo("goal"), "goal must be maximize, minimize, target, in_range or none");
+  }
+  if (d->kind != "value" && d->kind != "proportion") {
+    return Invalid(r.PointerTo("kind"), "kind must be value or proportion");
+  }
+  if (d->kind == "proportion") {  // a success rate in percent: its physical bounds unless given
+    if (!d->min_value) d->min_value = 0.0;
+    if (!d->max_value) d->max_value = 100.0;
   }
   if (d->min_value && d->max_value && !(*d->min_value < *d->max_value)) {
     return Invalid(r.PointerTo("max_value"), "max_value must be greater than min_value");
@@ -200,7 +208,7 @@ json StudyJson(const Study& s) {
     responses.push_back({{"key", r.key}, {"label", r.label}, {"unit", r.unit}, {"goal", r.goal},
                          {"lower", Opt(r.lower)}, {"upper", Opt(r.upper)}, {"target", Opt(r.target)},
                          {"weight", r.weight}, {"importance", r.importance}, {"min_value", Opt(r.min_value)},
-                         {"max_value", Opt(r.max_value)}});
+                         {"max_value", Opt(r.max_value)}, {"kind", r.kind}});
   }
   json design = json::parse(s.design_spec.empty() ? "{}" : s.design_spec, nullptr, false);
   if (design.is_discarded() || !design.is_object()) design = json::object();

@@ -22,6 +22,10 @@ std::optional<Problem> DecodeResponseValue(const ResponseDef& def, const Respons
                      pointer.empty() ? pointer : pointer + "/successes", nullptr};
     }
     value = ResponseValue::FromCounts(input.successes, input.attempts);
+  } else if (def.kind == "proportion") {
+    return Problem{ProblemKind::kInvalidValue,
+                   "'" + def.key + "' is a proportion: give {\"successes\": S, \"attempts\": N} (CSV: S/N)", pointer,
+                   nullptr};
   } else {
     if (!std::isfinite(input.number) || std::abs(input.number) > kMaxMagnitude) {
       return Problem{ProblemKind::kOutOfRange, "'" + def.key + "' is too large", pointer, nullptr};

@@ -9,16 +9,19 @@
 #include <optional>
 #include <string>
 
+#include "core/binomial_glm.h"
 #include "core/suggest.h"
 #include "core/surface_grid.h"
 #include "server/base/decimal_text.h"
 #include "server/codec/analysis_json.h"
+#include "server/codec/binomial_json.h"
 #include "server/codec/csv_reader.h"
 #include "server/codec/gzip.h"
 #include "server/codec/json_request.h"
 #include "server/codec/optimum_json.h"
 #include "server/codec/study_json.h"
 #include "server/http/routes.h"
+#include "server/live/binomial_surface.h"
 #include "server/live/study_state.h"
 
 namespace fieldtune {
@@ -176,6 +179,75 @@ Outcome ParseSurfaceParams(Context& ctx, const std::vector<Factor>& factors, Sur
   return std::nullopt;
 }
 
+// ?family=gaussian (the least-squares, Design-Expert analysis: the default, for every response kind), binomial or
+// quasibinomial (the logit surface of a proportion): nullopt in *family for gaussian.
+std::optional<Problem> ParseFamily(Context& ctx, std::optional<BinomialFamily>* family) {
+  family->reset();
+  if (!ctx.req.has_param("family")) return std::nullopt;
+  const std::string name = ctx.req.get_param_value("family");
+  if (name == "gaussian") return std::nullopt;
+  if (name == "binomial") {
+    *family = BinomialFamily::kBinomial;
+  } else if (name == "quasibinomial") {
+    *family = BinomialFamily::kQuasiBinomial;
+  } else {
+    return BadParameter("family must be gaussian, binomial or quasibinomial");
+  }
+  return std::nullopt;
+}
+
+// GET /model?family=binomial|quasibinomial: the response's binomial body of this version (rendered once).
+Outcome ReplyBinomialModel(Context& ctx, const ResponseModel& m, BinomialFamily family) {
+  const bool gzip = AcceptsGzip(ctx.req.get_header_value("Accept-Encoding"));
+  const std::string etag = m.BinomialEtag(family, gzip);
+  ctx.res.set_header("ETag", etag);
+  ctx.res.set_header("Cache-Control", "no-cache");
+  ctx.res.set_header("Vary", "Accept-Encoding");
+  const std::string if_none_match = ctx.req.get_header_value("If-None-Match");
+  if (!if_none_match.empty() &&
+      (IfNoneMatchHits(if_none_match, etag) || IfNoneMatchHits(if_none_match, m.BinomialEtag(family, !gzip)))) {
+    ctx.res.status = 304;
+    return std::nullopt;
+  }
+  if (gzip) ctx.res.set_header("Content-Encoding", "gzip");
+  ctx.res.set_content(m.BinomialBody(family, gzip), kJsonContentType);
+  return std::nullopt;
+}
+
+// GET /optimum?family=binomial|quasibinomial: each proportion response's rate optimum (its maximum, or minimum for
+// goal minimize) over the region, with the CI on the logit scale (inside 0..100 %).
+Outcome ReplyBinomialOptimum(Context& ctx, const ModelSnapshot& snapshot, BinomialFamily family,
+                             const OptimumRequest& request, const std::string& answer_key) {
+  nlohmann::json optima = nlohmann::json::array(), missing = nlohmann::json::array();
+  for (const ResponseDef& def : snapshot.study->responses) {
+    const ResponseModel* m = snapshot.Find(def.key);
+    const BinomialAnalysis* fit = m ? m->Binomial(family) : nullptr;
+    if (!fit) {
+      missing.push_back(def.key);
+      continue;
+    }
+    OptimizeOptions options;
+    options.region = request.region;
+    options.confidence = request.confidence;
+    StatusOr<RateOptimum> best = OptimizeRate(fit->model, MaximizesRate(def), options);
+    if (!best.ok()) return ProblemFromStatus(best.status());
+    nlohmann::json j = RateOptimumJson(snapshot.study->factors, *best);
+    j["response"] = def.key;
+    j["goal"] = MaximizesRate(def) ? "maximize" : "minimize";
+    j["confidence"] = request.confidence;
+    j["separation"] = fit->separation.detected;
+    optima.push_back(std::move(j));
+  }
+  nlohmann::json body = {{"study_id", snapshot.study_id},
+                         {"version", snapshot.version},
+                         {"family", BinomialFamilyName(family)},
+                         {"region", RegionJson(snapshot.study->factors, request.region)},
+                         {"method", "NLopt SLSQP multi-start on the logit of the rate; CI on the logit scale"},
+                         {"model_optima", std::move(optima)},
+                         {"not_estimable", std::move(missing)}};
+  return ReplyAndRemember(ctx, snapshot, answer_key, body);
+}
+
 nlohmann::json AxisJson(const Factor& f, const std::vector<double>& coded) {
   nlohmann::json actual = nlohmann::json::array();
   for (double c : coded) actual.push_back(f.ToNatural(c));
@@ -203,8 +275,11 @@ Outcome HandleGetModel(Context& ctx) {
     }
     diagnostics = include == "diagnostics";
   }
+  std::optional<BinomialFamily> family;
+  if (auto p = ParseFamily(ctx, &family)) return p;
   const ResponseModel* m = snapshot->Find(key);
   if (!m) return NotFound("study " + std::to_string(snapshot->study_id) + " has no response '" + key + "'");
+  if (family) return ReplyBinomialModel(ctx, *m, *family);
   const bool gzip = AcceptsGzip(ctx.req.get_header_value("Accept-Encoding"));
   const std::string etag = m->Etag(diagnostics, gzip);
   ctx.res.set_header("ETag", etag);
@@ -231,9 +306,13 @@ Outcome HandleOptimum(Context& ctx) {
   OptimumRequest request;
   if (auto p = ParseRegion(ctx, *snapshot->study, &request.region)) return p;
   if (auto p = ParseIntervalParams(ctx, &request)) return p;
+  std::optional<BinomialFamily> family;
+  if (auto p = ParseFamily(ctx, &family)) return p;
   const std::string answer_key = "optimum region=" + ctx.req.get_param_value("region") +
-                                 " m=" + std::to_string(request.m) + " confidence=" + ExactDecimal(request.confidence);
+                                 " m=" + std::to_string(request.m) + " confidence=" + ExactDecimal(request.confidence) +
+                                 (family ? std::string(" family=") + BinomialFamilyName(*family) : std::string());
   if (auto cached = snapshot->Answer(answer_key)) return ReplyCachedJson(ctx, *cached);
+  if (family) return ReplyBinomialOptimum(ctx, *snapshot, *family, request, answer_key);
   std::vector<std::string> missing;
   StatusOr<std::vector<ResponseGoal>> responses = OptimumResponses(*snapshot, &missing);
   if (!responses.ok()) return ProblemFromStatus(responses.status());

@@ -8,7 +8,9 @@
 #include "core/analyze.h"
 #include "core/terms.h"
 #include "server/codec/analysis_json.h"
+#include "server/codec/binomial_json.h"
 #include "server/codec/gzip.h"
+#include "server/live/binomial_surface.h"
 
 namespace fieldtune {
 
@@ -82,6 +84,49 @@ std::string ResponseModel::Etag(bool with_diagnostics, bool gzip) const {
   if (with_diagnostics) tag += "+diagnostics";
   if (gzip) tag += "+gzip";
   return tag + "\"";
+}
+
+const BinomialAnalysis* ResponseModel::Binomial(BinomialFamily family, std::string* why) const {
+  Lazy::BinomialFit& b = lazy_->binomial[family == BinomialFamily::kBinomial ? 0 : 1];
+  std::call_once(b.once, [&] {
+    if (!lazy_->study) {
+      b.detail = "the model cannot be fitted yet";
+      return;
+    }
+    StatusOr<BinomialAnalysis> fit = FitStudyBinomial(*lazy_->study, lazy_->trials, key, lazy_->options.model, family);
+    if (fit.ok()) {
+      b.fit = std::make_shared<const BinomialAnalysis>(std::move(fit).value());
+    } else {
+      b.detail = "the binomial surface cannot be fitted: " + fit.status().message();
+    }
+  });
+  if (why) *why = b.detail;
+  return b.fit.get();
+}
+
+const std::string& ResponseModel::BinomialBody(BinomialFamily family, bool gzip) const {
+  Lazy::BinomialFit& b = lazy_->binomial[family == BinomialFamily::kBinomial ? 0 : 1];
+  std::string why;
+  const BinomialAnalysis* fit = Binomial(family, &why);
+  std::call_once(b.body.once, [&] {
+    nlohmann::json body;
+    if (fit) {
+      body = BinomialAnalysisToJson(*fit);
+    } else {
+      body = {{"response", key}, {"family", BinomialFamilyName(family)}, {"n", n}, {"detail", why}};
+    }
+    body["estimable"] = fit != nullptr;
+    body["study_id"] = study_id;
+    body["version"] = version;
+    b.body.text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  });
+  if (!gzip) return b.body.text;
+  std::call_once(b.body.gzip_once, [&] { b.body.gzip = GzipCompress(b.body.text); });
+  return b.body.gzip;
+}
+
+std::string ResponseModel::BinomialEtag(BinomialFamily family, bool gzip) const {
+  return etag.substr(0, etag.size() - 1) + "+" + BinomialFamilyName(family) + (gzip ? "+gzip" : "") + "\"";
 }
 
 std::optional<Observation> TrialObservation(const Study& study, const Trial& t, const std::string& response) {
@@ -216,12 +261,12 @@ void ModelCache::Publish(Live& live) {
     StatusOr<Analysis> analysis = !fit.analysis ? StatusOr<Analysis>(fit.error)
                                   : m.n == 0    ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
                                                 : fit.analysis->Current();
+    m.lazy_->study = live.shared_study;  // the binomial surface reads them too, estimable or not
+    m.lazy_->trials = snapshot->trials;
+    m.lazy_->options = live.options;
     if (analysis.ok()) {
       m.estimable = true;
       m.analysis = std::make_shared<const Analysis>(std::move(analysis).value());
-      m.lazy_->study = live.shared_study;
-      m.lazy_->trials = snapshot->trials;
-      m.lazy_->options = live.options;
     } else {
       m.detail = "the model cannot be fitted yet: " + analysis.status().message();
     }

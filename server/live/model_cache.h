@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/binomial_glm.h"
 #include "core/incremental_analysis.h"
 #include "server/base/metrics.h"
 #include "server/base/mutex.h"
@@ -50,6 +51,16 @@ struct ResponseModel {
   // The ETag of a representation: etag for the plain body, with "+diagnostics" and/or "+gzip" inside the quotes.
   std::string Etag(bool with_diagnostics, bool gzip) const;
 
+  // The binomial (logit) surface of this response for `family` (GET /model?family=, /optimum?family=), fitted on
+  // first use from the trials this version was fitted on (server/live/binomial_surface.h); null when the trials are
+  // not all successes out of attempts or the fit fails, with the reason in *why (when given).
+  const BinomialAnalysis* Binomial(BinomialFamily family, std::string* why = nullptr) const;
+  // Its JSON document (BinomialAnalysisToJson + estimable, study_id, version; or response, family, n, detail and
+  // estimable false), rendered once; gzip-compressed once.
+  const std::string& BinomialBody(BinomialFamily family, bool gzip) const;
+  // etag with "+<family>" (and "+gzip") inside the quotes.
+  std::string BinomialEtag(BinomialFamily family, bool gzip) const;
+
  private:
   friend class ModelCache;
   struct Lazy {
@@ -64,6 +75,13 @@ struct ResponseModel {
       std::string text, gzip;
     };
     Rendered bodies[2];  // without, with diagnostics
+    struct BinomialFit {
+      std::once_flag once;
+      std::shared_ptr<const BinomialAnalysis> fit;
+      std::string detail;
+      Rendered body;
+    };
+    BinomialFit binomial[2];  // by BinomialFamily: binomial, quasi-binomial
   };
   std::shared_ptr<Lazy> lazy_ = std::make_shared<Lazy>();
 };

@@ -286,7 +286,7 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
   }
   {
     Stmt q(db,
-           "SELECT key, label, unit, goal, lower, upper, target, weight, importance, min_value, max_value "
+           "SELECT key, label, unit, goal, lower, upper, target, weight, importance, min_value, max_value, kind "
            "FROM responses WHERE study_id = ?1 ORDER BY position");
     q.Bind(1, study_id);
     while (q.Step()) {
@@ -302,6 +302,7 @@ StatusOr<Study> LoadStudy(sqlite3* db, std::int64_t study_id) {
       r.importance = static_cast<int>(q.Int(8));
       r.min_value = q.OptDouble(9);
       r.max_value = q.OptDouble(10);
+      r.kind = q.Text(11);
       s.responses.push_back(r);
     }
     FIELDTUNE_RETURN_IF_ERROR(q.status());
@@ -582,10 +583,10 @@ StatusOr<Study> SqliteStore::CreateStudy(const NewStudy& study, const std::strin
       const ResponseDef& r = study.responses[i];
       Stmt q(tx.db,
              "INSERT INTO responses (study_id, position, key, label, unit, goal, lower, upper, target, weight, "
-             "importance, min_value, max_value) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13)");
+             "importance, min_value, max_value, kind) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14)");
       q.Bind(1, id).Bind(2, static_cast<int>(i)).Bind(3, r.key).Bind(4, r.label).Bind(5, r.unit).Bind(6, r.goal)
           .Bind(7, r.lower).Bind(8, r.upper).Bind(9, r.target).Bind(10, r.weight).Bind(11, r.importance)
-          .Bind(12, r.min_value).Bind(13, r.max_value);
+          .Bind(12, r.min_value).Bind(13, r.max_value).Bind(14, r.kind);
       FIELDTUNE_RETURN_IF_ERROR(q.Run());
     }
     {

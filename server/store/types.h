@@ -20,6 +20,9 @@ struct ResponseDef {
   double weight = 1.0;
   int importance = 3;
   std::optional<double> min_value, max_value;  // physical bounds
+  // "value" (a measured number) or "proportion" (a success rate recorded as successes out of attempts: every trial
+  // must give counts, and the binomial surface is fitted beside the least-squares one; schema/005_response_kind.sql).
+  std::string kind = "value";
 };
 
 struct PlannedRun {
