@@ -17,6 +17,9 @@ constexpr double kAliasTolerance2 = 1e-14;
 constexpr int kMaxHalvings = 30;
 // A drop-one refit's quasi-Newton steps keep the BFGS-updated matrix while they shrink the decrease this much.
 constexpr double kQuasiNewtonGain = 0.3;
+// A drop-one refit whose decrement shrank at least this much in its last step is finished by the step's predicted
+// decrease (when the next one, predicted by the same contraction, is below the tolerance).
+constexpr double kExtrapolateContraction = 0.05;
 // A step may raise the deviance by this relative amount (rounding) before it is halved.
 constexpr double kDevianceSlack = 1e-12;
 
@@ -171,7 +174,8 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     if (llt.info() == Eigen::Success) return llt.solve(g);
     return hs.ldlt().solve(g);
   };
-  Eigen::VectorXd step;
+  Eigen::VectorXd step, last_step, last_score;
+  double previous_decrement = std::numeric_limits<double>::infinity();
   for (int iter = 0; iter < options.max_iterations; ++iter) {
     if (iter == 0 && from_mustart) {
       refresh();
@@ -189,11 +193,29 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
       fit.iterations = 1;
       continue;
     }
-    if (!fresh) refresh();
+    // Quasi-Newton steps (BFGS updates of the last X'WX, O(p^2)) while they shrink the decrement fast enough, a new
+    // X'WX (O(n p^2)) where they do not and for the step that converges (so convergence is judged on the exact
+    // decrement, as a Newton step); the covariance is X'WX after that step.
     const Eigen::VectorXd gs = Sub(Score(d, x, state), kept);
+    if (!fresh && last_step.size() > 0) {
+      const Eigen::VectorXd yv = last_score - gs;
+      const double ys = yv.dot(last_step);
+      const Eigen::VectorXd hsv = hs * last_step;
+      const double shs = last_step.dot(hsv);
+      if (ys > 0 && shs > 0) {
+        hs += yv * yv.transpose() / ys - hsv * hsv.transpose() / shs;
+        llt.compute(hs);
+      }
+    }
     step = solve(gs);
-    const double decrement = gs.dot(step);
-    const bool converged = decrement < options.tolerance * (std::fabs(state.deviance) + 0.1);
+    double decrement = gs.dot(step);
+    const double tolerance = options.tolerance * (std::fabs(state.deviance) + 0.1);
+    if (!fresh && (decrement < tolerance || !(decrement < kQuasiNewtonGain * previous_decrement))) {
+      refresh();
+      step = solve(gs);
+      decrement = gs.dot(step);
+    }
+    const bool converged = decrement < tolerance;
     // Step halving while the deviance rises (never needed near the optimum; the converged step is always taken).
     double t = 1.0;
     bool accepted = false;
@@ -208,6 +230,9 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     }
     ++fit.iterations;
     if (!accepted) break;  // no step lowers the deviance: as far as rounding lets it go
+    last_step = Sub(Eigen::VectorXd(trial - beta_full), kept);
+    last_score = gs;
+    previous_decrement = decrement;
     beta_full = std::move(trial);
     state = std::move(next);
     fresh = false;
@@ -365,6 +390,16 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
       }
       if (decrement < tolerance) {
         mj.active = false;  // converged: the remaining decrease is below the tolerance
+        continue;
+      }
+      // Converging fast: the step's decrease is the quadratic model's g'H^-1 g up to the next step's, which the
+      // observed contraction (decrement / previous decrement, superlinear here) puts below the tolerance. The
+      // deviance after the step is then known without a pass to evaluate it.
+      const double contraction = decrement / mj.previous_decrement;
+      if (std::isfinite(mj.previous_decrement) && contraction < kExtrapolateContraction &&
+          contraction * decrement < tolerance) {
+        mj.deviance -= decrement;
+        mj.active = false;
         continue;
       }
       mj.previous_decrement = decrement;
