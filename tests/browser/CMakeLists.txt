@@ -27,3 +27,12 @@ set_tests_properties(browser_phone PROPERTIES
   LABELS browser
   TIMEOUT 300
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
+
+# Proportion responses (issue 15): the Analysis page shows the quasi-binomial analysis of deviance beside the ANOVA (LR
+# chi-squared as R's glm), with the sentence on which to read, in both languages at both sizes, axe zero
+# critical/serious.
+add_test(NAME browser_binomial COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/binomial.test.mjs)
+set_tests_properties(browser_binomial PROPERTIES
+  LABELS browser
+  TIMEOUT 300
+  ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")

@@ -1,4 +1,4 @@
-// Analysis: ANOVA with significance, fit statistics with plain-language warnings, coefficients, equations,
+// Analysis: ANOVA with significance (and, for a proportion, the binomial surface's analysis of deviance beside it), fit statistics with plain-language warnings, coefficients, equations,
 // contribution ranking, canonical analysis, diagnostics plots and the response surface (contour and 3D) for any
 // pair of factors with the others on sliders. Updates live on model events. Browser only.
 import * as api from '../api.js';
@@ -67,6 +67,14 @@ function sourceLabel(source, factors) {
   return known.includes(source) ? t(`anova.${source}`) : termLabel(source, factors);
 }
 
+// Whether `key` of `study` is a success rate: declared kind proportion, or every trial that has it gives counts.
+function isProportion(study, key, trials) {
+  const def = study.responses.find((r) => r.key === key);
+  if (def && def.kind === 'proportion') return true;
+  const values = trials.filter((tr) => !tr.excluded && tr.responses && tr.responses[key] != null).map((tr) => tr.responses[key]);
+  return values.length > 0 && values.every((v) => typeof v === 'object' && v.attempts > 0);
+}
+
 export async function render(ctx) {
   const { root, studyId } = ctx;
   const view = { study: null, response: null, analysis: null, trials: [], optimum: null, surface: null, etag: '' };
@@ -90,6 +98,14 @@ export async function render(ctx) {
       ]);
       view.analysis = analysis.data;
       view.trials = trials.trials;
+      // A success rate (declared a proportion, or every trial given as successes out of attempts): the quasi-binomial
+      // logit surface's analysis of deviance goes beside the ANOVA (GET /model?family=quasibinomial).
+      view.deviance = null;
+      if (isProportion(study, view.response, view.trials)) {
+        const path = `/studies/${studyId}/model?response=${encodeURIComponent(view.response)}&family=quasibinomial`;
+        const binomial = await cachedGet(`binomial.${view.response}`, studyId, path).catch(() => null);
+        view.deviance = binomial && binomial.data && binomial.data.estimable ? binomial.data : null;
+      }
       view.optimum = optimum && optimum.data;
       view.cachedAt = cachedSince(studyResult, analysis, trials);
       loading = false;
@@ -146,7 +162,7 @@ export async function render(ctx) {
     const factors = a.factors && a.factors.length ? a.factors : view.study.factors;
     put(body, 
       warningsCard(a),
-      anovaCard(a, factors),
+      view.deviance ? h('div.pair', { dataset: { section: 'anova-deviance' } }, anovaCard(a, factors), devianceCard(view.deviance, factors)) : anovaCard(a, factors),
       fitCard(a),
       coefficientsCard(a, factors),
       equationCard(a),
@@ -200,6 +216,50 @@ export async function render(ctx) {
             }),
           ),
         ),
+      ),
+    );
+  }
+
+  function devianceCard(b, factors) {
+    const f = b.fit || {};
+    const o = b.optimum;
+    return h(
+      'section.card',
+      { dataset: { section: 'deviance' } },
+      h('h2', t('analysis.deviance')),
+      h('p.read-which', { dataset: { readWhich: 'binomial' } }, t('analysis.deviance_read')),
+      scrollBox(
+        t('analysis.deviance'),
+        h(
+          'table.data.deviance',
+          h('thead', h('tr', ['anova.source', 'deviance.deviance', 'anova.df', 'deviance.lr_chisq', 'anova.f', 'anova.p', 'anova.significance'].map((k) => h('th', t(k))))),
+          h(
+            'tbody',
+            (b.deviance_table || []).map((r) => {
+              const sig = significance(r.p);
+              return h(
+                'tr',
+                { dataset: { source: r.term } },
+                h('td', termLabel(r.term, factors)),
+                h('td.num', { dataset: { col: 'deviance' } }, fixed(r.deviance, 2)),
+                h('td.num', { dataset: { col: 'df' } }, r.df),
+                h('td.num', { dataset: { col: 'lr_chisq' } }, fixed(r.lr_chisq, 2)),
+                h('td.num', { dataset: { col: 'f' } }, fixed(r.f, 2)),
+                h('td.num', { dataset: { col: 'p' } }, pValue(r.p)),
+                h('td', sig ? h(`span.sig.${sig}`, t(`sig.${sig}`)) : ''),
+              );
+            }),
+          ),
+        ),
+      ),
+      h(
+        'dl.stats',
+        [
+          ['dispersion', fixed(f.dispersion, 3)],
+          ['deviance_r2', fixed(f.deviance_r2, 4)],
+          ['residual', `${fixed(f.deviance, 2)} / ${f.df_residual}`],
+          ['optimum', o ? `${fixed(o.rate, 1)} % (${fixed(o.ci_low, 1)}–${fixed(o.ci_high, 1)} %)` : '—'],
+        ].map(([key, text]) => h('div', { dataset: { stat: key } }, h('dt', t(`deviance.${key}`)), h('dd', text))),
       ),
     );
   }
