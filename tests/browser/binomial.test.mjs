@@ -9,7 +9,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, afterEach, before, test } from 'node:test';
 import AxeBuilder from '@axe-core/playwright';
-import { collectPageErrors, readCsv, requiredEnv, startDashboard } from './harness.mjs';
+import { collectPageErrors, readCsv, requiredEnv, setLang, startDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -72,15 +72,6 @@ after(async () => {
   if (browser) await browser.close();
   if (server) await server.stop();
 });
-
-async function setLang(p, lang) {
-  await p.evaluate((l) => {
-    const select = document.getElementById('lang');
-    if (select.value === l) return;
-    select.value = l;
-    select.dispatchEvent(new Event('change'));
-  }, lang);
-}
 
 test('the analysis of deviance beside the ANOVA, its LR chi-squared as R, one sentence on which to read', async () => {
   await page.setViewportSize(kSizes.desktop);

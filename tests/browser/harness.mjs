@@ -163,3 +163,13 @@ export function collectPageErrors(sink) {
     });
   };
 }
+
+// Switches the dashboard's language as the header's select does ('en' or 'zh').
+export async function setLang(p, lang) {
+  await p.evaluate((l) => {
+    const select = document.getElementById('lang');
+    if (select.value === l) return;
+    select.value = l;
+    select.dispatchEvent(new Event('change'));
+  }, lang);
+}

@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { after, afterEach, before, test } from 'node:test';
 import AxeBuilder from '@axe-core/playwright';
-import { collectPageErrors, launchPlainBrowser, requiredEnv, startDashboard } from './harness.mjs';
+import { collectPageErrors, launchPlainBrowser, requiredEnv, setLang, startDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -62,15 +62,6 @@ after(async () => {
   if (browser) await browser.close();
   if (server) await server.stop();
 });
-
-async function setLang(p, lang) {
-  await p.evaluate((l) => {
-    const select = document.getElementById('lang');
-    if (select.value === l) return;
-    select.value = l;
-    select.dispatchEvent(new Event('change'));
-  }, lang);
-}
 
 async function open(p, name) {
   await p.goto(`${server.url}/${kPages[name].hash(studyId)}`);

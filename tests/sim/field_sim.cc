@@ -10,8 +10,12 @@
 //                the answer at a budget is Suggest's recommended setting for the trials so far.
 //   random       uniform settings in the cube; the answer is the setting of the best observed trial.
 // Trial i of a season draws its noise from (seed, truth, i) only, so the strategies share it (common random numbers).
-// Usage: field_sim [--seeds N] [--first-seed S] [--check]
+// Usage: field_sim [--seeds N] [--first-seed S] [--check] [--binomial]
 //   --check exits 1 unless the issue's criteria hold (fieldtune at 25 vs paper at 20, fieldtune vs random).
+//   --binomial (issue 15) plays 25 trials per season instead (the Box–Behnken's 17 runs, then its first 8 runs in run
+//   order again) and compares the least-squares quadratic's own maximum with the quasi-binomial (logit) surface's
+//   rate maximum (core/binomial_glm.h) on the same trials: the regret of each, and how often each one's 95 % CI at
+//   its recommendation covers the true rate there (the OLS CI clipped to 0..100 %).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -24,6 +28,7 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/binomial_glm.h"
 #include "core/design.h"
 #include "core/designs/run_order.h"
 #include "core/fitted_model.h"
@@ -244,6 +249,86 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (h - lo) * (v[hi] - v[lo]);
 }
 
+constexpr int kBinomialTrials = 25;
+
+struct ModelAnswer {
+  double regret = 0;
+  bool covered = false;
+};
+
+// One --binomial season: the 17 design runs and 8 repeats, both models' maximum and CI at it.
+void PlayBinomial(GroundTruthKind truth, uint64_t seed, double true_optimum, ModelAnswer* ols, ModelAnswer* binomial) {
+  const std::vector<DesignRun> design = BoxBehnken();
+  std::vector<Point> x;
+  std::vector<double> y;
+  for (int i = 0; i < kBinomialTrials; ++i) {
+    x.push_back(design[i % kDesignRuns].coded);
+    y.push_back(RunTrial(truth, x.back(), seed, i));
+  }
+  StatusOr<Analysis> fit = FitQuadratic(x, y);
+  BinomialDataset data;
+  data.factors = SeedFactors();
+  data.response = "success";
+  for (size_t i = 0; i < x.size(); ++i) {
+    data.runs.push_back({x[i], y[i] * kAttempts / 100.0, static_cast<double>(kAttempts), static_cast<int>(i) + 1});
+  }
+  BinomialGlmOptions options;
+  options.family = BinomialFamily::kQuasiBinomial;
+  options.likelihood_ratio_tests = false;
+  StatusOr<BinomialAnalysis> glm = FitBinomialGlm(data, options);
+  if (!fit.ok() || !glm.ok() || !glm->optimum.available) {
+    std::fprintf(stderr, "field_sim: a fit failed (%s / %s)\n", fit.status().ToString().c_str(),
+                 glm.status().ToString().c_str());
+    std::exit(2);
+  }
+  const Point ols_x = PaperOptimum(fit->fitted, y, false);
+  const Prediction p = Predict(fit->fitted, ols_x);
+  const double ols_true = TrueSuccessRate(truth, ols_x);
+  ols->regret = true_optimum - ols_true;
+  ols->covered = std::max(p.ci_low, 0.0) <= ols_true && ols_true <= std::min(p.ci_high, 100.0);
+  const RateOptimum& o = glm->optimum;
+  const double glm_true = TrueSuccessRate(truth, o.coded);
+  binomial->regret = true_optimum - glm_true;
+  binomial->covered = o.prediction.ci_low <= glm_true && glm_true <= o.prediction.ci_high;
+}
+
+// The --binomial table; with `check`, 1 unless the binomial median regret is no worse than the OLS one on every truth
+// and its CI covers the true rate in at least 93 % of seasons.
+int BinomialMain(int seeds, uint64_t first_seed, bool check) {
+  constexpr double kMinCoverage = 0.93;
+  std::printf("OLS quadratic vs quasi-binomial surface on the same %d trials (the Box-Behnken's 17 runs and its first 8 "
+              "again), %d seeds (%llu..%llu), %d attempts per trial, run-to-run SD %.0f %%: simple regret (percentage "
+              "points) median / 90th percentile, and the share of seasons whose 95 %% CI at the recommendation covers "
+              "the true rate.\n\n",
+              kBinomialTrials, seeds, static_cast<unsigned long long>(first_seed),
+              static_cast<unsigned long long>(first_seed + seeds - 1), kAttempts, kRunToRunSd * 100);
+  std::printf("| truth (optimum) | OLS regret | binomial regret | OLS CI coverage | binomial CI coverage |\n"
+              "|---|---|---|---|---|\n");
+  int failures = 0;
+  for (GroundTruthKind truth : AllGroundTruths()) {
+    const TrueOptimum opt = FindTrueOptimum(truth);
+    std::vector<double> ols_regret, glm_regret;
+    int ols_covered = 0, glm_covered = 0;
+    for (int s = 0; s < seeds; ++s) {
+      ModelAnswer ols, glm;
+      PlayBinomial(truth, first_seed + s, opt.value, &ols, &glm);
+      ols_regret.push_back(ols.regret);
+      glm_regret.push_back(glm.regret);
+      ols_covered += ols.covered;
+      glm_covered += glm.covered;
+    }
+    const double ols_median = Quantile(ols_regret, 0.5), glm_median = Quantile(glm_regret, 0.5);
+    const double glm_coverage = static_cast<double>(glm_covered) / seeds;
+    std::printf("| %s (%.1f %%) | %.1f / %.1f | %.1f / %.1f | %.0f %% | %.0f %% |\n", GroundTruthName(truth), opt.value,
+                ols_median, Quantile(ols_regret, 0.9), glm_median, Quantile(glm_regret, 0.9),
+                100.0 * ols_covered / seeds, 100.0 * glm_coverage);
+    std::fflush(stdout);
+    if (check) failures += (glm_median > ols_median) + (glm_coverage < kMinCoverage);
+  }
+  if (check) std::printf("%d criteria failed (binomial median regret <= OLS, binomial coverage >= 93 %%)\n", failures);
+  return failures == 0 ? 0 : 1;
+}
+
 struct Cell {
   double median = 0, p90 = 0;
 };
@@ -251,7 +336,7 @@ struct Cell {
 int Main(int argc, char** argv) {
   int seeds = 100;
   uint64_t first_seed = 1;
-  bool check = false;
+  bool check = false, binomial = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
       seeds = std::atoi(argv[++i]);
@@ -259,8 +344,10 @@ int Main(int argc, char** argv) {
       first_seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (!std::strcmp(argv[i], "--check")) {
       check = true;
+    } else if (!std::strcmp(argv[i], "--binomial")) {
+      binomial = true;
     } else {
-      std::fprintf(stderr, "usage: field_sim [--seeds N] [--first-seed S] [--check]\n");
+      std::fprintf(stderr, "usage: field_sim [--seeds N] [--first-seed S] [--check] [--binomial]\n");
       return 2;
     }
   }
@@ -268,6 +355,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "field_sim: --seeds must be >= 2\n");
     return 2;
   }
+  if (binomial) return BinomialMain(seeds, first_seed, check);
 
   std::printf("Simple regret (true optimum − true success rate at the recommended setting, percentage points), "
               "median / 90th percentile over %d seeds (%llu..%llu); trials of %d attempts with run-to-run SD %.0f %%.\n\n",
