@@ -10,6 +10,7 @@
 #include "server/codec/analysis_json.h"
 #include "server/codec/binomial_json.h"
 #include "server/codec/gzip.h"
+#include "server/codec/json_numbers.h"
 #include "server/live/binomial_surface.h"
 
 namespace fieldtune {
@@ -55,7 +56,7 @@ const std::string& ResponseModel::Body(bool with_diagnostics) const {
     body["estimable"] = estimable;
     body["study_id"] = study_id;
     body["version"] = version;
-    r.text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    r.text = CanonicalJsonText(body);
   });
   return r.text;
 }
@@ -118,7 +119,7 @@ const std::string& ResponseModel::BinomialBody(BinomialFamily family, bool gzip)
     body["estimable"] = fit != nullptr;
     body["study_id"] = study_id;
     body["version"] = version;
-    b.body.text = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    b.body.text = CanonicalJsonText(body);
   });
   if (!gzip) return b.body.text;
   std::call_once(b.body.gzip_once, [&] { b.body.gzip = GzipCompress(b.body.text); });
