@@ -21,7 +21,7 @@ struct ResponseDef {
   int importance = 3;
   std::optional<double> min_value, max_value;  // physical bounds
   // "value" (a measured number) or "proportion" (a success rate recorded as successes out of attempts: every trial
-  // must give counts, and the binomial surface is fitted beside the least-squares one; schema/005_response_kind.sql).
+  // must give counts, and the binomial surface is fitted beside the least-squares one; schema/006_response_kind.sql).
   std::string kind = "value";
 };
 
