@@ -91,7 +91,9 @@ void ExpectOnGridInside(const StudyState& s, const SuggestResult& r, double radi
       EXPECT_LE(std::abs(g.coded[i]), radius + kInside);
       norm2 += g.coded[i] * g.coded[i];
     }
-    if (s.region.shape == RegionShape::kSphere) EXPECT_LE(std::sqrt(norm2), radius + kInside);
+    if (s.region.shape == RegionShape::kSphere) {
+      EXPECT_LE(std::sqrt(norm2), radius + kInside);
+    }
   }
 }
 
