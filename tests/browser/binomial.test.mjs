@@ -99,6 +99,9 @@ test('phone and desktop, English and 中文: no sideways scroll, axe zero critic
       await setLang(page, lang);
       await page.goto(`${server.url}/#/s/${studyId}/analysis`);
       await page.waitForSelector('[data-section=deviance] tr[data-source=A]');
+      // The plots are drawn at the new size last (as in phone.test.mjs): measured before that, the page still held the
+      // previous size's plot and was 586 px wide at 390 in a clean-clone run.
+      await page.waitForSelector('#plot-contour .main-svg');
       if (lang === 'zh') assert.match(await page.locator('[data-read-which]').textContent(), /成功率请以此表为准/);
       const w = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
       if (w.scroll > w.inner) failures.push(`${size} ${lang}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
