@@ -98,10 +98,11 @@ test('phone and desktop, English and 中文: no sideways scroll, axe zero critic
     for (const lang of ['en', 'zh']) {
       await setLang(page, lang);
       await page.goto(`${server.url}/#/s/${studyId}/analysis`);
+      // A fresh load at this size, as a phone opens it: going to the same page only changes the hash, so the page
+      // drawn at the previous size (586 px wide at 390 in a clean-clone run) was measured before it redrew.
+      await page.reload();
       await page.waitForSelector('[data-section=deviance] tr[data-source=A]');
-      // The plots are drawn at the new size last (as in phone.test.mjs): measured before that, the page still held the
-      // previous size's plot and was 586 px wide at 390 in a clean-clone run.
-      await page.waitForSelector('#plot-contour .main-svg');
+      await page.waitForSelector('#plot-contour .main-svg');  // the plots are drawn last (as in phone.test.mjs)
       if (lang === 'zh') assert.match(await page.locator('[data-read-which]').textContent(), /成功率请以此表为准/);
       const w = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
       if (w.scroll > w.inner) failures.push(`${size} ${lang}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
