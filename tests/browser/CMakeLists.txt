@@ -1,6 +1,8 @@
 # tests/browser: the dashboard's JavaScript unit tests (label unit) and its browser tests against the real
 # `fieldtune serve` (label browser), both with node's built-in test runner. npm packages: scripts/install-web.sh.
-# COST (about the seconds a test takes on a quiet machine) makes ctest start the long ones first (tests/api's COST).
+# COST (about the seconds a test takes on a quiet machine) makes ctest start the long ones first (tests/api's COST);
+# RESOURCE_LOCK chromium keeps two browsers from running at once on two cores (a clean-clone run with both started
+# first timed out waiting for the offline save).
 find_program(NODE_EXECUTABLE node REQUIRED)
 
 add_test(NAME web_unit COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/unit/)
@@ -10,6 +12,7 @@ set_tests_properties(web_unit PROPERTIES LABELS unit TIMEOUT 120)
 add_test(NAME browser_dashboard COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/dashboard.test.mjs)
 set_tests_properties(browser_dashboard PROPERTIES
   LABELS browser
+  RESOURCE_LOCK chromium
   COST 54
   TIMEOUT 600
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
@@ -18,6 +21,7 @@ set_tests_properties(browser_dashboard PROPERTIES
 add_test(NAME browser_empty_states COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/empty_states.test.mjs)
 set_tests_properties(browser_empty_states PROPERTIES
   LABELS browser
+  RESOURCE_LOCK chromium
   COST 15
   TIMEOUT 600
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts")
@@ -30,6 +34,7 @@ set_tests_properties(browser_empty_states PROPERTIES
 add_test(NAME browser_phone COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/phone.test.mjs)
 set_tests_properties(browser_phone PROPERTIES
   LABELS browser
+  RESOURCE_LOCK chromium
   COST 62
   TIMEOUT 600
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
@@ -40,5 +45,6 @@ set_tests_properties(browser_phone PROPERTIES
 add_test(NAME browser_binomial COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/binomial.test.mjs)
 set_tests_properties(browser_binomial PROPERTIES
   LABELS browser
+  RESOURCE_LOCK chromium
   TIMEOUT 300
   ENVIRONMENT "FIELDTUNE_BINARY=$<TARGET_FILE:fieldtune>;FIELDTUNE_WEB=${PROJECT_SOURCE_DIR}/web;FIELDTUNE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts;FIELDTUNE_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data")
