@@ -102,6 +102,16 @@ std::optional<Surrogate> FitStudySurrogate(const StudyState& state, const Sugges
   so.confidence = options.confidence;
   so.warm_start = options.warm_start;
   so.max_fit_trials = options.max_fit_trials;
+  if (state.binomial) {
+    // The logit surface the caller fitted to these trials, with its own terms: no smaller trend to fall back to (an
+    // unusable model is the caller's to report, not silently a Gaussian process).
+    so.warm_start.reset();
+    StatusOr<Surrogate> s = Surrogate::FromBinomial(*state.binomial, trials, so);
+    if (!s.ok()) return std::nullopt;
+    *trend_name = std::string(state.binomial->quasi ? "quasi-binomial" : "binomial") + " logit " +
+                  TrendName(state.binomial->terms, k) + " surface";
+    return std::move(s).value();
+  }
   // A smaller trend while the trials cannot estimate the study's: a recommendation exists from k + 2 trials on.
   for (const std::vector<Term>& terms :
        {trend, BuildTerms(ModelOrder::kLinear, k), BuildTerms(ModelOrder::kMean, k)}) {
@@ -120,8 +130,11 @@ Recommendation EstimateAt(const Surrogate& surrogate, const StudyState& state, c
   r.actual = ToNatural(state.factors, x);
   r.m = m;
   const SurrogatePrediction p = surrogate.Predict(x, m, -1);
-  const BoundedEstimate b =
-      BoundIntervals(p.mean, p.se, p.se_pred, surrogate.quantile(), {state.min_value, state.max_value});
+  // The logit surface's intervals are its own (on the logit scale): BoundIntervals between 0 and the scale gives
+  // exactly those, logit(mean) -+ q se(eta).
+  const PhysicalBounds bounds = surrogate.logit() ? PhysicalBounds{0.0, state.proportion_scale}
+                                                  : PhysicalBounds{state.min_value, state.max_value};
+  const BoundedEstimate b = BoundIntervals(p.mean, p.se, p.se_pred, surrogate.quantile(), bounds);
   r.predicted = b.mean;
   r.se = p.se;
   r.ci_low = b.ci_low;
@@ -149,13 +162,21 @@ Recommendation RecommendFrom(const Surrogate& surrogate, const StudyState& state
   if (!best) return {};
   Recommendation r = EstimateAt(surrogate, state, *best, 1);
   r.trend = trend_name;
-  r.hyperparameters = surrogate.hyperparameters();
   const double level = 100.0 * options.confidence;
-  r.explanation = "Best setting under the surrogate (posterior mean of the " + trend_name +
-                  " trend plus a Matérn residual, fitted to " + std::to_string(surrogate.trials().size()) +
-                  " trials): " + SettingText(state.factors, r.actual) +
-                  Format(", predicted %.4g (%.3g %% CI ", r.predicted, level) +
-                  Format("%.4g–%.4g).", r.ci_low, r.ci_high);
+  if (surrogate.logit()) {
+    r.rule = "rate_maximum";
+    r.explanation = "Best setting under the " + trend_name + " (fitted to " +
+                    std::to_string(surrogate.trials().size()) + " trials' successes out of attempts): " +
+                    SettingText(state.factors, r.actual) + Format(", predicted %.4g (%.3g %% CI ", r.predicted, level) +
+                    Format("%.4g–%.4g, on the logit scale).", r.ci_low, r.ci_high);
+  } else {
+    r.hyperparameters = surrogate.hyperparameters();
+    r.explanation = "Best setting under the surrogate (posterior mean of the " + trend_name +
+                    " trend plus a Matérn residual, fitted to " + std::to_string(surrogate.trials().size()) +
+                    " trials): " + SettingText(state.factors, r.actual) +
+                    Format(", predicted %.4g (%.3g %% CI ", r.predicted, level) +
+                    Format("%.4g–%.4g).", r.ci_low, r.ci_high);
+  }
   if (r.flags.unvisited_corner) {
     r.explanation += " It is a corner of the region that no run visited.";
   } else if (r.flags.outside_design_hull) {

@@ -79,6 +79,7 @@ const char* SuggestModelName(SuggestModel model) {
     case SuggestModel::kQuadratic: return "quadratic";
     case SuggestModel::kLocal: return "local_gp";
     case SuggestModel::kSurrogate: return "surrogate";
+    case SuggestModel::kBinomial: return "binomial_glm";
   }
   return "unknown";
 }
@@ -165,13 +166,18 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
   }
   ctx.result.adequacy_note = suggest_internal::AdequacyNote(*fit, options, &ctx.result.quadratic_adequate);
   if (!surrogate || ctx.result.recommendation.empty()) return InternalError("suggest: no surrogate for an estimable quadratic");
-  ctx.result.model = SuggestModel::kSurrogate;
+  ctx.result.model = surrogate->logit() ? SuggestModel::kBinomial : SuggestModel::kSurrogate;
   const SurrogateHyperparameters& h = surrogate->hyperparameters();
   const SurrogatePrediction at_rec = surrogate->Predict(ctx.result.recommendation.coded, 1, -1);
   const double noise_sd = std::sqrt(std::max(0.0, at_rec.se_pred * at_rec.se_pred - at_rec.se * at_rec.se));
   char buf[200];
-  std::snprintf(buf, sizeof(buf), " Surrogate: %s trend, residual SD %.3g, noise SD %.3g at the recommendation.",
-                trend_name.c_str(), h.amplitude, noise_sd);
+  if (surrogate->logit()) {
+    std::snprintf(buf, sizeof(buf), " Surrogate: the %s, dispersion %.3g, one run's SD %.3g at the recommendation.",
+                  trend_name.c_str(), h.noise * h.noise, noise_sd);
+  } else {
+    std::snprintf(buf, sizeof(buf), " Surrogate: %s trend, residual SD %.3g, noise SD %.3g at the recommendation.",
+                  trend_name.c_str(), h.amplitude, noise_sd);
+  }
   ctx.result.adequacy_note += buf;
   if (ctx.Slots(count) <= 0) return ctx.result;
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/binomial_model.h"
 #include "core/desirability.h"
 #include "core/factor.h"
 #include "core/fitted_model.h"
@@ -60,6 +61,11 @@ struct StudyState {
   // Each factor's resolution in natural units (core/setting_step.h; 0: none), empty for none: every suggestion but a
   // planned run is rounded to it (inside the region; see Suggest) and predicted at the rounded setting.
   std::vector<double> step;
+  // The binomial (logit) surface of a success rate fitted to `trials` (core/binomial_glm.h; every trial with its
+  // attempts, y in units of proportion_scale): when set it is the surrogate (Surrogate::FromBinomial) instead of the
+  // Gaussian process, so the recommendation, every prediction and the acquisition come from the GLM, with intervals
+  // on the logit scale inside 0..proportion_scale (min_value and max_value are then taken as 0 and the scale).
+  std::optional<BinomialModel> binomial;
 };
 
 enum class SuggestionReason { kPlanned, kConfirm, kAugment, kExplore, kRelocate };
@@ -109,8 +115,10 @@ struct SuggestOptions {
 
 // Which model drove the suggestions. kLocal is no longer produced (the local trust-region model was replaced by the
 // surrogate over the whole region); it stays for callers that still name it.
-enum class SuggestModel { kNone, kQuadratic, kLocal, kSurrogate };
-const char* SuggestModelName(SuggestModel model);  // "none", "quadratic", "local_gp", "surrogate"
+// kBinomial: the surrogate is StudyState::binomial's logit surface.
+enum class SuggestModel { kNone, kQuadratic, kLocal, kSurrogate, kBinomial };
+// "none", "quadratic", "local_gp", "surrogate", "binomial_glm"
+const char* SuggestModelName(SuggestModel model);
 
 // The best setting known now: the maximum (minimum for kMinimize) of the surrogate's posterior mean over the region.
 // The posterior mean and not a lower-confidence bound: only the final recommendation counts (simple regret), and

@@ -12,6 +12,7 @@
 #include <nlopt.h>
 
 #include "core/distributions.h"
+#include "core/logit_posterior.h"
 #include "core/point_class.h"
 
 namespace fieldtune {
@@ -366,6 +367,7 @@ StatusOr<Surrogate> Surrogate::WithHyperparameters(const std::vector<Term>& term
 }
 
 SurrogatePrediction Surrogate::Predict(const std::vector<double>& coded, int m, int attempts) const {
+  if (logit_) return logit_->Predict(coded, m, attempts);
   SurrogatePrediction out;
   out.m = m;
   Eigen::VectorXd f;
@@ -385,9 +387,12 @@ SurrogatePrediction Surrogate::Predict(const std::vector<double>& coded, int m, 
   return out;
 }
 
-double Surrogate::Mean(const std::vector<double>& coded) const { return impl_->Mean(coded.data()); }
+double Surrogate::Mean(const std::vector<double>& coded) const {
+  return logit_ ? logit_->Mean(coded) : impl_->Mean(coded.data());
+}
 
 void Surrogate::MeanSd(const std::vector<double>& coded, double* mean, double* sd) const {
+  if (logit_) return logit_->MeanSd(coded, mean, sd);
   const Impl& im = *impl_;
   const std::vector<double> row = ModelRow(im.data.terms, coded);
   Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(row.data(), static_cast<Eigen::Index>(row.size()));
@@ -405,6 +410,12 @@ void Surrogate::MeanSd(const std::vector<double>& coded, double* mean, double* s
 }
 
 std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means) const {
+  if (logit_) {
+    std::vector<double> sd(coded.size()), mean(coded.size());
+    for (size_t c = 0; c < coded.size(); ++c) logit_->MeanSd(coded[c], &mean[c], &sd[c]);
+    if (means != nullptr) *means = std::move(mean);
+    return sd;
+  }
   const SurrogateData& d = impl_->data;
   const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
   const Eigen::Index p = static_cast<Eigen::Index>(d.terms.size());
@@ -431,6 +442,7 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded,
 }
 
 Surrogate Surrogate::Believe(const std::vector<double>& coded) const {
+  if (logit_) return Surrogate(std::make_shared<const LogitPosterior>(logit_->Believe(coded)));
   // The data with one more row, observed at the posterior mean; everything else (noise rule and df, spacing,
   // leverage reference, priors) is kept: a fantasy is not new evidence about any of them.
   SurrogateData d = impl_->data;
@@ -451,14 +463,23 @@ Surrogate Surrogate::Believe(const std::vector<double>& coded) const {
   return Surrogate(std::move(impl).value());
 }
 
-const SurrogateHyperparameters& Surrogate::hyperparameters() const { return impl_->hyper; }
-double Surrogate::quantile() const { return impl_->quantile; }
-int Surrogate::noise_df() const { return impl_->data.noise_df; }
-double Surrogate::log_posterior() const { return impl_->log_posterior; }
-double Surrogate::design_spacing() const { return impl_->data.spacing; }
-double Surrogate::max_leverage() const { return impl_->data.max_leverage; }
-const std::vector<SurrogateTrial>& Surrogate::trials() const { return impl_->data.trials; }
-int Surrogate::k() const { return impl_->data.k; }
+const SurrogateHyperparameters& Surrogate::hyperparameters() const {
+  return logit_ ? logit_->hyperparameters() : impl_->hyper;
+}
+double Surrogate::quantile() const { return logit_ ? logit_->quantile() : impl_->quantile; }
+int Surrogate::noise_df() const { return logit_ ? logit_->noise_df() : impl_->data.noise_df; }
+double Surrogate::log_posterior() const { return logit_ ? kNaN : impl_->log_posterior; }
+double Surrogate::design_spacing() const { return logit_ ? logit_->design_spacing() : impl_->data.spacing; }
+double Surrogate::max_leverage() const { return logit_ ? logit_->max_leverage() : impl_->data.max_leverage; }
+const std::vector<SurrogateTrial>& Surrogate::trials() const { return logit_ ? logit_->trials() : impl_->data.trials; }
+int Surrogate::k() const { return logit_ ? logit_->k() : impl_->data.k; }
+
+StatusOr<Surrogate> Surrogate::FromBinomial(const BinomialModel& model, const std::vector<SurrogateTrial>& trials,
+                                            const SurrogateOptions& options) {
+  StatusOr<LogitPosterior> logit = LogitPosterior::Build(model, trials, options);
+  if (!logit.ok()) return logit.status();
+  return Surrogate(std::make_shared<const LogitPosterior>(std::move(logit).value()));
+}
 
 // ---- MAP search of the hyperparameters ----
 

@@ -40,6 +40,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/binomial_model.h"
 #include "core/status.h"
 #include "core/terms.h"
 
@@ -87,6 +88,8 @@ struct SurrogatePrediction {
   int m = 1;
 };
 
+class LogitPosterior;  // core/logit_posterior.h
+
 class Surrogate {
  public:
   // Fits the surrogate to `trials` with the polynomial `terms` (intercept first, from core/terms.h). InvalidArgument
@@ -101,9 +104,24 @@ class Surrogate {
                                                  const SurrogateHyperparameters& hyper,
                                                  const SurrogateOptions& options = {});
 
+  // The binomial (logit) surface of a success rate as the surrogate (issue 15): the same questions answered by the GLM
+  // `model` fitted to `trials` (core/binomial_glm.h) instead of a Gaussian process, in response units of
+  // options.proportion_scale (rates in percent). Mean = scale * logistic(x'beta); its SD the delta method,
+  // scale * mu (1 - mu) * se(eta), so an interval computed on the logit scale between the bounds 0 and scale
+  // (core/bounded_interval.h) is exactly eta -+ q se(eta) transformed; q is t(df_residual) for the quasi-binomial,
+  // the normal quantile for the binomial. The PI adds dispersion / (m n mu (1 - mu)) on the logit scale for m new runs
+  // of n attempts (the trials' median attempts). Believe() adds one run of the median attempts at the fitted rate:
+  // beta is unchanged and (X'WX)^-1 gets its rank-one update, the exact information of such a run. No residual
+  // process: amplitude 0, no hyperparameters to search. InvalidArgument for an empty or inconsistent model, a model
+  // without an interval (quasi-binomial with no residual df, non-finite dispersion) or trials without attempts.
+  static StatusOr<Surrogate> FromBinomial(const BinomialModel& model, const std::vector<SurrogateTrial>& trials,
+                                          const SurrogateOptions& options = {});
+  // Whether this is the binomial surface of FromBinomial (no Gaussian-process hyperparameters).
+  bool logit() const { return logit_ != nullptr; }
+
   // Posterior at `coded` (one value per factor). `m` >= 1 new runs for the PI, their attempts (0 = measured values;
-  // > 0 adds the binomial variance at the predicted rate). Intervals are symmetric here (see core/bounded_interval.h
-  // for physical bounds).
+  // > 0 adds the binomial variance at the predicted rate). Intervals are symmetric here (FromBinomial: on the logit
+  // scale, and attempts <= 0 means the trials' median); see core/bounded_interval.h for physical bounds.
   SurrogatePrediction Predict(const std::vector<double>& coded, int m = 1, int attempts = 0) const;
   // Posterior mean only (cheap: O(n k)).
   double Mean(const std::vector<double>& coded) const;
@@ -130,7 +148,9 @@ class Surrogate {
 
  private:
   explicit Surrogate(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
-  std::shared_ptr<const Impl> impl_;
+  explicit Surrogate(std::shared_ptr<const LogitPosterior> logit) : logit_(std::move(logit)) {}
+  std::shared_ptr<const Impl> impl_;            // the Gaussian process, or
+  std::shared_ptr<const LogitPosterior> logit_;  // the binomial surface (exactly one of the two is set)
 };
 
 // The MAP search's objective at `hyper`: restricted log likelihood (on the search's trial subset) plus the log priors,

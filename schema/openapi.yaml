@@ -769,16 +769,20 @@ paths:
         - name: family
           in: query
           description: >-
-            `gaussian` (the default, for every response kind, proportions included): the least-squares analysis in
-            Design-Expert's form, the pre-rendered body described here. `binomial` or `quasibinomial`: the logit
+            Default: `quasibinomial` for a response declared `kind: proportion`, `gaussian` for every other (a `value`
+            response, such as the seed paper's percentages, whose default stays the Design-Expert table).
+            `gaussian`: the least-squares analysis in Design-Expert's form, the pre-rendered body described here (ask
+            for it explicitly for a proportion). `binomial` or `quasibinomial`: the logit
             surface of a proportion (successes out of attempts) with the same terms - Wald and Type III
             likelihood-ratio tests (analysis of deviance), deviance lack of fit, dispersion, deviance and McFadden
             R², the rate's optimum with its CI computed on the logit scale (inside 0..100 %), a separation report and
             `read_me`, the sentence on which analysis to read (quasibinomial is the one to read for a field success
             rate: its dispersion takes the run-to-run variation beyond binomial sampling into account). Fitted on the
             first request of a model version and kept with it (its own ETag); estimable false with a detail when a
-            trial of the response is a number rather than counts. `include` applies to gaussian only.
-          schema: {type: string, enum: [gaussian, binomial, quasibinomial], default: gaussian}
+            trial of the response is a number rather than counts. `include` applies to gaussian only. The
+            quasi-binomial is the default rather than the binomial because field trials vary from run to run beyond
+            binomial sampling; its estimates are the binomial ones and its intervals widen by the Pearson dispersion.
+          schema: {type: string, enum: [gaussian, binomial, quasibinomial]}
         - name: If-None-Match
           in: header
           description: An ETag of this model (weak comparison), a list, or *; a match is 304.
@@ -840,12 +844,14 @@ paths:
         - name: family
           in: query
           description: >-
-            `gaussian` (the default): the least-squares models' optima and the desirability, as described here.
+            Default: `quasibinomial` when every response of the study is declared `kind: proportion`, else `gaussian`.
+            `gaussian`: the least-squares models' optima and the desirability, as described here.
             `binomial` or `quasibinomial`: the optimum of each proportion response's rate on its logit surface (its
             maximum, the minimum for goal minimize) over the region, with the CI at `confidence` computed on the logit
             scale, so inside 0..100 %; responses whose trials are not all successes out of attempts are listed in
-            not_estimable.
-          schema: {type: string, enum: [gaussian, binomial, quasibinomial], default: gaussian}
+            not_estimable; `recommended` is GET /suggestions?family='s recommendation under the same surface (null
+            when the suggestions work on a desirability or the surface cannot be fitted yet).
+          schema: {type: string, enum: [gaussian, binomial, quasibinomial]}
       responses:
         '200':
           description: The optima.
@@ -899,11 +905,24 @@ paths:
         (importance-weighted geometric mean of its d, limits defaulting to the observed ranges as in /optimum) is
         maximised, so `response` is "desirability" and predictions are of D. Answered from the model snapshot alone
         (the trials its models were fitted on, so a correction never pairs a new value with an older model), and kept
-        per model version and count.
+        per model version, count and family.
       parameters:
         - name: count
           in: query
           schema: {type: integer, minimum: 1, maximum: 100, default: 5}
+        - name: family
+          in: query
+          description: >-
+            The model the recommendation, the predictions and the acquisition come from. `gaussian`: the
+            Gaussian-process surrogate (the study's polynomial trend plus a Matérn residual; model `surrogate`).
+            `binomial` or `quasibinomial`: the response's logit surface of this model version (GET /model?family=),
+            model `binomial_glm`: rates and their CIs and PIs computed on the logit scale (inside 0..100 %), the SD of
+            the expected improvement by the delta method, the kriging believer as one more run of the trials' median
+            attempts at the fitted rate. 409 when that surface cannot be fitted yet (too few trials, a trial given as a
+            number), 400 when the suggestions work on the desirability of several responses. Default: `quasibinomial`
+            when the suggestions work on one response declared `kind: proportion` - falling back to `gaussian` while
+            its surface cannot be fitted, with the reason in `family_detail` - else `gaussian`.
+          schema: {type: string, enum: [gaussian, binomial, quasibinomial]}
       responses:
         '200':
           description: The suggestions.
@@ -920,7 +939,14 @@ paths:
                     type: array
                     description: The responses the suggestions serve.
                     items: {type: string}
-                  model: {type: string, enum: [none, quadratic, local_gp, surrogate]}
+                  model: {type: string, enum: [none, quadratic, local_gp, surrogate, binomial_glm]}
+                  family:
+                    type: string
+                    enum: [gaussian, binomial, quasibinomial]
+                    description: The family that drove these suggestions (see the parameter).
+                  family_detail:
+                    type: string
+                    description: Present when the default binomial family could not be used yet, and why.
                   quadratic_adequate: {type: boolean}
                   adequacy_note: {type: string}
                   recommended: {$ref: '#/components/schemas/Recommendation'}
@@ -944,6 +970,7 @@ paths:
         '400': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Problem'}
         '404': {$ref: '#/components/responses/Problem'}
+        '409': {description: 'conflict - the family asked for cannot be fitted yet (too few trials, a trial given as a number)', $ref: '#/components/responses/Problem'}
         default: {$ref: '#/components/responses/Default'}
   /studies/{id}/predict:
     parameters:
@@ -2039,6 +2066,7 @@ components:
         not_estimable:
           type: array
           items: {type: string}
+        recommended: {$ref: '#/components/schemas/Recommendation'}
     NumberOrNull:
       type: [number, 'null']
       description: A number; null where it is not finite (or not defined).

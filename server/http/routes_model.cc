@@ -96,12 +96,15 @@ Outcome ReplyAndRemember(Context& ctx, const ModelSnapshot& snapshot, const std:
 }
 
 // GET /optimum's `recommended`: Recommend on the study's suggestion target, the state GET /suggestions builds (null
-// when the study has no response or no surrogate can be fitted yet).
-StatusOr<nlohmann::json> RecommendedJson(const ModelSnapshot& snapshot, double confidence) {
+// when the study has no response or no surrogate can be fitted yet). With `family`, its logit surface is the
+// surrogate (as GET /suggestions?family=), and null when the target has none (several responses, no fit yet).
+StatusOr<nlohmann::json> RecommendedJson(const ModelSnapshot& snapshot, double confidence,
+                                         std::optional<BinomialFamily> family = std::nullopt) {
   StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot.study);
   if (!target.ok()) return target.status();
   if (target->responses.empty()) return nlohmann::json(nullptr);
-  StatusOr<StudyState> state = TargetState(snapshot, *target);
+  StatusOr<StudyState> state = family ? TargetState(snapshot, *target, *family) : TargetState(snapshot, *target);
+  if (family && !state.ok() && state.status().code() != StatusCode::kInternal) return nlohmann::json(nullptr);
   if (!state.ok()) return state.status();
   SuggestOptions options;
   options.confidence = confidence;
@@ -180,11 +183,17 @@ Outcome ParseSurfaceParams(Context& ctx, const std::vector<Factor>& factors, Sur
   return std::nullopt;
 }
 
-// ?family=gaussian (the least-squares, Design-Expert analysis: the default, for every response kind), binomial or
-// quasibinomial (the logit surface of a proportion): nullopt in *family for gaussian.
-std::optional<Problem> ParseFamily(Context& ctx, std::optional<BinomialFamily>* family) {
+// ?family=gaussian (the least-squares, Design-Expert analysis), binomial or quasibinomial (the logit surface of a
+// proportion); without it `fallback` (the default of the response kind, server/live/binomial_surface.h DefaultFamily).
+// nullopt in *family for gaussian; *given whether the parameter was there.
+std::optional<Problem> ParseFamily(Context& ctx, std::optional<BinomialFamily> fallback,
+                                   std::optional<BinomialFamily>* family, bool* given = nullptr) {
   family->reset();
-  if (!ctx.req.has_param("family")) return std::nullopt;
+  if (given != nullptr) *given = ctx.req.has_param("family");
+  if (!ctx.req.has_param("family")) {
+    *family = fallback;
+    return std::nullopt;
+  }
   const std::string name = ctx.req.get_param_value("family");
   if (name == "gaussian") return std::nullopt;
   if (name == "binomial") {
@@ -195,6 +204,18 @@ std::optional<Problem> ParseFamily(Context& ctx, std::optional<BinomialFamily>* 
     return BadParameter("family must be gaussian, binomial or quasibinomial");
   }
   return std::nullopt;
+}
+
+// The default family of GET /optimum: the quasi-binomial when every response of the study is declared a proportion
+// (the binomial answer lists each one's rate optimum), else least squares (desirability needs every response's model).
+std::optional<BinomialFamily> DefaultOptimumFamily(const Study& study) {
+  if (study.responses.empty()) return std::nullopt;
+  std::optional<BinomialFamily> family;
+  for (const ResponseDef& r : study.responses) {
+    family = DefaultFamily(r);
+    if (!family) return std::nullopt;
+  }
+  return family;
 }
 
 // GET /model?family=binomial|quasibinomial: the response's binomial body of this version (rendered once).
@@ -246,6 +267,10 @@ Outcome ReplyBinomialOptimum(Context& ctx, const ModelSnapshot& snapshot, Binomi
                          {"method", "NLopt SLSQP multi-start on the logit of the rate; CI on the logit scale"},
                          {"model_optima", std::move(optima)},
                          {"not_estimable", std::move(missing)}};
+  // The recommendation: the suggestions' best setting under the same logit surface (GET /suggestions?family=).
+  StatusOr<nlohmann::json> recommended = RecommendedJson(snapshot, request.confidence, family);
+  if (!recommended.ok()) return ProblemFromStatus(recommended.status());
+  body["recommended"] = std::move(recommended).value();
   return ReplyAndRemember(ctx, snapshot, answer_key, body);
 }
 
@@ -276,10 +301,14 @@ Outcome HandleGetModel(Context& ctx) {
     }
     diagnostics = include == "diagnostics";
   }
-  std::optional<BinomialFamily> family;
-  if (auto p = ParseFamily(ctx, &family)) return p;
   const ResponseModel* m = snapshot->Find(key);
   if (!m) return NotFound("study " + std::to_string(snapshot->study_id) + " has no response '" + key + "'");
+  std::optional<BinomialFamily> fallback;
+  for (const ResponseDef& r : snapshot->study->responses) {
+    if (r.key == key) fallback = DefaultFamily(r);
+  }
+  std::optional<BinomialFamily> family;
+  if (auto p = ParseFamily(ctx, fallback, &family)) return p;
   if (family) return ReplyBinomialModel(ctx, *m, *family);
   const bool gzip = AcceptsGzip(ctx.req.get_header_value("Accept-Encoding"));
   const std::string etag = m->Etag(diagnostics, gzip);
@@ -308,7 +337,7 @@ Outcome HandleOptimum(Context& ctx) {
   if (auto p = ParseRegion(ctx, *snapshot->study, &request.region)) return p;
   if (auto p = ParseIntervalParams(ctx, &request)) return p;
   std::optional<BinomialFamily> family;
-  if (auto p = ParseFamily(ctx, &family)) return p;
+  if (auto p = ParseFamily(ctx, DefaultOptimumFamily(*snapshot->study), &family)) return p;
   const std::string answer_key = "optimum region=" + ctx.req.get_param_value("region") +
                                  " m=" + std::to_string(request.m) + " confidence=" + ExactDecimal(request.confidence) +
                                  (family ? std::string(" family=") + BinomialFamilyName(*family) : std::string());
@@ -356,12 +385,28 @@ Outcome HandleSuggestions(Context& ctx) {
   if (target->responses.empty()) {
     return Problem{ProblemKind::kInvalidParameter, "this study has no response", "", nullptr};
   }
-  const std::string answer_key = "suggestions count=" + std::to_string(count);
+  std::optional<BinomialFamily> family;
+  bool family_given = false;
+  if (auto p = ParseFamily(ctx, DefaultTargetFamily(*target), &family, &family_given)) return p;
+  const std::string answer_key = "suggestions count=" + std::to_string(count) + " family=" +
+                                 (family ? BinomialFamilyName(*family) : "gaussian") + (family_given ? "" : " default");
   if (auto cached = snapshot->Answer(answer_key)) return ReplyCachedJson(ctx, *cached);
   // Several responses with goals: Suggest works on the trials' overall desirability; else on the one response. Both
-  // from the snapshot: the trials its models were fitted on, never a newer state of them.
-  StatusOr<StudyState> state = TargetState(*snapshot, *target);
-  if (!state.ok()) return ProblemFromStatus(state.status());
+  // from the snapshot: the trials its models were fitted on, never a newer state of them. With a binomial family the
+  // response's logit surface of this version is the surrogate; the default (a proportion response) falls back to the
+  // Gaussian process while that surface cannot be fitted (too few trials), saying why in family_detail; an explicit
+  // family=binomial|quasibinomial is a 409 then (400 for a desirability target).
+  std::string family_detail;
+  StatusOr<StudyState> state = family ? TargetState(*snapshot, *target, *family) : TargetState(*snapshot, *target);
+  if (family && !state.ok() && !family_given && state.status().code() == StatusCode::kFailedPrecondition) {
+    family_detail = state.status().message() + "; the Gaussian-process surrogate drives the suggestions meanwhile";
+    family.reset();
+    state = TargetState(*snapshot, *target);
+  }
+  if (family && !state.ok() && state.status().code() == StatusCode::kInvalidArgument) {
+    return BadParameter(state.status().message());
+  }
+  if (!state.ok()) return ProblemFromStatus(state.status());  // FailedPrecondition: 409 conflict
   StatusOr<SuggestResult> result = Suggest(*state, static_cast<int>(count));
   if (!result.ok()) return ProblemFromStatus(result.status());
   nlohmann::json out = nlohmann::json::array();
@@ -378,6 +423,8 @@ Outcome HandleSuggestions(Context& ctx) {
   body["study_id"] = snapshot->study_id;
   body["version"] = snapshot->version;
   body["response"] = state->response;
+  body["family"] = family ? BinomialFamilyName(*family) : "gaussian";
+  if (!family_detail.empty()) body["family_detail"] = family_detail;
   body["responses"] = nlohmann::json::array();
   for (const ResponseDef* r : target->responses) body["responses"].push_back(r->key);
   body["suggestions"] = std::move(out);

@@ -30,6 +30,15 @@ StatusOr<BinomialDataset> BuildBinomialDataset(const Study& study, const TrialLo
 
 bool MaximizesRate(const ResponseDef& def) { return def.goal != "minimize"; }
 
+std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def) {
+  // Quasi-binomial rather than binomial: field trials vary from run to run more than binomial sampling alone (rows,
+  // shoots, the operator; the seed's Pearson dispersion is about 3, tests/reference_r), and the quasi-binomial
+  // dispersion widens the SEs, tests and intervals by exactly that, while its estimates are the binomial ones. Plain
+  // binomial intervals would be too narrow by sqrt(dispersion) whenever that happens; family=binomial stays available.
+  if (def.kind == "proportion") return BinomialFamily::kQuasiBinomial;
+  return std::nullopt;
+}
+
 StatusOr<BinomialAnalysis> FitStudyBinomial(const Study& study, const TrialLog::View& trials,
                                             const std::string& response, const ModelSpec& model,
                                             BinomialFamily family) {

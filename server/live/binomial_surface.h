@@ -2,6 +2,7 @@
 // of attempts and the fit GET /model?family= and GET /optimum?family= serve. Pure functions; thread-safe.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/analysis.h"
@@ -27,5 +28,10 @@ StatusOr<BinomialAnalysis> FitStudyBinomial(const Study& study, const TrialLog::
 
 // Whether the rate's optimum of `def` is its maximum (every goal but minimize).
 bool MaximizesRate(const ResponseDef& def);
+
+// The family GET /model, /optimum and /suggestions use for `def` without ?family=: the quasi-binomial logit surface
+// for a response declared `kind: "proportion"`, least squares (nullopt) for any other. Decided by the declaration, not
+// by the trials, so the default cannot change under a client when one more trial arrives.
+std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def);
 
 }  // namespace fieldtune

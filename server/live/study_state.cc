@@ -7,6 +7,7 @@
 #include <set>
 
 #include "server/codec/study_limits_json.h"
+#include "server/live/binomial_surface.h"
 #include "core/suggestion_target.h"
 #include "core/trial_desirability.h"
 
@@ -229,6 +230,41 @@ StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySugge
   if (target.responses.empty()) return InvalidArgumentError("this study has no response");
   if (target.desirability) return DesirabilitySuggestState(snapshot, target.responses);
   return SuggestState(snapshot, *target.responses.front());
+}
+
+StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
+                                 BinomialFamily family) {
+  if (target.responses.empty()) return InvalidArgumentError("this study has no response");
+  if (target.desirability) {
+    return InvalidArgumentError("the suggestions work on the overall desirability of several responses, which has no " +
+                                std::string(BinomialFamilyName(family)) + " surface: use family=gaussian");
+  }
+  const ResponseDef& def = *target.responses.front();
+  const ResponseModel* m = snapshot.Find(def.key);
+  std::string why = "no model of '" + def.key + "'";
+  const BinomialAnalysis* fit = m ? m->Binomial(family, &why) : nullptr;
+  if (!fit) {
+    // why: "the binomial surface cannot be fitted: <reason>" (ResponseModel::Binomial), or what is missing.
+    const std::string prefix = "the binomial surface cannot be fitted: ";
+    if (why.rfind(prefix, 0) == 0) why = why.substr(prefix.size());
+    return FailedPreconditionError("the " + std::string(BinomialFamilyName(family)) + " surface of '" + def.key +
+                                   "' cannot be fitted: " + why);
+  }
+  if (!std::isfinite(fit->model.dispersion)) {
+    return FailedPreconditionError("the " + std::string(BinomialFamilyName(family)) + " surface of '" + def.key +
+                                   "' has no residual degrees of freedom for its dispersion yet");
+  }
+  StudyState state = SuggestState(snapshot, def);
+  if (static_cast<int>(state.trials.size()) != fit->n) {
+    return InternalError("the binomial surface of '" + def.key + "' was fitted on other trials than the suggestions'");
+  }
+  state.binomial = fit->model;
+  return state;
+}
+
+std::optional<BinomialFamily> DefaultTargetFamily(const StudySuggestionTarget& target) {
+  if (target.desirability || target.responses.empty()) return std::nullopt;
+  return DefaultFamily(*target.responses.front());
 }
 
 }  // namespace fieldtune

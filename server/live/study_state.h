@@ -62,4 +62,15 @@ StatusOr<StudyState> DesirabilitySuggestState(const ModelSnapshot& snapshot,
 // one response (physical bounds and attempts included). InvalidArgument for a target without responses.
 StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target);
 
+// The same state with `family`'s logit surface of the target's one response as the surrogate (StudyState::binomial,
+// the fit GET /model?family= serves for this version). InvalidArgument for a desirability target (no binomial
+// surface of an overall desirability); FailedPrecondition with the reason when the surface cannot be used (trials not
+// all counts, too few of them, no dispersion estimate).
+StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
+                                 BinomialFamily family);
+
+// The family the suggestions of `target` use without ?family=: DefaultFamily of its one response (server/live/
+// binomial_surface.h), nullopt (least squares and the Gaussian-process surrogate) for a desirability target.
+std::optional<BinomialFamily> DefaultTargetFamily(const StudySuggestionTarget& target);
+
 }  // namespace fieldtune

@@ -32,7 +32,13 @@ StatusOr<NewRun> SuggestRun(Store& store, ModelCache& models, std::int64_t study
     return FailedPreconditionError("no pending run is free and study " + std::to_string(study_id) +
                                    " has no response to suggest a run for");
   }
-  StatusOr<StudyState> state = TargetState(*snapshot, *target);
+  // As GET /suggestions without ?family=: a proportion's logit surface once it can be fitted, else the Gaussian
+  // process.
+  const std::optional<BinomialFamily> family = DefaultTargetFamily(*target);
+  StatusOr<StudyState> state = family ? TargetState(*snapshot, *target, *family) : TargetState(*snapshot, *target);
+  if (family && !state.ok() && state.status().code() == StatusCode::kFailedPrecondition) {
+    state = TargetState(*snapshot, *target);
+  }
   if (!state.ok()) return state.status();
   std::vector<StudyRun> design;
   for (const StudyRun& r : state->design) {

@@ -37,7 +37,8 @@ fieldtune_api_test(api_tune_e2e tune_e2e_test.py TIMEOUT 180 ARGS ${FIELDTUNE_TE
 fieldtune_api_test(api_constraints constraints_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # One recommendation: /optimum and /suggestions give the same surrogate object; every interval inside 0..100 %.
 fieldtune_api_test(api_recommendation recommendation_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
-# Proportion responses (issue 15): counts kept end to end, /model and /optimum with family=binomial|quasibinomial
+# Proportion responses (issue 15): counts kept end to end, /model, /optimum and /suggestions with family=binomial|quasibinomial
+# (the quasi-binomial the default of a declared proportion, least squares that of a value response)
 # matched to R's glm (tests/data/binomial_glm_reference.csv) at 1e-6 through the API, 0 attempts refused with a 422.
 fieldtune_api_test(api_binomial binomial_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # Bad input on every write endpoint (4xx problem, database unchanged), ../ paths, slow clients cut by the deadline.

@@ -1,7 +1,9 @@
 """API tests of proportion responses and the binomial (logit) surface (issue 15): a response declared
 `kind: "proportion"` keeps its trials as successes out of attempts through the store, the model cache and the core;
-GET /model?family=binomial|quasibinomial and GET /optimum?family=... are answered from the model snapshot of each
-version; a trial with 0 attempts (or a plain number for a proportion) is refused with a 422 and nothing is stored.
+GET /model?family=binomial|quasibinomial, GET /optimum?family=... and GET /suggestions?family=... are answered from the
+model snapshot of each version; the quasi-binomial family is the default of a declared proportion and least squares
+(gaussian) that of a value response such as the seed paper's percentages; a trial with 0 attempts (or a plain number
+for a proportion) is refused with a 422 and nothing is stored.
 
 Usage: binomial_test.py --binary PATH/fieldtune --data tests/data
 Reference numbers: tests/data/binomial_glm_reference.csv, computed once with R's glm(cbind(s, n - s) ~ ...,
@@ -20,6 +22,7 @@ from fieldtune_server import Server, assert_problem, run_unittests
 REL_TOL = 1e-6   # the issue's bar: R's numbers matched to 1e-6 relative, here through the API's JSON
 ABS_FLOOR = 1e-12  # for reference values that are (near) zero: |expected - actual| <= REL_TOL * max(|expected|, floor)
 SEED_ATTEMPTS = 300  # 3 x 100 picks per run (seed README)
+PAPER_ROUNDING = 0.005 + 1e-9  # the paper prints 2 decimals
 
 FACTORS = [{"key": "omega", "unit": "rad/s", "low": 2.62, "high": 3.39},
            {"key": "theta", "unit": "deg", "low": 140, "high": 170},
@@ -59,6 +62,7 @@ class BinomialApiTest(unittest.TestCase):
         cls.server = Server(ARGS.binary).start()
         cls.seed = cls.create_seed()
         cls.beetle = cls.create_beetle()
+        cls.percent = cls.create_seed_percent()
 
     @classmethod
     def tearDownClass(cls):
@@ -77,6 +81,21 @@ class BinomialApiTest(unittest.TestCase):
             body = {"run_id": run["id"], "responses": {"success": {"successes": successes,
                                                                     "attempts": SEED_ATTEMPTS}}}
             cls.server.json("POST", f"/studies/{study['id']}/trials", body, role="field", expect=201)
+        return study
+
+    @classmethod
+    def create_seed_percent(cls):
+        """The seed study as the paper (and the demo) has it: a value response, each run's rate in percent."""
+        _, _, study = cls.server.json("POST", "/studies", dict(SEED_STUDY, responses=[
+            {"key": "success", "unit": "%", "goal": "maximize", "min_value": 0, "max_value": 100}]), expect=201)
+        rows, used = read_rows("tea_bbd_midpoint.csv"), set()
+        for run in study["runs"]:
+            s = run["settings"]
+            i = next(i for i, r in enumerate(rows) if i not in used and all(abs(r[k] - s[k]) < 1e-9 for k in s))
+            used.add(i)
+            cls.server.json("POST", f"/studies/{study['id']}/trials",
+                            {"run_id": run["id"], "responses": {"success": rows[i]["success"]}}, role="field",
+                            expect=201)
         return study
 
     @classmethod
@@ -133,14 +152,7 @@ class BinomialApiTest(unittest.TestCase):
         """The optimum's logit and rate from R's coefficients at the API's coded settings, its CI inside 0..100 %."""
         ref = self.reference[(dataset, family)]
         coded = [optimum["settings"]["coded"][f["key"]] for f in factors]
-        eta = 0.0
-        for (kind, name), value in ref.items():
-            if kind != "estimate":
-                continue
-            x = 1.0
-            for letter, c in zip("ABC", coded):
-                x *= c ** (name.count(letter) * (2 if f"{letter}^2" in name else 1))
-            eta += value * x
+        eta = self.eta_from_r(ref, coded)
         self.close(f"{dataset} {family} optimum eta from R's coefficients", eta, optimum["eta"])
         self.close(f"{dataset} {family} optimum rate", 100 / (1 + math.exp(-eta)), optimum["rate"])
         print(f"  {dataset} {family} optimum {optimum['settings']['actual']}: {optimum['rate']:.3f} % "
@@ -194,15 +206,120 @@ class BinomialApiTest(unittest.TestCase):
         self.check_rate_optimum("beetle", "binomial", [{"key": "dose"}], low["model_optima"][0], False)
         self.assertEqual(low["model_optima"][0]["confidence"], 0.9)
 
-    def test_default_model_is_the_least_squares_analysis(self):
-        _, headers, default = self.server.request("GET", f"/studies/{self.seed['id']}/model", role="read")
-        _, gaussian_headers, gaussian = self.server.request("GET", f"/studies/{self.seed['id']}/model?family=gaussian",
-                                                            role="read")
-        self.assertEqual(default, gaussian)
-        self.assertEqual(headers["etag"], gaussian_headers["etag"])
-        _, body = self.model(self.seed, "gaussian")
-        self.assertIn("anova", body)
+    def same_body(self, path, explicit):
+        """The default answer of `path` is the one with `explicit` (bodies and, where given, ETags)."""
+        sep = "&" if "?" in path else "?"
+        _, headers, default = self.server.request("GET", path, role="read")
+        _, explicit_headers, body = self.server.request("GET", f"{path}{sep}{explicit}", role="read")
+        self.assertEqual(default, body, f"{path} default vs {explicit}")
+        self.assertEqual(headers.get("etag"), explicit_headers.get("etag"))
+
+    def test_default_of_a_proportion_is_the_quasibinomial_surface(self):
+        sid = self.seed["id"]
+        self.same_body(f"/studies/{sid}/model", "family=quasibinomial")
+        self.same_body(f"/studies/{sid}/optimum", "family=quasibinomial")
+        _, _, default = self.server.json("GET", f"/studies/{sid}/model", role="read", expect=200)
+        self.assertEqual(default["family"], "quasibinomial")
+        self.check_against_r("seed", "quasibinomial", default)
+        # The Design-Expert table is still there, asked for by name: the paper's ANOVA of the same 17 rates.
+        _, gaussian = self.model(self.seed, "gaussian")
+        self.assertIn("anova", gaussian)
+        self.assertNotIn("family", gaussian)
+        _, _, optimum = self.server.json("GET", f"/studies/{sid}/optimum?family=gaussian", role="read", expect=200)
+        self.assertIn("desirability", optimum)
+
+    def test_default_of_a_value_response_is_the_least_squares_analysis(self):
+        sid = self.percent["id"]
+        self.same_body(f"/studies/{sid}/model", "family=gaussian")
+        self.same_body(f"/studies/{sid}/optimum", "family=gaussian")
+        self.same_body(f"/studies/{sid}/suggestions", "family=gaussian")
+        _, body = self.model(self.percent, "gaussian")
         self.assertNotIn("family", body)
+        # The paper's ANOVA (JIA et al. 2022, Table 3, printed to 2 decimals: model SS 2698.45 on 9 df, F 5.87; BC
+        # 729.00, F 14.27), as the seed study shows it by default.
+        rows = {r["source"]: r for r in body["anova"]}
+        for source, ss, df, f in (("model", 2698.45, 9, 5.87), ("BC", 729.00, 1, 14.27)):
+            self.assertEqual(rows[source]["df"], df)
+            self.assertAlmostEqual(rows[source]["ss"], ss, delta=PAPER_ROUNDING)
+            self.assertAlmostEqual(rows[source]["f"], f, delta=PAPER_ROUNDING)
+        _, _, suggestions = self.server.json("GET", f"/studies/{sid}/suggestions", role="read", expect=200)
+        self.assertEqual((suggestions["family"], suggestions["model"]), ("gaussian", "surrogate"))
+        # A value response has no binomial surface to drive suggestions: asked for explicitly, a 409 saying why.
+        reply = self.server.request("GET", f"/studies/{sid}/suggestions?family=binomial", role="read")
+        assert_problem(self, "GET", "suggestions", reply, 409, "conflict")
+
+    def test_suggestions_on_the_logit_surface(self):
+        """GET /suggestions?family=quasibinomial (the default here): the recommendation is the rate's maximum, at the
+        seed's corner A=+1, B=-1, C=-1, with R's rate and logit-scale CI there; its PI for one more run of 300
+        attempts is eta -+ q sqrt(se_eta^2 + dispersion / (300 mu (1 - mu))) from R's numbers; every suggestion's
+        rate is R's coefficients' at its settings."""
+        sid = self.seed["id"]
+        self.same_body(f"/studies/{sid}/suggestions", "family=quasibinomial")
+        for family in ("binomial", "quasibinomial"):
+            ref = self.reference[("seed", family)]
+            _, _, body = self.server.json("GET", f"/studies/{sid}/suggestions?family={family}", role="read",
+                                          expect=200)
+            self.assertEqual((body["family"], body["model"]), (family, "binomial_glm"))
+            self.assertNotIn("family_detail", body)
+            rec = body["recommended"]
+            coded = [rec["settings"]["coded"][f["key"]] for f in FACTORS]
+            self.assertEqual(coded, [1, -1, -1], rec)
+            key = "1;-1;-1"
+            eta, se_eta = ref[("pred_eta", key)], ref[("pred_se_eta", key)]
+            self.close(f"seed {family} recommended rate", ref[("pred_rate", key)], rec["predicted"])
+            self.close(f"seed {family} recommended ci_low", ref[("pred_ci_low", key)], rec["ci"][0])
+            self.close(f"seed {family} recommended ci_high", ref[("pred_ci_high", key)], rec["ci"][1])
+            mu = 1 / (1 + math.exp(-eta))
+            self.close(f"seed {family} recommended se (delta method)", 100 * mu * (1 - mu) * se_eta, rec["se"])
+            high = ref[("pred_ci_high", key)] / 100
+            q = (math.log(high / (1 - high)) - eta) / se_eta  # R's normal or t(7) quantile, from its own CI
+            se_pred = math.sqrt(se_eta ** 2 + ref[("dispersion", "")] / (SEED_ATTEMPTS * mu * (1 - mu)))
+            self.close(f"seed {family} recommended pi_low", 100 / (1 + math.exp(-(eta - q * se_pred))), rec["pi"][0])
+            self.close(f"seed {family} recommended pi_high", 100 / (1 + math.exp(-(eta + q * se_pred))), rec["pi"][1])
+            self.assertEqual(rec["rule"], "rate_maximum")
+            for g in body["suggestions"]:
+                x = [g["settings"]["coded"][f["key"]] for f in FACTORS]
+                eta_x = self.eta_from_r(ref, x)
+                self.close(f"seed {family} {g['reason']} rate", 100 / (1 + math.exp(-eta_x)), g["predicted"])
+                self.assertTrue(0 < g["ci"][0] <= g["predicted"] <= g["ci"][1] < 100, g)
+            # /optimum of the same family recommends the same, beside the rate's own optimum.
+            _, _, optimum = self.server.json("GET", f"/studies/{sid}/optimum?family={family}", role="read",
+                                             expect=200)
+            self.assertEqual(optimum["recommended"], rec)
+            print(f"  seed {family} suggestions: {[g['reason'] for g in body['suggestions']]}, recommended "
+                  f"{rec['predicted']:.3f} % CI {rec['ci'][0]:.3f}..{rec['ci'][1]:.3f} PI {rec['pi'][0]:.3f}..{rec['pi'][1]:.3f}")
+
+    def test_suggestions_fall_back_while_the_surface_cannot_be_fitted(self):
+        study = self.server.json("POST", "/studies", SEED_STUDY, expect=201)[2]
+        for run in study["runs"][:5]:
+            self.server.json("POST", f"/studies/{study['id']}/trials",
+                             {"run_id": run["id"], "responses": {"success": {"successes": 120, "attempts": 300}}},
+                             role="field", expect=201)
+        _, _, body = self.server.json("GET", f"/studies/{study['id']}/suggestions", role="read", expect=200)
+        self.assertEqual(body["family"], "gaussian")
+        self.assertIn("quasibinomial surface of 'success' cannot be fitted", body["family_detail"])
+        self.assertEqual(body["suggestions"][0]["reason"], "planned")
+        reply = self.server.request("GET", f"/studies/{study['id']}/suggestions?family=quasibinomial", role="read")
+        assert_problem(self, "GET", "suggestions", reply, 409, "conflict")
+
+    def test_suggestions_of_a_desirability_have_no_binomial_family(self):
+        two = dict(SEED_STUDY, responses=[PROPORTION, dict(PROPORTION, key="intact")])
+        study = self.server.json("POST", "/studies", two, expect=201)[2]
+        _, _, body = self.server.json("GET", f"/studies/{study['id']}/suggestions", role="read", expect=200)
+        self.assertEqual((body["response"], body["family"]), ("desirability", "gaussian"))
+        reply = self.server.request("GET", f"/studies/{study['id']}/suggestions?family=binomial", role="read")
+        assert_problem(self, "GET", "suggestions", reply, 400, "invalid-parameter")
+
+    def eta_from_r(self, ref, coded):
+        eta = 0.0
+        for (kind, name), value in ref.items():
+            if kind != "estimate":
+                continue
+            x = 1.0
+            for letter, c in zip("ABC", coded):
+                x *= c ** (name.count(letter) * (2 if f"{letter}^2" in name else 1))
+            eta += value * x
+        return eta
 
     def test_binomial_model_etag_and_version(self):
         study = self.server.json("POST", "/studies", SEED_STUDY, expect=201)[2]
@@ -244,7 +361,7 @@ class BinomialApiTest(unittest.TestCase):
         self.assertEqual(len(after["trials"]), len(before["trials"]))
 
     def test_bad_family_is_400(self):
-        for path in ("model", "optimum"):
+        for path in ("model", "optimum", "suggestions"):
             reply = self.server.request("GET", f"/studies/{self.seed['id']}/{path}?family=poisson", role="read")
             assert_problem(self, "GET", path, reply, 400, "invalid-parameter")
 

@@ -92,9 +92,10 @@ export async function render(ctx) {
       if (!view.response || !study.responses.some((r) => r.key === view.response)) view.response = study.responses[0].key;
       const [analysis, trials, optimum] = await Promise.all([
         // The per-run diagnostics (residual plots) are only in the body when asked for (computed once per version).
-        cachedGet(`model.${view.response}`, studyId, `/studies/${studyId}/model?response=${encodeURIComponent(view.response)}&include=diagnostics`),
+        // family=gaussian: the least-squares (Design-Expert) analysis, which a proportion's default is not.
+        cachedGet(`model.${view.response}`, studyId, `/studies/${studyId}/model?response=${encodeURIComponent(view.response)}&include=diagnostics&family=gaussian`),
         loadTrials(studyId),
-        cachedGet('optimum', studyId, `/studies/${studyId}/optimum`).catch(() => null),
+        cachedGet('optimum', studyId, `/studies/${studyId}/optimum?family=gaussian`).catch(() => null),
       ]);
       view.analysis = analysis.data;
       view.trials = trials.trials;

@@ -1,5 +1,6 @@
-// Optimum and next runs: one headline answer — the recommendation (the surrogate's best setting, the same object as
-// GET /suggestions' `recommended`) with its CI/PI and flags — then, for comparison, the quadratic model's own optimum
+// Optimum and next runs: one headline answer — the recommendation (GET /suggestions' `recommended`: the best setting
+// under the model that picks the next runs, the logit surface for a proportion) with its CI/PI and flags — then, for
+// comparison, the quadratic model's own optimum
 // per response as Design-Expert reports it and the desirability answer, a prediction form, and the suggestion list;
 // one click puts a suggestion on the run sheet.
 import * as api from '../api.js';
@@ -43,12 +44,15 @@ export async function render(ctx) {
       const studyResult = await loadStudy(studyId);
       study = studyResult.data;
       const [optimum, suggestions] = await Promise.all([
-        cachedGet('optimum', studyId, `/studies/${studyId}/optimum`),
+        // family=gaussian: the least-squares optima and the desirability (a proportion's default is its logit surface).
+        cachedGet('optimum', studyId, `/studies/${studyId}/optimum?family=gaussian`),
         cachedGet('suggestions', studyId, `/studies/${studyId}/suggestions?count=5`),
       ]);
       const at = cachedSince(studyResult, optimum, suggestions);
       put(clear(head), h('h1', t('optimum.title'), ' · ', study.name), at !== null ? cachedNotice(at, () => load()) : null);
-      drawRecommended(optimum.data.recommended);
+      // The suggestions' own recommendation (their family's model), so the headline and the next runs agree.
+      const s = suggestions.data || {};
+      drawRecommended('recommended' in s ? s.recommended : optimum.data.recommended);
       drawOptimum(optimum.data);
       drawSuggestions(api.listOf(suggestions.data, 'suggestions'));
       if (!predictBox.childNodes.length) drawPredict();
@@ -57,8 +61,8 @@ export async function render(ctx) {
     }
   }
 
-  // The one answer to act on: what the surrogate (the quadratic trend plus a smooth residual, fitted to every trial)
-  // predicts best now. Its intervals come from the same model as the next runs.
+  // The one answer to act on: what the suggestions' model (the quadratic trend plus a smooth residual fitted to every
+  // trial, or a proportion's logit surface) predicts best now. Its intervals come from the same model as the next runs.
   function drawRecommended(r) {
     put(clear(recommendedBox), h('h2', t('optimum.recommended')));
     if (!r) {
