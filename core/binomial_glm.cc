@@ -25,12 +25,22 @@ constexpr double kDivergingStep = 0.01;
 
 double XLogY(double x, double y) { return x > 0 ? x * std::log(y) : 0.0; }
 
-// log C(n, s) + s log mu + (n - s) log(1 - mu), as R's dbinom(log = TRUE) for integer counts.
-double LogLikelihood(const BinomialDesign& d, const std::vector<double>& mu) {
-  double ll = 0;
+// sum log C(n, s) over the runs (the part of R's logLik that does not depend on the fit; computed once).
+double LogBinomialCoefficients(const BinomialDesign& d) {
+  double sum = 0;
   for (int i = 0; i < d.n; ++i) {
     const double s = d.successes[i], n = d.attempts[i];
-    ll += std::lgamma(n + 1) - std::lgamma(s + 1) - std::lgamma(n - s + 1) + XLogY(s, mu[i]) + XLogY(n - s, 1 - mu[i]);
+    sum += std::lgamma(n + 1) - std::lgamma(s + 1) - std::lgamma(n - s + 1);
+  }
+  return sum;
+}
+
+// log C(n, s) + s log mu + (n - s) log(1 - mu) summed, as R's dbinom(log = TRUE) for integer counts.
+double LogLikelihood(const BinomialDesign& d, const std::vector<double>& mu, double log_coefficients) {
+  double ll = log_coefficients;
+  for (int i = 0; i < d.n; ++i) {
+    const double s = d.successes[i], n = d.attempts[i];
+    ll += XLogY(s, mu[i]) + XLogY(n - s, 1 - mu[i]);
   }
   return ll;
 }
@@ -342,8 +352,9 @@ StatusOr<BinomialAnalysis> FitBinomialGlm(const BinomialDataset& data, const Bin
   f.null_deviance = BinomialDeviance(design, pooled);
   f.df_null = design.n - 1;
   f.deviance_r2 = f.null_deviance > 0 ? 1.0 - f.deviance / f.null_deviance : kNaN;
-  f.log_likelihood = LogLikelihood(design, fit.mu);
-  f.null_log_likelihood = LogLikelihood(design, pooled);
+  const double log_coefficients = LogBinomialCoefficients(design);
+  f.log_likelihood = LogLikelihood(design, fit.mu, log_coefficients);
+  f.null_log_likelihood = LogLikelihood(design, pooled, log_coefficients);
   f.mcfadden_r2 = 1.0 - f.log_likelihood / f.null_log_likelihood;
   f.aic = quasi ? kNaN : -2.0 * f.log_likelihood + 2.0 * r;
 

@@ -20,6 +20,11 @@ constexpr double kQuasiNewtonGain = 0.3;
 // A drop-one refit whose decrement shrank at least this much in its last step is finished by the step's predicted
 // decrease (when the next one, predicted by the same contraction, is below the tolerance).
 constexpr double kExtrapolateContraction = 0.05;
+// The converging Newton step moved no linear predictor by this much or more: every weight n mu (1 - mu) changed by
+// less than this fraction (|d log w / d eta| = |1 - 2 mu| <= 1), so X'WX before the step is the covariance to about
+// 1e-7 relative, a tenth of the 1e-6 the R reference tests hold (R's own covariance is at the weights before its last
+// step). Measured: 1.7e-8 at n = 100k (tests/bench/binomial_bench), 7.5e-9 on the seed.
+constexpr double kStaleCovarianceEta = 1e-7;
 // A step may raise the deviance by this relative amount (rounding) before it is halved.
 constexpr double kDevianceSlack = 1e-12;
 
@@ -34,18 +39,37 @@ struct State {
   double deviance = 0;
 };
 
-State Evaluate(const BinomialDesign& d, const ConstRowMap& x, const Eigen::VectorXd& beta_full) {
+// The saturated log-likelihood sum s log(s / n) + (n - s) log((n - s) / n): D = 2 (l_sat - l).
+double SaturatedLogLikelihood(const BinomialDesign& d) {
+  double l_sat = 0;
+  for (int i = 0; i < d.n; ++i) {
+    const double s = d.successes[i], f = d.attempts[i] - s;
+    l_sat += XLogY(s, s / d.attempts[i]) + XLogY(f, f / d.attempts[i]);
+  }
+  return l_sat;
+}
+
+// One pass: eta = X beta, mu, and the deviance 2 (l_sat - l), vectorised as DropOneDeviances' passes (mu =
+// 1 / (1 + e^-eta), log mu = -log(1 + e^-eta), log(1 - mu) = log mu - eta; l_sat is computed once per fit).
+State Evaluate(const BinomialDesign& d, const ConstRowMap& x, const Eigen::VectorXd& beta_full, double l_sat) {
   State s;
   s.eta = x * beta_full;
-  s.mu.resize(d.n);
-  for (int i = 0; i < d.n; ++i) s.mu[i] = LogitInverse(s.eta[i]);
-  std::vector<double> mu(s.mu.data(), s.mu.data() + d.n);
-  s.deviance = BinomialDeviance(d, mu);
+  const auto succ = Eigen::Map<const Eigen::ArrayXd>(d.successes.data(), d.n);
+  const auto att = Eigen::Map<const Eigen::ArrayXd>(d.attempts.data(), d.n);
+  const Eigen::ArrayXd e = s.eta.array().max(-kEtaClamp).min(kEtaClamp);
+  const Eigen::ArrayXd ex = (-e).exp();
+  const Eigen::ArrayXd log_mu = -(1.0 + ex).log();
+  s.mu = (1.0 / (1.0 + ex)).matrix();
+  // At least 0: a saturated fit's rounding may land a hair below.
+  s.deviance = std::max(0.0, 2.0 * (l_sat - (succ * log_mu + (att - succ) * (log_mu - e)).sum()));
   return s;
 }
 
 // Rows per block of the X'WX accumulation: a block of weighted rows stays in cache (no n x p temporary).
 constexpr int kBlockRows = 256;
+// Rows per block of a drop-one pass: the block of X (p columns) and of the models' linear predictors (one column per
+// model, 45 x 44 at k = 8) stay in the L2 cache between the two products.
+constexpr int kPassRows = 512;
 
 // The score X'(s - n mu) at `state`.
 Eigen::VectorXd Score(const BinomialDesign& d, const ConstRowMap& x, const State& state) {
@@ -138,13 +162,14 @@ double PearsonChiSquared(const BinomialDesign& d, const std::vector<double>& mu)
 IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, const std::vector<double>& start_beta,
                     const IrlsOptions& options) {
   const ConstRowMap x(d.x.data(), d.n, d.p);
+  const double l_sat = SaturatedLogLikelihood(d);
   IrlsFit fit;
   Eigen::VectorXd beta_full = Eigen::VectorXd::Zero(d.p);
   const bool from_mustart = start_beta.size() != columns.size();
   State state;
   if (!from_mustart) {
     for (size_t a = 0; a < columns.size(); ++a) beta_full[columns[a]] = start_beta[a];
-    state = Evaluate(d, x, beta_full);
+    state = Evaluate(d, x, beta_full, l_sat);
   } else {
     // R's binomial initialisation: mu = (s + 0.5) / (n + 1), eta = logit(mu), and no beta yet; the first step from
     // it is the weighted least squares of the working response on X.
@@ -176,6 +201,7 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
   };
   Eigen::VectorXd step, last_step, last_score;
   double previous_decrement = std::numeric_limits<double>::infinity();
+  bool verify = false;  // the last step was a quasi-Newton one predicted to converge
   for (int iter = 0; iter < options.max_iterations; ++iter) {
     if (iter == 0 && from_mustart) {
       refresh();
@@ -188,16 +214,20 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
       const Eigen::VectorXd b = solve(Sub(Eigen::VectorXd(x.transpose() * wz), kept));
       beta_full.setZero();
       for (size_t a = 0; a < kept.size(); ++a) beta_full[kept[a]] = b[a];
-      state = Evaluate(d, x, beta_full);
+      state = Evaluate(d, x, beta_full, l_sat);
       fresh = false;
       fit.iterations = 1;
       continue;
     }
     // Quasi-Newton steps (BFGS updates of the last X'WX, O(p^2)) while they shrink the decrement fast enough, a new
-    // X'WX (O(n p^2)) where they do not and for the step that converges (so convergence is judged on the exact
-    // decrement, as a Newton step); the covariance is X'WX after that step.
+    // X'WX (O(n p^2)) where they do not. Convergence is judged on the exact decrement only (a Newton step's): a
+    // quasi-Newton step predicted to converge is taken and then verified with a new X'WX at the point it reached,
+    // where the converging Newton step is taken. That X'WX is the covariance too (as R's, whose covariance is the last
+    // iteration's weights) when the step moved no linear predictor by kStaleCovarianceEta or more; else a new one.
     const Eigen::VectorXd gs = Sub(Score(d, x, state), kept);
-    if (!fresh && last_step.size() > 0) {
+    if (verify) {
+      refresh();
+    } else if (!fresh && last_step.size() > 0) {
       const Eigen::VectorXd yv = last_score - gs;
       const double ys = yv.dot(last_step);
       const Eigen::VectorXd hsv = hs * last_step;
@@ -210,12 +240,13 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     step = solve(gs);
     double decrement = gs.dot(step);
     const double tolerance = options.tolerance * (std::fabs(state.deviance) + 0.1);
-    if (!fresh && (decrement < tolerance || !(decrement < kQuasiNewtonGain * previous_decrement))) {
+    if (!fresh && !(decrement < tolerance) && !(decrement < kQuasiNewtonGain * previous_decrement)) {
       refresh();
       step = solve(gs);
       decrement = gs.dot(step);
     }
-    const bool converged = decrement < tolerance;
+    const bool converged = fresh && decrement < tolerance;  // exact
+    verify = !fresh && decrement < tolerance;               // predicted by the BFGS matrix: check at the next point
     // Step halving while the deviance rises (never needed near the optimum; the converged step is always taken).
     double t = 1.0;
     bool accepted = false;
@@ -224,8 +255,8 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     for (int half = 0; half <= kMaxHalvings && !accepted; ++half, t *= 0.5) {
       trial = beta_full;
       for (size_t a = 0; a < kept.size(); ++a) trial[kept[a]] += t * step[a];
-      next = Evaluate(d, x, trial);
-      accepted = converged || (std::isfinite(next.deviance) &&
+      next = Evaluate(d, x, trial, l_sat);
+      accepted = converged || verify || (std::isfinite(next.deviance) &&
                                next.deviance <= state.deviance + kDevianceSlack * (std::fabs(state.deviance) + 0.1));
     }
     ++fit.iterations;
@@ -234,8 +265,9 @@ IrlsFit FitLogistic(const BinomialDesign& d, const std::vector<int>& columns, co
     last_score = gs;
     previous_decrement = decrement;
     beta_full = std::move(trial);
+    const double moved = converged ? (next.eta - state.eta).cwiseAbs().maxCoeff() : 0.0;
     state = std::move(next);
-    fresh = false;
+    fresh = converged && moved < kStaleCovarianceEta;  // the X'WX before the step still serves the covariance
     if (converged) {
       fit.converged = true;
       break;
@@ -276,12 +308,8 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
   const int m = static_cast<int>(drop.size());
   const Eigen::Map<const Eigen::MatrixXd> information(full.information.data(), r, r);
   const Eigen::Map<const Eigen::MatrixXd> cov(full.cov_unscaled.data(), r, r);
-  // The saturated log-likelihood: D = 2 (l_sat - l), l = sum s log mu + (n - s) log(1 - mu).
-  double l_sat = 0;
-  for (int i = 0; i < d.n; ++i) {
-    const double s = d.successes[i], f = d.attempts[i] - s;
-    l_sat += XLogY(s, s / d.attempts[i]) + XLogY(f, f / d.attempts[i]);
-  }
+  // D = 2 (l_sat - l), l = sum s log mu + (n - s) log(1 - mu).
+  const double l_sat = SaturatedLogLikelihood(d);
 
   struct Model {
     std::vector<int> kept;  // X columns
@@ -314,9 +342,11 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
     mj.llt.compute(mj.h);
   }
 
-  // Buffers allocated once (a fresh n x m matrix per pass costs page faults comparable to the arithmetic).
-  Eigen::MatrixXd b_active(d.p, m), eta(d.n, m), res(d.n, m), g_all(d.p, m);
-  Eigen::ArrayXd e(d.n), ex(d.n), log_mu(d.n);
+  // Buffers allocated once: one block of rows at a time (no n x m matrix, which would cost page faults and memory
+  // traffic comparable to the arithmetic).
+  const int block_rows = std::min(kPassRows, d.n);
+  Eigen::MatrixXd b_active(d.p, m), eta(block_rows, m), g_all(d.p, m);
+  Eigen::ArrayXd e(block_rows), ex(block_rows), log_mu(block_rows), l_all(m);
   const auto succ = Eigen::Map<const Eigen::ArrayXd>(d.successes.data(), d.n);
   const auto att = Eigen::Map<const Eigen::ArrayXd>(d.attempts.data(), d.n);
   std::vector<int> active;
@@ -331,19 +361,32 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
       const Model& mj = models[active[c]];
       for (size_t a = 0; a < mj.kept.size(); ++a) b_active(mj.kept[a], c) = mj.beta[a];
     }
-    eta.leftCols(ma).noalias() = x * b_active.leftCols(ma);  // n x ma: one pass over X for every model
-    for (int c = 0; c < ma; ++c) {
-      // Vectorised: mu = 1 / (1 + e^-eta), log mu = -log(1 + e^-eta), log(1 - mu) = log mu - eta (Eigen's log;
-      // log1p is scalar libm).
-      e = eta.col(c).array().max(-kEtaClamp).min(kEtaClamp);
-      ex = (-e).exp();
-      log_mu = -(1.0 + ex).log();
-      const double l = (succ * log_mu + (att - succ) * (log_mu - e)).sum();
-      eta.col(c).array() = 1.0 / (1.0 + ex);  // mu, kept for a new X'WX
-      res.col(c).array() = succ - att * eta.col(c).array();
-      models[active[c]].deviance = 2.0 * (l_sat - l);
+    // One pass over X for every model, a block of rows at a time (the block stays in cache between its two
+    // products): eta = X b, the log-likelihood, the residuals s - n mu, and the scores X'(s - n mu).
+    g_all.leftCols(ma).setZero();
+    l_all.head(ma).setZero();
+    for (int start = 0; start < d.n; start += block_rows) {
+      const int rows = std::min(block_rows, d.n - start);
+      const auto xb = x.middleRows(start, rows);
+      auto eb = eta.topLeftCorner(rows, ma);
+      eb.noalias() = xb * b_active.leftCols(ma);
+      const auto sb = succ.segment(start, rows);
+      const auto ab = att.segment(start, rows);
+      for (int c = 0; c < ma; ++c) {
+        // Vectorised: mu = 1 / (1 + e^-eta), log mu = -log(1 + e^-eta), log(1 - mu) = log mu - eta (Eigen's log;
+        // log1p is scalar libm).
+        auto eh = e.head(rows);
+        auto exh = ex.head(rows);
+        auto lh = log_mu.head(rows);
+        eh = eb.col(c).array().max(-kEtaClamp).min(kEtaClamp);
+        exh = (-eh).exp();
+        lh = -(1.0 + exh).log();
+        l_all[c] += (sb * lh + (ab - sb) * (lh - eh)).sum();
+        eb.col(c).array() = sb - ab / (1.0 + exh);  // the residuals s - n mu
+      }
+      g_all.leftCols(ma).noalias() += xb.transpose() * eb;
     }
-    g_all.leftCols(ma).noalias() = x.transpose() * res.leftCols(ma);  // p x ma: the second pass
+    for (int c = 0; c < ma; ++c) models[active[c]].deviance = 2.0 * (l_sat - l_all[c]);
     for (int c = 0; c < ma; ++c) {
       Model& mj = models[active[c]];
       const double slack = kDevianceSlack * (std::fabs(mj.deviance_old) + 0.1);
@@ -378,9 +421,13 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
       double decrement = g.dot(step);
       const double tolerance = options.tolerance * (std::fabs(mj.deviance) + 0.1);
       if (!mj.fresh && !(decrement < tolerance || decrement < kQuasiNewtonGain * mj.previous_decrement)) {
-        // Chord steps converge slowly for this model: its own X'WX at its current estimate.
+        // Chord steps converge slowly for this model: its own X'WX at its current estimate (its rates recomputed:
+        // the pass keeps none).
+        Eigen::VectorXd beta_full = Eigen::VectorXd::Zero(d.p);
+        for (size_t a = 0; a < mj.kept.size(); ++a) beta_full[mj.kept[a]] = mj.beta[a];
         State state;
-        state.mu = eta.col(c);
+        state.eta = x * beta_full;
+        state.mu = state.eta.unaryExpr([](double v) { return LogitInverse(v); });
         const Eigen::MatrixXd h = Information(d, x, state);
         mj.h = Sub(h, mj.kept);
         mj.llt.compute(mj.h);
