@@ -16,7 +16,7 @@ import time
 import unittest
 
 import api_test
-from fieldtune_server import Server, assert_problem, metric, run_unittests
+from fieldtune_server import ServerCase, assert_problem, metric, run_unittests
 
 LEASE_S = 2.0            # the short lease
 SLACK_S = 0.6            # past a lease's end before we look (the lease thread wakes at the end + 1 ms)
@@ -24,16 +24,7 @@ MIN_DISTANCE = 0.15      # core SuggestOptions::min_distance (coded)
 SETTING_TOL = 1e-9       # natural values are stored as computed (JSON doubles)
 
 
-class ClaimsTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server(api_test.ARGS.binary).start()
-
-    @classmethod
-    def tearDownClass(cls):
-        if cls.server.stop() != 0:
-            raise AssertionError("fieldtune serve did not exit 0 on SIGTERM")
-
+class ClaimsTest(ServerCase):
     # ---- helpers -------------------------------------------------------------------------------------------------
     def new_study(self):
         return api_test.create_seed(self.server)

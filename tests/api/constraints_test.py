@@ -11,7 +11,7 @@ import unittest
 
 import api_test
 from api_test import FACTORS, PAPER_COEFFICIENTS, SEED_STUDY, check, seed_values
-from fieldtune_server import Server, run_unittests
+from fieldtune_server import Server, ServerCase, run_unittests
 
 # omega - 0.01 theta - 0.01 lM <= 1.55: the corner (3.39, 140, 40) gives 1.59 and is cut off; every Box-Behnken run
 # satisfies it (the largest, 3.39 - 1.40 - 0.49 = 1.50, at omega 3.39, theta 140, lM 49), and so does the centre.
@@ -56,15 +56,7 @@ def post_results(server, study, responses=("success",)):
         server.json("POST", f"/studies/{study['id']}/trials", body, role="field", expect=201)
 
 
-class ConstraintsTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server(api_test.ARGS.binary).start()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
-
+class ConstraintsTest(ServerCase):
     def test_stored_and_returned(self):
         _, _, study = self.server.json("POST", "/studies", constrained_study(CONSTRAINT, region="cube"), expect=201)
         _, _, got = self.server.json("GET", f"/studies/{study['id']}", role="read", expect=200)

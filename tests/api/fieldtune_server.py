@@ -178,8 +178,23 @@ def run_unittests(module_globals, required=(), **options):
     for name, (kind, default) in options.items():
         parser.add_argument("--" + name, type=kind, default=default)
     module_globals["ARGS"], rest = parser.parse_known_args()
-    DemoServerCase.ARGS = module_globals["ARGS"]
+    DemoServerCase.ARGS = ServerCase.ARGS = module_globals["ARGS"]
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
+
+
+class ServerCase(unittest.TestCase):
+    """One server on a fresh, empty database per test class, from the script's --binary (run_unittests); the class
+    fails if the server does not exit 0 on SIGTERM. A subclass's setUpClass calls super().setUpClass() first."""
+    ARGS = None
+
+    @classmethod
+    def setUpClass(cls):
+        cls.server = Server(ServerCase.ARGS.binary).start()
+
+    @classmethod
+    def tearDownClass(cls):
+        if cls.server.stop() != 0:
+            raise AssertionError("fieldtune serve did not exit 0 on SIGTERM")
 
 
 class DemoServerCase(unittest.TestCase):

@@ -13,7 +13,7 @@ import sqlite3
 import unittest
 
 import api_test
-from fieldtune_server import Server, assert_problem, run_unittests
+from fieldtune_server import ServerCase, assert_problem, run_unittests
 
 SETTING_TOL = 1e-9  # natural values are stored as sent (JSON doubles)
 
@@ -26,20 +26,15 @@ def distance(a, b):
     return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
 
 
-class SeedRunsCase(unittest.TestCase):
+class SeedRunsCase(ServerCase):
     """One server per test class with the seed study and its 17 results."""
 
     @classmethod
     def setUpClass(cls):
-        cls.server = Server(api_test.ARGS.binary).start()
+        super().setUpClass()
         cls.study = api_test.create_seed(cls.server)
         cls.sid = cls.study["id"]
         api_test.post_seed_results(unittest.TestCase(), cls.server, cls.study)
-
-    @classmethod
-    def tearDownClass(cls):
-        if cls.server.stop() != 0:
-            raise AssertionError("fieldtune serve did not exit 0 on SIGTERM")
 
     def runs(self, sid=None):
         _, _, out = self.server.json("GET", f"/studies/{sid or self.sid}/runs", role="read", expect=200)

@@ -13,7 +13,7 @@ import math
 import unittest
 
 import api_test
-from fieldtune_server import Server, assert_problem, run_unittests
+from fieldtune_server import ServerCase, assert_problem, run_unittests
 
 GRID_TOL = 1e-9        # relative to the step: 2.62 / 0.01 is 262 within rounding
 REGION_TOL = 1e-9      # coded units: the server's region test
@@ -31,16 +31,7 @@ def decimals(step_text):
     return max(0, -decimal.Decimal(step_text).as_tuple().exponent)
 
 
-class StepTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server(api_test.ARGS.binary).start()
-
-    @classmethod
-    def tearDownClass(cls):
-        if cls.server.stop() != 0:
-            raise AssertionError("fieldtune serve did not exit 0 on SIGTERM")
-
+class StepTest(ServerCase):
     def raw_json(self, method, path, body=None, role="admin", expect=200):
         """The answer with every number as the Decimal of its text (3.2400000000000002 stays that)."""
         status, _, out = self.server.request(method, path, body, role=role)

@@ -21,7 +21,7 @@ import time
 import unittest
 
 import api_test
-from fieldtune_server import TOKENS, Server, metric, run_unittests
+from fieldtune_server import TOKENS, ServerCase, metric, run_unittests
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MACHINE = os.path.join(HERE, "seed_surface_machine.py")
@@ -45,16 +45,11 @@ def read_marker(path):
     return int(text) if text else None
 
 
-class TuneEndToEndTest(unittest.TestCase):
+class TuneEndToEndTest(ServerCase):
     @classmethod
     def setUpClass(cls):
-        cls.server = Server(api_test.ARGS.binary).start()
+        super().setUpClass()
         cls.tmp = tempfile.mkdtemp(prefix="fieldtune_tune_")
-
-    @classmethod
-    def tearDownClass(cls):
-        if cls.server.stop() != 0:
-            raise AssertionError("fieldtune serve did not exit 0 on SIGTERM")
 
     def tune(self, client, trials, machine_args=(), keep_going=True, lease=LEASE_S):
         args = [api_test.ARGS.binary, "tune", "--url", f"http://127.0.0.1:{self.server.port}",
