@@ -7,9 +7,9 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { after, afterEach, before, test } from 'node:test';
+import { test } from 'node:test';
 import AxeBuilder from '@axe-core/playwright';
-import { collectPageErrors, readCsv, requiredEnv, setLang, startDashboard } from './harness.mjs';
+import { api, page, readCsv, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -25,12 +25,7 @@ const kFactors = [
   { key: 'lM', unit: 'mm', low: 40, high: 58 },
 ];
 
-let server;
-let browser;
-let page;
-let api;
 let studyId;
-const pageErrors = [];
 
 // R's quasi-binomial drop1 LR chi-squared per term.
 function referenceLr() {
@@ -43,10 +38,7 @@ function referenceLr() {
   return out;
 }
 
-before(async () => {
-  ({ server, api, browser, page } = await startDashboard({
-    binary: kBinary, web: kWeb, artifacts: kArtifacts, timeoutMs: kUiTimeoutMs, watch: collectPageErrors(pageErrors),
-  }));
+async function setup() {
   const study = await api('POST', '/studies', {
     name: 'Tea shoot picker, success as counts',
     factors: kFactors,
@@ -62,16 +54,9 @@ before(async () => {
     const successes = Math.round((rows[i].success * kAttempts) / 100);
     await api('POST', `/studies/${studyId}/trials`, { run_id: run.id, responses: { success: { successes, attempts: kAttempts } } });
   }
-});
+}
 
-afterEach(() => {
-  assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors and no console errors in the page');
-});
-
-after(async () => {
-  if (browser) await browser.close();
-  if (server) await server.stop();
-});
+useDashboard({ binary: kBinary, web: kWeb, artifacts: kArtifacts, timeoutMs: kUiTimeoutMs, setup });
 
 test('the analysis of deviance beside the ANOVA, its LR chi-squared as R, one sentence on which to read', async () => {
   await page.setViewportSize(kSizes.desktop);

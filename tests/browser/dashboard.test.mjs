@@ -5,8 +5,8 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { after, afterEach, before, test } from 'node:test';
-import { readCsv, requiredEnv, startDashboard } from './harness.mjs';
+import { test } from 'node:test';
+import { api, browser, page, readCsv, requiredEnv, server, useDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -51,38 +51,12 @@ const kFactors = [
 const coded = (f, x) => (x - (Number(f.low) + Number(f.high)) / 2) / ((Number(f.high) - Number(f.low)) / 2);
 const settingKey = (values) => values.map((v, i) => Math.round(coded(kFactors[i], v))).join(',');
 
-let server;
-let browser;
-let page;
-let api;
+// FIELDTUNE_BROWSER_DEBUG=1: the page's console on stderr.
+const debugConsole = (p) => {
+  if (process.env.FIELDTUNE_BROWSER_DEBUG) p.on('console', (m) => console.error(`console ${m.type()}: ${m.text()}`));
+};
+useDashboard({ binary: kBinary, web: kWeb, artifacts: kArtifacts, timeoutMs: kUiTimeoutMs, watch: debugConsole });
 let studyId;
-const pageErrors = [];
-
-before(async () => {
-  ({ server, api, browser, page } = await startDashboard({
-    binary: kBinary,
-    web: kWeb,
-    artifacts: kArtifacts,
-    timeoutMs: kUiTimeoutMs,
-    watch: (p) => {
-      p.on('pageerror', (error) => pageErrors.push(error.message));
-      // Chromium logs every 4xx/5xx answer as a console error without its URL; other console errors are failures.
-      p.on('console', (m) => {
-        if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(`console.error: ${m.text()}`);
-      });
-      if (process.env.FIELDTUNE_BROWSER_DEBUG) p.on('console', (m) => console.error(`console ${m.type()}: ${m.text()}`));
-    },
-  }));
-});
-
-afterEach(() => {
-  assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors and no console errors in the page');
-});
-
-after(async () => {
-  if (browser) await browser.close();
-  if (server) await server.stop();
-});
 
 test('the dashboard and its pinned Plotly build are served by fieldtune serve', async () => {
   const plotly = await fetch(`${server.url}/node_modules/plotly.js-dist-min/plotly.min.js`);

@@ -5,8 +5,8 @@
 // on an archived study). Screenshots go to FIELDTUNE_ARTIFACTS.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { after, afterEach, before, test } from 'node:test';
-import { requiredEnv, startDashboard } from './harness.mjs';
+import { test } from 'node:test';
+import { api, page, pageErrors, requiredEnv, server, useDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -23,41 +23,16 @@ const kFactors = [
 ];
 const kResponses = [{ key: 'success', unit: '%', goal: 'maximize', min_value: 0, max_value: 100 }];
 
-let server;
-let browser;
-let page;
-let api;
-const problems = []; // uncaught page errors and console errors
-
-before(async () => {
-  ({ server, api, browser, page } = await startDashboard({
-    binary: kBinary,
-    web: kWeb,
-    artifacts: kArtifacts,
-    timeoutMs: kUiTimeoutMs,
-    watch: (p) => {
-      p.on('pageerror', (error) => problems.push(`pageerror: ${error.message}`));
-      // Chromium logs every 4xx/5xx answer as a console error without its URL; those are checked by URL instead.
-      p.on('console', (message) => {
-        if (message.type() === 'error' && !/^Failed to load resource/.test(message.text())) problems.push(`console.error: ${message.text()}`);
-      });
-      p.on('response', (response) => {
-        if (response.status() >= 400) problems.push(`HTTP ${response.status()} ${response.request().method()} ${new URL(response.url()).pathname}`);
-      });
-    },
-  }));
+// Also every answer of 400 or more, by URL (Chromium logs those as console errors without it).
+const failedAnswers = (p, sink) => p.on('response', (response) => {
+  if (response.status() >= 400) sink.push(`HTTP ${response.status()} ${response.request().method()} ${new URL(response.url()).pathname}`);
+});
+async function setup() {
   await page.waitForSelector('[data-empty="studies.empty"]');
-  console.error(`before signing in (not checked): ${JSON.stringify(problems.splice(0))}`);
-});
+  console.error(`before signing in (not checked): ${JSON.stringify(pageErrors.splice(0))}`);
+}
 
-afterEach(() => {
-  assert.deepEqual(problems.splice(0), [], 'no uncaught error and no console error in the page');
-});
-
-after(async () => {
-  if (browser) await browser.close();
-  if (server) await server.stop();
-});
+useDashboard({ binary: kBinary, web: kWeb, artifacts: kArtifacts, timeoutMs: kUiTimeoutMs, watch: failedAnswers, setup });
 
 async function createStudy(name, design = { type: 'box_behnken', centre_points: 3 }) {
   return api('POST', '/studies', { name, factors: kFactors, responses: kResponses, design });
@@ -202,5 +177,5 @@ test('a server problem in 中文: adopting a suggestion on an archived study sho
   assert.equal(JSON.parse(await page.evaluate(() => localStorage.getItem('fieldtune.queue.v1') || '[]')).length, 0, 'not left in the queue');
   await page.selectOption('#lang', 'en');
   // The 409 is the answer this test provokes; nothing else may fail.
-  assert.deepEqual(problems.splice(0), [`HTTP 409 POST /api/v1/studies/${study.id}/runs`]);
+  assert.deepEqual(pageErrors.splice(0), [`HTTP 409 POST /api/v1/studies/${study.id}/runs`]);
 });

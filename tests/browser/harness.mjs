@@ -1,11 +1,13 @@
 // Browser-test harness: starts the real `fieldtune serve` on a free port with a temporary database and the
 // dashboard's files, reads the admin token it prints, and launches Debian's Chromium through playwright-core
 // (never a downloaded browser) with a fresh profile. Paths come from CMake through the environment.
+import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
+import { after, afterEach, before } from 'node:test';
 import { chromium } from 'playwright-core';
 
 export const kChromium = process.env.FIELDTUNE_CHROMIUM || '/usr/bin/chromium';
@@ -172,4 +174,36 @@ export async function setLang(p, lang) {
     select.value = l;
     select.dispatchEvent(new Event('change'));
   }, lang);
+}
+
+// This test file's dashboard: set by useDashboard's `before` hook and read by the tests as ES module live bindings
+// (`import { page } from './harness.mjs'` sees what is assigned here). One dashboard per test file: node --test runs
+// each file in a process of its own.
+export let server;
+export let api;
+export let browser;
+export let page;
+// The page's uncaught errors and console errors since the last test; useDashboard's afterEach requires none.
+export const pageErrors = [];
+
+// Registers a dashboard test file's hooks: before all, the server (with `args`) and a signed-in page
+// (startDashboard) whose errors go to pageErrors (collectPageErrors), and to `watch(page, pageErrors)` for what else a
+// file checks, then the file's own `setup()` (in the same hook: node 20 does not wait for one top-level `before` hook
+// before starting the next); after each test, no page errors; after all, the browser and the server stopped.
+export function useDashboard({ binary, web, artifacts, timeoutMs, args = [], watch = () => {}, setup = async () => {} }) {
+  before(async () => {
+    const watchAll = (p) => {
+      collectPageErrors(pageErrors)(p);
+      watch(p, pageErrors);
+    };
+    ({ server, api, browser, page } = await startDashboard({ binary, web, artifacts, timeoutMs, args, watch: watchAll }));
+    await setup();
+  });
+  afterEach(() => {
+    assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors and no console errors in the page');
+  });
+  after(async () => {
+    if (browser) await browser.close();
+    if (server) await server.stop();
+  });
 }

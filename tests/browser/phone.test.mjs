@@ -6,9 +6,9 @@
 // console errors. Screenshots of every page at both sizes go to FIELDTUNE_ARTIFACTS.
 import assert from 'node:assert/strict';
 import path from 'node:path';
-import { after, afterEach, before, test } from 'node:test';
+import { test } from 'node:test';
 import AxeBuilder from '@axe-core/playwright';
-import { collectPageErrors, launchPlainBrowser, requiredEnv, setLang, startDashboard } from './harness.mjs';
+import { api, browser, collectPageErrors, launchPlainBrowser, page, pageErrors, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -30,37 +30,19 @@ const kPages = {
   optimum: { hash: (id) => `#/s/${id}/optimum`, ready: '[data-section=optimum] .optimum' },
 };
 
-let server;
-let browser;
-let page;
-let api;
+const watch = collectPageErrors(pageErrors);  // for the pages a test opens itself
 let studyId;
-const pageErrors = [];
-const watch = collectPageErrors(pageErrors);
 
-before(async () => {
-  ({ server, api, browser, page } = await startDashboard({
-    binary: kBinary,
-    web: kWeb,
-    artifacts: kArtifacts,
-    timeoutMs: kUiTimeoutMs,
-    watch,
-    args: ['--demo', path.join(kData, 'tea_bbd_midpoint.csv')],
-  }));
+async function setup() {
   studyId = (await api('GET', '/studies')).studies[0].id;
   // Two runs to do on the sheet: the centre point again and one more, added as an engineer adds a manual run.
   for (const [omega, theta, lM] of [[3.005, 155, 49], [2.62, 155, 49]]) {
     await api('POST', `/studies/${studyId}/runs`, { settings: { omega, theta, lM }, reason: 'manual', client_id: `phone-run-${omega}` });
   }
-});
+}
 
-afterEach(() => {
-  assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors and no console errors in the page');
-});
-
-after(async () => {
-  if (browser) await browser.close();
-  if (server) await server.stop();
+useDashboard({
+  binary: kBinary, web: kWeb, artifacts: kArtifacts, timeoutMs: kUiTimeoutMs, args: ['--demo', path.join(kData, 'tea_bbd_midpoint.csv')], setup,
 });
 
 async function open(p, name) {
