@@ -197,13 +197,17 @@ class Checker:
 
     def __init__(self, case, fixture):
         self.case, self.fx, self.count = case, fixture, 0
+        self.last = None  # the state after the previous case: nothing but bad requests comes between two cases
 
     def snapshot(self):
         return db_digest(self.fx.server.db), api_digest(self.fx.server)
 
     def expect(self, label, method, path, statuses, slugs=None, pointer=None, detail=None, role="admin", **kw):
-        before = self.snapshot()
+        # The state before this case is the one the previous case left (checked equal to the one before it), so every
+        # case is still compared with the state the first one found; one snapshot per case instead of two.
+        before = self.last or self.snapshot()
         status, headers, out = self.fx.server.request(method, path, role=role, **kw)
+        after = self.last = self.snapshot()
         with self.case.subTest(label):
             try:
                 problem = json.loads(out)
@@ -222,7 +226,6 @@ class Checker:
                 self.case.assertEqual(problem.get("pointer"), pointer, label)
             if detail is not None:  # the detail, or the per-row errors of a CSV import
                 self.case.assertRegex(text + " " + json.dumps(problem.get("errors", "")), detail, label)
-            after = self.snapshot()
             self.case.assertEqual(after[0], before[0], f"{label}: the database changed")
             self.case.assertEqual(after[1], before[1], f"{label}: a GET listing changed")
         self.count += 1

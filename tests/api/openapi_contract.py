@@ -11,7 +11,9 @@ Rules (each failure raises ContractError naming the operation and what broke):
   header declared `required` is sent;
 - a JSON request body that is invalid against the operation's request schema must be refused (4xx): the server may
   not accept what the document forbids.
-The document is parsed and every validator built once per process (lazily, per schema node), so the check is cheap.
+The document is parsed and every validator built once per process (lazily, per schema node), and an exchange equal
+to one that passed (method, path, status, the headers the rules read, both bodies) is not checked again: the check is
+a function of those alone.
 """
 import gzip
 import json
@@ -50,6 +52,14 @@ class Contract:
             warnings.simplefilter("ignore", DeprecationWarning)
             self._resolver = jsonschema.RefResolver(base_uri="", referrer=self.doc)
         self.checked = 0
+        # Every header name a rule reads: the API's own, the media headers and each one a response declares.
+        self._read_headers = set(API_HEADERS) | {"content-type", "content-encoding"}
+        responses = list(self.doc.get("components", {}).get("responses", {}).values())
+        for _, _, _, op in self.operations:
+            responses += op.get("responses", {}).values()
+        for response in responses:
+            self._read_headers |= {k.lower() for k in (self.deref(response).get("headers") or {})}
+        self._passed = set()  # keys of exchanges that passed
 
     # ---- lookup
     def deref(self, node):
@@ -173,6 +183,14 @@ class Contract:
     def check(self, method, path, status, headers, body, request_content_type=None, request_body=None):
         """Raises ContractError when the exchange breaks the document. headers: lower-case keys."""
         self.checked += 1
+        key = (method.upper(), path, status, tuple(sorted((k, v) for k, v in headers.items() if k in self._read_headers)),
+               bytes(body or b""), request_content_type, bytes(request_body) if request_body is not None else None)
+        if key in self._passed:
+            return
+        self._check(method, path, status, headers, body, request_content_type, request_body)
+        self._passed.add(key)
+
+    def _check(self, method, path, status, headers, body, request_content_type, request_body):
         if method.upper() == "OPTIONS":  # a CORS preflight: HTTP machinery (the info text), no operation
             if status == 204 and not body:
                 return
