@@ -8,8 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
-import AxeBuilder from '@axe-core/playwright';
-import { api, page, readCsv, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
+import { api, axeProblems, page, readCsv, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -91,10 +90,7 @@ test('phone and desktop, English and 中文: no sideways scroll, axe zero critic
       if (lang === 'zh') assert.match(await page.locator('[data-read-which]').textContent(), /成功率请以此表为准/);
       const w = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
       if (w.scroll > w.inner) failures.push(`${size} ${lang}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
-      const result = await new AxeBuilder({ page }).options({ resultTypes: ['violations'] }).analyze();
-      for (const v of result.violations.filter((x) => x.impact === 'critical' || x.impact === 'serious')) {
-        failures.push(`${size} ${lang}: axe ${v.id} (${v.impact}) x${v.nodes.length}: ${v.nodes[0].target.join(' ')}`);
-      }
+      for (const problem of await axeProblems(page)) failures.push(`${size} ${lang}: axe ${problem}`);
       await page.locator('[data-section=deviance]').screenshot({ path: path.join(kArtifacts, `analysis-deviance-${size}-${lang}.png`) });
     }
   }

@@ -7,6 +7,7 @@ import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
+import { createRequire } from 'node:module';
 import { after, afterEach, before } from 'node:test';
 import { chromium } from 'playwright-core';
 
@@ -206,4 +207,18 @@ export function useDashboard({ binary, web, artifacts, timeoutMs, args = [], wat
     if (browser) await browser.close();
     if (server) await server.stop();
   });
+}
+
+// axe-core's source (the npm package @axe-core/playwright injects on every call), read once.
+const kAxeSource = fs.readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
+
+// axe-core's critical and serious violations on the page as it is now, one line each. axe is evaluated into the page
+// once per document (a move by the hash keeps it; through the debugger, so the page's CSP does not apply), not on
+// every call as AxeBuilder.analyze() does: the rules and their results are the same.
+export async function axeProblems(p) {
+  if (!(await p.evaluate(() => typeof window.axe === 'object'))) await p.evaluate(kAxeSource);
+  const result = await p.evaluate(() => window.axe.run(document, { resultTypes: ['violations'] }));
+  return result.violations
+    .filter((v) => v.impact === 'critical' || v.impact === 'serious')
+    .map((v) => `${v.id} (${v.impact}) x${v.nodes.length}: ${v.nodes[0].target.join(' ')}`);
 }

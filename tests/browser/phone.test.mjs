@@ -7,8 +7,9 @@
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { test } from 'node:test';
-import AxeBuilder from '@axe-core/playwright';
-import { api, browser, collectPageErrors, launchPlainBrowser, page, pageErrors, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
+import {
+  api, axeProblems, browser, collectPageErrors, launchPlainBrowser, page, pageErrors, requiredEnv, server, setLang, useDashboard,
+} from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -63,13 +64,6 @@ async function go(p, name) {
 const widths = (p) => p.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
 
 // Critical and serious axe-core violations (WCAG 2.x A/AA and best practices), as "rule xN (first target)".
-async function axeProblems(p) {
-  const result = await new AxeBuilder({ page: p }).options({ resultTypes: ['violations'] }).analyze(); // passes not listed: faster
-  return result.violations
-    .filter((v) => v.impact === 'critical' || v.impact === 'serious')
-    .map((v) => `${v.id} (${v.impact}) x${v.nodes.length}: ${v.nodes[0].target.join(' ')}`);
-}
-
 test('every page at 390x844 and 1440x900, English and 中文: no sideways page scroll, axe zero critical/serious', async () => {
   const failures = [];
   for (const [size, viewport] of Object.entries(kSizes)) {
@@ -99,6 +93,20 @@ test('every page at 390x844 and 1440x900, English and 中文: no sideways page s
     if (w.scroll > w.inner) failures.push(`360 px ${name}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
   }
   assert.deepEqual(failures, []);
+});
+
+test('the axe check bites: an image planted without alt text is reported as critical, and is gone with it', async () => {
+  await go(page, 'studies');
+  await page.evaluate(() => {
+    const img = document.createElement('img');
+    img.id = 'planted-no-alt';
+    img.width = img.height = 20;  // no src: the dashboard's CSP allows no data: images
+    document.body.appendChild(img);
+  });
+  const planted = await axeProblems(page);
+  await page.evaluate(() => document.getElementById('planted-no-alt').remove());
+  assert.ok(planted.some((p) => p.startsWith('image-alt (critical)')), `planted image without alt: ${JSON.stringify(planted)}`);
+  assert.deepEqual(await axeProblems(page), []);
 });
 
 test('run sheet on a phone: every tap target is at least 44 x 44 px', async () => {
