@@ -39,6 +39,16 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(fieldtune_warnings INTERFACE -Wthread-safety -Werror=thread-safety)
 endif()
 
+# The clang trees link with lld where it is installed (scripts/install-deps.sh): a sanitized test executable links in
+# 0.4 s instead of 2 s with GNU ld. (The release tree keeps GNU ld: its links are short, and g++ -flto needs its plugin.)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" FIELDTUNE_HAS_LLD)
+  if(FIELDTUNE_HAS_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 add_library(fieldtune_sanitizers INTERFACE)
 if(FIELDTUNE_SANITIZE OR FIELDTUNE_FUZZ)
   target_compile_options(fieldtune_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -20,6 +20,7 @@ test_packages=(
   # libFuzzer targets (tests/fuzz): clang 16, as clang 14 (Debian's default) cannot capture a structured binding in
   # a lambda (C++20), and libFuzzer's runtime, which clang only recommends.
   clang-16 libclang-rt-16-dev
+  lld  # links the clang trees' executables (CMakeLists.txt: 2 s -> 0.4 s each under the sanitizers)
 )
 bench_packages=(
   python3-statsmodels python3-numpy wrk
