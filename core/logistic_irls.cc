@@ -9,6 +9,7 @@
 namespace fieldtune {
 namespace {
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // R's logit_linkinv clamps eta at +-30 (mu stays within DBL_EPSILON of 0 and 1).
 constexpr double kEtaClamp = 30.0;
 // A column is aliased when its remaining squared norm (the Schur complement's diagonal) is below this fraction of
@@ -320,7 +321,11 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
     bool fresh = false;     // h computed at beta
     bool active = true;
     bool halving = false;
-    double t = 1.0, deviance = 0, deviance_old = std::numeric_limits<double>::infinity();
+    // The pass computes this model's deviance (its logs): not on the first pass, whose deviance only a step's check
+    // would read (see the halving below); from the second pass on, and again wherever a model must end.
+    bool logs = false;
+    bool last_pass = false;  // halving ran out at a point without a deviance: this pass computes it, and the model ends
+    double t = 1.0, deviance = 0, deviance_old = std::numeric_limits<double>::infinity();  // NaN: not computed
     double previous_decrement = std::numeric_limits<double>::infinity();
   };
   std::vector<Model> models(m);
@@ -380,15 +385,46 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
         auto lh = log_mu.head(rows);
         eh = eb.col(c).array().max(-kEtaClamp).min(kEtaClamp);
         exh = (-eh).exp();
-        lh = -(1.0 + exh).log();
-        l_all[c] += (sb * lh + (ab - sb) * (lh - eh)).sum();
+        if (models[active[c]].logs) {
+          lh = -(1.0 + exh).log();
+          l_all[c] += (sb * lh + (ab - sb) * (lh - eh)).sum();
+        }
         eb.col(c).array() = sb - ab / (1.0 + exh);  // the residuals s - n mu
       }
       g_all.leftCols(ma).noalias() += xb.transpose() * eb;
     }
-    for (int c = 0; c < ma; ++c) models[active[c]].deviance = 2.0 * (l_sat - l_all[c]);
     for (int c = 0; c < ma; ++c) {
       Model& mj = models[active[c]];
+      mj.deviance = mj.logs ? 2.0 * (l_sat - l_all[c]) : kNaN;
+    }
+    for (int c = 0; c < ma; ++c) {
+      Model& mj = models[active[c]];
+      const bool known = mj.logs;
+      mj.logs = true;  // every later pass of this model computes its deviance
+      if (mj.last_pass) {
+        mj.active = false;
+        continue;
+      }
+      if (std::isnan(mj.deviance_old) && mj.step.size() > 0) {
+        // The step left a point whose deviance was not computed (the first pass). It did not raise the deviance if
+        // the score where it landed still points along it (g's >= 0: by convexity D(new) <= D(old) - 2 g's), and it
+        // made progress if the Newton decrement there, measured with the same matrix, shrank. Either keeps it;
+        // otherwise it is halved, and when halving runs out the model ends at the old point, whose deviance the next
+        // pass computes.
+        Eigen::VectorXd g(mj.kept.size());
+        for (size_t a = 0; a < mj.kept.size(); ++a) g[a] = g_all(mj.kept[a], c);
+        const bool keeps = g.dot(mj.t * mj.step) >= 0 || g.dot(mj.llt.solve(g)) < mj.previous_decrement;
+        if (!keeps) {
+          mj.t *= 0.5;
+          mj.beta = mj.beta_old + mj.t * mj.step;
+          if (mj.t < std::ldexp(1.0, -kMaxHalvings)) {
+            mj.beta = mj.beta_old;
+            mj.last_pass = true;
+          }
+          mj.fresh = false;
+          continue;
+        }
+      }
       const double slack = kDevianceSlack * (std::fabs(mj.deviance_old) + 0.1);
       if (std::isfinite(mj.deviance_old) && !(mj.deviance <= mj.deviance_old + slack)) {
         // The step raised the deviance: halve it (the next pass evaluates the shorter step).
@@ -419,7 +455,8 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
       }
       Eigen::VectorXd step = mj.llt.solve(g);
       double decrement = g.dot(step);
-      const double tolerance = options.tolerance * (std::fabs(mj.deviance) + 0.1);
+      // Without this pass's deviance, the full model's (never above it) sets the scale: a tighter tolerance.
+      const double tolerance = options.tolerance * (std::fabs(known ? mj.deviance : full.deviance) + 0.1);
       if (!mj.fresh && !(decrement < tolerance || decrement < kQuasiNewtonGain * mj.previous_decrement)) {
         // Chord steps converge slowly for this model: its own X'WX at its current estimate (its rates recomputed:
         // the pass keeps none).
@@ -436,7 +473,9 @@ std::vector<double> DropOneDeviances(const BinomialDesign& d, const IrlsFit& ful
         mj.fresh = true;
       }
       if (decrement < tolerance) {
-        mj.active = false;  // converged: the remaining decrease is below the tolerance
+        // Converged: the remaining decrease is below the tolerance. Without the deviance here, the next pass
+        // computes it at the same point (and ends the model there).
+        if (known) mj.active = false;
         continue;
       }
       // Converging fast: the step's decrease is the quadratic model's g'H^-1 g up to the next step's, which the
