@@ -18,7 +18,7 @@
 namespace fieldtune {
 
 StatusOr<std::vector<Term>> ResolveModelTerms(const ModelSpec& spec, int k) {
-  if (spec.terms.empty()) return BuildTerms(spec.order, k);
+  if (spec.terms.empty()) return StandardTerms(spec.order, k);
   std::vector<Term> terms;
   Term intercept;
   intercept.powers.assign(k, 0);
@@ -116,11 +116,11 @@ void FillCanonical(const std::vector<Factor>& factors, Analysis* out) {
 
 }  // namespace
 
-StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Factor>& factors,
-                                   const std::string& response, const AnalysisOptions& options) {
-  const int k = state.k();
-  if (static_cast<int>(factors.size()) != k) return InvalidArgumentError("one factor per state dimension expected");
-  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, k);
+namespace {
+
+// The indices in state.terms() of the model's terms. InvalidArgument when one is not kept by the state.
+StatusOr<std::vector<int>> ModelTermIndices(const FitState& state, const AnalysisOptions& options) {
+  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, state.k());
   if (!model_terms.ok()) return model_terms.status();
   std::vector<int> term_indices;
   for (const Term& t : *model_terms) {
@@ -130,6 +130,39 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
     }
     term_indices.push_back(static_cast<int>(it - state.terms().begin()));
   }
+  return term_indices;
+}
+
+Status CheckSomeTermEstimable(const ModelEvaluation& eval, const std::vector<int>& term_indices) {
+  if (eval.estimable_terms.size() == 1 && term_indices.size() > 1) {
+    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status CheckAnalyzable(const FitState& state, const AnalysisOptions& options) {
+  StatusOr<std::vector<int>> term_indices = ModelTermIndices(state, options);
+  if (!term_indices.ok()) return term_indices.status();
+  // The steps of AnalyzeFitState that can fail, in its order.
+  if (options.reduce) {
+    StatusOr<Reduction> reduction = BackwardReduce(state, *term_indices, options.alpha_out);
+    if (!reduction.ok()) return reduction.status();
+    *term_indices = reduction->kept;
+  }
+  StatusOr<ModelEvaluation> eval = EvaluateModel(state, *term_indices);
+  if (!eval.ok()) return eval.status();
+  return CheckSomeTermEstimable(*eval, *term_indices);
+}
+
+StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Factor>& factors,
+                                   const std::string& response, const AnalysisOptions& options) {
+  const int k = state.k();
+  if (static_cast<int>(factors.size()) != k) return InvalidArgumentError("one factor per state dimension expected");
+  StatusOr<std::vector<int>> model_term_indices = ModelTermIndices(state, options);
+  if (!model_term_indices.ok()) return model_term_indices.status();
+  std::vector<int> term_indices = std::move(model_term_indices).value();
 
   Analysis out;
   out.response = response;
@@ -143,9 +176,7 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
   }
   StatusOr<ModelEvaluation> eval = EvaluateModel(state, term_indices);
   if (!eval.ok()) return eval.status();
-  if (eval->estimable_terms.size() == 1 && term_indices.size() > 1) {
-    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
-  }
+  FIELDTUNE_RETURN_IF_ERROR(CheckSomeTermEstimable(*eval, term_indices));
 
   FillModelResults(state, *eval, options.confidence, &out);
   // The fit summary's pass over the settings also evaluates the model when it is one of the nested orders.

@@ -26,6 +26,11 @@ StatusOr<std::vector<Term>> ResolveModelTerms(const ModelSpec& spec, int k);
 // model_terms first, in their order, then the others.
 std::vector<Term> StateTermsFor(const std::vector<Term>& model_terms, int k, bool fit_summary);
 
+// OK exactly when AnalyzeFitState(state, factors, response, options) succeeds for the factors and options the state
+// was built for (ResolveModelTerms/StateTermsFor of options.model), with the error it would return otherwise:
+// one model fit (O(p^3)), not the analysis.
+Status CheckAnalyzable(const FitState& state, const AnalysisOptions& options);
+
 // The full analysis of the model options.model on `state` (its terms must be among state.terms(); build the state
 // with StateTermsFor). `factors` give the natural units. Errors as Analyze's after validation.
 StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Factor>& factors,

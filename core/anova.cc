@@ -66,8 +66,7 @@ LackOfFit ComputeLackOfFit(const FitState& state, double sse, int df_residual) {
   return lof;
 }
 
-StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices,
-                                        const ModelEvaluation* earlier) {
+StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices) {
   if (state.n() == 0) return FailedPreconditionError("there are no runs to fit");
   const int nbc = state.num_block_columns();
   std::vector<int> base_columns;
@@ -81,13 +80,14 @@ StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector
   for (size_t i = 1; i < requested.size(); ++i) columns.push_back(state.TermColumn(requested[i]));
 
   ModelEvaluation eval;
-  eval.full = FitColumns(state, columns);
+  std::vector<LeadingFit> leading;
+  eval.full = FitColumns(state, columns, {1, nbc + 1}, &leading);
   if (eval.Position(0) != 0) return FailedPreconditionError("the intercept is not estimable: no runs with a response");
   for (int t : requested) {
     (eval.Position(state.TermColumn(t)) >= 0 ? eval.estimable_terms : eval.aliased_terms).push_back(t);
   }
-  eval.base = earlier ? earlier->base : FitColumns(state, base_columns);
-  eval.mean = earlier ? earlier->mean : FitColumns(state, {0});
+  eval.mean = leading[0];
+  eval.base = leading[1];
   eval.df_residual = state.n() - eval.full.rank();
   eval.mse = eval.df_residual > 0 ? eval.full.sse / eval.df_residual : kNaN;
   return eval;
@@ -118,9 +118,9 @@ void FillModelResults(const FitState& state, const ModelEvaluation& eval, double
   const double ss_total = eval.mean.sse;
   const double ss_block = eval.mean.sse - eval.base.sse;
   out->anova.clear();
-  if (nbc > 0) out->anova.push_back(UntestedRow("block", ss_block, eval.base.rank() - 1, true));
+  if (nbc > 0) out->anova.push_back(UntestedRow("block", ss_block, eval.base.rank - 1, true));
   out->anova.push_back(
-      TestedRow("model", eval.base.sse - eval.full.sse, eval.full.rank() - eval.base.rank(), mse, df_res));
+      TestedRow("model", eval.base.sse - eval.full.sse, eval.full.rank() - eval.base.rank, mse, df_res));
   for (size_t i = 1; i < eval.estimable_terms.size(); ++i) {
     const int pos = eval.Position(state.TermColumn(eval.estimable_terms[i]));
     const double b = eval.full.beta[pos];
@@ -148,7 +148,7 @@ void FillModelResults(const FitState& state, const ModelEvaluation& eval, double
   fit.mean = state.sum_y() / n;
   fit.cv_pct = 100.0 * fit.std_dev / fit.mean;
   const double ss_adjusted = eval.base.sse;
-  const int df_adjusted = n - eval.base.rank();
+  const int df_adjusted = n - eval.base.rank;
   fit.r2 = ss_adjusted > 0 ? 1.0 - eval.full.sse / ss_adjusted : kNaN;
   fit.adj_r2 = (ss_adjusted > 0 && df_adjusted > 0) ? 1.0 - mse / (ss_adjusted / df_adjusted) : kNaN;
   fit.pred_r2 = kNaN;

@@ -16,8 +16,8 @@ struct ModelEvaluation {
   std::vector<int> estimable_terms;  // indices into state.terms(), intercept first
   std::vector<int> aliased_terms;    // requested terms that are not estimable
   LeastSquaresFit full;              // intercept + blocks + estimable terms
-  LeastSquaresFit base;              // intercept + blocks
-  LeastSquaresFit mean;              // intercept only
+  LeadingFit base;                   // intercept + blocks (the leading columns of full's pass)
+  LeadingFit mean;                   // intercept only
   int df_residual = 0;
   double mse = 0;                    // NaN when df_residual == 0
   // Position of state column `column` in full.columns, or -1.
@@ -25,10 +25,9 @@ struct ModelEvaluation {
 };
 
 // Fits the terms `term_indices` (indices into state.terms(); the intercept, index 0, is always included).
-// FailedPrecondition when there are no trials or the intercept is not estimable. `earlier`, an evaluation on the same
-// state, lends its base and mean fits (they depend on the state alone) instead of fitting them again.
-StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices,
-                                        const ModelEvaluation* earlier = nullptr);
+// FailedPrecondition when there are no trials or the intercept is not estimable. One pass of FitColumns: the base
+// and mean fits are its leading parts.
+StatusOr<ModelEvaluation> EvaluateModel(const FitState& state, const std::vector<int>& term_indices);
 
 // Fills out->terms, term_list, coefficients (with VIF), anova, fit (std_dev, mean, cv_pct, r2, adj_r2; pred_r2,
 // press and adeq_precision are NaN here), aliased, fitted (except max_design_leverage and design_points) and the

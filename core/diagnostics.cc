@@ -153,7 +153,7 @@ void FillRunStatistics(const FitState& state, const ModelEvaluation& eval, bool 
     lo = std::min(lo, sv.predicted[i]);
     hi = std::max(hi, sv.predicted[i]);
   }
-  const int p_model = p - (eval.base.rank() - 1);
+  const int p_model = p - (eval.base.rank - 1);
   fit.adeq_precision = mse > 0 ? (hi - lo) / std::sqrt(p_model * mse / n) : kNaN;
   if (std::isfinite(fit.adeq_precision) && fit.adeq_precision < kMinAdequatePrecision) {
     out->warnings.push_back("Adequate precision is below 4: the signal is too weak against the noise to navigate "

@@ -4,6 +4,11 @@
 #include <cmath>
 #include <limits>
 
+// Boost 1.74's unchecked_factorial keeps its table in a non-static constexpr local when it may: g++ then rebuilds the
+// 171 long doubles on the stack at every call, and the incomplete beta's BGRAT series calls it in a double loop (a
+// quarter of every p-value's cost). Without C++14 constexpr it uses a static table: the same values, built once.
+// Only this file includes Boost.Math, so every use of it sees the same definition.
+#define BOOST_NO_CXX14_CONSTEXPR
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/normal.hpp>

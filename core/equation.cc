@@ -2,6 +2,7 @@
 #include "core/equation.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -20,16 +21,25 @@ constexpr double kTieNudge = 1e-12;
 
 int MagnitudeOf(double v) { return static_cast<int>(std::floor(std::log10(std::abs(v)))); }
 
-// "+6.63" / "-3.13": fixed notation with `decimals` decimals, ties away from zero, sign always shown.
+// 10^d for d in 0 .. kMaxDecimals: exact doubles, as std::pow(10.0, d) returns them.
+constexpr double kPowersOfTen[kMaxDecimals + 1] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                                   1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+
+// "+6.63" / "-3.13": fixed notation with `decimals` (0 .. kMaxDecimals) decimals, ties away from zero, sign always
+// shown. std::to_chars prints exactly what printf's "%.*f" prints, without the format parsing and locale.
 std::string FormatSigned(double v, int decimals) {
   if (!std::isfinite(v)) return v != v ? "+nan" : (v > 0 ? "+inf" : "-inf");
-  const double p10 = std::pow(10.0, decimals);
+  const double p10 = kPowersOfTen[decimals];
   double rounded = std::round(std::abs(v) * p10 * (1 + kTieNudge)) / p10;
   const bool negative = v < 0 && rounded != 0;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%c%.*f", negative ? '-' : '+', decimals, rounded);
-  return buf;
+  char buf[352];  // the longest fixed form of a double (1.8e308) with 15 decimals, and the sign
+  buf[0] = negative ? '-' : '+';
+  const std::to_chars_result end = std::to_chars(buf + 1, buf + sizeof buf, rounded, std::chars_format::fixed, decimals);
+  return std::string(buf, end.ptr);
 }
+
+// x^e for a small exponent: x itself for 0 and 1 (exactly what std::pow gives there), std::pow otherwise.
+double SmallPower(double x, int e) { return e == 0 ? 1.0 : e == 1 ? x : std::pow(x, e); }
 
 std::string FormatWithDigits(double v, int significant, int min_decimals) {
   int decimals = min_decimals;
@@ -87,7 +97,7 @@ void AddExpanded(const std::vector<int>& powers, double estimate, const std::vec
     for (size_t i = 0; i < k; ++i) {
       const double alpha = 1.0 / factors[i].HalfRange();
       const double beta = -factors[i].Mid() / factors[i].HalfRange();
-      c *= Binomial(powers[i], q[i]) * std::pow(alpha, q[i]) * std::pow(beta, powers[i] - q[i]);
+      c *= Binomial(powers[i], q[i]) * SmallPower(alpha, q[i]) * SmallPower(beta, powers[i] - q[i]);
     }
     poly[FindOrAdd(poly, q)].coefficient += c;
     size_t i = 0;

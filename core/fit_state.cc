@@ -53,12 +53,13 @@ StatusOr<FitState> FitState::Create(int k, std::vector<Term> terms, int num_bloc
   s.k_ = k;
   s.num_blocks_ = num_blocks < 1 ? 1 : num_blocks;
   s.terms_ = std::move(terms);
+  s.term_factor_start_.reserve(s.terms_.size() + 1);
   for (const Term& t : s.terms_) {
-    std::vector<int> factors;
+    s.term_factor_start_.push_back(static_cast<int>(s.term_factors_.size()));
     for (int f = 0; f < k; ++f)
-      for (int e = 0; e < t.powers[f]; ++e) factors.push_back(f);
-    s.term_factors_.push_back(std::move(factors));
+      for (int e = 0; e < t.powers[f]; ++e) s.term_factors_.push_back(f);
   }
+  s.term_factor_start_.push_back(static_cast<int>(s.term_factors_.size()));
   s.p_ = 1 + s.num_block_columns() + static_cast<int>(s.terms_.size()) - 1;
   s.factor_.assign(static_cast<size_t>(s.p_ + 1) * (s.p_ + 1), 0.0);
   return s;
@@ -76,7 +77,7 @@ void FitState::RowInto(const std::vector<double>& coded, int block, double* row)
   for (int j = 0; j < nbc; ++j) row[1 + j] = block == j ? 1.0 : (block == num_blocks_ - 1 ? -1.0 : 0.0);
   for (size_t t = 1; t < terms_.size(); ++t) {
     double v = 1.0;
-    for (int f : term_factors_[t]) v *= coded[f];
+    for (int i = term_factor_start_[t]; i < term_factor_start_[t + 1]; ++i) v *= coded[term_factors_[i]];
     row[nbc + t] = v;
   }
 }

@@ -82,7 +82,10 @@ class FitState {
   int num_blocks_ = 0;
   int p_ = 0;
   std::vector<Term> terms_;
-  std::vector<std::vector<int>> term_factors_;  // per term, each factor index repeated by its power (A^2B: 0, 0, 1)
+  // Per term t, each factor index repeated by its power (A^2B: 0, 0, 1), in
+  // term_factors_[term_factor_start_[t] .. term_factor_start_[t + 1]).
+  std::vector<int> term_factors_;
+  std::vector<int> term_factor_start_;
   std::vector<SettingStats> settings_;
   std::vector<TrialRecord> trials_;
   std::vector<double> factor_;

@@ -20,7 +20,7 @@ const ModelOrder kOrders[] = {ModelOrder::kMean, ModelOrder::kLinear, ModelOrder
                               ModelOrder::kQuadratic, ModelOrder::kCubic};
 
 bool IncludeOrder(ModelOrder order, int k) {
-  return order != ModelOrder::kCubic || static_cast<int>(BuildTerms(ModelOrder::kCubic, k).size()) <= kMaxCubicSummaryTerms;
+  return order != ModelOrder::kCubic || static_cast<int>(StandardTerms(ModelOrder::kCubic, k).size()) <= kMaxCubicSummaryTerms;
 }
 
 // Suggested order: the highest non-aliased order whose sequential p < 0.05 (Design-Expert also weighs lack of
@@ -35,113 +35,111 @@ void MarkSuggested(std::vector<FitSummaryRow>* rows) {
 
 }  // namespace
 
-std::vector<Term> FitSummaryTerms(int k) {
-  std::vector<Term> out;
-  for (ModelOrder order : kOrders) {
-    if (!IncludeOrder(order, k)) continue;
-    for (const Term& t : BuildTerms(order, k)) {
-      if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
-    }
-  }
-  return out;
+const std::vector<Term>& FitSummaryTerms(int k) {
+  // Each order's list leads the next one's, so the largest order's list holds them all.
+  return StandardTerms(IncludeOrder(ModelOrder::kCubic, k) ? ModelOrder::kCubic : ModelOrder::kQuadratic, k);
 }
 
 std::vector<FitSummaryRow> FitSummary(const FitState& state, const ModelEvaluation* model,
                                       SettingValues* model_values, bool run_pass) {
   std::vector<FitSummaryRow> rows;
-  std::vector<ModelEvaluation> evals;
+  if (state.n() == 0) return rows;
   const std::vector<Term>& terms = state.terms();
+  const int nbc = state.num_block_columns();
+  // Each order's terms are a leading part of the next order's (Design-Expert's order), so the columns of the largest
+  // complete order, blocks first, hold every order as a leading part, and one pass of FitColumns over them gives each
+  // order's rank and SSE exactly as its own fit would (and the mean and block-only fits: the first 1 and nbc + 1).
+  std::vector<int> columns;
+  for (int c = 0; c <= nbc; ++c) columns.push_back(c);
+  std::vector<ModelOrder> orders;
+  std::vector<int> sizes = {1, nbc + 1};
+  size_t listed = 1;  // terms of the standard lists already in `columns` (the intercept is column 0)
   for (ModelOrder order : kOrders) {
     if (!IncludeOrder(order, state.k())) continue;
-    std::vector<int> indices;
-    bool complete = true;
-    for (const Term& t : BuildTerms(order, state.k())) {
-      auto it = std::find(terms.begin(), terms.end(), t);
-      if (it == terms.end()) {
-        complete = false;
-        break;
-      }
-      indices.push_back(static_cast<int>(it - terms.begin()));
+    const std::vector<Term>& order_terms = StandardTerms(order, state.k());
+    std::vector<int> added;
+    for (size_t i = listed; i < order_terms.size(); ++i) {
+      auto it = std::find(terms.begin(), terms.end(), order_terms[i]);
+      if (it == terms.end()) break;
+      added.push_back(state.TermColumn(static_cast<int>(it - terms.begin())));
     }
-    if (!complete) break;
-    StatusOr<ModelEvaluation> eval = EvaluateModel(state, indices, evals.empty() ? model : &evals.back());
-    if (!eval.ok()) break;
+    if (listed + added.size() != order_terms.size()) break;  // an order the state does not keep, and every later one
+    columns.insert(columns.end(), added.begin(), added.end());
+    listed = order_terms.size();
+    orders.push_back(order);
+    sizes.push_back(static_cast<int>(columns.size()));
+  }
+  if (orders.empty()) return rows;
+  std::vector<LeadingFit> leading;
+  const LeastSquaresFit top = FitColumns(state, columns, sizes, &leading, FitOutputs::kFactorOnly);
+  if (top.columns.empty() || top.columns[0] != 0) return rows;  // the intercept is not estimable
+  const LeadingFit& mean = leading[0];
+  const LeadingFit& base = leading[1];
+  // An order is aliased when one of its terms (the intercept or a column after the blocks) is not estimable.
+  std::vector<bool> aliased_term(state.num_columns(), false);
+  for (int c : top.aliased_columns) aliased_term[c] = c == 0 || c > nbc;
+  const int n = state.n();
+  for (size_t i = 0; i < orders.size(); ++i) {
+    const LeadingFit& fit = leading[i + 2];
+    const int df_residual = n - fit.rank;
+    const double mse = df_residual > 0 ? fit.sse / df_residual : kNaN;
     FitSummaryRow row;
-    row.model = ModelOrderName(order);
-    row.aliased = !eval->aliased_terms.empty();
-    const double sse = eval->full.sse;
-    if (evals.empty()) {
+    row.model = ModelOrderName(orders[i]);
+    row.aliased = std::any_of(columns.begin(), columns.begin() + fit.size, [&](int c) { return aliased_term[c]; });
+    if (i == 0) {
       // "Mean vs Total": the uncorrected SS of the mean.
       const int q = state.num_columns() + 1;
       double yy = 0;
-      for (int i = 0; i < q; ++i) {
-        const double zi = state.factor()[static_cast<size_t>(i) * q + q - 1];
+      for (int r = 0; r < q; ++r) {
+        const double zi = state.factor()[static_cast<size_t>(r) * q + q - 1];
         yy += zi * zi;
       }
-      row.seq_ss = yy - eval->mean.sse;
+      row.seq_ss = yy - mean.sse;
       row.seq_df = 1;
       row.seq_f = row.seq_p = kNaN;
     } else {
-      const ModelEvaluation& prev = evals.back();
-      row.seq_ss = prev.full.sse - sse;
-      row.seq_df = eval->full.rank() - prev.full.rank();
-      const double mse = eval->mse;
+      const LeadingFit& prev = leading[i + 1];
+      row.seq_ss = prev.sse - fit.sse;
+      row.seq_df = fit.rank - prev.rank;
       row.seq_f = (row.seq_df > 0 && mse > 0) ? (row.seq_ss / row.seq_df) / mse : kNaN;
-      row.seq_p = std::isfinite(row.seq_f) ? FUpperTail(row.seq_f, row.seq_df, eval->df_residual) : kNaN;
+      row.seq_p = std::isfinite(row.seq_f) ? FUpperTail(row.seq_f, row.seq_df, df_residual) : kNaN;
     }
-    const LackOfFit lof = ComputeLackOfFit(state, sse, eval->df_residual);
+    const LackOfFit lof = ComputeLackOfFit(state, fit.sse, df_residual);
     row.lof_ss = lof.available ? lof.ss : kNaN;
     row.lof_df = lof.df;
     row.lof_f = lof.available ? lof.f : kNaN;
     row.lof_p = lof.available ? lof.p : kNaN;
-    const double ss_adjusted = eval->base.sse;
-    const int df_adjusted = state.n() - eval->base.rank();
-    row.r2 = ss_adjusted > 0 ? 1.0 - sse / ss_adjusted : kNaN;
-    row.adj_r2 = (ss_adjusted > 0 && df_adjusted > 0 && eval->df_residual > 0)
-                     ? 1.0 - eval->mse / (ss_adjusted / df_adjusted)
-                     : kNaN;
+    const int df_adjusted = n - base.rank;
+    row.r2 = base.sse > 0 ? 1.0 - fit.sse / base.sse : kNaN;
+    row.adj_r2 = (base.sse > 0 && df_adjusted > 0 && df_residual > 0) ? 1.0 - mse / (base.sse / df_adjusted) : kNaN;
     rows.push_back(row);
-    evals.push_back(std::move(*eval));
   }
-  // The orders are nested, so one product with the largest fit's R^-1 gives every order's leverages (checked;
-  // otherwise each order is evaluated on its own).
-  std::vector<SettingValues> values;
   if (!run_pass) {
     for (FitSummaryRow& row : rows) row.press = row.pred_r2 = kNaN;
     MarkSuggested(&rows);
     return rows;
   }
-  bool nested = !evals.empty();
-  std::vector<int> ranks;
-  for (const ModelEvaluation& e : evals) {
-    nested = nested && IsLeadingFit(e.full, evals.back().full) && (ranks.empty() || e.full.rank() >= ranks.back());
-    ranks.push_back(e.full.rank());
-  }
-  if (nested) {
-    const bool with_model = model != nullptr && model_values != nullptr && IsLeadingFit(model->full, evals.back().full);
-    std::vector<int> all_ranks = ranks;
-    if (with_model) all_ranks.push_back(model->full.rank());
-    std::vector<int> order(all_ranks.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all_ranks[a] < all_ranks[b]; });
-    std::vector<int> sorted_ranks;
-    for (int i : order) sorted_ranks.push_back(all_ranks[i]);
-    std::vector<SettingValues> sorted = EvaluateLeadingFitsAtSettings(state, evals.back().full, sorted_ranks);
-    values.resize(all_ranks.size());
-    for (size_t i = 0; i < order.size(); ++i) values[order[i]] = std::move(sorted[i]);
-    if (with_model) {
-      *model_values = std::move(values.back());
-      values.pop_back();
-    }
-  } else {
-    std::vector<const LeastSquaresFit*> fits;
-    for (const ModelEvaluation& e : evals) fits.push_back(&e.full);
-    values = EvaluateAtSettings(state, fits);
+  // The orders are nested fits of `top` (their estimable columns lead its own), so one product with its R^-1 gives
+  // every order's leverages, and the model's too when it is a leading fit of `top`.
+  std::vector<int> all_ranks;
+  for (size_t i = 0; i < orders.size(); ++i) all_ranks.push_back(leading[i + 2].rank);
+  const bool with_model = model != nullptr && model_values != nullptr && IsLeadingFit(model->full, top);
+  if (with_model) all_ranks.push_back(model->full.rank());
+  std::vector<int> order(all_ranks.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return all_ranks[a] < all_ranks[b]; });
+  std::vector<int> sorted_ranks;
+  for (int i : order) sorted_ranks.push_back(all_ranks[i]);
+  std::vector<SettingValues> sorted = EvaluateLeadingFitsAtSettings(state, top, sorted_ranks);
+  std::vector<SettingValues> values(all_ranks.size());
+  for (size_t i = 0; i < order.size(); ++i) values[order[i]] = std::move(sorted[i]);
+  if (with_model) {
+    *model_values = std::move(values.back());
+    values.pop_back();
   }
   for (size_t i = 0; i < rows.size(); ++i) {
     rows[i].press = Press(state, values[i]);
-    const double ss_adjusted = evals[i].base.sse;
-    rows[i].pred_r2 = std::isfinite(rows[i].press) && ss_adjusted > 0 ? 1.0 - rows[i].press / ss_adjusted : kNaN;
+    rows[i].pred_r2 = std::isfinite(rows[i].press) && base.sse > 0 ? 1.0 - rows[i].press / base.sse : kNaN;
   }
   MarkSuggested(&rows);
   return rows;

@@ -16,8 +16,9 @@ namespace fieldtune {
 // The cubic row is left out when the full cubic would have more terms than this (k >= 7), to keep the analysis cheap.
 inline constexpr int kMaxCubicSummaryTerms = 84;
 
-// Every term the fit summary needs for k factors, intercept first, in Design-Expert order.
-std::vector<Term> FitSummaryTerms(int k);
+// Every term the fit summary needs for k factors, intercept first, in Design-Expert order (StandardTerms of the
+// largest order it compares: built once per k). Thread-safe.
+const std::vector<Term>& FitSummaryTerms(int k);
 
 // One row per order whose terms are all in state.terms() (use a state built with FitSummaryTerms).
 // suggested: the highest order that is not aliased and whose sequential p-value is below 0.05 (mean when none is).

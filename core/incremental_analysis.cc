@@ -48,6 +48,11 @@ Status IncrementalAnalysis::Replace(const Observation& obs) {
 
 int IncrementalAnalysis::n() const { return state_->n(); }
 
+Status IncrementalAnalysis::Check() const {
+  FIELDTUNE_RETURN_IF_ERROR(CheckEnoughRuns(state_->n(), num_parameters_, num_blocks_));
+  return CheckAnalyzable(*state_, options_);
+}
+
 StatusOr<Analysis> IncrementalAnalysis::Current() const {
   FIELDTUNE_RETURN_IF_ERROR(CheckEnoughRuns(state_->n(), num_parameters_, num_blocks_));
   return AnalyzeFitState(*state_, factors_, response_, options_);

@@ -44,6 +44,8 @@ class IncrementalAnalysis {
   // diagnostics and fitted.design_points are empty, fitted.max_design_leverage is 0, and the warnings those raise are
   // absent. Errors as Analyze's for valid runs (too few runs, nothing estimable). O(p^3).
   StatusOr<Analysis> Current() const;
+  // OK exactly when Current() succeeds, else its error: one model fit (O(p^3)), a fraction of Current()'s cost.
+  Status Check() const;
 
  private:
   IncrementalAnalysis() = default;

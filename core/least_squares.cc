@@ -8,7 +8,9 @@
 
 namespace fieldtune {
 
-LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& columns) {
+LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& columns,
+                           const std::vector<int>& leading_sizes, std::vector<LeadingFit>* leading,
+                           FitOutputs outputs) {
   const int p = state.num_columns();
   const int q = p + 1;
   const int s = static_cast<int>(columns.size());
@@ -22,7 +24,17 @@ LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& column
   LeastSquaresFit out;
   std::vector<int> kept_local;
   int k = 0;  // current rank = next pivot row
-  for (int j = 0; j < s; ++j) {
+  // The leading fits of `done` columns: the rank so far and the residual as the fit of those columns alone ends.
+  size_t next_leading = 0;
+  if (leading != nullptr) leading->clear();
+  auto record_leading = [&](int done) {
+    if (leading == nullptr) return;
+    for (; next_leading < leading_sizes.size() && leading_sizes[next_leading] <= done; ++next_leading) {
+      leading->push_back({leading_sizes[next_leading], k, rss_outside + (k < p ? b.tail(p - k).squaredNorm() : 0.0)});
+    }
+  };
+  record_leading(0);
+  for (int j = 0; j < s; record_leading(++j)) {
     const double norm0 = a.col(j).norm();  // the column norm in X (Q is orthogonal)
     const double rest = k < p ? a.col(j).tail(p - k).norm() : 0.0;
     if (norm0 == 0.0 || rest <= kAliasTolerance * norm0) {
@@ -54,17 +66,18 @@ LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& column
   for (int jj = 0; jj < r; ++jj) rr.col(jj) = a.col(kept_local[jj]).head(r);
   Eigen::MatrixXd rinv = Eigen::MatrixXd::Identity(r, r);
   rr.triangularView<Eigen::Upper>().solveInPlace(rinv);
-  Eigen::VectorXd beta = rinv.triangularView<Eigen::Upper>() * b.head(r);
-  Eigen::MatrixXd cov = rinv * rinv.transpose();
-  out.beta.assign(beta.data(), beta.data() + r);
   out.qty.assign(b.data(), b.data() + r);
-  out.cov.resize(static_cast<size_t>(r) * r);
   out.r_inverse.resize(static_cast<size_t>(r) * r);
   for (int i = 0; i < r; ++i)
-    for (int j = 0; j < r; ++j) {
-      out.cov[static_cast<size_t>(i) * r + j] = cov(i, j);
-      out.r_inverse[static_cast<size_t>(i) * r + j] = i <= j ? rinv(i, j) : 0.0;
-    }
+    for (int j = 0; j < r; ++j) out.r_inverse[static_cast<size_t>(i) * r + j] = i <= j ? rinv(i, j) : 0.0;
+  if (outputs == FitOutputs::kAll) {
+    Eigen::VectorXd beta = rinv.triangularView<Eigen::Upper>() * b.head(r);
+    Eigen::MatrixXd cov = rinv * rinv.transpose();
+    out.beta.assign(beta.data(), beta.data() + r);
+    out.cov.resize(static_cast<size_t>(r) * r);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < r; ++j) out.cov[static_cast<size_t>(i) * r + j] = cov(i, j);
+  }
   out.sse = rss_outside + (r < p ? b.tail(p - r).squaredNorm() : 0.0);
   return out;
 }

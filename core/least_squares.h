@@ -25,8 +25,26 @@ struct LeastSquaresFit {
   double Cov(int i, int j) const { return cov[static_cast<size_t>(i) * columns.size() + j]; }
 };
 
+// The rank and residual sum of squares of the fit of a leading part of FitColumns' columns. The pass takes the
+// columns in order and decides each one's aliasing from the earlier ones alone, so these are, bit for bit, what
+// FitColumns of that leading part alone gives (nested models from one decomposition: the sequential SS are the
+// differences of their sse).
+struct LeadingFit {
+  int size = 0;  // requested columns: columns[0 .. size)
+  int rank = 0;  // of which estimable
+  double sse = 0;
+};
+
+// What FitColumns fills: everything, or all but beta and cov (kFactorOnly: enough for fitted values and leverages
+// through r_inverse and qty, as the fit summary's nested pass uses them; it saves the r^3 product of the covariance).
+enum class FitOutputs { kAll, kFactorOnly };
+
 // Fits y on the model-matrix columns `columns` (indices < state.num_columns()) of `state`. Cost O(p r^2).
-LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& columns);
+// `leading_sizes` (non-decreasing, each <= columns.size()) asks for the fits of the leading parts of that many
+// columns from the same pass, written to *leading in the same order.
+LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& columns,
+                           const std::vector<int>& leading_sizes = {}, std::vector<LeadingFit>* leading = nullptr,
+                           FitOutputs outputs = FitOutputs::kAll);
 
 // Nested fits: because columns are processed in order, the fit of the first r estimable columns of `fit` has R and
 // qty equal to the leading parts of fit's. True when `prefix` is such a fit of `fit`'s state.

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <optional>
 
 #include "core/anova.h"
 #include "core/distributions.h"
@@ -14,11 +13,9 @@ StatusOr<Reduction> BackwardReduce(const FitState& state, const std::vector<int>
   Reduction out;
   out.kept = term_indices;
   const std::vector<Term>& terms = state.terms();
-  std::optional<ModelEvaluation> first;
   while (true) {
-    StatusOr<ModelEvaluation> eval = EvaluateModel(state, out.kept, first ? &*first : nullptr);
+    StatusOr<ModelEvaluation> eval = EvaluateModel(state, out.kept);
     if (!eval.ok()) return eval.status();
-    if (!first) first = *eval;
     if (!(eval->mse > 0)) break;
     int worst = -1;
     double worst_p = alpha_out;

@@ -5,6 +5,10 @@
 #include <cassert>
 #include <cctype>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <utility>
 
 #include "core/factor.h"
 
@@ -95,6 +99,15 @@ std::vector<Term> BuildTerms(ModelOrder order, int k) {
   }
   for (int i = 0; i < k; ++i) terms.push_back(MakeTerm(k, {{i, 3}}));
   return terms;
+}
+
+const std::vector<Term>& StandardTerms(ModelOrder order, int k) {
+  static std::mutex mu;
+  static std::map<std::pair<ModelOrder, int>, std::unique_ptr<const std::vector<Term>>> lists;
+  std::lock_guard<std::mutex> lock(mu);
+  std::unique_ptr<const std::vector<Term>>& list = lists[{order, k}];
+  if (!list) list = std::make_unique<const std::vector<Term>>(BuildTerms(order, k));
+  return *list;  // never moved: the map holds it by pointer
 }
 
 StatusOr<Term> ParseTerm(const std::string& raw, int k) {

@@ -1,4 +1,5 @@
-// Polynomial model terms (A, AB, A^2, A^2B, ABC, ...) and model-matrix rows in coded units. Value types; thread-compatible.
+// Polynomial model terms (A, AB, A^2, A^2B, ABC, ...) and model-matrix rows in coded units. Value types;
+// thread-compatible (StandardTerms is thread-safe).
 #pragma once
 
 #include <string>
@@ -30,6 +31,9 @@ StatusOr<ModelOrder> ParseModelOrder(const std::string& name);
 // The standard term list for `order` over `k` factors, in Design-Expert order:
 // Intercept; A, B, ...; AB, AC, ..., BC, ...; A^2, B^2, ...; ABC, A^2B, A^2C, AB^2, ..., A^3, B^3, ...
 std::vector<Term> BuildTerms(ModelOrder order, int k);
+// The same list, built once per (order, k) and kept for the life of the program (an analysis looks the standard
+// lists up many times). Thread-safe.
+const std::vector<Term>& StandardTerms(ModelOrder order, int k);
 
 // Parses "A^2B" (or "Intercept"/"1") for `k` factors.
 StatusOr<Term> ParseTerm(const std::string& name, int k);
