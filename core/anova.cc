@@ -103,6 +103,8 @@ void FillModelResults(const FitState& state, const ModelEvaluation& eval, double
   out->n = n;
   out->terms.clear();
   out->term_list.clear();
+  out->terms.reserve(eval.estimable_terms.size());
+  out->term_list.reserve(eval.estimable_terms.size());
   for (int t : eval.estimable_terms) {
     out->terms.push_back(all_terms[t].Name());
     out->term_list.push_back(all_terms[t]);
@@ -118,14 +120,14 @@ void FillModelResults(const FitState& state, const ModelEvaluation& eval, double
   const double ss_total = eval.mean.sse;
   const double ss_block = eval.mean.sse - eval.base.sse;
   out->anova.clear();
+  out->anova.reserve(eval.estimable_terms.size() + 6);  // block, model, the terms, residual, LOF, pure error, total
   if (nbc > 0) out->anova.push_back(UntestedRow("block", ss_block, eval.base.rank - 1, true));
   out->anova.push_back(
       TestedRow("model", eval.base.sse - eval.full.sse, eval.full.rank() - eval.base.rank, mse, df_res));
   for (size_t i = 1; i < eval.estimable_terms.size(); ++i) {
     const int pos = eval.Position(state.TermColumn(eval.estimable_terms[i]));
     const double b = eval.full.beta[pos];
-    out->anova.push_back(TestedRow(all_terms[eval.estimable_terms[i]].Name(), b * b / eval.full.Cov(pos, pos), 1,
-                                   mse, df_res));
+    out->anova.push_back(TestedRow(out->terms[i], b * b / eval.full.Cov(pos, pos), 1, mse, df_res));
   }
   out->anova.push_back(UntestedRow("residual", eval.full.sse, df_res, true));
   const LackOfFit lof = ComputeLackOfFit(state, eval.full.sse, df_res);
@@ -170,11 +172,13 @@ void FillModelResults(const FitState& state, const ModelEvaluation& eval, double
   const double n_gram = gram(0, 0);
   const double t_crit = TQuantile(0.5 + 0.5 * confidence, df_res);
   out->coefficients.clear();
-  for (int t : eval.estimable_terms) {
+  out->coefficients.reserve(eval.estimable_terms.size());
+  for (size_t i = 0; i < eval.estimable_terms.size(); ++i) {
+    const int t = eval.estimable_terms[i];
     const int col = state.TermColumn(t);
     const int pos = eval.Position(col);
     CoefficientRow row;
-    row.term = all_terms[t].Name();
+    row.term = out->terms[i];
     row.estimate = eval.full.beta[pos];
     row.std_error = std::sqrt(mse * eval.full.Cov(pos, pos));
     row.t = row.estimate / row.std_error;
