@@ -277,6 +277,7 @@ int ServeCommand(const std::vector<std::string>& args) {
     models.Load(s, *trials);
   }
   store.SetCommitListener([&models](const std::vector<Change>& changes) { models.Apply(changes); });
+  store.SetAcknowledgedListener([&models] { models.Settle(); });  // the refit's analysis after the answers
 
   StatusOr<std::vector<TokenRecord>> tokens = store.ListTokens();
   if (!tokens.ok()) {

@@ -31,12 +31,28 @@ void ModelSnapshot::RememberAnswer(const std::string& key, std::string body) con
   answers_->by_key.emplace(key, std::make_shared<const std::string>(std::move(body)));
 }
 
+const Analysis* ResponseModel::Lazy::Incremental() {
+  std::call_once(incremental_once, [&] {
+    if (source == nullptr) return;
+    StatusOr<Analysis> current = source->Current();
+    if (current.ok()) incremental = std::make_shared<const Analysis>(std::move(current).value());
+    source = nullptr;  // the live state moves on
+  });
+  return incremental.get();
+}
+
+const Analysis* ResponseModel::Incremental() const { return estimable ? lazy_->Incremental() : nullptr; }
+
 const Analysis* ResponseModel::Full() const {
   if (!estimable) return nullptr;
   Lazy& lazy = *lazy_;
   std::call_once(lazy.full_once, [&] {
     StatusOr<Analysis> full = Analyze(BuildDataset(*lazy.study, lazy.trials, key), lazy.options);
-    lazy.full = full.ok() ? std::make_shared<const Analysis>(std::move(full).value()) : analysis;
+    if (full.ok()) {
+      lazy.full = std::make_shared<const Analysis>(std::move(full).value());
+    } else if (const Analysis* incremental = lazy.Incremental()) {
+      lazy.full = std::make_shared<const Analysis>(*incremental);
+    }
   });
   return lazy.full.get();
 }
@@ -179,6 +195,7 @@ void ModelCache::RebuildFits(Live& live) {
 }
 
 void ModelCache::Load(const Study& study, const std::vector<Trial>& trials) {
+  Settle();
   Live& live = live_[study.id];
   SetStudy(live, study);
   live.fits_stale = true;
@@ -187,6 +204,7 @@ void ModelCache::Load(const Study& study, const std::vector<Trial>& trials) {
 }
 
 void ModelCache::Apply(const std::vector<Change>& changes) {
+  Settle();  // the snapshots published so far read the live analyses until then
   std::map<std::int64_t, bool> touched;
   for (const Change& c : changes) {
     Live& live = live_[c.study_id];
@@ -206,6 +224,7 @@ void ModelCache::Publish(Live& live) {
   snapshot->study = live.shared_study;
   snapshot->active_trials = live.active_trials;
   snapshot->trials = live.trials.view();
+  Unsettled unsettled;
   for (const ResponseDef& r : live.study.responses) {
     ResponseModel m;
     m.key = r.key;
@@ -213,29 +232,42 @@ void ModelCache::Publish(Live& live) {
     m.version = live.version;
     const Live::Fit& fit = live.fits[r.key];
     m.n = fit.analysis ? fit.analysis->n() : 0;
-    StatusOr<Analysis> analysis = !fit.analysis ? StatusOr<Analysis>(fit.error)
-                                  : m.n == 0    ? StatusOr<Analysis>(FailedPreconditionError("no trials yet"))
-                                                : fit.analysis->Current();
-    if (analysis.ok()) {
+    // Whether the model can be fitted (one fit); the analysis itself waits for Settle.
+    const Status estimable = !fit.analysis ? fit.error
+                             : m.n == 0    ? FailedPreconditionError("no trials yet")
+                                           : fit.analysis->Check();
+    if (estimable.ok()) {
       m.estimable = true;
-      m.analysis = std::make_shared<const Analysis>(std::move(analysis).value());
+      m.lazy_->source = &*fit.analysis;
       m.lazy_->study = live.shared_study;
       m.lazy_->trials = snapshot->trials;
       m.lazy_->options = live.options;
+      unsettled.models.push_back(m.lazy_);
     } else {
-      m.detail = "the model cannot be fitted yet: " + analysis.status().message();
+      m.detail = "the model cannot be fitted yet: " + estimable.message();
     }
     m.etag = "\"m" + std::to_string(live.study.id) + "-" + std::to_string(live.version) + "-" + r.key + "\"";
     snapshot->responses.push_back(std::move(m));
   }
-  if (metrics_) {
-    metrics_->RecordRefit(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  }
+  unsettled.publish_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  unsettled_.push_back(std::move(unsettled));
   {
     MutexLock lock(&mu_);
     snapshots_[live.study.id] = std::move(snapshot);
   }
   changed_.SignalAll();
+}
+
+void ModelCache::Settle() {
+  for (Unsettled& u : unsettled_) {
+    auto start = std::chrono::steady_clock::now();
+    for (const std::shared_ptr<ResponseModel::Lazy>& lazy : u.models) lazy->Incremental();
+    if (metrics_) {
+      metrics_->RecordRefit(u.publish_seconds +
+                            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+  }
+  unsettled_.clear();
 }
 
 std::shared_ptr<const ModelSnapshot> ModelCache::Get(std::int64_t study_id) const {

@@ -1,10 +1,13 @@
 // The live model of every study: updated on the store's publisher thread after each commit (before the writers'
 // callers return) and published as an immutable, versioned snapshot that readers take without waiting (shared_ptr
-// swap). The update is O(p^2) per trial plus an O(p^3) analysis (core/incremental_analysis.h) whatever the number of
-// trials; what needs a pass over the trials (PRESS and the other run statistics, the per-run diagnostics, the design
+// swap). The update before the callers return is O(p^2) per trial plus one model fit that says whether the model is
+// estimable (IncrementalAnalysis::Check); the O(p^3) analysis (core/incremental_analysis.h) follows right after the
+// callers were acknowledged (Settle), whatever the number of trials; what needs a pass over the trials (PRESS and the other run statistics, the per-run diagnostics, the design
 // points the optimum starts from) is computed on the first read that needs it, once per version, from the trials the
 // snapshot holds (server/live/trial_log.h), and so are the rendered (and gzip-compressed) /model bodies.
-// Thread-safe: Apply/Load from one thread (the store's publisher, or start-up); Get/WaitNewer from any thread; a
+// Thread-safe: Apply/Load/Settle one call at a time, each after the previous one (start-up, then the store's commit and
+// acknowledged listeners: its publisher thread, or a lone writer's own, handed over under the store's mutex);
+// Get/WaitNewer from any thread; a
 // snapshot and its lazily computed parts from any number of threads.
 #pragma once
 
@@ -32,15 +35,16 @@ struct ResponseModel {
   std::string key;
   bool estimable = false;
   std::string etag;  // quoted strong ETag of Body(false) (the gzip form and the diagnostics form have their own)
-  // The analysis without the run statistics (IncrementalAnalysis::Current), computed at publication; null when not
-  // estimable. Full() is the complete one.
-  std::shared_ptr<const Analysis> analysis;
   std::int64_t study_id = 0, version = 0;
   int n = 0;
   std::string detail;  // what is missing when not estimable
 
+  // The analysis without the run statistics (IncrementalAnalysis::Current) of this version, computed once: by the
+  // model cache as soon as the writers of this version were acknowledged (ModelCache::Settle), or by the first reader
+  // that asks before that. Null when not estimable. Full() is the complete one.
+  const Analysis* Incremental() const;
   // The complete analysis (Analyze of the trials this version was fitted on: run statistics, diagnostics, design
-  // points), computed on first use; the publication's analysis when that fails. Null when not estimable.
+  // points), computed on first use; Incremental() when that fails. Null when not estimable.
   const Analysis* Full() const;
   // The JSON document served by GET /model (analysis + version), rendered once on first use (off the write path):
   // "diagnostics" is null unless `with_diagnostics`.
@@ -53,6 +57,12 @@ struct ResponseModel {
  private:
   friend class ModelCache;
   struct Lazy {
+    // The live analysis this version was published from, until Incremental() ran (ModelCache::Settle runs it before
+    // the live state changes again, so a reader's run never overlaps a change).
+    const IncrementalAnalysis* source = nullptr;
+    std::once_flag incremental_once;
+    std::shared_ptr<const Analysis> incremental;
+    const Analysis* Incremental();
     // Inputs of the complete analysis.
     std::shared_ptr<const Study> study;
     TrialLog::View trials;
@@ -99,11 +109,18 @@ struct ModelSnapshot {
 class ModelCache {
  public:
   explicit ModelCache(Metrics* metrics) : metrics_(metrics) {}
+  ~ModelCache() { Settle(); }  // snapshots may outlive the cache: none may still read its live state
+  ModelCache(const ModelCache&) = delete;
+  ModelCache& operator=(const ModelCache&) = delete;
 
   // Start-up: the study and all its trials.
   void Load(const Study& study, const std::vector<Trial>& trials);
-  // Store commit listener: applies the changes and republishes every study they touch.
+  // Store commit listener: applies the changes and republishes every study they touch (Settle first).
   void Apply(const std::vector<Change>& changes);
+  // Computes the incremental analyses of the snapshots published since the last call, recording each refit's time
+  // (its publication and this). Apply and Load call it before they change anything; the store's acknowledged
+  // listener calls it so that the analysis runs after the writers were answered. Same thread as Apply.
+  void Settle();
 
   // The current snapshot, or null for an unknown study. Never blocks on a refit.
   std::shared_ptr<const ModelSnapshot> Get(std::int64_t study_id) const EXCLUDES(mu_);
@@ -138,9 +155,15 @@ class ModelCache {
   void Publish(Live& live) EXCLUDES(mu_);  // refit and swap in a new snapshot
 
   Metrics* metrics_;
-  // Touched only by the one thread that calls Load/Apply (start-up, then the store's publisher): thread-confined,
-  // so no lock (and nothing for the analysis to check).
+  // Touched only by Load/Apply/Settle, which never overlap and are ordered by the store's hand-over (start-up, then
+  // the store's listeners): confined to one thread at a time, so no lock (and nothing for the analysis to check).
   std::map<std::int64_t, Live> live_;
+  // Publications whose incremental analyses Settle has not run yet, with the time the publication took.
+  struct Unsettled {
+    std::vector<std::shared_ptr<ResponseModel::Lazy>> models;
+    double publish_seconds = 0;
+  };
+  std::vector<Unsettled> unsettled_;
 
   mutable Mutex mu_;
   mutable CondVar changed_;  // with mu_: a snapshot was published, or Stop()

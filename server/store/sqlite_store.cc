@@ -420,6 +420,11 @@ void SqliteStore::SetCommitListener(CommitListener listener) {
   listener_ = std::move(listener);
 }
 
+void SqliteStore::SetAcknowledgedListener(AcknowledgedListener listener) {
+  MutexLock lock(&queue_mu_);
+  acknowledged_ = std::move(listener);
+}
+
 StoreStats SqliteStore::Stats() {
   MutexLock lock(&queue_mu_);
   return stats_;

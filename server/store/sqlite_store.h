@@ -1,7 +1,9 @@
 // The SQLite store (Store's implementation): the only code with SQL. Reads use a pool of read connections (WAL:
 // they never wait for the writer); every write is queued to one writer thread that commits concurrent submissions
 // together (group commit); a publisher thread then runs the commit listener (the live refit) and only then returns
-// to each caller of the batch, while the writer already commits the next batch. Internal to server/store/.
+// to each caller of the batch, while the writer already commits the next batch. A write that finds nothing queued,
+// written or published commits and publishes on its caller's thread (no hand-off for a lone client); the
+// acknowledged listener always runs on the publisher thread. Internal to server/store/.
 // Thread-safe.
 #pragma once
 
@@ -54,6 +56,7 @@ class SqliteStore final : public Store {
   SqliteStore& operator=(const SqliteStore&) = delete;
 
   void SetCommitListener(CommitListener listener) override;
+  void SetAcknowledgedListener(AcknowledgedListener listener) override;
 
   StatusOr<std::vector<Study>> ListStudies() override;
   StatusOr<Study> GetStudy(std::int64_t study_id) override;
@@ -103,7 +106,7 @@ class SqliteStore final : public Store {
 
   friend class Store;  // Store::Open constructs it
   SqliteStore() = default;
-  Status Submit(std::function<Status(Tx&)> fn) EXCLUDES(queue_mu_);
+  Status Submit(std::function<Status(Tx&)> fn) EXCLUDES(queue_mu_, publish_mu_);
   void WriterLoop() EXCLUDES(queue_mu_, publish_mu_);
   // The writer thread's work on one batch (store_writer.cc): the group in one transaction with a SAVEPOINT per op;
   // when the group cannot commit (a storage fault, or SQLite rolled the transaction back), nothing of it is on disk
@@ -122,19 +125,29 @@ class SqliteStore final : public Store {
   // At Open: the leases held and the earliest lease's end, from the database (store_claims.cc).
   Status LoadLeaseState() EXCLUDES(queue_mu_);
   void PublishLoop() EXCLUDES(queue_mu_, publish_mu_);
+  // The commit listener on `ready` (in order), the stats, every op of them marked done and its caller woken, then
+  // the acknowledged listener when `acknowledge_now`. Only by the holder of publisher_busy_.
+  void PublishBatches(std::deque<Committed>& ready, bool acknowledge_now) EXCLUDES(queue_mu_, publish_mu_);
+  // A write with nothing else written or published (Submit claimed writer_busy_ and publisher_busy_ for it): committed
+  // and published on the caller's thread; the acknowledged listener follows on the publisher thread.
+  Status RunInline(WriteOp& op) EXCLUDES(queue_mu_, publish_mu_);
   sqlite3* AcquireReader() EXCLUDES(readers_mu_);
   void ReleaseReader(sqlite3* db) EXCLUDES(readers_mu_);
 
   std::string path_;
   Options options_;
-  sqlite3* writer_db_ = nullptr;  // the writer thread's alone (and Open/the destructor before/after it runs)
+  // Used by whoever holds writer_busy_ (the writer thread, or a caller writing inline), and Open/the destructor
+  // before/after the writer thread runs.
+  sqlite3* writer_db_ = nullptr;
 
   Mutex queue_mu_;
   CondVar queue_cv_;  // the writer waits for work
   std::deque<WriteOp*> queue_ GUARDED_BY(queue_mu_);
+  bool writer_busy_ GUARDED_BY(queue_mu_) = false;  // a batch is being written (writer_db_ is taken)
   bool stopping_ GUARDED_BY(queue_mu_) = false;
   StoreStats stats_ GUARDED_BY(queue_mu_);
   CommitListener listener_ GUARDED_BY(queue_mu_);
+  AcknowledgedListener acknowledged_ GUARDED_BY(queue_mu_);
   std::thread writer_;
   // WAL checkpoints run here (PASSIVE, every kCheckpointInterval), not inside a writer's COMMIT, so a checkpoint's
   // fsyncs never stall a group commit.
@@ -145,6 +158,9 @@ class SqliteStore final : public Store {
   Mutex publish_mu_ ACQUIRED_BEFORE(queue_mu_);
   CondVar publish_cv_;
   std::deque<Committed> published_ GUARDED_BY(publish_mu_);
+  // The commit listener is running (on the publisher thread, or on an inline writer's): one at a time, in order.
+  bool publisher_busy_ GUARDED_BY(publish_mu_) = false;
+  bool acknowledge_pending_ GUARDED_BY(publish_mu_) = false;  // an inline write's acknowledged listener is due
   bool publish_stopping_ GUARDED_BY(publish_mu_) = false;
   std::thread publisher_;
   std::thread checkpointer_;

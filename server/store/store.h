@@ -27,6 +27,7 @@ class Store {
     Status Validate() const;
   };
   using CommitListener = std::function<void(const std::vector<Change>&)>;
+  using AcknowledgedListener = std::function<void()>;
 
   // Validates `options`, then opens (creating) the database at `path` (":memory:" not supported: readers need the file), applies the
   // migrations, sets WAL, synchronous=FULL, foreign keys and the busy timeout, and starts the writer thread.
@@ -34,9 +35,14 @@ class Store {
   static StatusOr<std::unique_ptr<Store>> Open(const std::string& path, const Options& options);
   virtual ~Store() = default;  // finishes every queued write, then closes
 
-  // Called on the publisher thread after each commit, in commit order, before any caller of that batch returns.
+  // Called after each commit, in commit order, one call at a time, before any caller of that batch returns: on the
+  // publisher thread, or on the caller's own thread for a write that found the store idle.
   // Set before writing.
   virtual void SetCommitListener(CommitListener listener) = 0;
+  // Called on the publisher thread after the callers of the batches a commit listener call covered were told (they
+  // may already be answering), before the next commit listener call: for the work of a commit that can follow the
+  // acknowledgement. Set before writing.
+  virtual void SetAcknowledgedListener(AcknowledgedListener listener) = 0;
 
   // Reads. NotFound when the study does not exist.
   virtual StatusOr<std::vector<Study>> ListStudies() = 0;

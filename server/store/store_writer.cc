@@ -26,6 +26,17 @@ using store_sql::IsStorageFault;
 Status SqliteStore::Submit(std::function<Status(Tx&)> fn) {
   WriteOp op;
   op.fn = std::move(fn);
+  bool inline_write = false;
+  {
+    // Nothing written or published anywhere (a lone client): this caller commits and publishes its write itself, so
+    // its answer waits for no other thread's wake-up (two hand-offs and three wake-ups on a busy machine).
+    MutexLock publish_lock(&publish_mu_);
+    MutexLock lock(&queue_mu_);
+    if (stopping_) return UnavailableError("the server is shutting down");
+    inline_write = !writer_busy_ && queue_.empty() && !publisher_busy_ && published_.empty();
+    if (inline_write) writer_busy_ = publisher_busy_ = true;
+  }
+  if (inline_write) return RunInline(op);
   MutexLock lock(&queue_mu_);
   if (stopping_) return UnavailableError("the server is shutting down");
   queue_.push_back(&op);
@@ -34,13 +45,37 @@ Status SqliteStore::Submit(std::function<Status(Tx&)> fn) {
   return op.result;
 }
 
+Status SqliteStore::RunInline(WriteOp& op) {
+  Committed done = RunBatch({&op});
+  {
+    // The writer thread may commit what queued meanwhile; its batches wait for this publication (publisher_busy_),
+    // so the listener still hears every commit in commit order.
+    MutexLock lock(&queue_mu_);
+    writer_busy_ = false;
+    if (!queue_.empty() || stopping_) queue_cv_.SignalAll();
+  }
+  std::deque<Committed> ready;
+  ready.push_back(std::move(done));
+  PublishBatches(ready, false);
+  {
+    // The acknowledged listener's work follows on the publisher thread, while this caller answers.
+    MutexLock publish_lock(&publish_mu_);
+    publisher_busy_ = false;
+    acknowledge_pending_ = true;
+  }
+  publish_cv_.SignalAll();
+  return op.result;
+}
+
 void SqliteStore::WriterLoop() {
   for (;;) {
     std::vector<WriteOp*> batch;
     {
       MutexLock lock(&queue_mu_);
-      while (!stopping_ && queue_.empty()) queue_cv_.Wait(&queue_mu_);
+      // A caller writing inline has the connection (writer_busy_): wait for it, also when stopping.
+      while (writer_busy_ || (!stopping_ && queue_.empty())) queue_cv_.Wait(&queue_mu_);
       if (queue_.empty()) return;  // stopping and drained
+      writer_busy_ = true;
       while (!queue_.empty() && static_cast<int>(batch.size()) < options_.max_batch) {
         batch.push_back(queue_.front());
         queue_.pop_front();
@@ -48,10 +83,13 @@ void SqliteStore::WriterLoop() {
     }
     Committed done = RunBatch(std::move(batch));
     // Hand the finished batch to the publisher (refit, then acknowledge) and start on the next batch at once,
-    // so the next commit's fsync overlaps this batch's refit.
+    // so the next commit's fsync overlaps this batch's refit. The writer counts as busy until the batch is queued for
+    // publication: an inline write committed later must not publish before it.
     {
-      MutexLock lock(&publish_mu_);
+      MutexLock publish_lock(&publish_mu_);
       published_.push_back(std::move(done));
+      MutexLock lock(&queue_mu_);
+      writer_busy_ = false;
     }
     publish_cv_.Signal();
   }
@@ -194,50 +232,75 @@ void SqliteStore::PublishLoop() {
   for (;;) {
     // Every batch finished meanwhile is published together: one refit per study for all of them.
     std::deque<Committed> ready;
+    bool acknowledge = false;
     {
       MutexLock lock(&publish_mu_);
-      while (!publish_stopping_ && published_.empty()) publish_cv_.Wait(&publish_mu_);
-      if (published_.empty()) return;  // stopping and drained
-      ready.swap(published_);
-    }
-    CommitListener listener;
-    {
-      MutexLock lock(&queue_mu_);
-      listener = listener_;
-    }
-    std::vector<Change> changes;
-    for (Committed& c : ready) {
-      for (Change& change : c.changes) changes.push_back(std::move(change));
-    }
-    if (listener && !changes.empty()) listener(changes);
-    std::uint64_t trials = 0;
-    for (const Change& change : changes) trials += change.trials.size();
-    {
-      MutexLock lock(&queue_mu_);
-      stats_.trials_written += trials;
-      bool lease_changed = false;
-      for (const Committed& c : ready) {
-        if (c.leases.touched) {
-          stats_.claims += c.leases.claims;
-          stats_.lease_expiries += c.leases.expiries;
-          stats_.active_leases += c.leases.active;
-          if (c.leases.due_exact) {
-            lease_due_ms_ = c.leases.due_ms;
-          } else if (c.leases.due_ms > 0 && (lease_due_ms_ == 0 || c.leases.due_ms < lease_due_ms_)) {
-            lease_due_ms_ = c.leases.due_ms;
-          }
-          lease_changed = true;
-        }
-        stats_.commits += c.commits;
-        stats_.writes += c.ok_ops;
-        for (WriteOp* op : c.batch) {
-          op->done = true;
-          op->done_cv.Signal();  // under the lock: the op lives on its caller's stack until it sees done
-        }
+      // An inline write publishing (publisher_busy_) goes first, also when stopping.
+      while (publisher_busy_ || (!publish_stopping_ && published_.empty() && !acknowledge_pending_)) {
+        publish_cv_.Wait(&publish_mu_);
       }
-      if (lease_changed) lease_cv_.Signal();
+      if (published_.empty() && !acknowledge_pending_) return;  // stopping and drained
+      ready.swap(published_);
+      acknowledge = acknowledge_pending_;
+      acknowledge_pending_ = false;
+      publisher_busy_ = true;
     }
+    if (!ready.empty()) {
+      PublishBatches(ready, true);
+    } else if (acknowledge) {
+      AcknowledgedListener acknowledged;
+      {
+        MutexLock lock(&queue_mu_);
+        acknowledged = acknowledged_;
+      }
+      if (acknowledged) acknowledged();
+    }
+    MutexLock lock(&publish_mu_);
+    publisher_busy_ = false;
   }
+}
+
+void SqliteStore::PublishBatches(std::deque<Committed>& ready, bool acknowledge_now) {
+  CommitListener listener;
+  AcknowledgedListener acknowledged;
+  {
+    MutexLock lock(&queue_mu_);
+    listener = listener_;
+    acknowledged = acknowledged_;
+  }
+  std::vector<Change> changes;
+  for (Committed& c : ready) {
+    for (Change& change : c.changes) changes.push_back(std::move(change));
+  }
+  if (listener && !changes.empty()) listener(changes);
+  std::uint64_t trials = 0;
+  for (const Change& change : changes) trials += change.trials.size();
+  {
+    MutexLock lock(&queue_mu_);
+    stats_.trials_written += trials;
+    bool lease_changed = false;
+    for (const Committed& c : ready) {
+      if (c.leases.touched) {
+        stats_.claims += c.leases.claims;
+        stats_.lease_expiries += c.leases.expiries;
+        stats_.active_leases += c.leases.active;
+        if (c.leases.due_exact) {
+          lease_due_ms_ = c.leases.due_ms;
+        } else if (c.leases.due_ms > 0 && (lease_due_ms_ == 0 || c.leases.due_ms < lease_due_ms_)) {
+          lease_due_ms_ = c.leases.due_ms;
+        }
+        lease_changed = true;
+      }
+      stats_.commits += c.commits;
+      stats_.writes += c.ok_ops;
+      for (WriteOp* op : c.batch) {
+        op->done = true;
+        op->done_cv.Signal();  // under the lock: the op lives on its caller's stack until it sees done
+      }
+    }
+    if (lease_changed) lease_cv_.Signal();
+  }
+  if (acknowledge_now && acknowledged && !changes.empty()) acknowledged();  // the callers are on their way
 }
 
 void SqliteStore::CheckpointLoop() {

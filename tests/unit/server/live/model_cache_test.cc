@@ -161,9 +161,11 @@ TEST(ModelCacheTest, RefitAfterExclusionCorrectionAndInclusionIsAnalyzeOfTheSame
     ASSERT_TRUE(m && m->estimable);
     EXPECT_EQ(m->n, static_cast<int>(data.runs.size()));
     EXPECT_EQ(s->active_trials, static_cast<int>(data.runs.size()));
-    ExpectSameCoefficients(*m->analysis, *expected);  // the O(p^3) refit
-    EXPECT_NEAR(m->analysis->fit.r2, expected->fit.r2, kIdentityTolerance);
-    EXPECT_TRUE(std::isnan(m->analysis->fit.press));  // not computed at publication
+    const Analysis* incremental = m->Incremental();  // the O(p^3) refit
+    ASSERT_NE(incremental, nullptr);
+    ExpectSameCoefficients(*incremental, *expected);
+    EXPECT_NEAR(incremental->fit.r2, expected->fit.r2, kIdentityTolerance);
+    EXPECT_TRUE(std::isnan(incremental->fit.press));  // not computed at publication
     const Analysis* full = m->Full();               // computed now, from the snapshot's trials
     ExpectSameCoefficients(*full, *expected);
     ExpectIdentical("PRESS", full->fit.press, expected->fit.press);
@@ -173,6 +175,43 @@ TEST(ModelCacheTest, RefitAfterExclusionCorrectionAndInclusionIsAnalyzeOfTheSame
       EXPECT_EQ(full->diagnostics[i].run, expected->diagnostics[i].run);
       ExpectIdentical("Cook's distance", full->diagnostics[i].cooks_distance, expected->diagnostics[i].cooks_distance);
     }
+  }
+}
+
+// The incremental analysis waits until after the writers' answers (Settle), and it is still the analysis of its own
+// version when nobody asked for it before the next change: the next Apply settles it before changing the live state.
+TEST(ModelCacheTest, IncrementalAnalysisOfAVersionAskedForAfterLaterChangesIsItsOwn) {
+  const Study study = SeedStudy();
+  std::vector<Trial> trials = SeedTrials();
+  ModelCache cache(nullptr);
+  cache.Load(study, {trials.begin(), trials.end() - 1});  // 16 of the 17 runs
+  std::shared_ptr<const ModelSnapshot> sixteen = cache.Get(1);
+  cache.Apply({Change{1, std::nullopt, {trials.back()}}});
+  std::shared_ptr<const ModelSnapshot> seventeen = cache.Get(1);
+  Trial excluded = Amended(trials[0], 18);
+  excluded.excluded = true;
+  cache.Apply({Change{1, std::nullopt, {excluded}}});
+  cache.Settle();
+  std::vector<Observation> runs;
+  for (const Trial& t : trials) runs.push_back(*TrialObservation(study, t, "success"));
+  // Each snapshot with the runs it was fitted on: runs[first .. last).
+  const struct {
+    std::shared_ptr<const ModelSnapshot> snapshot;
+    int first, last;
+  } versions[] = {{sixteen, 0, 16}, {seventeen, 0, 17}, {cache.Get(1), 1, 17}};
+  for (const auto& v : versions) {
+    Dataset data;
+    data.factors = study.factors;
+    data.response = "success";
+    data.runs.assign(runs.begin() + v.first, runs.begin() + v.last);
+    StatusOr<Analysis> expected = Analyze(data, AnalysisOptions{});
+    ASSERT_TRUE(expected.ok());
+    const ResponseModel* m = v.snapshot->Find("success");
+    ASSERT_TRUE(m && m->estimable);
+    const Analysis* incremental = m->Incremental();
+    ASSERT_NE(incremental, nullptr);
+    EXPECT_EQ(incremental->n, v.last - v.first);
+    ExpectSameCoefficients(*incremental, *expected);
   }
 }
 
