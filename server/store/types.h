@@ -20,6 +20,9 @@ struct ResponseDef {
   double weight = 1.0;
   int importance = 3;
   std::optional<double> min_value, max_value;  // physical bounds
+  // "value" (a measured number) or "proportion" (a success rate recorded as successes out of attempts: every trial
+  // must give counts, and the binomial surface is fitted beside the least-squares one; schema/006_response_kind.sql).
+  std::string kind = "value";
 };
 
 struct PlannedRun {
@@ -49,6 +52,9 @@ struct StudyLimits {
   std::vector<StudyConstraint> constraints;                 // in the order given
   std::vector<std::optional<double>> engineering_low;       // per factor (factor order); unset: the design's low
   std::vector<std::optional<double>> engineering_high;      // per factor; unset: the design's high
+  // Per factor, its resolution in natural units (schema/005_factor_step.sql; core/setting_step.h): suggestions and
+  // generated design runs are its multiples. Unset (or the vector empty): none.
+  std::vector<std::optional<double>> step;
 };
 
 struct Study {

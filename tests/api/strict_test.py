@@ -8,7 +8,6 @@ fieldtune_server.Server.request (schema/openapi.yaml).
 Usage: strict_test.py --binary PATH/fieldtune --data tests/data
 """
 import csv
-import io
 import json
 import re
 import unittest
@@ -105,14 +104,15 @@ class LoosenessTest(StrictCase):
                                  pointer="/settings/theta")
         self.assertEqual([e["pointer"] for e in problem["errors"]], ["/settings/theta", "/responses/success"])
         # A study with two bad factors and a bad response: every one in the answer.
+        # (factor b's unknown field is "resolution": "step" is a factor's resolution since issue 12)
         study = {"name": "", "factors": [{"key": "a", "low": 1, "high": "2"}, {"key": "b", "low": 1, "high": 2,
-                                                                                "step": 1}],
+                                                                                "resolution": 1}],
                  "responses": [{"key": "y", "weight": 99}], "design": {"type": "factorial_2level"}}
         problem = assert_problem(self, "POST", "/studies", s.request("POST", "/studies", study), 400, "wrong-type",
                                  pointer="/factors/0/high")
         got = sorted(e["pointer"] for e in problem["errors"])
         print(f"  POST /studies: {got}")
-        self.assertEqual(got, ["/factors/0/high", "/factors/1/step", "/name", "/responses/0/weight"])
+        self.assertEqual(got, ["/factors/0/high", "/factors/1/resolution", "/name", "/responses/0/weight"])
         self.assertEqual(len(self.trials()["trials"]), 17)
         # One error is listed too, so a client reads `errors` whatever their number.
         problem = assert_problem(self, "POST", path, s.request("POST", path, {"run_id": 1}, role="field"), 400,
@@ -168,7 +168,9 @@ class CanonicalNumbersTest(StrictCase):
         self.assertEqual(corner["coded"]["omega"], 1)
         # The CSV export: the same stored values, shortest text.
         _, _, export = s.request("GET", f"/studies/{sid}/export.csv", role="read")
-        rows = list(csv.DictReader(io.StringIO(export.decode("utf-8-sig"))))
+        # The keys' header follows the '#' label and unit rows (issue 12), which the CSV reader skips as well.
+        lines = [l for l in export.decode("utf-8-sig").splitlines() if not l.startswith("#")]
+        rows = list(csv.DictReader(lines))
         omegas = sorted({r["omega"] for r in rows})
         thetas = sorted({r["theta"] for r in rows})
         print(f"  export.csv omega {omegas}, theta {thetas}")

@@ -44,9 +44,9 @@ function assertPrinted(shown, printed, what) {
 }
 
 const kFactors = [
-  { key: 'omega', label: 'ω 主动手指角速度', unit: 'rad/s', low: '2.62', high: '3.39' },
-  { key: 'theta', label: 'θ 转动角度', unit: '°', low: '140', high: '170' },
-  { key: 'lM', label: 'l_M 磁铁距离', unit: 'mm', low: '40', high: '58' },
+  { key: 'omega', label: 'ω 主动手指角速度', unit: 'rad/s', low: '2.62', high: '3.39', step: '0.005' },
+  { key: 'theta', label: 'θ 转动角度', unit: '°', low: '140', high: '170', step: '' },
+  { key: 'lM', label: 'l_M 磁铁距离', unit: 'mm', low: '40', high: '58', step: '' },
 ];
 const coded = (f, x) => (x - (Number(f.low) + Number(f.high)) / 2) / ((Number(f.high) - Number(f.low)) / 2);
 const settingKey = (values) => values.map((v, i) => Math.round(coded(kFactors[i], v))).join(',');
@@ -98,7 +98,7 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await form.locator('button[name=add-factor]').click();
   const rows = form.locator('[data-row=factor]');
   for (let i = 0; i < kFactors.length; i += 1) {
-    for (const name of ['key', 'label', 'unit', 'low', 'high']) await rows.nth(i).locator(`[name=${name}]`).fill(kFactors[i][name]);
+    for (const name of ['key', 'label', 'unit', 'low', 'high', 'step']) await rows.nth(i).locator(`[name=${name}]`).fill(kFactors[i][name]);
   }
   const response = form.locator('[data-row=response]').first();
   await response.locator('[name=key]').fill('success');
@@ -112,12 +112,14 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await form.locator('button[name=preview]').click();
   await form.locator('.preview tbody tr').nth(16).waitFor();
   assert.equal(await form.locator('.preview tbody tr').count(), 17, 'preview: 12 edge runs + 5 centre points');
-  // The preview is the server's (POST /designs:preview), cell for cell as the page formats numbers (5 significant).
-  const factors = kFactors.map((f) => ({ ...f, low: Number(f.low), high: Number(f.high) }));
+  // The preview is the server's (POST /designs:preview), cell for cell as the page formats settings: omega with its
+  // step's 3 decimals (3.005), the others with a hundredth of their range (0 decimals: 155, 49).
+  const factors = kFactors.map(({ step, ...f }) => ({ ...f, low: Number(f.low), high: Number(f.high), ...(step ? { step: Number(step) } : {}) }));
   const expected = await api('POST', '/designs:preview', { factors, design: { type: 'box_behnken', centre_points: 5 } });
   const shown = await form.locator('.preview tbody tr').evaluateAll((rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
-  const significant5 = (v) => String(Number(v.toFixed(Math.min(8, Math.max(0, 4 - Math.floor(Math.log10(Math.abs(v)))))))); // format.js num(v, 5)
-  assert.deepEqual(shown, expected.runs.map((r) => [String(r.std_order), String(r.run_order), ...kFactors.map((f) => (r.settings[f.key] === 0 ? '0' : significant5(r.settings[f.key])))]));
+  const kDecimals = { omega: 3, theta: 0, lM: 0 };
+  assert.deepEqual(shown, expected.runs.map((r) => [String(r.std_order), String(r.run_order), ...kFactors.map((f) => String(Number(r.settings[f.key].toFixed(kDecimals[f.key]))))]));
+  assert.ok(shown.some((cells) => cells[2] === '3.005'), 'the centre at 3.005 rad/s, a multiple of the 0.005 step');
   // Offline the preview says it is unavailable instead of guessing.
   await browser.context.setOffline(true);
   await form.locator('[name=centre-points]').fill('4');
@@ -130,7 +132,7 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await page.waitForURL(/#\/s\/\d+\/run$/);
   studyId = Number(/#\/s\/(\d+)\//.exec(page.url())[1]);
   const study = await api('GET', `/studies/${studyId}`);
-  assert.deepEqual(study.factors.map((f) => [f.key, f.label, f.unit, f.low, f.high]), kFactors.map((f) => [f.key, f.label, f.unit, Number(f.low), Number(f.high)]));
+  assert.deepEqual(study.factors.map((f) => [f.key, f.label, f.unit, f.low, f.high, f.step]), kFactors.map((f) => [f.key, f.label, f.unit, Number(f.low), Number(f.high), f.step ? Number(f.step) : null]));
   assert.equal(study.design.type, 'box_behnken');
   assert.equal(study.design.centre_points, 5);
   const runs = (await api('GET', `/studies/${studyId}/runs`)).runs;
@@ -321,9 +323,15 @@ test('results: sort, filter, correct a value (If-Match), CSV export and import',
   assert.deepEqual(recounted.responses.success, { successes: 58, attempts: 100, value: 58 }, 'a count is corrected as a count');
 
   const [download] = await Promise.all([page.waitForEvent('download'), page.locator('button[name=export]').click()]);
-  const csv = fs.readFileSync(await download.path(), 'utf8');
-  assert.match(csv.split('\n')[0], /omega/);
-  assert.equal(csv.trim().split('\n').filter((l) => !l.startsWith('#')).length, 1 + 19, 'header + 19 trials');
+  // Issue 12: named after the study (Content-Disposition filename*), a BOM, labels and units above the keys.
+  assert.equal(download.suggestedFilename(), 'Tea picker BBD.csv');
+  const bytes = fs.readFileSync(await download.path());
+  assert.deepEqual([...bytes.subarray(0, 3)], [0xef, 0xbb, 0xbf], 'a UTF-8 BOM for Excel');
+  const lines = bytes.toString('utf8').replace(/^\uFEFF/, '').trim().split('\r\n');
+  assert.match(lines[0], /^# label,.*ω 主动手指角速度/);
+  assert.match(lines[1], /^# unit,.*rad\/s/);
+  assert.match(lines[2], /^trial_id,.*omega/);
+  assert.equal(lines.filter((l) => !l.startsWith('#')).length, 1 + 19, 'header + 19 trials');
 
   const file = path.join(kArtifacts, 'import-one-row.csv');
   fs.writeFileSync(file, 'omega,theta,lM,success,operator\n3.005,155,49,44,import\n');
@@ -420,6 +428,53 @@ test('offline: adopting a suggestion without network queues it and adds the run 
   const replay = await api('POST', `/studies/${studyId}/runs`, { settings: added.settings, client_id: clientId });
   assert.equal(replay.id, added.id);
   assert.equal((await api('GET', `/studies/${studyId}/runs`)).runs.length, runsBefore + 1);
+});
+
+test('an adopted run nobody ran is removed from the sheet; one with a result has no remove button; a claimed one is refused in 中文', async () => {
+  await page.goto(`${server.url}/#/s/${studyId}/run`);
+  const runs = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  const pending = runs.filter((r) => r.source === 'added' && r.status === 'pending');
+  assert.equal(pending.length, 1, 'the suggestion adopted offline above, not run yet');
+  const card = page.locator(`.next-run[data-run-id="${pending[0].id}"]`);
+  await card.waitFor();
+  // A run with a result keeps its place: no remove control on its card.
+  const done = runs.find((r) => r.source === 'added' && r.status === 'done');
+  await page.locator(`.runs-table tr[data-run-id="${done.id}"] button[name=pick-run]`).click();
+  await page.locator(`.next-run[data-run-id="${done.id}"]`).waitFor();
+  assert.equal(await page.locator('.next-run [data-section=remove-run]').count(), 0, 'a run with a trial cannot be removed');
+  // Claimed by a rig after the sheet was drawn: the server refuses (409 conflict, state claimed) and the sheet says
+  // why in 中文.
+  await page.selectOption('#lang', 'zh');
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
+  await card.locator('button[name=remove-run]').waitFor();
+  await api('POST', `/studies/${studyId}/runs:claim`, { client: 'rig-9', lease_seconds: 60 });
+  await card.locator('button[name=remove-run]').click();
+  await card.locator('button[name=remove-run-yes]').click();
+  const refused = card.locator('[data-state=remove-refused][data-problem=claimed]');
+  await refused.waitFor();
+  assert.match(await refused.textContent(), /已被其他人或设备领取，归还后才能删除/);
+  await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-remove-refused-zh-desktop.png'), fullPage: true });
+  assert.equal((await api('GET', `/studies/${studyId}/runs`)).runs.length, runs.length, 'nothing removed');
+  // Drawn afresh (the language switch reloads the page), a claimed run offers no removal at all.
+  await page.selectOption('#lang', 'en');
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] .holder`).waitFor();
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
+  await page.locator('.next-run p.notice.held').waitFor();
+  assert.equal(await card.locator('[data-section=remove-run]').count(), 0, 'a claimed run cannot be removed');
+  await api('POST', `/studies/${studyId}/runs/${pending[0].id}:release`, { client: 'rig-9' });
+  // Released: removed after the question, with a toast; the sheet is one run shorter and the row is gone.
+  await page.goto(`${server.url}/#/s/${studyId}/results`);
+  await page.goto(`${server.url}/#/s/${studyId}/run`);
+  await page.locator(`.runs-table tr[data-run-id="${pending[0].id}"] button[name=pick-run]`).click();
+  await card.locator('button[name=remove-run]').click();
+  assert.match(await card.locator('[data-section=remove-run] p').textContent(), new RegExp(`Remove run ${pending[0].run_order}\\?`));
+  await card.locator('button[name=remove-run-yes]').click();
+  await page.waitForSelector(`#toast[data-state=run-removed][data-run-id="${pending[0].id}"]`);
+  await page.waitForSelector(`.runs-table tr[data-run-id="${pending[0].id}"]`, { state: 'detached' });
+  const after = (await api('GET', `/studies/${studyId}/runs`)).runs;
+  assert.equal(after.length, runs.length - 1);
+  assert.ok(!after.some((r) => r.id === pending[0].id));
+  await page.screenshot({ path: path.join(kArtifacts, 'run-sheet-removed-desktop.png'), fullPage: true });
 });
 
 test('empty states: zero trials, one trial, all trials excluded — every page says what is missing', async () => {
