@@ -37,6 +37,14 @@ StatusOr<std::vector<Term>> ResolveModelTerms(const ModelSpec& spec, int k) {
 }
 
 std::vector<Term> StateTermsFor(const std::vector<Term>& model_terms, int k, bool fit_summary) {
+  if (fit_summary) {
+    // A standard model (every order up to the largest the summary compares) leads the summary's list, and the result
+    // is that list: no search.
+    const std::vector<Term>& summary = FitSummaryTerms(k);
+    if (model_terms.size() <= summary.size() && std::equal(model_terms.begin(), model_terms.end(), summary.begin())) {
+      return summary;
+    }
+  }
   std::vector<Term> out = model_terms;
   if (fit_summary) {
     for (const Term& t : FitSummaryTerms(k)) {
@@ -120,9 +128,20 @@ namespace {
 
 // The indices in state.terms() of the model's terms. InvalidArgument when one is not kept by the state.
 StatusOr<std::vector<int>> ModelTermIndices(const FitState& state, const AnalysisOptions& options) {
+  std::vector<int> term_indices;
+  if (options.model.terms.empty()) {
+    // A standard list (not copied): when it leads the state's terms, as StateTermsFor builds them, its indices are
+    // 0, 1, ...
+    const std::vector<Term>& standard = StandardTerms(options.model.order, state.k());
+    if (standard.size() <= state.terms().size() &&
+        std::equal(standard.begin(), standard.end(), state.terms().begin())) {
+      term_indices.resize(standard.size());
+      for (size_t i = 0; i < standard.size(); ++i) term_indices[i] = static_cast<int>(i);
+      return term_indices;
+    }
+  }
   StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, state.k());
   if (!model_terms.ok()) return model_terms.status();
-  std::vector<int> term_indices;
   for (const Term& t : *model_terms) {
     auto it = std::find(state.terms().begin(), state.terms().end(), t);
     if (it == state.terms().end()) {
@@ -197,14 +216,18 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
 StatusOr<Analysis> Analyze(const Dataset& data, const AnalysisOptions& options) {
   const int k = static_cast<int>(data.factors.size());
   if (k == 0) return InvalidArgumentError("the dataset has no factors");
-  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, k);
-  if (!model_terms.ok()) return model_terms.status();
+  // A standard model's list is looked up, not copied.
+  StatusOr<std::vector<Term>> custom_terms = std::vector<Term>{};
+  if (!options.model.terms.empty()) custom_terms = ResolveModelTerms(options.model, k);
+  if (!custom_terms.ok()) return custom_terms.status();
+  const std::vector<Term>& model_terms =
+      options.model.terms.empty() ? StandardTerms(options.model.order, k) : *custom_terms;
   const int num_blocks = data.block_names.size() > 1 ? static_cast<int>(data.block_names.size()) : 1;
-  const int num_parameters = static_cast<int>(model_terms->size()) + num_blocks - 1;
+  const int num_parameters = static_cast<int>(model_terms.size()) + num_blocks - 1;
   FIELDTUNE_RETURN_IF_ERROR(ValidateDataset(data, options, num_parameters));
 
   // One state holds the model's terms and those the fit summary compares; every fit is a column subset of it.
-  StatusOr<FitState> state = FitState::Create(k, StateTermsFor(*model_terms, k, options.fit_summary), num_blocks);
+  StatusOr<FitState> state = FitState::Create(k, StateTermsFor(model_terms, k, options.fit_summary), num_blocks);
   if (!state.ok()) return state.status();
   FIELDTUNE_RETURN_IF_ERROR(state->AddTrials(data.runs));
   return AnalyzeFitState(*state, data.factors, data.response, options);

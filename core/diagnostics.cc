@@ -34,7 +34,8 @@ std::vector<SettingValues> EvaluateRows(int count, int num_columns, const std::v
     v.predicted.resize(count);
     v.leverage.resize(count);
   }
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(kRowsPerBlock, num_columns);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(std::min(kRowsPerBlock, count),
+                                                                              num_columns);
   for (int start = 0; start < count; start += kRowsPerBlock) {
     const int rows = std::min(kRowsPerBlock, count - start);
     for (int i = 0; i < rows; ++i) fill_row(start + i, block.row(i).data());
@@ -68,7 +69,8 @@ std::vector<SettingValues> EvaluateLeadingFitsAtSettings(const FitState& state, 
   const int r = top.rank();
   Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> rinv(top.r_inverse.data(),
                                                                                               r, r);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(kRowsPerBlock, state.num_columns());
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block(std::min(kRowsPerBlock, count),
+                                                                              state.num_columns());
   for (int start = 0; start < count; start += kRowsPerBlock) {
     const int rows = std::min(kRowsPerBlock, count - start);
     for (int i = 0; i < rows; ++i) state.RowInto(settings[start + i].coded, settings[start + i].block, block.row(i).data());

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 namespace fieldtune {
@@ -73,31 +74,66 @@ double Binomial(int n, int r) {
   return c;
 }
 
+// Powers up to kPackedPowerLimit - 1 over at most kPackedFactors factors pack into one integer per monomial, so that
+// the expansion finds its monomials by one comparison each.
+constexpr int kPackedPowerBits = 4;
+constexpr int kPackedPowerLimit = 1 << kPackedPowerBits;
+constexpr size_t kPackedFactors = 64 / kPackedPowerBits;
+constexpr std::uint64_t kUnpacked = ~std::uint64_t{0};
+
+std::uint64_t PackPowers(const std::vector<int>& powers) {
+  if (powers.size() > kPackedFactors) return kUnpacked;
+  std::uint64_t key = 0;
+  for (size_t i = 0; i < powers.size(); ++i) {
+    if (powers[i] < 0 || powers[i] >= kPackedPowerLimit) return kUnpacked;
+    key |= static_cast<std::uint64_t>(powers[i]) << (kPackedPowerBits * i);
+  }
+  return key;
+}
+
 struct Monomial {
   std::vector<int> powers;
   double coefficient = 0;
   bool in_model = false;  // the coded model has a term with these powers
+  std::uint64_t key = kUnpacked;  // PackPowers(powers)
 };
 
 int FindOrAdd(std::vector<Monomial>& poly, const std::vector<int>& powers) {
+  const std::uint64_t key = PackPowers(powers);
   for (size_t i = 0; i < poly.size(); ++i) {
-    if (poly[i].powers == powers) return static_cast<int>(i);
+    if (key != kUnpacked ? poly[i].key == key : poly[i].powers == powers) return static_cast<int>(i);
   }
-  poly.push_back({powers, 0.0, false});
+  poly.push_back({powers, 0.0, false, key});
   return static_cast<int>(poly.size()) - 1;
 }
 
+// Per factor i, alpha_i^e and beta_i^e (the coded value is alpha_i x_i + beta_i) for e = 0 .. max_power, each computed
+// once, as SmallPower gives it.
+struct FactorPowers {
+  int stride = 0;
+  std::vector<double> alpha, beta;  // [i * stride + e]
+  FactorPowers(const std::vector<Factor>& factors, int max_power) : stride(max_power + 1) {
+    alpha.resize(factors.size() * stride);
+    beta.resize(factors.size() * stride);
+    for (size_t i = 0; i < factors.size(); ++i) {
+      const double a = 1.0 / factors[i].HalfRange();
+      const double b = -factors[i].Mid() / factors[i].HalfRange();
+      for (int e = 0; e <= max_power; ++e) {
+        alpha[i * stride + e] = SmallPower(a, e);
+        beta[i * stride + e] = SmallPower(b, e);
+      }
+    }
+  }
+};
+
 // Adds estimate * prod_i ((x_i - m_i)/h_i)^p_i, expanded binomially per factor, to `poly`.
-void AddExpanded(const std::vector<int>& powers, double estimate, const std::vector<Factor>& factors,
-                 std::vector<Monomial>& poly) {
+void AddExpanded(const std::vector<int>& powers, double estimate, const FactorPowers& pw, std::vector<Monomial>& poly) {
   const size_t k = powers.size();
   std::vector<int> q(k, 0);  // exponent of x_i taken from (alpha_i x_i + beta_i)^p_i
   while (true) {
     double c = estimate;
     for (size_t i = 0; i < k; ++i) {
-      const double alpha = 1.0 / factors[i].HalfRange();
-      const double beta = -factors[i].Mid() / factors[i].HalfRange();
-      c *= Binomial(powers[i], q[i]) * SmallPower(alpha, q[i]) * SmallPower(beta, powers[i] - q[i]);
+      c *= Binomial(powers[i], q[i]) * pw.alpha[i * pw.stride + q[i]] * pw.beta[i * pw.stride + powers[i] - q[i]];
     }
     poly[FindOrAdd(poly, q)].coefficient += c;
     size_t i = 0;
@@ -127,15 +163,21 @@ Equation BuildEquation(const std::string& response, const std::vector<Factor>& f
   // Natural polynomial: intercept first, then the monomials of the coded terms in model order, then any
   // lower-order monomial the expansion creates that the (non-hierarchical) model does not list.
   std::vector<Monomial> poly;
-  poly.push_back({std::vector<int>(k, 0), 0.0, true});
+  poly.push_back({std::vector<int>(k, 0), 0.0, true, PackPowers(std::vector<int>(k, 0))});
   for (size_t t = 0; t < n; ++t) {
     if (terms[t].powers.size() != k) continue;
     poly[FindOrAdd(poly, terms[t].powers)].in_model = true;
   }
   const size_t listed = poly.size();
+  int max_power = 0;
   for (size_t t = 0; t < n; ++t) {
     if (terms[t].powers.size() != k) continue;
-    AddExpanded(terms[t].powers, estimates[t], factors, poly);
+    for (int p : terms[t].powers) max_power = std::max(max_power, p);
+  }
+  const FactorPowers powers(factors, max_power);
+  for (size_t t = 0; t < n; ++t) {
+    if (terms[t].powers.size() != k) continue;
+    AddExpanded(terms[t].powers, estimates[t], powers, poly);
   }
   std::vector<Monomial> extra(poly.begin() + static_cast<long>(listed), poly.end());
   poly.resize(listed);

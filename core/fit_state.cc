@@ -185,7 +185,10 @@ void FitState::RebuildFactor() {
   using Mat = Eigen::MatrixXd;  // column-major: Householder works on columns
   Mat top = Mat::Zero(q, q);
   double within = 0;
-  Mat stack(q + kRebuildChunkRows, q);
+  int occupied_settings = 0;
+  for (const SettingStats& st : settings_) occupied_settings += st.count > 0 ? 1 : 0;
+  Mat stack(q + std::min(kRebuildChunkRows, occupied_settings), q);  // the rows a chunk can hold, at most
+
   std::vector<double> row(p_);
   size_t next = 0;
   while (next < settings_.size()) {

@@ -59,6 +59,11 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const ModelEvaluati
     const std::vector<Term>& order_terms = StandardTerms(order, state.k());
     std::vector<int> added;
     for (size_t i = listed; i < order_terms.size(); ++i) {
+      // A state built with FitSummaryTerms keeps them in the same places: looked at there first.
+      if (i < terms.size() && terms[i] == order_terms[i]) {
+        added.push_back(state.TermColumn(static_cast<int>(i)));
+        continue;
+      }
       auto it = std::find(terms.begin(), terms.end(), order_terms[i]);
       if (it == terms.end()) break;
       added.push_back(state.TermColumn(static_cast<int>(it - terms.begin())));
@@ -79,6 +84,7 @@ std::vector<FitSummaryRow> FitSummary(const FitState& state, const ModelEvaluati
   std::vector<bool> aliased_term(state.num_columns(), false);
   for (int c : top.aliased_columns) aliased_term[c] = c == 0 || c > nbc;
   const int n = state.n();
+  rows.reserve(orders.size());
   for (size_t i = 0; i < orders.size(); ++i) {
     const LeadingFit& fit = leading[i + 2];
     const int df_residual = n - fit.rank;

@@ -21,8 +21,11 @@ LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& column
   Eigen::VectorXd b = f.block(0, p, p, 1);
   const double rss_outside = f(p, p) * f(p, p);
 
+  Eigen::VectorXd reflector(p);
   LeastSquaresFit out;
   std::vector<int> kept_local;
+  kept_local.reserve(s);
+  out.columns.reserve(s);
   int k = 0;  // current rank = next pivot row
   // The leading fits of `done` columns: the rank so far and the residual as the fit of those columns alone ends.
   size_t next_leading = 0;
@@ -41,8 +44,10 @@ LeastSquaresFit FitColumns(const FitState& state, const std::vector<int>& column
       out.aliased_columns.push_back(columns[j]);
       continue;
     }
-    // Householder reflector H = I - tau v v' on rows k..p-1 that maps a(k:, j) to (alpha, 0, ...).
-    Eigen::VectorXd v = a.col(j).tail(p - k);
+    // Householder reflector H = I - tau v v' on rows k..p-1 that maps a(k:, j) to (alpha, 0, ...), in one buffer for
+    // every column (the reductions over it are the same as over a vector of its own: Eigen starts them at element 0).
+    auto v = reflector.head(p - k);
+    v = a.col(j).tail(p - k);
     const double alpha = v(0) >= 0 ? -rest : rest;
     v(0) -= alpha;
     const double vnorm2 = v.squaredNorm();
