@@ -1,11 +1,14 @@
 // Browser-test harness: starts the real `fieldtune serve` on a free port with a temporary database and the
 // dashboard's files, reads the admin token it prints, and launches Debian's Chromium through playwright-core
 // (never a downloaded browser) with a fresh profile. Paths come from CMake through the environment.
+import assert from 'node:assert/strict';
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
+import { createRequire } from 'node:module';
+import { after, afterEach, before } from 'node:test';
 import { chromium } from 'playwright-core';
 
 export const kChromium = process.env.FIELDTUNE_CHROMIUM || '/usr/bin/chromium';
@@ -172,4 +175,50 @@ export async function setLang(p, lang) {
     select.value = l;
     select.dispatchEvent(new Event('change'));
   }, lang);
+}
+
+// This test file's dashboard: set by useDashboard's `before` hook and read by the tests as ES module live bindings
+// (`import { page } from './harness.mjs'` sees what is assigned here). One dashboard per test file: node --test runs
+// each file in a process of its own.
+export let server;
+export let api;
+export let browser;
+export let page;
+// The page's uncaught errors and console errors since the last test; useDashboard's afterEach requires none.
+export const pageErrors = [];
+
+// Registers a dashboard test file's hooks: before all, the server (with `args`) and a signed-in page
+// (startDashboard) whose errors go to pageErrors (collectPageErrors), and to `watch(page, pageErrors)` for what else a
+// file checks, then the file's own `setup()` (in the same hook: node 20 does not wait for one top-level `before` hook
+// before starting the next); after each test, no page errors; after all, the browser and the server stopped.
+export function useDashboard({ binary, web, artifacts, timeoutMs, args = [], watch = () => {}, setup = async () => {} }) {
+  before(async () => {
+    const watchAll = (p) => {
+      collectPageErrors(pageErrors)(p);
+      watch(p, pageErrors);
+    };
+    ({ server, api, browser, page } = await startDashboard({ binary, web, artifacts, timeoutMs, args, watch: watchAll }));
+    await setup();
+  });
+  afterEach(() => {
+    assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors and no console errors in the page');
+  });
+  after(async () => {
+    if (browser) await browser.close();
+    if (server) await server.stop();
+  });
+}
+
+// axe-core's source (the npm package @axe-core/playwright injects on every call), read once.
+const kAxeSource = fs.readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
+
+// axe-core's critical and serious violations on the page as it is now, one line each. axe is evaluated into the page
+// once per document (a move by the hash keeps it; through the debugger, so the page's CSP does not apply), not on
+// every call as AxeBuilder.analyze() does: the rules and their results are the same.
+export async function axeProblems(p) {
+  if (!(await p.evaluate(() => typeof window.axe === 'object'))) await p.evaluate(kAxeSource);
+  const result = await p.evaluate(() => window.axe.run(document, { resultTypes: ['violations'] }));
+  return result.violations
+    .filter((v) => v.impact === 'critical' || v.impact === 'serious')
+    .map((v) => `${v.id} (${v.impact}) x${v.nodes.length}: ${v.nodes[0].target.join(' ')}`);
 }
