@@ -18,7 +18,7 @@
 namespace fieldtune {
 
 StatusOr<std::vector<Term>> ResolveModelTerms(const ModelSpec& spec, int k) {
-  if (spec.terms.empty()) return BuildTerms(spec.order, k);
+  if (spec.terms.empty()) return StandardTerms(spec.order, k);
   std::vector<Term> terms;
   Term intercept;
   intercept.powers.assign(k, 0);
@@ -37,6 +37,14 @@ StatusOr<std::vector<Term>> ResolveModelTerms(const ModelSpec& spec, int k) {
 }
 
 std::vector<Term> StateTermsFor(const std::vector<Term>& model_terms, int k, bool fit_summary) {
+  if (fit_summary) {
+    // A standard model (every order up to the largest the summary compares) leads the summary's list, and the result
+    // is that list: no search.
+    const std::vector<Term>& summary = FitSummaryTerms(k);
+    if (model_terms.size() <= summary.size() && std::equal(model_terms.begin(), model_terms.end(), summary.begin())) {
+      return summary;
+    }
+  }
   std::vector<Term> out = model_terms;
   if (fit_summary) {
     for (const Term& t : FitSummaryTerms(k)) {
@@ -116,13 +124,24 @@ void FillCanonical(const std::vector<Factor>& factors, Analysis* out) {
 
 }  // namespace
 
-StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Factor>& factors,
-                                   const std::string& response, const AnalysisOptions& options) {
-  const int k = state.k();
-  if (static_cast<int>(factors.size()) != k) return InvalidArgumentError("one factor per state dimension expected");
-  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, k);
-  if (!model_terms.ok()) return model_terms.status();
+namespace {
+
+// The indices in state.terms() of the model's terms. InvalidArgument when one is not kept by the state.
+StatusOr<std::vector<int>> ModelTermIndices(const FitState& state, const AnalysisOptions& options) {
   std::vector<int> term_indices;
+  if (options.model.terms.empty()) {
+    // A standard list (not copied): when it leads the state's terms, as StateTermsFor builds them, its indices are
+    // 0, 1, ...
+    const std::vector<Term>& standard = StandardTerms(options.model.order, state.k());
+    if (standard.size() <= state.terms().size() &&
+        std::equal(standard.begin(), standard.end(), state.terms().begin())) {
+      term_indices.resize(standard.size());
+      for (size_t i = 0; i < standard.size(); ++i) term_indices[i] = static_cast<int>(i);
+      return term_indices;
+    }
+  }
+  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, state.k());
+  if (!model_terms.ok()) return model_terms.status();
   for (const Term& t : *model_terms) {
     auto it = std::find(state.terms().begin(), state.terms().end(), t);
     if (it == state.terms().end()) {
@@ -130,6 +149,39 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
     }
     term_indices.push_back(static_cast<int>(it - state.terms().begin()));
   }
+  return term_indices;
+}
+
+Status CheckSomeTermEstimable(const ModelEvaluation& eval, const std::vector<int>& term_indices) {
+  if (eval.estimable_terms.size() == 1 && term_indices.size() > 1) {
+    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status CheckAnalyzable(const FitState& state, const AnalysisOptions& options) {
+  StatusOr<std::vector<int>> term_indices = ModelTermIndices(state, options);
+  if (!term_indices.ok()) return term_indices.status();
+  // The steps of AnalyzeFitState that can fail, in its order.
+  if (options.reduce) {
+    StatusOr<Reduction> reduction = BackwardReduce(state, *term_indices, options.alpha_out);
+    if (!reduction.ok()) return reduction.status();
+    *term_indices = reduction->kept;
+  }
+  StatusOr<ModelEvaluation> eval = EvaluateModel(state, *term_indices);
+  if (!eval.ok()) return eval.status();
+  return CheckSomeTermEstimable(*eval, *term_indices);
+}
+
+StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Factor>& factors,
+                                   const std::string& response, const AnalysisOptions& options) {
+  const int k = state.k();
+  if (static_cast<int>(factors.size()) != k) return InvalidArgumentError("one factor per state dimension expected");
+  StatusOr<std::vector<int>> model_term_indices = ModelTermIndices(state, options);
+  if (!model_term_indices.ok()) return model_term_indices.status();
+  std::vector<int> term_indices = std::move(model_term_indices).value();
 
   Analysis out;
   out.response = response;
@@ -143,9 +195,7 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
   }
   StatusOr<ModelEvaluation> eval = EvaluateModel(state, term_indices);
   if (!eval.ok()) return eval.status();
-  if (eval->estimable_terms.size() == 1 && term_indices.size() > 1) {
-    return FailedPreconditionError("no model term is estimable from these runs (singular design)");
-  }
+  FIELDTUNE_RETURN_IF_ERROR(CheckSomeTermEstimable(*eval, term_indices));
 
   FillModelResults(state, *eval, options.confidence, &out);
   // The fit summary's pass over the settings also evaluates the model when it is one of the nested orders.
@@ -166,14 +216,18 @@ StatusOr<Analysis> AnalyzeFitState(const FitState& state, const std::vector<Fact
 StatusOr<Analysis> Analyze(const Dataset& data, const AnalysisOptions& options) {
   const int k = static_cast<int>(data.factors.size());
   if (k == 0) return InvalidArgumentError("the dataset has no factors");
-  StatusOr<std::vector<Term>> model_terms = ResolveModelTerms(options.model, k);
-  if (!model_terms.ok()) return model_terms.status();
+  // A standard model's list is looked up, not copied.
+  StatusOr<std::vector<Term>> custom_terms = std::vector<Term>{};
+  if (!options.model.terms.empty()) custom_terms = ResolveModelTerms(options.model, k);
+  if (!custom_terms.ok()) return custom_terms.status();
+  const std::vector<Term>& model_terms =
+      options.model.terms.empty() ? StandardTerms(options.model.order, k) : *custom_terms;
   const int num_blocks = data.block_names.size() > 1 ? static_cast<int>(data.block_names.size()) : 1;
-  const int num_parameters = static_cast<int>(model_terms->size()) + num_blocks - 1;
+  const int num_parameters = static_cast<int>(model_terms.size()) + num_blocks - 1;
   FIELDTUNE_RETURN_IF_ERROR(ValidateDataset(data, options, num_parameters));
 
   // One state holds the model's terms and those the fit summary compares; every fit is a column subset of it.
-  StatusOr<FitState> state = FitState::Create(k, StateTermsFor(*model_terms, k, options.fit_summary), num_blocks);
+  StatusOr<FitState> state = FitState::Create(k, StateTermsFor(model_terms, k, options.fit_summary), num_blocks);
   if (!state.ok()) return state.status();
   FIELDTUNE_RETURN_IF_ERROR(state->AddTrials(data.runs));
   return AnalyzeFitState(*state, data.factors, data.response, options);
