@@ -55,8 +55,10 @@ bench: deps-bench build
 soak: build
 	python3 tests/bench/soak.py --binary $(FIELDTUNE) --seconds $(or $(SOAK_SECONDS),600)
 
-# The field simulator's full table (100 seeds per ground truth and strategy; tests/sim/).
-sim: build
+# The field simulator's full table (100 seeds per ground-truth family and strategy; tests/sim/), then the issue's
+# criteria (exits non-zero while one fails). Builds only the simulator and the core library.
+sim: deps
+	@cmake --preset $(PRESET) >/dev/null
 	cmake --build --preset $(PRESET) --target sim
 
 clean:

@@ -13,6 +13,7 @@ build_packages=(
 )
 test_packages=(
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-yaml curl
+  python3-optuna  # the field simulator's TPE strategy (tests/sim/optuna_tpe.py, ctest field_sim_criteria, make sim)
   chromium nodejs npm  # dashboard browser tests (playwright-core drives /usr/bin/chromium); npm ci in scripts/install-web.sh
   fonts-wqy-microhei   # a CJK font, so the 中文 screenshots of the browser tests show glyphs
   # libFuzzer targets (tests/fuzz): clang 16, as clang 14 (Debian's default) cannot capture a structured binding in

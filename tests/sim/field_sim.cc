@@ -1,26 +1,44 @@
-// The field simulator: plays tea-picking seasons against the ground truths of core/ground_truth.h with binomial trials
-// (100 attempts) plus run-to-run noise, for the strategies paper, paper_capped, fieldtune and random, and prints the
-// median and 90th percentile of the simple regret after 17, 20, 25 and 30 trials as a Markdown table.
-// Strategies (3 factors, the seed's coding; the region and the engineering limits are the coded cube):
-//   paper        the 17-run Box–Behnken (5 centre runs), the full quadratic's own maximum over the cube
-//                (core/optimize.h), then confirmation runs there; the answer stays the 17-run one at every budget.
-//   paper_capped the same with Design-Expert's default desirability limits (the observed range), so the answer is
-//                the best-ranked point predicting above the best observed run.
-//   fieldtune    Suggest(state, 1) one trial at a time from the start (the design's runs come first as `planned`);
-//                the answer at a budget is Suggest's recommended setting for the trials so far.
-//   random       uniform settings in the cube; the answer is the setting of the best observed trial.
-// Trial i of a season draws its noise from (seed, truth, i) only, so the strategies share it (common random numbers).
-// Usage: field_sim [--seeds N] [--first-seed S] [--check]
-//   --check exits 1 unless the criteria hold (fieldtune at 25 vs paper at 20, fieldtune vs random).
+// The field simulator: plays tea-picking seasons against the randomised ground-truth families of core/ground_truth.h
+// (a fresh surface per seed) with binomial trials (100 attempts) plus run-to-run noise, for seven strategies, and
+// prints the median and 90th percentile of the simple regret after 13, 17, 20, 25 and 30 trials as a Markdown table,
+// then the count of each suggestion reason, then (with --check) the criteria with PASS/FAIL.
+// Strategies (3 factors, the seed study's factors and coding; the region and the engineering limits are the coded cube):
+//   paper              the 17-run Box–Behnken (5 centre runs, core's design registry), the full quadratic's own maximum
+//                      over the cube (core/optimize.h), then confirmation runs there: the answer stays the 17-run one.
+//   paper_capped       the same with Design-Expert's default desirability limits (the observed range), so the answer is
+//                      the best-ranked point predicting above the best observed run.
+//   random             uniform settings in the cube; the answer is the setting of the best observed trial.
+//   paper_random       the same 17 runs as paper, then uniform random settings; the answer is fieldtune's rule,
+//                      Suggest's recommended setting for the trials so far.
+//   tpe                Optuna's TPE sampler (tests/sim/optuna_tpe.py, a child process that asks for settings and is
+//                      told the results; seeded per season); the answer is the best observed trial.
+//   fieldtune          Suggest(state, 1) one trial at a time from the start (the 17 design runs come first, planned);
+//                      the answer at a budget is Suggest's recommended setting for the trials so far.
+//   fieldtune_adaptive the same from a 13-run start (Box–Behnken with one centre point), Suggest choosing the rest.
+// Trial i of a season draws its noise from (seed, family, i) only, so the strategies share it (common random numbers).
+// Usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] [--strategies a,b]
+//                  [--python PATH] [--tpe-script PATH]
+//   --check exits 1 unless the criteria hold (every criterion is printed with PASS/FAIL and its numbers).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/analysis.h"
@@ -31,19 +49,39 @@
 #include "core/optimize.h"
 #include "core/suggest.h"
 
+#ifndef FIELD_SIM_PYTHON
+#define FIELD_SIM_PYTHON "python3"
+#endif
+#ifndef FIELD_SIM_TPE_SCRIPT
+#define FIELD_SIM_TPE_SCRIPT "optuna_tpe.py"
+#endif
+
 namespace fieldtune::sim {
 namespace {
 
-constexpr int kAttempts = 100;          // pick attempts per trial
-constexpr double kRunToRunSd = 0.03;    // SD of the per-trial random offset on the success probability
-constexpr int kDesignRuns = 17;         // 3-factor Box–Behnken with 5 centre points
+constexpr int kAttempts = 100;        // pick attempts per trial
+constexpr double kRunToRunSd = 0.03;  // SD of the per-trial random offset on the success probability
+constexpr int kDesignRuns = 17;       // 3-factor Box–Behnken with 5 centre points
 constexpr int kCentrePoints = 5;
-constexpr int kConfirmRuns = 3;
-constexpr int kBudgets[] = {17, 20, 25, 30};
-constexpr int kMaxBudget = 30;
+constexpr int kAdaptiveCentrePoints = 1;  // the adaptive start: the same Box–Behnken with one centre point, 13 runs
+constexpr int kBudgets[] = {13, 17, 20, 25, 30};
 constexpr int kNumBudgets = sizeof(kBudgets) / sizeof(kBudgets[0]);
+constexpr int kMaxBudget = 30;
+
+int BudgetIndex(int budget) {
+  for (int b = 0; b < kNumBudgets; ++b) {
+    if (kBudgets[b] == budget) return b;
+  }
+  std::fprintf(stderr, "field_sim: no budget %d\n", budget);
+  std::exit(2);
+}
 
 using Point = std::vector<double>;
+
+[[noreturn]] void Die(const std::string& message) {
+  std::fprintf(stderr, "field_sim: %s\n", message.c_str());
+  std::exit(2);
+}
 
 // Uniform and normal variates from core's splitmix64 (the same numbers on every platform).
 class Rng {
@@ -54,6 +92,7 @@ class Rng {
     const double u1 = std::max(Uniform(), 1e-300), u2 = Uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
   }
+  Point InCube() { return {2 * Uniform() - 1, 2 * Uniform() - 1, 2 * Uniform() - 1}; }
 
  private:
   SplitMix64 bits_;
@@ -65,27 +104,34 @@ const std::vector<Factor>& SeedFactors() {
   return f;
 }
 
+// One season's field: a surface and the noise of its trials.
+struct Season {
+  GroundTruth truth;
+  uint64_t seed = 0;
+};
+
 // One trial: successes out of 100 attempts at p_true + offset. The noise of trial `index` depends only on the seed,
-// the truth and the index, so every strategy sees the same noise on the same trial (common random numbers).
-double RunTrial(GroundTruthKind truth, const Point& x, uint64_t seed, int index) {
-  Rng rng(seed * 1000003ULL + static_cast<uint64_t>(truth) * 7919ULL + static_cast<uint64_t>(index) * 104729ULL);
-  const double p = std::clamp(TrueSuccessRate(truth, x) / 100.0 + kRunToRunSd * rng.Normal(), 0.0, 1.0);
+// the family and the index, so every strategy sees the same noise on the same trial (common random numbers).
+double RunTrial(const Season& season, const Point& x, int index) {
+  Rng rng(season.seed * 1000003ULL + static_cast<uint64_t>(season.truth.family) * 7919ULL +
+          static_cast<uint64_t>(index) * 104729ULL);
+  const double p = std::clamp(TrueSuccessRate(season.truth, x) / 100.0 + kRunToRunSd * rng.Normal(), 0.0, 1.0);
   int successes = 0;
   for (int i = 0; i < kAttempts; ++i) successes += rng.Uniform() < p;
   return 100.0 * successes / kAttempts;
 }
 
-std::vector<DesignRun> BoxBehnken() {
+// A Box–Behnken design from core's design registry, in run order (not randomised: run order = standard order).
+std::vector<DesignRun> BoxBehnken(int centre_points) {
   DesignSpec spec;
   spec.type = DesignType::kBoxBehnken;
-  spec.k = 3;
-  spec.centre_points = kCentrePoints;
+  spec.k = kGroundTruthFactors;
+  spec.centre_points = centre_points;
   StatusOr<Design> d = GenerateDesign(spec);
-  if (!d.ok() || d->runs.size() != kDesignRuns) {
-    std::fprintf(stderr, "field_sim: cannot build the Box-Behnken design\n");
-    std::exit(2);
-  }
-  return d->runs;
+  if (!d.ok()) Die("cannot build the Box-Behnken design: " + d.status().ToString());
+  std::vector<DesignRun> runs = d->runs;
+  std::sort(runs.begin(), runs.end(), [](const DesignRun& a, const DesignRun& b) { return a.run_order < b.run_order; });
+  return runs;
 }
 
 StatusOr<Analysis> FitQuadratic(const std::vector<Point>& x, const std::vector<double>& y) {
@@ -117,111 +163,148 @@ Point PaperOptimum(const FittedModel& model, const std::vector<double>& y, bool 
     StatusOr<std::vector<Solution>> r = OptimizeModel({goal}, 0, true, options);
     if (r.ok() && !r->empty()) return r->front().coded;
   }
-  std::fprintf(stderr, "field_sim: the optimiser failed\n");
-  std::exit(2);
+  Die("the optimiser failed");
 }
 
-enum class Strategy { kPaper, kPaperCapped, kFieldtune, kRandom };
-constexpr Strategy kStrategies[] = {Strategy::kPaper, Strategy::kPaperCapped, Strategy::kFieldtune, Strategy::kRandom};
+enum class Strategy { kPaper, kPaperCapped, kRandom, kPaperRandom, kTpe, kFieldtune, kFieldtuneAdaptive };
+constexpr Strategy kStrategies[] = {Strategy::kPaper, Strategy::kPaperCapped, Strategy::kRandom,
+                                    Strategy::kPaperRandom, Strategy::kTpe, Strategy::kFieldtune,
+                                    Strategy::kFieldtuneAdaptive};
+constexpr int kNumStrategies = sizeof(kStrategies) / sizeof(kStrategies[0]);
 const char* StrategyName(Strategy s) {
   switch (s) {
     case Strategy::kPaper: return "paper";
     case Strategy::kPaperCapped: return "paper_capped";
-    case Strategy::kFieldtune: return "fieldtune";
     case Strategy::kRandom: return "random";
+    case Strategy::kPaperRandom: return "paper_random";
+    case Strategy::kTpe: return "tpe";
+    case Strategy::kFieldtune: return "fieldtune";
+    case Strategy::kFieldtuneAdaptive: return "fieldtune_adaptive";
   }
   return "?";
 }
+bool UsesSuggestions(Strategy s) { return s == Strategy::kFieldtune || s == Strategy::kFieldtuneAdaptive; }
 
-// The recommended setting after each budget for one season.
-using Recommendations = std::array<Point, kNumBudgets>;
+// The recommended setting after each budget for one season; empty where the strategy has no answer at that budget.
+using Recommendations = std::array<std::optional<Point>, kNumBudgets>;
+using ReasonCounts = std::map<std::string, int>;
 
-Recommendations PlayPaper(GroundTruthKind truth, uint64_t seed, bool capped) {
-  const std::vector<DesignRun> design = BoxBehnken();
+// Records `rec` for every budget equal to `trials`.
+void AtBudget(int trials, const Point& rec, Recommendations& out) {
+  for (int b = 0; b < kNumBudgets; ++b) {
+    if (kBudgets[b] == trials) out[b] = rec;
+  }
+}
+
+// The setting of the best observed trial (the first of equals); x must not be empty.
+Point BestObserved(const std::vector<Point>& x, const std::vector<double>& y) {
+  size_t best = 0;
+  for (size_t i = 1; i < y.size(); ++i) {
+    if (y[i] > y[best]) best = i;
+  }
+  return x[best];
+}
+
+Recommendations PlayPaper(const Season& season, bool capped) {
+  const std::vector<DesignRun> design = BoxBehnken(kCentrePoints);
   std::vector<Point> x;
   std::vector<double> y;
   for (int i = 0; i < kDesignRuns; ++i) {
     x.push_back(design[i].coded);
-    y.push_back(RunTrial(truth, design[i].coded, seed, i));
+    y.push_back(RunTrial(season, design[i].coded, i));
   }
   Point rec = {0, 0, 0};
   StatusOr<Analysis> fit = FitQuadratic(x, y);
-  if (fit.ok()) {
-    rec = PaperOptimum(fit->fitted, y, capped);
-  }
+  if (fit.ok()) rec = PaperOptimum(fit->fitted, y, capped);
   // Trials 18.. are confirmation runs at the reported optimum: the report does not change.
   Recommendations out;
-  out.fill(rec);
-  return out;
-}
-
-Recommendations PlayRandom(GroundTruthKind truth, uint64_t seed) {
-  Rng rng(seed * 31337ULL + 17);
-  Recommendations out;
-  Point best;
-  double best_y = -1.0;
-  for (int i = 0, b = 0; i < kMaxBudget; ++i) {
-    const Point x = {2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1, 2 * rng.Uniform() - 1};
-    const double y = RunTrial(truth, x, seed, i);
-    if (y > best_y) {
-      best_y = y;
-      best = x;
-    }
-    if (b < kNumBudgets && i + 1 == kBudgets[b]) out[b++] = best;
+  for (int b = 0; b < kNumBudgets; ++b) {
+    if (kBudgets[b] >= kDesignRuns) out[b] = rec;
   }
   return out;
 }
 
-// `reasons` counts fieldtune's trials by reason; `local_after_design` counts seasons whose quadratic was judged
-// inadequate (local model) once the design was done.
-Recommendations PlayFieldtune(GroundTruthKind truth, uint64_t seed, std::map<std::string, int>* reasons,
-                              int* local_after_design) {
-  const std::vector<DesignRun> design = BoxBehnken();
+Recommendations PlayRandom(const Season& season) {
+  Rng rng(season.seed * 31337ULL + 17);
+  Recommendations out;
+  std::vector<Point> x;
+  std::vector<double> y;
+  for (int i = 0; i < kMaxBudget; ++i) {
+    x.push_back(rng.InCube());
+    y.push_back(RunTrial(season, x.back(), i));
+    AtBudget(i + 1, BestObserved(x, y), out);
+  }
+  return out;
+}
+
+StudyState InitialState(const std::vector<DesignRun>& design) {
   StudyState state;
   state.factors = SeedFactors();
   state.response = "success";
   state.goal = Goal::kMaximize;
   for (const DesignRun& r : design) state.design.push_back({r.run_order, r.coded, false});
+  return state;
+}
+
+// fieldtune's answer for `state`: Suggest's recommended setting, or the best observed trial when no model is
+// estimable yet (Suggest recommends nothing then).
+Point Recommend(const SuggestResult& s, const StudyState& state) {
+  if (!s.recommended_coded.empty()) return s.recommended_coded;
+  std::vector<Point> x;
+  std::vector<double> y;
+  for (const StudyTrial& t : state.trials) {
+    x.push_back(t.coded);
+    y.push_back(t.y);
+  }
+  return BestObserved(x, y);
+}
+
+StatusOr<SuggestResult> SuggestOrDie(const StudyState& state) {
+  StatusOr<SuggestResult> s = Suggest(state, 1);
+  if (!s.ok()) Die("Suggest failed: " + s.status().ToString());
+  return s;
+}
+
+// The Box–Behnken's 17 runs, then uniform random settings; the answer by Suggest's recommendation.
+Recommendations PlayPaperRandom(const Season& season) {
+  const std::vector<DesignRun> design = BoxBehnken(kCentrePoints);
+  StudyState state = InitialState(design);
+  Rng rng(season.seed * 7777ULL + 3);
   Recommendations out;
-  int b = 0;
+  for (int i = 0; i < kMaxBudget; ++i) {
+    Point x;
+    if (i < kDesignRuns) {
+      x = design[i].coded;
+      state.design[i].done = true;
+    } else {
+      x = rng.InCube();
+    }
+    state.trials.push_back({x, RunTrial(season, x, i), false});
+    for (int b = 0; b < kNumBudgets; ++b) {
+      if (kBudgets[b] == i + 1) out[b] = Recommend(*SuggestOrDie(state), state);
+    }
+  }
+  return out;
+}
+
+// Suggest(state, 1) one trial at a time from `design`; counts the trials by reason.
+Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& design, ReasonCounts* reasons) {
+  StudyState state = InitialState(design);
+  Recommendations out;
   for (int i = 0; i <= kMaxBudget; ++i) {
-    StatusOr<SuggestResult> s = Suggest(state, 1);
-    if (!s.ok()) {
-      std::fprintf(stderr, "field_sim: Suggest failed: %s\n", s.status().ToString().c_str());
-      std::exit(2);
-    }
-    if (i == kDesignRuns && s->model == SuggestModel::kLocal) ++*local_after_design;
-    if (b < kNumBudgets && i == kBudgets[b]) {
-      Point rec = s->recommended_coded;
-      if (rec.empty()) {  // no model: the best observed setting
-        double best = -1;
-        for (const StudyTrial& t : state.trials) {
-          if (t.y > best) {
-            best = t.y;
-            rec = t.coded;
-          }
-        }
-      }
-      out[b++] = rec;
-    }
-    if (i == kMaxBudget || s->suggestions.empty()) {
-      if (i < kMaxBudget) {
-        std::fprintf(stderr, "field_sim: no suggestion after %d trials\n", i);
-        std::exit(2);
-      }
-      break;
-    }
+    StatusOr<SuggestResult> s = SuggestOrDie(state);
+    if (i > 0) AtBudget(i, Recommend(*s, state), out);
+    if (i == kMaxBudget) break;
+    if (s->suggestions.empty()) Die("no suggestion after " + std::to_string(i) + " trials");
     const Suggestion& next = s->suggestions.front();
     if (std::getenv("FIELD_SIM_TRACE") != nullptr) {
-      std::fprintf(stderr, "%s seed %llu trial %d: %s (%.2f %.2f %.2f) pred %.1f se %.1f ei %.2f | model %s rec (%.2f %.2f %.2f) "
-                   "%.1f true %.1f | %s\n", GroundTruthName(truth), static_cast<unsigned long long>(seed), i + 1,
-                   SuggestionReasonName(next.reason), next.coded[0], next.coded[1], next.coded[2], next.predicted,
-                   next.se, next.expected_improvement, SuggestModelName(s->model),
-                   s->recommended_coded.empty() ? 0 : s->recommended_coded[0],
-                   s->recommended_coded.empty() ? 0 : s->recommended_coded[1],
-                   s->recommended_coded.empty() ? 0 : s->recommended_coded[2], s->recommended_predicted,
-                   s->recommended_coded.empty() ? 0 : TrueSuccessRate(truth, s->recommended_coded),
-                   s->adequacy_note.c_str());
+      const Point& r = s->recommended_coded;
+      std::fprintf(stderr, "%s seed %llu trial %d: %s (%.2f %.2f %.2f) pred %.1f se %.1f ei %.2f | rec (%.2f %.2f %.2f) "
+                   "%.1f true %.1f\n", GroundTruthFamilyName(season.truth.family),
+                   static_cast<unsigned long long>(season.seed), i + 1, SuggestionReasonName(next.reason),
+                   next.coded[0], next.coded[1], next.coded[2], next.predicted, next.se, next.expected_improvement,
+                   r.empty() ? 0 : r[0], r.empty() ? 0 : r[1], r.empty() ? 0 : r[2], s->recommended_predicted,
+                   r.empty() ? 0 : TrueSuccessRate(season.truth, r));
     }
     ++(*reasons)[SuggestionReasonName(next.reason)];
     for (StudyRun& r : state.design) {
@@ -230,10 +313,68 @@ Recommendations PlayFieldtune(GroundTruthKind truth, uint64_t seed, std::map<std
     // Settings are clipped to the cube (relocation is not allowed here: the engineering limits are the design's).
     Point x = next.coded;
     for (double& c : x) c = std::clamp(c, -1.0, 1.0);
-    state.trials.push_back({x, RunTrial(truth, x, seed, i), next.reason == SuggestionReason::kConfirm});
+    state.trials.push_back({x, RunTrial(season, x, i), next.reason == SuggestionReason::kConfirm});
   }
   return out;
 }
+
+// Optuna's TPE in a child process (tests/sim/optuna_tpe.py; the protocol is described there). One per worker thread.
+class TpeProcess {
+ public:
+  TpeProcess(const std::string& python, const std::string& script) {
+    int to_child[2], from_child[2];
+    if (pipe2(to_child, O_CLOEXEC) != 0 || pipe2(from_child, O_CLOEXEC) != 0) Die("pipe failed");
+    pid_ = fork();
+    if (pid_ < 0) Die("fork failed");
+    if (pid_ == 0) {  // the child: only async-signal-safe calls before exec
+      dup2(to_child[0], 0);
+      dup2(from_child[1], 1);
+      execlp(python.c_str(), python.c_str(), script.c_str(), static_cast<char*>(nullptr));  // returns only on error
+      _exit(127);
+    }
+    close(to_child[0]);
+    close(from_child[1]);
+    to_ = fdopen(to_child[1], "w");
+    from_ = fdopen(from_child[0], "r");
+    if (to_ == nullptr || from_ == nullptr) Die("fdopen failed");
+  }
+  ~TpeProcess() {
+    std::fclose(to_);  // EOF ends the script
+    std::fclose(from_);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+  }
+  TpeProcess(const TpeProcess&) = delete;
+  TpeProcess& operator=(const TpeProcess&) = delete;
+
+  Recommendations Play(const Season& season) {
+    std::fprintf(to_, "season %llu %d\n", static_cast<unsigned long long>(season.seed), kMaxBudget);
+    std::fflush(to_);
+    Recommendations out;
+    std::vector<Point> x;
+    std::vector<double> y;
+    char line[512];
+    for (int i = 0; i < kMaxBudget; ++i) {
+      if (std::fgets(line, sizeof line, from_) == nullptr) {
+        Die("the TPE script ended early (is python3-optuna installed? run scripts/install-deps.sh)");
+      }
+      Point p(kGroundTruthFactors);
+      if (std::sscanf(line, "ask %lf %lf %lf", &p[0], &p[1], &p[2]) != 3) Die(std::string("TPE script said: ") + line);
+      for (double& c : p) c = std::clamp(c, -1.0, 1.0);
+      x.push_back(p);
+      y.push_back(RunTrial(season, p, i));
+      std::fprintf(to_, "tell %.17g\n", y.back());
+      std::fflush(to_);
+      AtBudget(i + 1, BestObserved(x, y), out);
+    }
+    return out;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  FILE* to_ = nullptr;
+  FILE* from_ = nullptr;
+};
 
 // Linear-interpolation quantile (R's type 7).
 double Quantile(std::vector<double> v, double q) {
@@ -245,103 +386,230 @@ double Quantile(std::vector<double> v, double q) {
 }
 
 struct Cell {
+  bool present = false;
   double median = 0, p90 = 0;
 };
 
-int Main(int argc, char** argv) {
+std::vector<std::string> SplitCommas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string part; std::getline(in, part, ',');) {
+    if (!part.empty()) out.push_back(part);
+  }
+  return out;
+}
+
+struct Options {
   int seeds = 100;
   uint64_t first_seed = 1;
+  int jobs = 2;
   bool check = false;
+  std::vector<GroundTruthFamily> families = AllGroundTruthFamilies();
+  std::vector<Strategy> strategies = {std::begin(kStrategies), std::end(kStrategies)};
+  std::string python = FIELD_SIM_PYTHON, tpe_script = FIELD_SIM_TPE_SCRIPT;
+};
+
+Options ParseArgs(int argc, char** argv) {
+  Options o;
+  auto usage = [] {
+    std::fprintf(stderr, "usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] "
+                         "[--strategies a,b] [--python PATH] [--tpe-script PATH]\n");
+    std::exit(2);
+  };
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
-      seeds = std::atoi(argv[++i]);
-    } else if (!std::strcmp(argv[i], "--first-seed") && i + 1 < argc) {
-      first_seed = std::strtoull(argv[++i], nullptr, 10);
+    const bool has_value = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--seeds") && has_value) {
+      o.seeds = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--first-seed") && has_value) {
+      o.first_seed = std::strtoull(argv[++i], nullptr, 10);
+    } else if (!std::strcmp(argv[i], "--jobs") && has_value) {
+      o.jobs = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--check")) {
-      check = true;
+      o.check = true;
+    } else if (!std::strcmp(argv[i], "--families") && has_value) {
+      o.families.clear();
+      for (const std::string& name : SplitCommas(argv[++i])) {
+        StatusOr<GroundTruthFamily> f = ParseGroundTruthFamily(name);
+        if (!f.ok()) Die(f.status().ToString());
+        o.families.push_back(*f);
+      }
+    } else if (!std::strcmp(argv[i], "--strategies") && has_value) {
+      o.strategies.clear();
+      for (const std::string& name : SplitCommas(argv[++i])) {
+        const Strategy* s = std::find_if(std::begin(kStrategies), std::end(kStrategies),
+                                         [&](Strategy x) { return name == StrategyName(x); });
+        if (s == std::end(kStrategies)) Die("unknown strategy '" + name + "'");
+        o.strategies.push_back(*s);
+      }
+    } else if (!std::strcmp(argv[i], "--python") && has_value) {
+      o.python = argv[++i];
+    } else if (!std::strcmp(argv[i], "--tpe-script") && has_value) {
+      o.tpe_script = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: field_sim [--seeds N] [--first-seed S] [--check]\n");
-      return 2;
+      usage();
     }
   }
-  if (seeds < 2) {
-    std::fprintf(stderr, "field_sim: --seeds must be >= 2\n");
-    return 2;
+  if (o.seeds < 2) Die("--seeds must be >= 2");
+  if (o.jobs < 1) Die("--jobs must be >= 1");
+  if (o.check && (o.families != AllGroundTruthFamilies() ||
+                  o.strategies != std::vector<Strategy>(std::begin(kStrategies), std::end(kStrategies)))) {
+    Die("--check plays every family and every strategy (no --families or --strategies)");
   }
+  return o;
+}
+
+// Regrets [family][strategy][budget][seed] (NaN where the strategy has no answer) and reason counts per family and
+// strategy, filled by the worker threads.
+struct Results {
+  std::vector<std::vector<std::array<std::vector<double>, kNumBudgets>>> regret;
+  std::vector<std::vector<ReasonCounts>> reasons;
+  std::vector<std::vector<double>> optimum;  // [family][seed]
+};
+
+void PlaySeason(const Options& o, size_t family_index, int seed_index, TpeProcess* tpe, Results& results,
+                std::mutex& mu) {
+  Season season;
+  season.seed = o.first_seed + static_cast<uint64_t>(seed_index);
+  season.truth = MakeGroundTruth(o.families[family_index], season.seed);
+  const TrueOptimum opt = FindTrueOptimum(season.truth);
+  std::vector<Recommendations> recs(o.strategies.size());
+  std::vector<ReasonCounts> reasons(o.strategies.size());
+  for (size_t s = 0; s < o.strategies.size(); ++s) {
+    switch (o.strategies[s]) {
+      case Strategy::kPaper: recs[s] = PlayPaper(season, false); break;
+      case Strategy::kPaperCapped: recs[s] = PlayPaper(season, true); break;
+      case Strategy::kRandom: recs[s] = PlayRandom(season); break;
+      case Strategy::kPaperRandom: recs[s] = PlayPaperRandom(season); break;
+      case Strategy::kTpe: recs[s] = tpe->Play(season); break;
+      case Strategy::kFieldtune: recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s]); break;
+      case Strategy::kFieldtuneAdaptive:
+        recs[s] = PlaySuggest(season, BoxBehnken(kAdaptiveCentrePoints), &reasons[s]);
+        break;
+    }
+  }
+  std::lock_guard<std::mutex> lock(mu);
+  results.optimum[family_index][seed_index] = opt.value;
+  for (size_t s = 0; s < o.strategies.size(); ++s) {
+    for (int b = 0; b < kNumBudgets; ++b) {
+      results.regret[family_index][s][b][seed_index] =
+          recs[s][b] ? opt.value - TrueSuccessRate(season.truth, *recs[s][b]) : std::nan("");
+    }
+    for (const auto& [name, n] : reasons[s]) results.reasons[family_index][s][name] += n;
+  }
+}
+
+int Main(int argc, char** argv) {
+  signal(SIGPIPE, SIG_IGN);  // a dead TPE child shows as a failed read, not a killed simulator
+  const Options o = ParseArgs(argc, argv);
+  const size_t nf = o.families.size(), ns = o.strategies.size();
+  const bool tpe = std::find(o.strategies.begin(), o.strategies.end(), Strategy::kTpe) != o.strategies.end();
+
+  Results results;
+  results.regret.assign(nf, std::vector<std::array<std::vector<double>, kNumBudgets>>(ns));
+  for (auto& per_family : results.regret) {
+    for (auto& per_strategy : per_family) {
+      for (auto& per_budget : per_strategy) per_budget.assign(o.seeds, std::nan(""));
+    }
+  }
+  results.reasons.assign(nf, std::vector<ReasonCounts>(ns));
+  results.optimum.assign(nf, std::vector<double>(o.seeds, 0.0));
+
+  // Seasons are shared out to `jobs` threads (Suggest is pure); each thread owns its TPE child process.
+  std::atomic<int> next{0};
+  std::mutex mu;
+  const int total = static_cast<int>(nf) * o.seeds;
+  // The children are started here, before any worker thread, so fork never copies a running thread's state.
+  std::vector<std::unique_ptr<TpeProcess>> processes;
+  for (int j = 0; tpe && j < o.jobs; ++j) processes.push_back(std::make_unique<TpeProcess>(o.python, o.tpe_script));
+  std::vector<std::thread> workers;
+  for (int j = 0; j < o.jobs; ++j) {
+    TpeProcess* process = tpe ? processes[j].get() : nullptr;
+    workers.emplace_back([&, process] {
+      for (int w = next++; w < total; w = next++) {
+        PlaySeason(o, static_cast<size_t>(w / o.seeds), w % o.seeds, process, results, mu);
+      }
+    });
+  }
+  for (std::thread& t : workers) t.join();
 
   std::printf("Simple regret (true optimum − true success rate at the recommended setting, percentage points), "
-              "median / 90th percentile over %d seeds (%llu..%llu); trials of %d attempts with run-to-run SD %.0f %%.\n\n",
-              seeds, static_cast<unsigned long long>(first_seed),
-              static_cast<unsigned long long>(first_seed + seeds - 1), kAttempts, kRunToRunSd * 100);
-  std::printf("| truth (optimum) | strategy |");
+              "median / 90th percentile over %d seeds (%llu..%llu), a fresh surface per seed; trials of %d attempts "
+              "with run-to-run SD %.0f %%; – where a strategy has no answer yet.\n\n",
+              o.seeds, static_cast<unsigned long long>(o.first_seed),
+              static_cast<unsigned long long>(o.first_seed + o.seeds - 1), kAttempts, kRunToRunSd * 100);
+  std::printf("| family (mean optimum) | strategy |");
   for (int b : kBudgets) std::printf(" %d trials |", b);
   std::printf("\n|---|---|");
   for (int i = 0; i < kNumBudgets; ++i) std::printf("---|");
   std::printf("\n");
-
-  std::map<std::pair<GroundTruthKind, Strategy>, std::array<Cell, kNumBudgets>> table;
-  std::map<std::string, int> reasons;
-  std::map<GroundTruthKind, int> local_after_design;
-  for (GroundTruthKind truth : AllGroundTruths()) {
-    const TrueOptimum opt = FindTrueOptimum(truth);
-    for (Strategy strategy : kStrategies) {
-      std::array<std::vector<double>, kNumBudgets> regrets;
-      for (int s = 0; s < seeds; ++s) {
-        const uint64_t seed = first_seed + s;
-        Recommendations rec;
-        switch (strategy) {
-          case Strategy::kPaper: rec = PlayPaper(truth, seed, false); break;
-          case Strategy::kPaperCapped: rec = PlayPaper(truth, seed, true); break;
-          case Strategy::kFieldtune: rec = PlayFieldtune(truth, seed, &reasons, &local_after_design[truth]); break;
-          case Strategy::kRandom: rec = PlayRandom(truth, seed); break;
-        }
-        for (int b = 0; b < kNumBudgets; ++b) regrets[b].push_back(opt.value - TrueSuccessRate(truth, rec[b]));
-      }
-      std::printf("| %s (%.1f %%) | %s |", GroundTruthName(truth), opt.value, StrategyName(strategy));
+  std::vector<std::vector<std::array<Cell, kNumBudgets>>> table(nf, std::vector<std::array<Cell, kNumBudgets>>(ns));
+  for (size_t f = 0; f < nf; ++f) {
+    double mean_opt = 0;
+    for (double v : results.optimum[f]) mean_opt += v / o.seeds;
+    for (size_t s = 0; s < ns; ++s) {
+      std::printf("| %s (%.1f %%) | %s |", GroundTruthFamilyName(o.families[f]), mean_opt, StrategyName(o.strategies[s]));
       for (int b = 0; b < kNumBudgets; ++b) {
-        Cell& c = table[{truth, strategy}][b];
-        c.median = Quantile(regrets[b], 0.5);
-        c.p90 = Quantile(regrets[b], 0.9);
-        std::printf(" %.1f / %.1f |", c.median, c.p90);
+        const std::vector<double>& r = results.regret[f][s][b];
+        Cell& c = table[f][s][b];
+        c.present = std::none_of(r.begin(), r.end(), [](double v) { return std::isnan(v); });
+        if (c.present) {
+          c.median = Quantile(r, 0.5);
+          c.p90 = Quantile(r, 0.9);
+          std::printf(" %.2f / %.2f |", c.median, c.p90);
+        } else {
+          std::printf(" – |");
+        }
       }
       std::printf("\n");
-      std::fflush(stdout);
     }
   }
-  std::printf("\nfieldtune's trials by reason:");
-  for (const auto& [name, n] : reasons) std::printf(" %s %d", name.c_str(), n);
-  std::printf("\nSeasons whose quadratic Suggest judged inadequate after the %d design runs (local model):", kDesignRuns);
-  for (const auto& [truth, n] : local_after_design) std::printf(" %s %d/%d", GroundTruthName(truth), n, seeds);
-  std::printf("\n");
-  if (!check) return 0;
 
-  // The criteria. Index 1 = 20 trials, 2 = 25 trials.
-  int failures = 0;
-  auto expect = [&](bool ok, const std::string& what, double expected, double actual) {
-    std::printf("%s: %s (bound %.2f, fieldtune %.2f)\n", ok ? "ok  " : "FAIL", what.c_str(), expected, actual);
-    failures += !ok;
-  };
-  for (GroundTruthKind truth : AllGroundTruths()) {
-    const std::string name = GroundTruthName(truth);
-    const Cell ft25 = table[{truth, Strategy::kFieldtune}][2];
-    const Cell paper20 = table[{truth, Strategy::kPaper}][1];
-    const bool quadratic = truth == GroundTruthKind::kSeedSurface;
-    if (quadratic) {
-      expect(ft25.median <= paper20.median, name + ": fieldtune@25 median <= paper@20 median", paper20.median,
-             ft25.median);
-    } else {
-      expect(ft25.median < paper20.median, name + ": fieldtune@25 median < paper@20 median", paper20.median,
-             ft25.median);
-    }
-    expect(ft25.p90 < paper20.p90, name + ": fieldtune@25 p90 < paper@20 p90", paper20.p90, ft25.p90);
-    for (int b = 0; b < kNumBudgets; ++b) {
-      const Cell ft = table[{truth, Strategy::kFieldtune}][b];
-      const Cell rnd = table[{truth, Strategy::kRandom}][b];
-      expect(ft.median < rnd.median, name + ": fieldtune median < random median at " + std::to_string(kBudgets[b]),
-             rnd.median, ft.median);
+  static const char* const kReasons[] = {"planned", "augment", "explore", "confirm", "relocate"};
+  std::printf("\nTrials by suggestion reason (sum over the seeds, %d trials per season):\n\n| family | strategy |",
+              kMaxBudget);
+  for (const char* r : kReasons) std::printf(" %s |", r);
+  std::printf("\n|---|---|---|---|---|---|---|\n");
+  for (size_t f = 0; f < nf; ++f) {
+    for (size_t s = 0; s < ns; ++s) {
+      if (!UsesSuggestions(o.strategies[s])) continue;
+      std::printf("| %s | %s |", GroundTruthFamilyName(o.families[f]), StrategyName(o.strategies[s]));
+      const ReasonCounts& counts = results.reasons[f][s];
+      for (const char* r : kReasons) {
+        auto it = counts.find(r);
+        std::printf(" %d |", it == counts.end() ? 0 : it->second);
+      }
+      std::printf("\n");
     }
   }
-  std::printf("%d criteria failed\n", failures);
+  std::fflush(stdout);
+  if (!o.check) return 0;
+
+  // The criteria (no worse = <=), median and p90 separately. With --check every family and strategy is played,
+  // in the order of AllGroundTruthFamilies() and kStrategies.
+  auto cell = [&](GroundTruthFamily f, Strategy s, int budget) {
+    return table[static_cast<size_t>(f)][static_cast<size_t>(s)][BudgetIndex(budget)];
+  };
+  int failures = 0, criteria = 0;
+  std::printf("\nCriteria (regret at the budget, median and p90; no worse = <=):\n");
+  auto expect = [&](GroundTruthFamily f, Strategy who, int who_budget, Strategy than, int than_budget) {
+    const Cell a = cell(f, who, who_budget), b = cell(f, than, than_budget);
+    for (int q = 0; q < 2; ++q) {
+      const double av = q == 0 ? a.median : a.p90, bv = q == 0 ? b.median : b.p90;
+      const bool ok = a.present && b.present && av <= bv;
+      std::printf("%s %-9s %-6s %s@%d %.2f <= %s@%d %.2f\n", ok ? "PASS" : "FAIL", GroundTruthFamilyName(f),
+                  q == 0 ? "median" : "p90", StrategyName(who), who_budget, av, StrategyName(than), than_budget, bv);
+      failures += !ok;
+      ++criteria;
+    }
+  };
+  for (GroundTruthFamily f : AllGroundTruthFamilies()) {
+    expect(f, Strategy::kFieldtune, 25, Strategy::kPaper, 20);
+    expect(f, Strategy::kFieldtune, 25, Strategy::kPaperRandom, 25);
+    if (f != GroundTruthFamily::kPeaks) expect(f, Strategy::kFieldtune, 25, Strategy::kTpe, 25);
+    expect(f, Strategy::kFieldtuneAdaptive, 25, Strategy::kTpe, 25);
+    expect(f, Strategy::kFieldtuneAdaptive, 25, Strategy::kRandom, 25);
+  }
+  std::printf("%d of %d criteria failed\n", failures, criteria);
   return failures == 0 ? 0 : 1;
 }
 
