@@ -242,13 +242,17 @@ StudyState InitialState(const std::vector<DesignRun>& design) {
   state.factors = SeedFactors();
   state.response = "success";
   state.goal = Goal::kMaximize;
+  // A success rate in percent: trials are successes out of kAttempts, and nothing is estimated outside [0, 100].
+  state.min_value = 0.0;
+  state.max_value = 100.0;
+  state.proportion_scale = 100.0;
   for (const DesignRun& r : design) state.design.push_back({r.run_order, r.coded, false});
   return state;
 }
 
 // fieldtune's answer for `state`: Suggest's recommended setting, or the best observed trial when no model is
 // estimable yet (Suggest recommends nothing then).
-Point Recommend(const SuggestResult& s, const StudyState& state) {
+Point Answer(const SuggestResult& s, const StudyState& state) {
   if (!s.recommended_coded.empty()) return s.recommended_coded;
   std::vector<Point> x;
   std::vector<double> y;
@@ -259,9 +263,14 @@ Point Recommend(const SuggestResult& s, const StudyState& state) {
   return BestObserved(x, y);
 }
 
-StatusOr<SuggestResult> SuggestOrDie(const StudyState& state) {
-  StatusOr<SuggestResult> s = Suggest(state, 1);
+// Suggest(state, 1), warm-started from the surrogate hyperparameters of the previous call on the same study as the
+// server does (`warm`, updated).
+StatusOr<SuggestResult> SuggestOrDie(const StudyState& state, std::optional<SurrogateHyperparameters>* warm) {
+  SuggestOptions options;
+  options.warm_start = *warm;
+  StatusOr<SuggestResult> s = Suggest(state, 1, options);
   if (!s.ok()) Die("Suggest failed: " + s.status().ToString());
+  if (s->recommendation.hyperparameters) *warm = s->recommendation.hyperparameters;
   return s;
 }
 
@@ -270,6 +279,7 @@ Recommendations PlayPaperRandom(const Season& season) {
   const std::vector<DesignRun> design = BoxBehnken(kCentrePoints);
   StudyState state = InitialState(design);
   Rng rng(season.seed * 7777ULL + 3);
+  std::optional<SurrogateHyperparameters> warm;
   Recommendations out;
   for (int i = 0; i < kMaxBudget; ++i) {
     Point x;
@@ -279,9 +289,9 @@ Recommendations PlayPaperRandom(const Season& season) {
     } else {
       x = rng.InCube();
     }
-    state.trials.push_back({x, RunTrial(season, x, i), false});
+    state.trials.push_back({x, RunTrial(season, x, i), false, kAttempts});
     for (int b = 0; b < kNumBudgets; ++b) {
-      if (kBudgets[b] == i + 1) out[b] = Recommend(*SuggestOrDie(state), state);
+      if (kBudgets[b] == i + 1) out[b] = Answer(*SuggestOrDie(state, &warm), state);
     }
   }
   return out;
@@ -290,22 +300,25 @@ Recommendations PlayPaperRandom(const Season& season) {
 // Suggest(state, 1) one trial at a time from `design`; counts the trials by reason.
 Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& design, ReasonCounts* reasons) {
   StudyState state = InitialState(design);
+  std::optional<SurrogateHyperparameters> warm;
   Recommendations out;
   for (int i = 0; i <= kMaxBudget; ++i) {
-    StatusOr<SuggestResult> s = SuggestOrDie(state);
-    if (i > 0) AtBudget(i, Recommend(*s, state), out);
+    StatusOr<SuggestResult> s = SuggestOrDie(state, &warm);
+    if (i > 0) AtBudget(i, Answer(*s, state), out);
     if (i == kMaxBudget) break;
-    if (s->suggestions.empty()) Die("no suggestion after " + std::to_string(i) + " trials");
-    const Suggestion& next = s->suggestions.front();
-    if (std::getenv("FIELD_SIM_TRACE") != nullptr) {
-      const Point& r = s->recommended_coded;
-      std::fprintf(stderr, "%s seed %llu trial %d: %s (%.2f %.2f %.2f) pred %.1f se %.1f ei %.2f | rec (%.2f %.2f %.2f) "
-                   "%.1f true %.1f\n", GroundTruthFamilyName(season.truth.family),
-                   static_cast<unsigned long long>(season.seed), i + 1, SuggestionReasonName(next.reason),
-                   next.coded[0], next.coded[1], next.coded[2], next.predicted, next.se, next.expected_improvement,
-                   r.empty() ? 0 : r[0], r.empty() ? 0 : r[1], r.empty() ? 0 : r[2], s->recommended_predicted,
-                   r.empty() ? 0 : TrueSuccessRate(season.truth, r));
+    if (s->suggestions.empty()) {
+      // Suggest's contract is "up to count"; a field team left without a suggestion runs the recommended setting
+      // again. Counted as reason "none" (and a failed criterion under --check).
+      ++(*reasons)["none"];
+      if (std::getenv("FIELD_SIM_TRACE") != nullptr) {
+        std::fprintf(stderr, "%s seed %llu trial %d: no suggestion\n", GroundTruthFamilyName(season.truth.family),
+                     static_cast<unsigned long long>(season.seed), i + 1);
+      }
+      const Point x = Answer(*s, state);
+      state.trials.push_back({x, RunTrial(season, x, i), true, kAttempts});
+      continue;
     }
+    const Suggestion& next = s->suggestions.front();
     ++(*reasons)[SuggestionReasonName(next.reason)];
     for (StudyRun& r : state.design) {
       if (next.reason == SuggestionReason::kPlanned && r.run_order == next.run_order) r.done = true;
@@ -313,7 +326,7 @@ Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& 
     // Settings are clipped to the cube (relocation is not allowed here: the engineering limits are the design's).
     Point x = next.coded;
     for (double& c : x) c = std::clamp(c, -1.0, 1.0);
-    state.trials.push_back({x, RunTrial(season, x, i), next.reason == SuggestionReason::kConfirm});
+    state.trials.push_back({x, RunTrial(season, x, i), next.reason == SuggestionReason::kConfirm, kAttempts});
   }
   return out;
 }
@@ -564,11 +577,11 @@ int Main(int argc, char** argv) {
     }
   }
 
-  static const char* const kReasons[] = {"planned", "augment", "explore", "confirm", "relocate"};
-  std::printf("\nTrials by suggestion reason (sum over the seeds, %d trials per season):\n\n| family | strategy |",
-              kMaxBudget);
+  static const char* const kReasons[] = {"planned", "augment", "explore", "confirm", "relocate", "none"};
+  std::printf("\nTrials by suggestion reason (sum over the seeds, %d trials per season; none = Suggest returned no "
+              "suggestion and the trial repeated the recommended setting):\n\n| family | strategy |", kMaxBudget);
   for (const char* r : kReasons) std::printf(" %s |", r);
-  std::printf("\n|---|---|---|---|---|---|---|\n");
+  std::printf("\n|---|---|---|---|---|---|---|---|\n");
   for (size_t f = 0; f < nf; ++f) {
     for (size_t s = 0; s < ns; ++s) {
       if (!UsesSuggestions(o.strategies[s])) continue;
@@ -608,6 +621,17 @@ int Main(int argc, char** argv) {
     if (f != GroundTruthFamily::kPeaks) expect(f, Strategy::kFieldtune, 25, Strategy::kTpe, 25);
     expect(f, Strategy::kFieldtuneAdaptive, 25, Strategy::kTpe, 25);
     expect(f, Strategy::kFieldtuneAdaptive, 25, Strategy::kRandom, 25);
+  }
+  // Not one of the regret criteria but Suggest's purpose: every call with count = 1 names a next run.
+  for (GroundTruthFamily f : AllGroundTruthFamilies()) {
+    for (Strategy s : {Strategy::kFieldtune, Strategy::kFieldtuneAdaptive}) {
+      const ReasonCounts& counts = results.reasons[static_cast<size_t>(f)][static_cast<size_t>(s)];
+      const int none = counts.count("none") ? counts.at("none") : 0;
+      std::printf("%s %-9s %s: Suggest returned no suggestion %d times\n", none == 0 ? "PASS" : "FAIL",
+                  GroundTruthFamilyName(f), StrategyName(s), none);
+      failures += none != 0;
+      ++criteria;
+    }
   }
   std::printf("%d of %d criteria failed\n", failures, criteria);
   return failures == 0 ? 0 : 1;
