@@ -8,13 +8,14 @@ add_executable(field_sim field_sim.cc)
 target_link_libraries(field_sim PRIVATE fieldtune_core fieldtune_warnings)
 set(FIELD_SIM_ARGS --python ${FIELDTUNE_SYSTEM_PYTHON3} --tpe-script ${CMAKE_CURRENT_SOURCE_DIR}/optuna_tpe.py --jobs 2)
 
-# A short run that asserts issue 10's criteria (label sim; 30 seeds per family, about 85 s on 2 shared cores); the
-# full 100-seed table with the same criteria is `cmake --build ... --target sim` (`make sim`). Today's Suggest fails
+# A short run that asserts issue 10's criteria (label sim; 30 seeds per family on 2 threads: 65-75 CPU-seconds, 85 s
+# wall measured with load ~6 and 280 s with load ~15 on the shared 2-core machine); the full 100-seed table with the
+# same criteria is `cmake --build ... --target sim` (`make sim`). The Suggest of main and the surrogate's both fail
 # some of them, so the test is registered but disabled (ctest lists it as "Not Run (Disabled)") until
 # FIELDTUNE_SIM_CRITERIA is switched on: -DFIELDTUNE_SIM_CRITERIA=ON, or flip the default once they pass.
 option(FIELDTUNE_SIM_CRITERIA "run the field simulator's criteria (field_sim_criteria) in ctest" OFF)
 add_test(NAME field_sim_criteria COMMAND field_sim --seeds 30 --check ${FIELD_SIM_ARGS})
-set_tests_properties(field_sim_criteria PROPERTIES LABELS "sim;integration" TIMEOUT 300)
+set_tests_properties(field_sim_criteria PROPERTIES LABELS "sim;integration" TIMEOUT 900)  # a hang, not a loaded machine
 if(NOT FIELDTUNE_SIM_CRITERIA)
   set_tests_properties(field_sim_criteria PROPERTIES DISABLED TRUE)
 endif()
