@@ -48,7 +48,8 @@ struct SolutionFlags {
   bool extrapolated = false;         // far from every run (core/point_class.h)
 };
 
-struct ResponseValue {
+// One response's predicted value and desirability at a solution.
+struct SolutionResponse {
   std::string response;
   Prediction prediction;      // mean, SE, CI and PI (mean of m runs) at the solution
   double desirability = 1.0;  // individual d of this response (1 for goal none)
@@ -57,7 +58,7 @@ struct ResponseValue {
 struct Solution {
   std::vector<double> coded;
   std::vector<double> actual;            // natural units
-  std::vector<ResponseValue> responses;  // one per input response, in input order
+  std::vector<SolutionResponse> responses;  // one per input response, in input order
   double desirability = 0.0;             // overall D
   double leverage = 0.0;                 // largest leverage over the response models
   SolutionFlags flags;
