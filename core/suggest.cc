@@ -184,6 +184,9 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
   const int confirms = suggest_internal::AddConfirm(&ctx, *surrogate, ctx.Slots(count));
   for (int i = 0; i < confirms; ++i) believed = believed.Believe(rec_at);
   suggest_internal::AddExplore(&ctx, std::move(believed), ctx.Slots(count), 0.0);
+  // Never an empty answer while the recommendation is free: one more replicate there is still worth a run (it
+  // sharpens the one number the user takes away) when every other setting is blocked or promises nothing.
+  if (ctx.result.suggestions.empty()) suggest_internal::AddConfirm(&ctx, *surrogate, 1, 0.0, true);
   return ctx.result;
 }
 

@@ -73,7 +73,9 @@ struct Suggestion {
   double predicted = 0.0;
   double se = 0.0;  // SE of the predicted mean
   double ci_low = 0.0, ci_high = 0.0, pi_low = 0.0, pi_high = 0.0;
-  double expected_improvement = 0.0;  // explore (and confirm/relocate where computed); 0 otherwise
+  // explore (and a confirm chosen as the most promising run): the knowledge gradient, the expected rise of the best
+  // posterior mean (the recommendation's predicted value) after this one run; 0 otherwise.
+  double expected_improvement = 0.0;
   std::string explanation;            // one short human sentence
 };
 
@@ -90,9 +92,12 @@ struct SuggestOptions {
   int confirm_replicates = 3;        // confirm runs suggested at the recommended setting
   double lof_alpha = 0.10;           // lack of fit counts as significant below this p (reported, see quadratic_adequate)
   double min_distance = 0.15;        // coded distance: no suggestion closer than this to a pending or chosen point
-  // Confirm instead of explore when the best expected improvement is below this fraction of one run's noise SD: a
-  // gain of 1/20 of the noise is far below what a single trial can show.
-  double confirm_ei_fraction = 0.05;
+  // Confirm instead of explore when the best knowledge gradient (the expected rise of the best posterior mean, the
+  // answer, after one run; core/knowledge_gradient.h) is below this fraction of one run's noise SD. Only the final
+  // answer counts (simple regret), so any run that can still move it is worth more than a replicate the answer does
+  // not need; 1/1000 of the noise is nothing a season of trials could ever show, i.e. "no setting promises a gain".
+  // (The name is kept from the expected-improvement rule this replaced.)
+  double confirm_ei_fraction = 0.001;
   int halton_candidates = 256;       // space-filling candidates added to the grid of the search (core/suggest_search.h)
   double confidence = 0.95;
   // Surrogate hyperparameters of an earlier call on the same study (SuggestResult::recommendation.hyperparameters):
@@ -148,10 +153,12 @@ struct SuggestResult {
 // Up to `count` suggestions for `state`. Rules, in order: the design's pending runs in run order (planned); while the
 // quadratic cannot be estimated, D-optimal augmentation points from a candidate grid (augment); then, from the
 // study's surrogate (core/surrogate.h) over the whole region: steps along the quadratic's ridge path beyond the region
-// when the recommendation is on its boundary and the engineering limits allow (relocate); expected improvement of
-// the surrogate over its best posterior mean, the recommendation's value (explore; a batch by the kriging believer);
-// confirmation replicates at the recommendation once no setting promises a gain (confirm); further explore picks to
-// fill the batch. Never returns a point within options.min_distance of a pending run (other than the planned runs
+// when the recommendation is on its boundary and the engineering limits allow (relocate);
+// the knowledge gradient (explore: the run whose outcome is expected to raise the best posterior mean over the
+// region most, core/knowledge_gradient.h; a pick at the recommendation is a confirm; one per batch, the rest of a batch
+// by the kriging believer); confirmation replicates at the recommendation once no setting promises a gain (confirm);
+// further explore picks to fill the batch; and, rather than an empty answer, one more replicate at the
+// recommendation. Never returns a point within options.min_distance of a pending run (other than the planned runs
 // themselves) or of another suggestion; explore picks also keep that distance from every trial. InvalidArgument for
 // bad factors, settings of the wrong size, non-finite values, negative attempts, count < 1 or bad options.
 StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const SuggestOptions& options = {});

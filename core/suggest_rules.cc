@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/knowledge_gradient.h"
 #include "core/quadratic_surface.h"
 
 namespace fieldtune::suggest_internal {
@@ -18,6 +19,8 @@ constexpr double kSameSetting = 1e-6;  // coded distance below which two setting
 // Ridge steps at 1.25, 1.5, ... times the recommendation's radius: a quarter of the radius per step keeps each step
 // within about one design spacing of the last, where the quadratic's extrapolation is still worth a run.
 constexpr double kRelocateStep = 0.25;
+// See AddExplore: settings this many posterior SDs below the best mean cannot become the best after one run.
+constexpr double kPlausibleSds = 3.0;
 
 std::string Format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
   char buf[256];
@@ -141,80 +144,103 @@ int AddRelocate(Context* ctx, const FittedModel& quadratic, const Surrogate& sur
   return added;
 }
 
-Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei) {
+Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_gain) {
   const Recommendation& rec = ctx->result.recommendation;
   if (rec.empty() || slots <= 0) return surrogate;
-  // The incumbent is the best posterior mean over the region (the recommendation's), not the best observed value:
-  // with noisy trials the best observation is biased upwards, and under simple regret a run only pays if it can
-  // move the recommendation.
-  const double f_star = ctx->sign * surrogate.Mean(rec.coded);
+  // Where the best can move to: the candidates (grid + Halton over the whole region), the trials' settings and the
+  // recommendation itself. Runs are chosen among the allowed candidates and the recommendation (a confirmation).
   const std::vector<Point> candidates =
       SearchCandidates(ctx->state.region, ctx->state.factors, ctx->options.halton_candidates);
-  std::vector<double> candidate_means;
-  surrogate.Sd(candidates, &candidate_means);
+  std::vector<Point> set = candidates;
+  for (const StudyTrial& t : ctx->state.trials) {
+    if (ctx->region.Inside(t.coded)) set.push_back(t.coded);
+  }
+  set.push_back(rec.coded);
+  const size_t rec_index = set.size() - 1;
   // Set once the recommendation cannot take another confirmation: explore then looks beyond min_distance of it.
   bool avoid_recommendation = false;
-  auto allowed_at = [&](const Point& x) {
-    return ctx->Free(x) && ctx->Unobserved(x) &&
-           !(avoid_recommendation && Distance(x, rec.coded) < ctx->options.min_distance);
-  };
   for (int i = 0; i < slots;) {
-    auto ei = [&](const Point& x) {
-      if (!ctx->region.Inside(x) || !allowed_at(x)) return kNegInf;
-      double mean = 0.0, sd = 0.0;
-      surrogate.MeanSd(x, &mean, &sd);
-      return ExpectedImprovement(ctx->sign * mean, sd, f_star);
-    };
-    // The candidates' EI in one batch (one triangular solve for all their SDs; their means do not change under the
-    // believer), then the refinement point by point.
-    std::vector<Point> allowed;
-    std::vector<int> where;
-    for (int c = 0; c < static_cast<int>(candidates.size()); ++c) {
-      if (allowed_at(candidates[c])) {
-        allowed.push_back(candidates[c]);
-        where.push_back(c);
+    std::vector<double> mean, cov;
+    surrogate.JointPosterior(set, &mean, &cov);
+    const size_t m = set.size();
+    double best_mean = kNegInf;
+    for (size_t a = 0; a < m; ++a) best_mean = std::max(best_mean, ctx->sign * mean[a]);
+    // The settings that can plausibly become the best after one run: one run moves a setting's mean by at most its
+    // posterior SD times a standard normal, so a setting more than kPlausibleSds SDs below the best mean overtakes it
+    // with probability below 0.14 % and adds nothing visible to the expectation.
+    std::vector<size_t> plausible;
+    for (size_t a = 0; a < m; ++a) {
+      if (ctx->sign * mean[a] + kPlausibleSds * std::sqrt(std::max(0.0, cov[a * m + a])) >= best_mean) {
+        plausible.push_back(a);
       }
     }
-    std::vector<double> scores(candidates.size(), kNegInf);
-    const std::vector<double> sd = surrogate.Sd(allowed);
-    for (size_t a = 0; a < allowed.size(); ++a) {
-      scores[where[a]] = ExpectedImprovement(ctx->sign * candidate_means[where[a]], sd[a], f_star);
+    size_t best = m;
+    double best_gain = kNegInf;
+    std::vector<double> lines_a, lines_b;
+    for (size_t c = 0; c < m; ++c) {
+      const bool at_rec = c == rec_index;
+      if (at_rec ? avoid_recommendation : (c >= candidates.size() || !ctx->Free(set[c]) || !ctx->Unobserved(set[c]) ||
+                                            (avoid_recommendation &&
+                                             Distance(set[c], rec.coded) < ctx->options.min_distance))) {
+        continue;
+      }
+      const double denominator = std::sqrt(std::max(0.0, cov[c * m + c]) + surrogate.RunVariance(set[c]));
+      if (!(denominator > 0.0)) continue;
+      lines_a.clear();
+      lines_b.clear();
+      bool has_c = false;
+      for (size_t a : plausible) {
+        lines_a.push_back(ctx->sign * mean[a]);
+        lines_b.push_back(ctx->sign * cov[a * m + c] / denominator);
+        has_c = has_c || a == c;
+      }
+      if (!has_c) {  // the run's own setting is always one the best can move to
+        lines_a.push_back(ctx->sign * mean[c]);
+        lines_b.push_back(ctx->sign * cov[c * m + c] / denominator);
+      }
+      const double gain = DiscreteKnowledgeGradient(lines_a, lines_b);
+      if (gain > best_gain * (1.0 + 1e-12) + 1e-300) {
+        best_gain = gain;
+        best = c;
+      }
     }
-    const std::optional<Point> best = Maximise(ei, candidates, ctx->region.Half(), &scores);
-    if (!best) break;
-    const double value = ei(*best);
-    if (value < min_ei) break;
-    if (Distance(*best, rec.coded) < ctx->options.min_distance) {
-      // The most promising run is at the recommendation itself (typically a setting no run has visited): that run
-      // is a confirmation, not a new setting.
-      const int added = AddConfirm(ctx, surrogate, 1, value);
+    if (best == m || best_gain < min_gain) break;
+    if (best == rec_index || Distance(set[best], rec.coded) < ctx->options.min_distance) {
+      // The most promising run is at the recommendation itself: that run is a confirmation, not a new setting.
+      const int added = AddConfirm(ctx, surrogate, 1, best_gain);
       if (added == 0) {
         avoid_recommendation = true;  // replicates are done or blocked there: the next best elsewhere
         continue;
       }
       for (int r = 0; r < added; ++r) surrogate = surrogate.Believe(rec.coded);
       i += added;
+      // One replicate per batch from here: the rest of the batch goes to other settings (a batch is run before its
+      // results are known, and replicates beyond one are the confirm rule's, once nothing promises a gain).
+      avoid_recommendation = true;
       continue;
     }
-    Suggestion s = ctx->Make(SuggestionReason::kExplore, *best);
-    FillFrom(EstimateAt(surrogate, ctx->state, *best, 1), &s);
-    s.expected_improvement = value;
-    s.explanation = "Expected improvement " + Format("%.3g", value) + " over the recommendation's predicted " +
-                    Format("%.4g", ctx->sign * f_star) + " under the surrogate, at " +
-                    SettingText(ctx->state.factors, s.actual) +
-                    Format(" (predicted %.4g, SD %.2g): ", s.predicted, s.se) +
-                    (ctx->sign * surrogate.Mean(*best) >= f_star - s.se
+    const Point x = set[best];
+    Suggestion s = ctx->Make(SuggestionReason::kExplore, x);
+    FillFrom(EstimateAt(surrogate, ctx->state, x, 1), &s);
+    s.expected_improvement = best_gain;
+    s.explanation = "One run at " + SettingText(ctx->state.factors, s.actual) +
+                    Format(" (predicted %.4g, SD %.2g) is expected to raise the best predicted value, now %.4g at the "
+                           "recommendation, by ",
+                           s.predicted, s.se, ctx->sign * best_mean) +
+                    Format("%.3g (knowledge gradient under the surrogate): ", best_gain) +
+                    (ctx->sign * mean[best] >= best_mean - s.se
                          ? "it may well beat the recommendation."
                          : "little is known there, and what is not known could beat the recommendation.");
     ctx->result.suggestions.push_back(s);
-    ctx->blocked.push_back(*best);
-    surrogate = surrogate.Believe(*best);
+    ctx->blocked.push_back(x);
+    surrogate = surrogate.Believe(x);
     ++i;
   }
   return surrogate;
 }
 
-int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expected_improvement) {
+int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expected_improvement,
+               bool beyond_replicates) {
   const StudyState& state = ctx->state;
   const Recommendation& rec = ctx->result.recommendation;
   if (rec.empty() || slots <= 0) return 0;
@@ -241,7 +267,8 @@ int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expec
                                            });
     free = free && batch_confirm;
   }
-  const int want = free ? std::min(slots, std::max(0, ctx->options.confirm_replicates - already)) : 0;
+  const int want =
+      !free ? 0 : beyond_replicates ? slots : std::min(slots, std::max(0, ctx->options.confirm_replicates - already));
   if (want <= 0) return 0;
   const Recommendation one = EstimateAt(surrogate, state, at, 1);
   const Recommendation mean_of = EstimateAt(surrogate, state, at, already + want);
@@ -251,11 +278,16 @@ int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expec
     s.pi_low = mean_of.pi_low;
     s.pi_high = mean_of.pi_high;
     s.expected_improvement = expected_improvement;
-    s.explanation = "Confirmation replicate " + std::to_string(already + i + 1) + " of " +
-                    std::to_string(ctx->options.confirm_replicates) + " at the recommended setting " +
+    const int number = already + i + 1;
+    s.explanation = (number <= ctx->options.confirm_replicates
+                         ? "Confirmation replicate " + std::to_string(number) + " of " +
+                               std::to_string(ctx->options.confirm_replicates)
+                         : "Replicate " + std::to_string(number) + " (beyond the " +
+                               std::to_string(ctx->options.confirm_replicates) + " confirmations)") +
+                    " at the recommended setting " +
                     SettingText(state.factors, s.actual) +
                     (expected_improvement > 0.0
-                         ? Format(": the run that promises most (expected improvement %.3g) is the recommendation "
+                         ? Format(": the run that promises most (knowledge gradient %.3g) is the recommendation "
                                   "itself", expected_improvement)
                          : std::string(": no other setting promises a gain")) +
                     Format("; the mean of %.0f runs there should fall in %.4g–%.4g.", already + want, mean_of.pi_low,

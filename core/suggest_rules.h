@@ -46,15 +46,20 @@ void AddAugment(Context* ctx, const std::vector<Term>& terms, int slots, const s
 // when the recommendation is on the region's boundary. Returns the number added (at most `slots`).
 int AddRelocate(Context* ctx, const FittedModel& quadratic, const Surrogate& surrogate, int slots);
 
-// Expected-improvement picks over the region, one at a time with the kriging believer, while the best EI is at
-// least `min_ei`. Returns the surrogate after the believed picks.
-Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei);
+// Knowledge-gradient picks over the region (core/knowledge_gradient.h: the expected rise of the best posterior mean
+// over the candidates, the trials' settings and the recommendation after one run there), one at a time with the
+// kriging believer, while the best gain is at least `min_gain`; a pick at the recommendation is a confirmation.
+// Returns the surrogate after the believed picks.
+Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_gain);
 
 // Confirmation replicates at the recommendation (or at earlier confirmations near it), up to confirm_replicates in
 // all (trials, pending runs and earlier suggestions there count), none when another run or suggestion lies within
 // min_distance of it. `expected_improvement` > 0 when the recommendation itself is the most promising run. Returns
 // the number added.
-int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expected_improvement = 0.0);
+// With `beyond_replicates` the count of confirm_replicates is no limit (the last resort of a batch that would
+// otherwise be empty).
+int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expected_improvement = 0.0,
+               bool beyond_replicates = false);
 
 // Confirmation trials: their mean against the PI for the mean of m at their setting, from a quadratic fit without
 // them.

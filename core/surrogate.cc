@@ -404,15 +404,21 @@ void Surrogate::MeanSd(const std::vector<double>& coded, double* mean, double* s
   *sd = std::sqrt(std::max(0.0, v + z.squaredNorm()));
 }
 
-std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means) const {
-  const SurrogateData& d = impl_->data;
-  const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
+// The trend's model rows of many settings as columns (p x m).
+static Eigen::MatrixXd TrendColumns(const SurrogateData& d, const std::vector<std::vector<double>>& coded) {
   const Eigen::Index p = static_cast<Eigen::Index>(d.terms.size());
-  Eigen::MatrixXd fs(p, m);
-  for (Eigen::Index c = 0; c < m; ++c) {
+  Eigen::MatrixXd fs(p, static_cast<Eigen::Index>(coded.size()));
+  for (Eigen::Index c = 0; c < fs.cols(); ++c) {
     const std::vector<double> row = ModelRow(d.terms, coded[c]);
     for (Eigen::Index r = 0; r < p; ++r) fs(r, c) = row[r];
   }
+  return fs;
+}
+
+std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means) const {
+  const SurrogateData& d = impl_->data;
+  const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
+  Eigen::MatrixXd fs = TrendColumns(d, coded);
   Eigen::VectorXd prior = Eigen::VectorXd::Zero(m);
   Eigen::VectorXd mean = fs.transpose() * impl_->beta;
   if (impl_->hyper.amplitude > 0.0) {
@@ -428,6 +434,47 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded,
   for (Eigen::Index c = 0; c < m; ++c) out[c] = std::sqrt(std::max(0.0, prior(c) + z.col(c).squaredNorm()));
   if (means != nullptr) means->assign(mean.data(), mean.data() + m);
   return out;
+}
+
+void Surrogate::JointPosterior(const std::vector<std::vector<double>>& coded, std::vector<double>* means,
+                               std::vector<double>* covariance) const {
+  const SurrogateData& d = impl_->data;
+  const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
+  Eigen::MatrixXd fs = TrendColumns(d, coded);
+  Eigen::VectorXd mean = fs.transpose() * impl_->beta;
+  // cov(a, b) = amplitude² k(a, b) - w_a'w_b + z_a'z_b with w = L^-1 k(trials, .) and z = L_A^-1 (f - G'w): the
+  // residual process's posterior covariance plus the trend coefficients' (universal kriging).
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(m, m);
+  const double a2 = impl_->hyper.amplitude * impl_->hyper.amplitude;
+  if (a2 > 0.0) {
+    Eigen::MatrixXd ks(d.x.rows(), m);
+    for (Eigen::Index c = 0; c < m; ++c) ks.col(c) = CrossCovariance(d, impl_->hyper, coded[c].data(), d.x);
+    mean += ks.transpose() * impl_->weights;
+    const Eigen::MatrixXd w = impl_->llt.matrixL().solve(ks);
+    for (Eigen::Index a = 0; a < m; ++a) {
+      cov(a, a) = a2;
+      for (Eigen::Index b = 0; b < a; ++b) {
+        double s2 = 0.0;
+        for (int j = 0; j < d.k; ++j) {
+          const double u = (coded[a][j] - coded[b][j]) / impl_->hyper.length_scales[j];
+          s2 += u * u;
+        }
+        cov(a, b) = cov(b, a) = a2 * Matern52(std::sqrt(s2));
+      }
+    }
+    cov.noalias() -= w.transpose() * w;
+    fs.noalias() -= impl_->g.transpose() * w;
+  }
+  const Eigen::MatrixXd z = impl_->a_llt.matrixL().solve(fs);
+  cov.noalias() += z.transpose() * z;
+  means->assign(mean.data(), mean.data() + m);
+  covariance->resize(static_cast<size_t>(m * m));
+  Eigen::Map<Eigen::MatrixXd>(covariance->data(), m, m) = cov;  // symmetric: row- and column-major agree
+}
+
+double Surrogate::RunVariance(const std::vector<double>& coded) const {
+  return impl_->hyper.noise * impl_->hyper.noise +
+         BinomialVariance(Mean(coded), impl_->data.typical_attempts, impl_->data.options.proportion_scale);
 }
 
 Surrogate Surrogate::Believe(const std::vector<double>& coded) const {

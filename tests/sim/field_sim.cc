@@ -19,6 +19,8 @@
 // Usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] [--strategies a,b]
 //                  [--python PATH] [--tpe-script PATH]
 //   --check exits 1 unless the criteria hold (every criterion is printed with PASS/FAIL and its numbers).
+// FIELD_SIM_TRACE=1 prints to stderr every Suggest call that named no run; FIELD_SIM_TRACE=2 prints each season's true
+// optimum and every fieldtune trial (reason, setting, true and observed value, gain, the recommendation then).
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -302,6 +304,12 @@ Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& 
   StudyState state = InitialState(design);
   std::optional<SurrogateHyperparameters> warm;
   Recommendations out;
+  if (const char* trace = std::getenv("FIELD_SIM_TRACE"); trace != nullptr && std::strcmp(trace, "2") == 0) {
+    const TrueOptimum opt = FindTrueOptimum(season.truth);
+    std::fprintf(stderr, "%s seed %llu: %s, optimum %.1f at (%.2f %.2f %.2f)\n", GroundTruthFamilyName(season.truth.family),
+                 static_cast<unsigned long long>(season.seed), season.truth.shape.c_str(), opt.value, opt.coded[0],
+                 opt.coded[1], opt.coded[2]);
+  }
   for (int i = 0; i <= kMaxBudget; ++i) {
     StatusOr<SuggestResult> s = SuggestOrDie(state, &warm);
     if (i > 0) AtBudget(i, Answer(*s, state), out);
@@ -327,6 +335,15 @@ Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& 
     Point x = next.coded;
     for (double& c : x) c = std::clamp(c, -1.0, 1.0);
     state.trials.push_back({x, RunTrial(season, x, i), next.reason == SuggestionReason::kConfirm, kAttempts});
+    if (const char* trace = std::getenv("FIELD_SIM_TRACE"); trace != nullptr && std::strcmp(trace, "2") == 0) {
+      const Point& r = s->recommended_coded;
+      std::fprintf(stderr, "%s seed %llu trial %d %-8s at (%.2f %.2f %.2f) true %.1f y %.0f ei %.3g | rec (%.2f %.2f %.2f) "
+                   "pred %.1f true %.1f\n", GroundTruthFamilyName(season.truth.family),
+                   static_cast<unsigned long long>(season.seed), i + 1, SuggestionReasonName(next.reason), x[0], x[1],
+                   x[2], TrueSuccessRate(season.truth, x), state.trials.back().y, next.expected_improvement,
+                   r.empty() ? 0.0 : r[0], r.empty() ? 0.0 : r[1], r.empty() ? 0.0 : r[2],
+                   s->recommended_predicted, r.empty() ? 0.0 : TrueSuccessRate(season.truth, r));
+    }
   }
   return out;
 }

@@ -156,18 +156,33 @@ TEST(Suggest, NeverDuplicatesAPendingRun) {
   }
 }
 
+// Every two suggestions of a batch are min_distance apart, except confirmation replicates at the recommended setting,
+// which coincide by design (Suggest's contract).
 TEST(Suggest, BatchIsSpreadOut) {
   const SuggestOptions options;
   StatusOr<SuggestResult> r = Suggest(SeedState(), 5, options);
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->suggestions.size(), 5u);
+  int explore = 0;
   for (size_t i = 0; i < r->suggestions.size(); ++i) {
+    const Suggestion& a = r->suggestions[i];
+    std::printf("%s (%.3f, %.3f, %.3f) gain %.4g\n", SuggestionReasonName(a.reason), a.coded[0], a.coded[1], a.coded[2],
+                a.expected_improvement);
+    explore += a.reason == SuggestionReason::kExplore;
     for (size_t j = i + 1; j < r->suggestions.size(); ++j) {
-      const double d = Distance(r->suggestions[i].coded, r->suggestions[j].coded);
+      const Suggestion& b = r->suggestions[j];
+      const double d = Distance(a.coded, b.coded);
       std::printf("pair %zu-%zu: distance %.3f (minimum %.3f)\n", i, j, d, options.min_distance);
-      EXPECT_GE(d, options.min_distance);
+      if (a.reason == SuggestionReason::kConfirm && b.reason == SuggestionReason::kConfirm) {
+        EXPECT_EQ(a.coded, r->recommended_coded);
+        EXPECT_EQ(b.coded, r->recommended_coded);
+      } else {
+        EXPECT_GE(d, options.min_distance);
+      }
     }
   }
+  // The seed's quadratic leaves the cube's corners unvisited: most of the batch explores.
+  EXPECT_GE(explore, 3);
 }
 
 TEST(Suggest, ConfirmationMeanAgainstThePredictionIntervalForTheMeanOfM) {

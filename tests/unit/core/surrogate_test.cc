@@ -200,6 +200,37 @@ TEST(Surrogate, BelieverKeepsTheMeanAndShrinksTheUncertainty) {
   for (size_t i = 0; i < sd.size(); ++i) EXPECT_NEAR(sd[i], s->Predict(ProbePoints()[i]).se, 1e-9);
 }
 
+// The joint posterior's diagonal is Sd()² and its means Mean(); its off-diagonal is checked by Gaussian conditioning:
+// after one more run at b (the believer: noise RunVariance(b)), var(a) drops by cov(a, b)² / (var(b) + noise(b)).
+TEST(Surrogate, JointPosteriorIsTheCovarianceTheBelieverConditionsOn) {
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  const std::vector<std::vector<double>> points = ProbePoints();
+  const size_t m = points.size();
+  std::vector<double> means, cov;
+  s->JointPosterior(points, &means, &cov);
+  ASSERT_EQ(cov.size(), m * m);
+  const std::vector<double> sd = s->Sd(points);
+  for (size_t i = 0; i < m; ++i) {
+    EXPECT_NEAR(means[i], s->Mean(points[i]), 1e-9);
+    EXPECT_NEAR(cov[i * m + i], sd[i] * sd[i], 1e-9 * (1.0 + sd[i] * sd[i]));
+    for (size_t j = 0; j < m; ++j) EXPECT_EQ(cov[i * m + j], cov[j * m + i]);
+  }
+  // Measured values (no attempts): a new run's noise is the fitted noise alone.
+  EXPECT_NEAR(s->RunVariance(points[0]), s->hyperparameters().noise * s->hyperparameters().noise, kExactTolerance);
+  for (size_t b : {size_t{2}, size_t{6}}) {
+    const Surrogate believed = s->Believe(points[b]);
+    const std::vector<double> after = believed.Sd(points);
+    for (size_t i = 0; i < m; ++i) {
+      const double expected =
+          cov[i * m + i] - cov[i * m + b] * cov[i * m + b] / (cov[b * m + b] + s->RunVariance(points[b]));
+      // Rounding of two Cholesky factorisations and the 1e-10 relative jitter: far below 1e-6 of the variance.
+      EXPECT_NEAR(after[i] * after[i], expected, 1e-6 * cov[i * m + i]) << "point " << i << " after a run at " << b;
+    }
+  }
+}
+
 TEST(Surrogate, RejectsBadInput) {
   const Analysis a = SeedAnalysis();
   std::vector<SurrogateTrial> trials = SeedTrials();
