@@ -160,8 +160,8 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
   // Set once the recommendation cannot take another confirmation: explore then looks beyond min_distance of it.
   bool avoid_recommendation = false;
   for (int i = 0; i < slots;) {
-    std::vector<double> mean, cov;
-    surrogate.JointPosterior(set, &mean, &cov);
+    std::vector<double> mean;
+    const std::vector<double> sd = surrogate.Sd(set, &mean);
     const size_t m = set.size();
     double best_mean = kNegInf;
     for (size_t a = 0; a < m; ++a) best_mean = std::max(best_mean, ctx->sign * mean[a]);
@@ -169,34 +169,45 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
     // posterior SD times a standard normal, so a setting more than kPlausibleSds SDs below the best mean overtakes it
     // with probability below 0.14 % and adds nothing visible to the expectation.
     std::vector<size_t> plausible;
+    std::vector<Point> plausible_at;
     for (size_t a = 0; a < m; ++a) {
-      if (ctx->sign * mean[a] + kPlausibleSds * std::sqrt(std::max(0.0, cov[a * m + a])) >= best_mean) {
+      if (ctx->sign * mean[a] + kPlausibleSds * sd[a] >= best_mean) {
         plausible.push_back(a);
+        plausible_at.push_back(set[a]);
       }
     }
+    // The runs to weigh: the allowed candidates, and the recommendation (a confirmation) unless it is avoided.
+    std::vector<size_t> runs;
+    std::vector<Point> runs_at;
+    for (size_t c = 0; c < m; ++c) {
+      const bool allowed = c == rec_index
+                               ? !avoid_recommendation
+                               : c < candidates.size() && ctx->Free(set[c]) && ctx->Unobserved(set[c]) &&
+                                     !(avoid_recommendation && Distance(set[c], rec.coded) < ctx->options.min_distance);
+      if (allowed) {
+        runs.push_back(c);
+        runs_at.push_back(set[c]);
+      }
+    }
+    const std::vector<double> cov = surrogate.Covariance(plausible_at, runs_at);  // plausible x runs
     size_t best = m;
     double best_gain = kNegInf;
     std::vector<double> lines_a, lines_b;
-    for (size_t c = 0; c < m; ++c) {
-      const bool at_rec = c == rec_index;
-      if (at_rec ? avoid_recommendation : (c >= candidates.size() || !ctx->Free(set[c]) || !ctx->Unobserved(set[c]) ||
-                                            (avoid_recommendation &&
-                                             Distance(set[c], rec.coded) < ctx->options.min_distance))) {
-        continue;
-      }
-      const double denominator = std::sqrt(std::max(0.0, cov[c * m + c]) + surrogate.RunVariance(set[c]));
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const size_t c = runs[r];
+      const double denominator = std::sqrt(sd[c] * sd[c] + surrogate.RunVariance(set[c]));
       if (!(denominator > 0.0)) continue;
       lines_a.clear();
       lines_b.clear();
       bool has_c = false;
-      for (size_t a : plausible) {
-        lines_a.push_back(ctx->sign * mean[a]);
-        lines_b.push_back(ctx->sign * cov[a * m + c] / denominator);
-        has_c = has_c || a == c;
+      for (size_t q = 0; q < plausible.size(); ++q) {
+        lines_a.push_back(ctx->sign * mean[plausible[q]]);
+        lines_b.push_back(ctx->sign * cov[q * runs.size() + r] / denominator);
+        has_c = has_c || plausible[q] == c;
       }
       if (!has_c) {  // the run's own setting is always one the best can move to
         lines_a.push_back(ctx->sign * mean[c]);
-        lines_b.push_back(ctx->sign * cov[c * m + c] / denominator);
+        lines_b.push_back(ctx->sign * sd[c] * sd[c] / denominator);
       }
       const double gain = DiscreteKnowledgeGradient(lines_a, lines_b);
       if (gain > best_gain * (1.0 + 1e-12) + 1e-300) {

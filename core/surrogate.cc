@@ -415,6 +415,17 @@ static Eigen::MatrixXd TrendColumns(const SurrogateData& d, const std::vector<st
   return fs;
 }
 
+// Squared distance of two settings in units of the length scales.
+static double ScaledSquaredDistance(const SurrogateData& d, const SurrogateHyperparameters& h,
+                                    const std::vector<double>& x, const std::vector<double>& y) {
+  double s2 = 0.0;
+  for (int j = 0; j < d.k; ++j) {
+    const double u = (x[j] - y[j]) / h.length_scales[j];
+    s2 += u * u;
+  }
+  return s2;
+}
+
 std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means) const {
   const SurrogateData& d = impl_->data;
   const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
@@ -436,40 +447,32 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded,
   return out;
 }
 
-void Surrogate::JointPosterior(const std::vector<std::vector<double>>& coded, std::vector<double>* means,
-                               std::vector<double>* covariance) const {
+std::vector<double> Surrogate::Covariance(const std::vector<std::vector<double>>& a,
+                                          const std::vector<std::vector<double>>& b) const {
   const SurrogateData& d = impl_->data;
-  const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
-  Eigen::MatrixXd fs = TrendColumns(d, coded);
-  Eigen::VectorXd mean = fs.transpose() * impl_->beta;
-  // cov(a, b) = amplitude² k(a, b) - w_a'w_b + z_a'z_b with w = L^-1 k(trials, .) and z = L_A^-1 (f - G'w): the
+  const Eigen::Index na = static_cast<Eigen::Index>(a.size()), nb = static_cast<Eigen::Index>(b.size());
+  Eigen::MatrixXd fa = TrendColumns(d, a), fb = TrendColumns(d, b);
+  // cov(x, y) = amplitude² k(x, y) - w_x'w_y + z_x'z_y with w = L^-1 k(trials, .) and z = L_A^-1 (f - G'w): the
   // residual process's posterior covariance plus the trend coefficients' (universal kriging).
-  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(m, m);
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(na, nb);
   const double a2 = impl_->hyper.amplitude * impl_->hyper.amplitude;
   if (a2 > 0.0) {
-    Eigen::MatrixXd ks(d.x.rows(), m);
-    for (Eigen::Index c = 0; c < m; ++c) ks.col(c) = CrossCovariance(d, impl_->hyper, coded[c].data(), d.x);
-    mean += ks.transpose() * impl_->weights;
-    const Eigen::MatrixXd w = impl_->llt.matrixL().solve(ks);
-    for (Eigen::Index a = 0; a < m; ++a) {
-      cov(a, a) = a2;
-      for (Eigen::Index b = 0; b < a; ++b) {
-        double s2 = 0.0;
-        for (int j = 0; j < d.k; ++j) {
-          const double u = (coded[a][j] - coded[b][j]) / impl_->hyper.length_scales[j];
-          s2 += u * u;
-        }
-        cov(a, b) = cov(b, a) = a2 * Matern52(std::sqrt(s2));
-      }
+    Eigen::MatrixXd ka(d.x.rows(), na), kb(d.x.rows(), nb);
+    for (Eigen::Index c = 0; c < na; ++c) ka.col(c) = CrossCovariance(d, impl_->hyper, a[c].data(), d.x);
+    for (Eigen::Index c = 0; c < nb; ++c) kb.col(c) = CrossCovariance(d, impl_->hyper, b[c].data(), d.x);
+    const Eigen::MatrixXd wa = impl_->llt.matrixL().solve(ka), wb = impl_->llt.matrixL().solve(kb);
+    for (Eigen::Index i = 0; i < na; ++i) {
+      for (Eigen::Index j = 0; j < nb; ++j) cov(i, j) = a2 * Matern52(std::sqrt(ScaledSquaredDistance(d, impl_->hyper, a[i], b[j])));
     }
-    cov.noalias() -= w.transpose() * w;
-    fs.noalias() -= impl_->g.transpose() * w;
+    cov.noalias() -= wa.transpose() * wb;
+    fa.noalias() -= impl_->g.transpose() * wa;
+    fb.noalias() -= impl_->g.transpose() * wb;
   }
-  const Eigen::MatrixXd z = impl_->a_llt.matrixL().solve(fs);
-  cov.noalias() += z.transpose() * z;
-  means->assign(mean.data(), mean.data() + m);
-  covariance->resize(static_cast<size_t>(m * m));
-  Eigen::Map<Eigen::MatrixXd>(covariance->data(), m, m) = cov;  // symmetric: row- and column-major agree
+  const Eigen::MatrixXd za = impl_->a_llt.matrixL().solve(fa), zb = impl_->a_llt.matrixL().solve(fb);
+  cov.noalias() += za.transpose() * zb;
+  std::vector<double> out(static_cast<size_t>(na * nb));
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), na, nb) = cov;
+  return out;
 }
 
 double Surrogate::RunVariance(const std::vector<double>& coded) const {

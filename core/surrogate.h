@@ -112,10 +112,10 @@ class Surrogate {
   // Posterior SDs of the mean response at many settings at once (one triangular solve for all); their posterior
   // means too when `means` is not null.
   std::vector<double> Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means = nullptr) const;
-  // The joint posterior of the mean response at many settings: their means and the covariance of every pair
-  // (row-major, coded.size() x coded.size(); its diagonal is Sd()²). O(m² (n + p)) for m settings, n trials.
-  void JointPosterior(const std::vector<std::vector<double>>& coded, std::vector<double>* means,
-                      std::vector<double>* covariance) const;
+  // Posterior covariances of the mean response between every setting of `a` and every setting of `b` (row-major,
+  // a.size() x b.size(); Covariance(x, x)'s diagonal is Sd(x)²). O(|a| |b| (n + p)) for n trials and p trend terms.
+  std::vector<double> Covariance(const std::vector<std::vector<double>>& a,
+                                 const std::vector<std::vector<double>>& b) const;
   // The noise variance of one new run at `coded` (noise² plus the binomial variance at the posterior mean for the
   // trials' typical attempts): what a run there adds to the posterior's uncertainty about it.
   double RunVariance(const std::vector<double>& coded) const;

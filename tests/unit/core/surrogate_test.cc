@@ -200,22 +200,25 @@ TEST(Surrogate, BelieverKeepsTheMeanAndShrinksTheUncertainty) {
   for (size_t i = 0; i < sd.size(); ++i) EXPECT_NEAR(sd[i], s->Predict(ProbePoints()[i]).se, 1e-9);
 }
 
-// The joint posterior's diagonal is Sd()² and its means Mean(); its off-diagonal is checked by Gaussian conditioning:
-// after one more run at b (the believer: noise RunVariance(b)), var(a) drops by cov(a, b)² / (var(b) + noise(b)).
-TEST(Surrogate, JointPosteriorIsTheCovarianceTheBelieverConditionsOn) {
+// Covariance(x, x)'s diagonal is Sd()², and Covariance(a, b) is its block; the off-diagonal is checked by Gaussian
+// conditioning: after one more run at b (the believer: noise RunVariance(b)), var(a) drops by cov(a, b)² / (var(b) +
+// noise(b)).
+TEST(Surrogate, CovarianceIsTheOneTheBelieverConditionsOn) {
   const Analysis a = SeedAnalysis();
   StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
   ASSERT_TRUE(s.ok());
   const std::vector<std::vector<double>> points = ProbePoints();
   const size_t m = points.size();
-  std::vector<double> means, cov;
-  s->JointPosterior(points, &means, &cov);
+  const std::vector<double> cov = s->Covariance(points, points);
   ASSERT_EQ(cov.size(), m * m);
   const std::vector<double> sd = s->Sd(points);
+  const std::vector<std::vector<double>> some = {points[1], points[4]};
+  const std::vector<double> block = s->Covariance(some, points);  // rows 1 and 4 of the full matrix
   for (size_t i = 0; i < m; ++i) {
-    EXPECT_NEAR(means[i], s->Mean(points[i]), 1e-9);
     EXPECT_NEAR(cov[i * m + i], sd[i] * sd[i], 1e-9 * (1.0 + sd[i] * sd[i]));
-    for (size_t j = 0; j < m; ++j) EXPECT_EQ(cov[i * m + j], cov[j * m + i]);
+    for (size_t j = 0; j < m; ++j) EXPECT_NEAR(cov[i * m + j], cov[j * m + i], 1e-9 * (1.0 + cov[i * m + i]));
+    EXPECT_NEAR(block[i], cov[1 * m + i], 1e-12 * (1.0 + cov[i * m + i]));
+    EXPECT_NEAR(block[m + i], cov[4 * m + i], 1e-12 * (1.0 + cov[i * m + i]));
   }
   // Measured values (no attempts): a new run's noise is the fitted noise alone.
   EXPECT_NEAR(s->RunVariance(points[0]), s->hyperparameters().noise * s->hyperparameters().noise, kExactTolerance);
