@@ -1,5 +1,5 @@
-// The suggestion rules (core/suggest_rules.h): planned runs, D-optimal augmentation, ridge relocation, expected
-// improvement under the surrogate with the kriging believer, confirmation replicates, and the confirmation report.
+// The suggestion rules (core/suggest_rules.h): planned runs, D-optimal augmentation, ridge relocation, the knowledge
+// gradient under the surrogate with the kriging believer, confirmation replicates, and the confirmation report.
 #include "core/suggest_rules.h"
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 
 #include "core/knowledge_gradient.h"
 #include "core/quadratic_surface.h"
+#include "core/setting_step.h"
 
 namespace fieldtune::suggest_internal {
 namespace {
@@ -50,11 +51,49 @@ bool Context::Unobserved(const Point& x) const {
                       [&](const StudyTrial& t) { return Distance(x, t.coded) < options.min_distance; });
 }
 
+Point Context::Snap(const Point& coded, bool beyond_region, std::vector<double>* natural) const {
+  const std::vector<double> exact = ToNatural(state.factors, coded);
+  if (natural != nullptr) *natural = exact;
+  if (state.step.empty()) return coded;
+  const size_t k = state.factors.size();
+  auto allowed = [&](const Point& c) {
+    if (!beyond_region) return region.Inside(c);
+    bool ok = region.SatisfiesConstraints(c);
+    for (size_t i = 0; ok && i < k && i < state.engineering_low.size(); ++i) {
+      ok = c[i] >= state.engineering_low[i] - kInsideTolerance && c[i] <= state.engineering_high[i] + kInsideTolerance;
+    }
+    return ok;
+  };
+  std::vector<double> nearest = exact, inward = exact;
+  for (size_t i = 0; i < k; ++i) {
+    const double step = state.step[i];
+    if (!(step > 0.0)) continue;
+    nearest[i] = RoundToStep(exact[i], step);
+    // The other neighbour on the grid when the nearest moved away from the centre.
+    const double mid = state.factors[i].Mid();
+    inward[i] = std::abs(nearest[i] - mid) > std::abs(exact[i] - mid)
+                    ? RoundToStep(nearest[i] + (nearest[i] > exact[i] ? -step : step), step)
+                    : nearest[i];
+  }
+  for (const std::vector<double>* candidate : {&nearest, &inward}) {
+    Point c = ToCoded(state.factors, *candidate);
+    if (allowed(c)) {
+      if (natural != nullptr) *natural = *candidate;
+      return c;
+    }
+  }
+  return coded;
+}
+
 Suggestion Context::Make(SuggestionReason reason, const Point& coded) const {
   Suggestion s;
   s.reason = reason;
-  s.coded = coded;
-  s.actual = ToNatural(state.factors, coded);
+  if (reason == SuggestionReason::kPlanned) {
+    s.coded = coded;
+    s.actual = ToNatural(state.factors, coded);
+  } else {
+    s.coded = Snap(coded, reason == SuggestionReason::kRelocate, &s.actual);
+  }
   s.predicted = s.se = s.ci_low = s.ci_high = s.pi_low = s.pi_high = kNaN;
   return s;
 }
@@ -102,9 +141,11 @@ void AddAugment(Context* ctx, const std::vector<Term>& terms, int slots, const s
     s.explanation = why + " D-optimal point for the " + std::to_string(terms.size()) + "-term model at " +
                     SettingText(ctx->state.factors, s.actual) + ".";
     ctx->result.suggestions.push_back(s);
-    ctx->blocked.push_back(pick[0]);
-    existing.push_back(pick[0]);
-    std::erase_if(free, [&](const Point& c) { return Distance(c, pick[0]) < ctx->options.min_distance; });
+    ctx->blocked.push_back(s.coded);
+    existing.push_back(s.coded);
+    std::erase_if(free, [&](const Point& c) {
+      return Distance(c, pick[0]) < ctx->options.min_distance || Distance(c, s.coded) < ctx->options.min_distance;
+    });
   }
 }
 
@@ -133,12 +174,13 @@ int AddRelocate(Context* ctx, const FittedModel& quadratic, const Surrogate& sur
     }
     if (!allowed || !ctx->Free(pp.coded)) continue;
     Suggestion s = ctx->Make(SuggestionReason::kRelocate, pp.coded);
-    FillFrom(EstimateAt(surrogate, st, pp.coded, 1), &s);
+    if (!ctx->Free(s.coded)) continue;
+    FillFrom(EstimateAt(surrogate, st, s.coded, 1), &s);
     s.explanation = "The recommendation lies on the region's boundary and the engineering limits allow more: step "
                     "along the quadratic's ridge path to radius " + Format("%.2f", pp.dist) + " at " +
                     SettingText(st.factors, s.actual) + "; centre a new design on the better of these steps.";
     ctx->result.suggestions.push_back(s);
-    ctx->blocked.push_back(pp.coded);
+    ctx->blocked.push_back(s.coded);
     ++added;
   }
   return added;
@@ -149,6 +191,7 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
   if (rec.empty() || slots <= 0) return surrogate;
   // Where the best can move to: the candidates (grid + Halton over the whole region), the trials' settings and the
   // recommendation itself. Runs are chosen among the allowed candidates and the recommendation (a confirmation).
+  // With factor steps the pick is made among the unrounded candidates and then rounded (Make), as every rule does.
   const std::vector<Point> candidates =
       SearchCandidates(ctx->state.region, ctx->state.factors, ctx->options.halton_candidates);
   std::vector<Point> set = candidates;
@@ -159,6 +202,11 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
   const size_t rec_index = set.size() - 1;
   // Set once the recommendation cannot take another confirmation: explore then looks beyond min_distance of it.
   bool avoid_recommendation = false;
+  auto allowed_at = [&](const Point& x) {
+    return ctx->Free(x) && ctx->Unobserved(x) &&
+           !(avoid_recommendation && Distance(x, rec.coded) < ctx->options.min_distance);
+  };
+  std::vector<bool> excluded(set.size(), false);  // candidates whose rounded setting is not allowed
   for (int i = 0; i < slots;) {
     std::vector<double> mean;
     const std::vector<double> sd = surrogate.Sd(set, &mean);
@@ -180,10 +228,8 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
     std::vector<size_t> runs;
     std::vector<Point> runs_at;
     for (size_t c = 0; c < m; ++c) {
-      const bool allowed = c == rec_index
-                               ? !avoid_recommendation
-                               : c < candidates.size() && ctx->Free(set[c]) && ctx->Unobserved(set[c]) &&
-                                     !(avoid_recommendation && Distance(set[c], rec.coded) < ctx->options.min_distance);
+      const bool allowed =
+          c == rec_index ? !avoid_recommendation : c < candidates.size() && !excluded[c] && allowed_at(set[c]);
       if (allowed) {
         runs.push_back(c);
         runs_at.push_back(set[c]);
@@ -230,21 +276,26 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
       avoid_recommendation = true;
       continue;
     }
-    const Point x = set[best];
-    Suggestion s = ctx->Make(SuggestionReason::kExplore, x);
-    FillFrom(EstimateAt(surrogate, ctx->state, x, 1), &s);
+    Suggestion s = ctx->Make(SuggestionReason::kExplore, set[best]);
+    if (!allowed_at(s.coded)) {
+      // Rounded to the factors' steps onto a pending run, a trial or another pick: the next best instead (the
+      // candidate is out of the runs from now on).
+      excluded[best] = true;
+      continue;
+    }
+    FillFrom(EstimateAt(surrogate, ctx->state, s.coded, 1), &s);
     s.expected_improvement = best_gain;
     s.explanation = "One run at " + SettingText(ctx->state.factors, s.actual) +
                     Format(" (predicted %.4g, SD %.2g) is expected to raise the best predicted value, now %.4g at the "
                            "recommendation, by ",
                            s.predicted, s.se, ctx->sign * best_mean) +
                     Format("%.3g (knowledge gradient under the surrogate): ", best_gain) +
-                    (ctx->sign * mean[best] >= best_mean - s.se
+                    (ctx->sign * surrogate.Mean(s.coded) >= best_mean - s.se
                          ? "it may well beat the recommendation."
                          : "little is known there, and what is not known could beat the recommendation.");
     ctx->result.suggestions.push_back(s);
-    ctx->blocked.push_back(x);
-    surrogate = surrogate.Believe(x);
+    ctx->blocked.push_back(s.coded);
+    surrogate = surrogate.Believe(s.coded);
     ++i;
   }
   return surrogate;
@@ -256,7 +307,7 @@ int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expec
   const Recommendation& rec = ctx->result.recommendation;
   if (rec.empty() || slots <= 0) return 0;
   // Replicates stay on the setting of earlier confirmations when the recommendation has not moved away from it.
-  Point at = rec.coded;
+  Point at = ctx->Snap(rec.coded, false);
   for (const StudyTrial& t : state.trials) {
     if (t.confirmation && Distance(t.coded, rec.coded) < ctx->options.min_distance) at = t.coded;
   }

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/design.h"
+#include "core/setting_step.h"
 #include "core/terms.h"
 #include "server/codec/analysis_json.h"
 #include "server/codec/json_numbers.h"
@@ -37,20 +38,53 @@ Problem Invalid(std::string pointer, std::string detail) {
   return Problem{ProblemKind::kInvalidValue, std::move(detail), std::move(pointer), nullptr};
 }
 
-std::optional<Problem> DecodeFactor(const json& v, const std::string& pointer, Factor* f) {
+std::string StepText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// A factor, and its resolution `step` (optional): above 0, at most high - low, with low and high its multiples (so
+// every multiple nearest a setting inside low..high is inside too).
+std::optional<Problem> DecodeFactor(const json& v, const std::string& pointer, Factor* f, std::optional<double>* step) {
   JsonReader r(v, pointer);
   r.String("key", &f->key, true, kMaxKeyLength);
   r.String("label", &f->label, false, 200);
   r.String("unit", &f->unit, false, 50);
   r.Number("low", &f->low, true, -kMaxMagnitude, kMaxMagnitude);
   r.Number("high", &f->high, true, -kMaxMagnitude, kMaxMagnitude);
+  r.OptionalNumber("step", step, 0, kMaxMagnitude);
   r.Any("engineering_low", false);  // decoded by DecodeStudyLimits
   r.Any("engineering_high", false);
   if (!r.Finish()) return r.problem();
   if (!ValidKey(f->key)) return Invalid(r.PointerTo("key"), "a key is letters, digits and '_', not starting with a digit");
   if (!(f->low < f->high)) return Invalid(r.PointerTo("high"), "high must be greater than low");
   if (f->label.empty()) f->label = f->key;
+  if (*step) {
+    const std::string sp = r.PointerTo("step");
+    if (!(**step > 0)) return Invalid(sp, "step must be greater than 0");
+    if (**step > f->high - f->low) {
+      return Invalid(sp, "step " + StepText(**step) + " must not exceed the range high - low = " +
+                             StepText(f->high - f->low));
+    }
+    for (const double limit : {f->low, f->high}) {
+      if (!OnStepGrid(limit, **step)) {
+        return Invalid(sp, "low and high must be multiples of step " + StepText(**step) + "; " + StepText(limit) +
+                               " is not");
+      }
+    }
+  }
   return std::nullopt;
+}
+
+// Generated design runs at the factors' steps (custom runs stay as typed): the settings the study stores and the
+// preview shows are those a field worker can set.
+void RoundRunsToSteps(const std::vector<std::optional<double>>& steps, std::vector<PlannedRun>* runs) {
+  for (PlannedRun& run : *runs) {
+    for (std::size_t j = 0; j < run.settings.size() && j < steps.size(); ++j) {
+      if (steps[j]) run.settings[j] = RoundToStep(run.settings[j], *steps[j]);
+    }
+  }
 }
 
 std::optional<Problem> DecodeResponse(const json& v, const std::string& pointer, ResponseDef* d) {
@@ -68,11 +102,19 @@ std::optional<Problem> DecodeResponse(const json& v, const std::string& pointer,
   d->importance = static_cast<int>(importance);
   r.OptionalNumber("min_value", &d->min_value, -kMaxMagnitude, kMaxMagnitude);
   r.OptionalNumber("max_value", &d->max_value, -kMaxMagnitude, kMaxMagnitude);
+  r.String("kind", &d->kind, false, 20);
   if (!r.Finish()) return r.problem();
   if (!ValidKey(d->key)) return Invalid(r.PointerTo("key"), "a key is letters, digits and '_', not starting with a digit");
   static const std::set<std::string> kGoals = {"maximize", "minimize", "target", "in_range", "none"};
   if (!kGoals.count(d->goal)) {
     return Invalid(r.PointerTo("goal"), "goal must be maximize, minimize, target, in_range or none");
+  }
+  if (d->kind != "value" && d->kind != "proportion") {
+    return Invalid(r.PointerTo("kind"), "kind must be value or proportion");
+  }
+  if (d->kind == "proportion") {  // a success rate in percent: its physical bounds unless given
+    if (!d->min_value) d->min_value = 0.0;
+    if (!d->max_value) d->max_value = 100.0;
   }
   if (d->min_value && d->max_value && !(*d->min_value < *d->max_value)) {
     return Invalid(r.PointerTo("max_value"), "max_value must be greater than min_value");
@@ -161,22 +203,27 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study, Design* gene
     run.settings = ToNatural(study->factors, d.coded);
     study->runs.push_back(std::move(run));
   }
+  RoundRunsToSteps(study->limits.step, &study->runs);
   return std::nullopt;
 }
 
-// /factors: 1 to 12 factors with distinct keys (added to `keys`); the problems of every factor.
-std::optional<Problem> DecodeFactors(const json& factors, std::set<std::string>* keys, std::vector<Factor>* out) {
+// /factors: 1 to 12 factors with distinct keys (added to `keys`) and their steps (one per factor, unset when none);
+// the problems of every factor.
+std::optional<Problem> DecodeFactors(const json& factors, std::set<std::string>* keys, std::vector<Factor>* out,
+                                     std::vector<std::optional<double>>* steps) {
   if (factors.empty() || factors.size() > 12) return Invalid("/factors", "a study has 1 to 12 factors");
   std::vector<Problem> problems;
   for (std::size_t i = 0; i < factors.size(); ++i) {
     Factor f;
+    std::optional<double> step;
     std::string p = "/factors/" + std::to_string(i);
-    if (auto problem = DecodeFactor(factors[i], p, &f)) {
+    if (auto problem = DecodeFactor(factors[i], p, &f, &step)) {
       problems.push_back(std::move(*problem));
     } else if (!keys->insert(f.key).second) {
       problems.push_back(Invalid(p + "/key", "duplicate key '" + f.key + "'"));
     } else {
       out->push_back(f);
+      steps->push_back(step);
     }
   }
   if (!problems.empty()) return CombineProblems(problems);
@@ -207,7 +254,7 @@ json StudyJson(const Study& s) {
     responses.push_back({{"key", r.key}, {"label", r.label}, {"unit", r.unit}, {"goal", r.goal},
                          {"lower", Opt(r.lower)}, {"upper", Opt(r.upper)}, {"target", Opt(r.target)},
                          {"weight", r.weight}, {"importance", r.importance}, {"min_value", Opt(r.min_value)},
-                         {"max_value", Opt(r.max_value)}});
+                         {"max_value", Opt(r.max_value)}, {"kind", r.kind}});
   }
   json design = json::parse(s.design_spec.empty() ? "{}" : s.design_spec, nullptr, false);
   if (design.is_discarded() || !design.is_object()) design = json::object();
@@ -291,7 +338,9 @@ std::optional<Problem> DecodeNewStudy(const json& body, NewStudy* out) {
   }
   std::set<std::string> keys;
   if (factors) {
-    if (auto problem = DecodeFactors(*factors, &keys, &out->factors)) problems.push_back(std::move(*problem));
+    if (auto problem = DecodeFactors(*factors, &keys, &out->factors, &out->limits.step)) {
+      problems.push_back(std::move(*problem));
+    }
   }
   if (responses && (responses->empty() || responses->size() > 20)) {
     problems.push_back(Invalid("/responses", "a study has 1 to 20 responses"));
@@ -320,10 +369,11 @@ std::optional<Problem> DecodeDesignPreview(const json& body, DesignPreview* out)
   if (!r.Finish()) return r.problem();
   std::set<std::string> keys;
   NewStudy study;
-  if (auto problem = DecodeFactors(*factors, &keys, &study.factors)) return problem;
+  if (auto problem = DecodeFactors(*factors, &keys, &study.factors, &study.limits.step)) return problem;
   Design generated;
   if (auto problem = DecodeDesign(*design, &study, &generated)) return problem;
   out->factors = std::move(study.factors);
+  out->steps = std::move(study.limits.step);
   out->design_type = std::move(study.design_type);
   out->runs = std::move(study.runs);
   std::stable_sort(out->runs.begin(), out->runs.end(),

@@ -21,3 +21,8 @@ if(NOT FIELDTUNE_SIM_CRITERIA)
 endif()
 add_custom_target(sim COMMAND field_sim --seeds 100 --check ${FIELD_SIM_ARGS} DEPENDS field_sim USES_TERMINAL
   COMMENT "Field simulator: 100 seeds per ground-truth family and strategy, then the issue's criteria")
+# Issue 15: the least-squares quadratic's maximum against the quasi-binomial surface's on the same 25 trials (regret and
+# 95 % CI coverage of the true rate), 100 seeds per family. A report, not a ctest: its criteria do not all hold (see the
+# commit that added it).
+add_custom_target(sim_binomial COMMAND field_sim --binomial --seeds 100 DEPENDS field_sim USES_TERMINAL
+  COMMENT "Field simulator: OLS vs binomial surface, 100 seeds per ground-truth family")

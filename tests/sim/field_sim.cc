@@ -17,8 +17,13 @@
 //   fieldtune_adaptive the same from a 13-run start (Box–Behnken with one centre point), Suggest choosing the rest.
 // Trial i of a season draws its noise from (seed, family, i) only, so the strategies share it (common random numbers).
 // Usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] [--strategies a,b]
-//                  [--python PATH] [--tpe-script PATH]
+//                  [--python PATH] [--tpe-script PATH] [--binomial]
 //   --check exits 1 unless the issue's criteria hold (every criterion is printed with PASS/FAIL and its numbers).
+//   --binomial (issue 15) plays 25 trials per season instead (the Box–Behnken's 17 runs, then its first 8 runs in run
+//   order again) and compares the least-squares quadratic's own maximum with the quasi-binomial (logit) surface's
+//   rate maximum (core/binomial_glm.h) on the same trials: the regret of each, and how often each one's 95 % CI at
+//   its recommendation covers the true rate there (the OLS CI clipped to 0..100 %); with --check, 1 unless the
+//   binomial median regret is no worse on every family and its coverage is at least 93 %.
 // FIELD_SIM_TRACE=1 prints to stderr every Suggest call that named no run; FIELD_SIM_TRACE=2 prints each season's true
 // optimum and every fieldtune trial (reason, setting, true and observed value, gain, the recommendation then).
 #include <fcntl.h>
@@ -44,6 +49,7 @@
 #include <vector>
 
 #include "core/analysis.h"
+#include "core/binomial_glm.h"
 #include "core/design.h"
 #include "core/designs/run_order.h"
 #include "core/fitted_model.h"
@@ -433,7 +439,7 @@ struct Options {
   int seeds = 100;
   uint64_t first_seed = 1;
   int jobs = 2;
-  bool check = false;
+  bool check = false, binomial = false;
   std::vector<GroundTruthFamily> families = AllGroundTruthFamilies();
   std::vector<Strategy> strategies = {std::begin(kStrategies), std::end(kStrategies)};
   std::string python = FIELD_SIM_PYTHON, tpe_script = FIELD_SIM_TPE_SCRIPT;
@@ -443,7 +449,7 @@ Options ParseArgs(int argc, char** argv) {
   Options o;
   auto usage = [] {
     std::fprintf(stderr, "usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] "
-                         "[--strategies a,b] [--python PATH] [--tpe-script PATH]\n");
+                         "[--strategies a,b] [--python PATH] [--tpe-script PATH] [--binomial]\n");
     std::exit(2);
   };
   for (int i = 1; i < argc; ++i) {
@@ -471,6 +477,8 @@ Options ParseArgs(int argc, char** argv) {
         if (s == std::end(kStrategies)) Die("unknown strategy '" + name + "'");
         o.strategies.push_back(*s);
       }
+    } else if (!std::strcmp(argv[i], "--binomial")) {
+      o.binomial = true;
     } else if (!std::strcmp(argv[i], "--python") && has_value) {
       o.python = argv[++i];
     } else if (!std::strcmp(argv[i], "--tpe-script") && has_value) {
@@ -486,6 +494,90 @@ Options ParseArgs(int argc, char** argv) {
     Die("--check plays every family and every strategy (no --families or --strategies)");
   }
   return o;
+}
+
+constexpr int kBinomialTrials = 25;
+
+struct ModelAnswer {
+  double regret = 0;
+  bool covered = false;
+};
+
+// One --binomial season: the 17 design runs and their first 8 again, both models' maximum and the CI at it.
+void PlayBinomial(const Season& season, double true_optimum, ModelAnswer* ols, ModelAnswer* binomial) {
+  const std::vector<DesignRun> design = BoxBehnken(kCentrePoints);
+  std::vector<Point> x;
+  std::vector<double> y;
+  for (int i = 0; i < kBinomialTrials; ++i) {
+    x.push_back(design[i % kDesignRuns].coded);
+    y.push_back(RunTrial(season, x.back(), i));
+  }
+  StatusOr<Analysis> fit = FitQuadratic(x, y);
+  BinomialDataset data;
+  data.factors = SeedFactors();
+  data.response = "success";
+  for (size_t i = 0; i < x.size(); ++i) {
+    data.runs.push_back({x[i], y[i] * kAttempts / 100.0, static_cast<double>(kAttempts), static_cast<int>(i) + 1});
+  }
+  BinomialGlmOptions options;
+  options.family = BinomialFamily::kQuasiBinomial;
+  options.likelihood_ratio_tests = false;
+  StatusOr<BinomialAnalysis> glm = FitBinomialGlm(data, options);
+  if (!fit.ok() || !glm.ok() || !glm->optimum.available) {
+    Die("a fit failed (" + fit.status().ToString() + " / " + glm.status().ToString() + ")");
+  }
+  const Point ols_x = PaperOptimum(fit->fitted, y, false);
+  const Prediction p = Predict(fit->fitted, ols_x);
+  const double ols_true = TrueSuccessRate(season.truth, ols_x);
+  ols->regret = true_optimum - ols_true;
+  ols->covered = std::max(p.ci_low, 0.0) <= ols_true && ols_true <= std::min(p.ci_high, 100.0);
+  const RateOptimum& o = glm->optimum;
+  const double glm_true = TrueSuccessRate(season.truth, o.coded);
+  binomial->regret = true_optimum - glm_true;
+  binomial->covered = o.prediction.ci_low <= glm_true && glm_true <= o.prediction.ci_high;
+}
+
+// The --binomial table over o.families (a fresh surface per seed, as the main table); with o.check, 1 unless the
+// binomial median regret is no worse than the OLS one on every family and its CI covers the true rate in at least
+// 93 % of seasons. One thread: a season is two fits.
+int BinomialMain(const Options& o) {
+  constexpr double kMinCoverage = 0.93;
+  std::printf("OLS quadratic vs quasi-binomial surface on the same %d trials (the Box-Behnken's 17 runs and its first 8 "
+              "again), %d seeds (%llu..%llu), a fresh surface per seed, %d attempts per trial, run-to-run SD %.0f %%: "
+              "simple regret (percentage points) median / 90th percentile, and the share of seasons whose 95 %% CI at "
+              "the recommendation covers the true rate.\n\n",
+              kBinomialTrials, o.seeds, static_cast<unsigned long long>(o.first_seed),
+              static_cast<unsigned long long>(o.first_seed + o.seeds - 1), kAttempts, kRunToRunSd * 100);
+  std::printf("| family (mean optimum) | OLS regret | binomial regret | OLS CI coverage | binomial CI coverage |\n"
+              "|---|---|---|---|---|\n");
+  int failures = 0;
+  for (GroundTruthFamily family : o.families) {
+    std::vector<double> ols_regret, glm_regret;
+    int ols_covered = 0, glm_covered = 0;
+    double mean_optimum = 0;
+    for (int s = 0; s < o.seeds; ++s) {
+      Season season;
+      season.seed = o.first_seed + static_cast<uint64_t>(s);
+      season.truth = MakeGroundTruth(family, season.seed);
+      const TrueOptimum opt = FindTrueOptimum(season.truth);
+      mean_optimum += opt.value / o.seeds;
+      ModelAnswer ols, glm;
+      PlayBinomial(season, opt.value, &ols, &glm);
+      ols_regret.push_back(ols.regret);
+      glm_regret.push_back(glm.regret);
+      ols_covered += ols.covered;
+      glm_covered += glm.covered;
+    }
+    const double ols_median = Quantile(ols_regret, 0.5), glm_median = Quantile(glm_regret, 0.5);
+    const double glm_coverage = static_cast<double>(glm_covered) / o.seeds;
+    std::printf("| %s (%.1f %%) | %.1f / %.1f | %.1f / %.1f | %.0f %% | %.0f %% |\n", GroundTruthFamilyName(family),
+                mean_optimum, ols_median, Quantile(ols_regret, 0.9), glm_median, Quantile(glm_regret, 0.9),
+                100.0 * ols_covered / o.seeds, 100.0 * glm_coverage);
+    std::fflush(stdout);
+    if (o.check) failures += (glm_median > ols_median) + (glm_coverage < kMinCoverage);
+  }
+  if (o.check) std::printf("%d criteria failed (binomial median regret <= OLS, binomial coverage >= 93 %%)\n", failures);
+  return failures == 0 ? 0 : 1;
 }
 
 // Regrets [family][strategy][budget][seed] (NaN where the strategy has no answer) and reason counts per family and
@@ -531,6 +623,7 @@ void PlaySeason(const Options& o, size_t family_index, int seed_index, TpeProces
 int Main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);  // a dead TPE child shows as a failed read, not a killed simulator
   const Options o = ParseArgs(argc, argv);
+  if (o.binomial) return BinomialMain(o);
   const size_t nf = o.families.size(), ns = o.strategies.size();
   const bool tpe = std::find(o.strategies.begin(), o.strategies.end(), Strategy::kTpe) != o.strategies.end();
 

@@ -21,6 +21,16 @@ export const kMessages = {
   'login.signed_in_as': { en: 'Signed in as {name} ({role})', zh: '已登录：{name}（{role}）' },
   'login.signout': { en: 'Sign out', zh: '退出登录' },
   'login.remember': { en: 'Remember this device', zh: '在此设备上保持登录' },
+  'link.title': { en: 'Sign-in link for a phone', zh: '手机登录链接' },
+  'link.explain': { en: 'Creates a new token and a link with it; open the link on the phone once and it is signed in. The token is shown only here, now.', zh: '创建一个新令牌及包含它的链接；在手机上打开一次即可登录。令牌只在此处显示这一次。' },
+  'link.name': { en: 'Name (who holds the phone)', zh: '名称（手机使用者）' },
+  'link.name_hint': { en: 'e.g. crew 2 phone', zh: '如 第二组手机' },
+  'link.role': { en: 'Role', zh: '角色' },
+  'link.remember': { en: 'Remember on that phone', zh: '在该手机上保持登录' },
+  'link.create': { en: 'Create link', zh: '创建链接' },
+  'link.created': { en: 'Link for {name} ({role}): send it to the phone; anyone with it can sign in.', zh: '{name}（{role}）的链接：发送到手机；持有该链接者均可登录。' },
+  'link.copy': { en: 'Copy link', zh: '复制链接' },
+  'link.need_name': { en: 'Give the phone a name first.', zh: '请先填写名称。' },
   'role.admin': { en: 'admin', zh: '管理员' },
   'role.field': { en: 'field', zh: '田间记录' },
   'role.read': { en: 'read only', zh: '只读' },
@@ -33,6 +43,12 @@ export const kMessages = {
   'run.pick': { en: 'Open run {run}', zh: '打开第 {run} 次试验' },
   'run.saved_toast': { en: 'Run {run} saved: {value}', zh: '第 {run} 次试验已保存：{value}' },
   'run.undo': { en: 'Undo', zh: '撤销' },
+  'run.remove': { en: 'Remove this run from the sheet', zh: '从试验表中删除此试验' },
+  'run.remove_ask': { en: 'Remove run {run}? Nobody has run it; the audit log keeps a record.', zh: '删除第 {run} 次试验？尚无人做过该试验；审计日志会保留记录。' },
+  'run.remove_yes': { en: 'Remove', zh: '删除' },
+  'run.remove_no': { en: 'Keep it', zh: '保留' },
+  'run.removed_toast': { en: 'Run {run} removed from the sheet.', zh: '第 {run} 次试验已从试验表中删除。' },
+  'run.remove_failed': { en: 'Run {run} was not removed: {detail}', zh: '第 {run} 次试验未删除：{detail}' },
   'run.undo_reason': { en: 'undone on the run sheet right after saving', zh: '保存后立即在试验记录表中撤销' },
   'run.undone_toast': { en: 'Run {run}: the result is excluded (undone).', zh: '第 {run} 次试验：结果已剔除（已撤销）。' },
   'run.undo_failed': { en: 'Undo failed: {detail}', zh: '撤销失败：{detail}' },
@@ -95,6 +111,10 @@ export const kMessages = {
   'problem.storage-unavailable': { en: 'The server could not store this (a storage error); nothing was saved. Try again in a moment.', zh: '服务器存储出错，未保存任何数据，请稍后重试。' },
   'problem.insufficient-storage': { en: 'The server\'s disk is full; nothing was saved. Try again once space is freed.', zh: '服务器磁盘已满，未保存任何数据，请释放空间后重试。' },
   'problem.internal': { en: 'The server could not complete the request.', zh: '服务器无法完成该请求。' },
+  'problem.conflict.design_run': { en: 'This run is one of the design\'s runs; only an added run can be removed.', zh: '这是设计中的试验，只能删除后来添加的试验。' },
+  'problem.conflict.has_trial': { en: 'This run already has a result; exclude the result instead of removing the run.', zh: '该试验已有结果，请剔除结果而不是删除试验。' },
+  'problem.conflict.claimed': { en: 'A crew or machine holds this run; it can be removed once they give it back.', zh: '该试验已被其他人或设备领取，归还后才能删除。' },
+  'problem.conflict.archived': { en: 'The study is archived; restore it first.', zh: '该方案已归档，请先恢复。' },
   'problem.field': { en: ' (field {name})', zh: '（字段 {name}）' },
   'action.remove': { en: 'Remove', zh: '删除' },
   'action.cancel': { en: 'Cancel', zh: '取消' },
@@ -127,6 +147,8 @@ export const kMessages = {
   'factor.unit': { en: 'Unit', zh: '单位' },
   'factor.low': { en: 'Low (−1)', zh: '低水平 (−1)' },
   'factor.high': { en: 'High (+1)', zh: '高水平 (+1)' },
+  'factor.step': { en: 'Resolution (step)', zh: '调节精度（步长）' },
+  'factor.step_hint': { en: 'e.g. 0.01', zh: '如 0.01' },
   'response.key': { en: 'Key', zh: '代号' },
   'response.label': { en: 'Label', zh: '名称' },
   'response.unit': { en: 'Unit', zh: '单位' },
@@ -278,6 +300,17 @@ export const kMessages = {
   'analysis.server_notes': { en: 'Server notes ({n})', zh: '服务器说明（{n}）' },
   'analysis.anova': { en: 'ANOVA (Type III partial sums of squares)', zh: '方差分析（III 型偏平方和）' },
   'analysis.anova_note': { en: 'p < 0.01 highly significant, p < 0.05 significant.', zh: 'p < 0.01 极显著，p < 0.05 显著。' },
+  'analysis.deviance': { en: 'Analysis of deviance (quasi-binomial logit surface, Type III likelihood ratio)', zh: '偏差分析（拟二项 logit 响应面，III 型似然比检验）' },
+  'analysis.deviance_read': {
+    en: 'For a success rate read this table: it weights each run by its attempts and the binomial variance, and its intervals stay inside 0–100 %; the ANOVA beside it is the least-squares table Design-Expert reports.',
+    zh: '成功率请以此表为准：它按每次试验的尝试次数和二项方差加权，区间始终在 0–100 % 之内；旁边的方差分析是 Design-Expert 给出的最小二乘结果。',
+  },
+  'deviance.deviance': { en: 'Deviance', zh: '偏差' },
+  'deviance.lr_chisq': { en: 'LR χ²', zh: '似然比 χ²' },
+  'deviance.dispersion': { en: 'Dispersion', zh: '离散参数' },
+  'deviance.deviance_r2': { en: 'Deviance R²', zh: '偏差 R²' },
+  'deviance.residual': { en: 'Residual deviance / df', zh: '残差偏差 / 自由度' },
+  'deviance.optimum': { en: 'Best rate (95 % CI)', zh: '最优成功率（95 % 置信区间）' },
   'anova.source': { en: 'Source', zh: '来源' },
   'anova.ss': { en: 'Sum of squares', zh: '平方和' },
   'anova.df': { en: 'df', zh: '自由度' },
@@ -462,7 +495,10 @@ export function problemCode(problem) {
 // unknown. `fieldName(pointer)` may turn a JSON pointer into the label the user typed.
 export function problemText(problem, fieldName = (pointer) => pointer.split('/').pop().replace(/~1/g, '/').replace(/~0/g, '~')) {
   const detail = (problem && (problem.detail || problem.title)) || '';
-  const key = `problem.${problemCode(problem)}`;
+  // A refusal that names its state (a conflict's "state": design_run, has_trial, ...) has a message of its own.
+  const code = problemCode(problem);
+  const stateKey = `problem.${code}.${(problem && problem.state) || ''}`;
+  const key = stateKey in kMessages ? stateKey : `problem.${code}`;
   if (!(key in kMessages) || (getLang() === 'en' && detail)) return detail || t('error.generic');
   const field = problem.pointer ? t('problem.field', { name: fieldName(problem.pointer) }) : '';
   return t(key, { field });
