@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "core/knowledge_gradient.h"
 #include "core/quadratic_surface.h"
@@ -22,6 +23,7 @@ constexpr double kSameSetting = 1e-6;  // coded distance below which two setting
 constexpr double kRelocateStep = 0.25;
 // See AddExplore: settings this many posterior SDs below the best mean cannot become the best after one run.
 constexpr double kPlausibleSds = 3.0;
+constexpr double kInvSqrtTwoPi = 0.3989422804014327;  // phi(0)
 
 std::string Format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
   char buf[256];
@@ -208,8 +210,10 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
   };
   std::vector<bool> excluded(set.size(), false);  // candidates whose rounded setting is not allowed
   for (int i = 0; i < slots;) {
-    std::vector<double> mean;
-    const std::vector<double> sd = surrogate.Sd(set, &mean);
+    // One cross-covariance of the whole set with the trials serves the SDs, the means and the covariances below.
+    const SetPosterior posterior = surrogate.OnSet(set);
+    const std::vector<double>& mean = posterior.mean();
+    const std::vector<double>& sd = posterior.sd();
     const size_t m = set.size();
     double best_mean = kNegInf;
     for (size_t a = 0; a < m; ++a) best_mean = std::max(best_mean, ctx->sign * mean[a]);
@@ -217,46 +221,67 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ga
     // posterior SD times a standard normal, so a setting more than kPlausibleSds SDs below the best mean overtakes it
     // with probability below 0.14 % and adds nothing visible to the expectation.
     std::vector<size_t> plausible;
-    std::vector<Point> plausible_at;
     for (size_t a = 0; a < m; ++a) {
-      if (ctx->sign * mean[a] + kPlausibleSds * sd[a] >= best_mean) {
-        plausible.push_back(a);
-        plausible_at.push_back(set[a]);
-      }
+      if (ctx->sign * mean[a] + kPlausibleSds * sd[a] >= best_mean) plausible.push_back(a);
     }
     // The runs to weigh: the allowed candidates, and the recommendation (a confirmation) unless it is avoided.
     std::vector<size_t> runs;
-    std::vector<Point> runs_at;
     for (size_t c = 0; c < m; ++c) {
       const bool allowed =
           c == rec_index ? !avoid_recommendation : c < candidates.size() && !excluded[c] && allowed_at(set[c]);
-      if (allowed) {
-        runs.push_back(c);
-        runs_at.push_back(set[c]);
-      }
+      if (allowed) runs.push_back(c);
     }
-    const std::vector<double> cov = surrogate.Covariance(plausible_at, runs_at);  // plausible x runs
+    const std::vector<double> cov = posterior.Covariance(plausible, runs);  // plausible x runs
     size_t best = m;
     double best_gain = kNegInf;
-    std::vector<double> lines_a, lines_b;
+    // Each run's lines: the plausible settings' means and their slopes, the covariance with the run's outcome over
+    // the SD of that outcome (and the run's own setting when it is not plausible).
+    const size_t np = plausible.size();
+    std::vector<double> slopes(runs.size() * (np + 1));
+    std::vector<bool> own_line(runs.size(), false);
+    std::vector<std::pair<double, size_t>> bound(runs.size());  // (an upper bound on the run's gain, r)
     for (size_t r = 0; r < runs.size(); ++r) {
       const size_t c = runs[r];
-      const double denominator = std::sqrt(sd[c] * sd[c] + surrogate.RunVariance(set[c]));
-      if (!(denominator > 0.0)) continue;
-      lines_a.clear();
-      lines_b.clear();
+      const double denominator = std::sqrt(sd[c] * sd[c] + surrogate.RunVarianceAtMean(mean[c]));
+      double* b = &slopes[r * (np + 1)];
+      double lo = 0.0, hi = 0.0;
       bool has_c = false;
-      for (size_t q = 0; q < plausible.size(); ++q) {
-        lines_a.push_back(ctx->sign * mean[plausible[q]]);
-        lines_b.push_back(ctx->sign * cov[q * runs.size() + r] / denominator);
+      for (size_t q = 0; q < np; ++q) {
+        b[q] = ctx->sign * cov[q * runs.size() + r] / denominator;
+        lo = q == 0 ? b[q] : std::min(lo, b[q]);
+        hi = q == 0 ? b[q] : std::max(hi, b[q]);
         has_c = has_c || plausible[q] == c;
       }
       if (!has_c) {  // the run's own setting is always one the best can move to
+        own_line[r] = true;
+        b[np] = ctx->sign * sd[c] * sd[c] / denominator;
+        lo = np == 0 ? b[np] : std::min(lo, b[np]);
+        hi = np == 0 ? b[np] : std::max(hi, b[np]);
+      }
+      // E[max_i (a_i + b_i Z)] - max_i a_i <= E[max(b_max Z, b_min Z)] = (b_max - b_min) phi(0): the gain cannot
+      // exceed it, so runs whose bound is below the best gain so far need no envelope (the same pick, found sooner).
+      bound[r] = {denominator > 0.0 ? kInvSqrtTwoPi * (hi - lo) : kNegInf, r};
+    }
+    std::stable_sort(bound.begin(), bound.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    std::vector<double> lines_a, lines_b;
+    for (const auto& [limit, r] : bound) {
+      if (limit == kNegInf || !(limit >= best_gain * (1.0 - 1e-12))) break;
+      const size_t c = runs[r];
+      lines_a.clear();
+      lines_b.clear();
+      const double* b = &slopes[r * (np + 1)];
+      for (size_t q = 0; q < np; ++q) {
+        lines_a.push_back(ctx->sign * mean[plausible[q]]);
+        lines_b.push_back(b[q]);
+      }
+      if (own_line[r]) {
         lines_a.push_back(ctx->sign * mean[c]);
-        lines_b.push_back(ctx->sign * sd[c] * sd[c] / denominator);
+        lines_b.push_back(b[np]);
       }
       const double gain = DiscreteKnowledgeGradient(lines_a, lines_b);
-      if (gain > best_gain * (1.0 + 1e-12) + 1e-300) {
+      // The largest gain; equal gains (to rounding) go to the earlier candidate, as in a scan in candidate order.
+      const bool tie = best < m && std::abs(gain - best_gain) <= 1e-12 * std::abs(best_gain) + 1e-300;
+      if (tie ? c < best : gain > best_gain) {
         best_gain = gain;
         best = c;
       }

@@ -475,9 +475,76 @@ std::vector<double> Surrogate::Covariance(const std::vector<std::vector<double>>
   return out;
 }
 
-double Surrogate::RunVariance(const std::vector<double>& coded) const {
+struct SetPosterior::Impl {
+  std::vector<std::vector<double>> coded;
+  std::vector<double> length_scales;
+  double a2 = 0.0;
+  Eigen::MatrixXd w;  // L^-1 amplitude² k(trials, set), n x m (empty without a residual process)
+  Eigen::MatrixXd z;  // L_A^-1 (f(set) - G'w), p x m
+};
+
+SetPosterior Surrogate::OnSet(const std::vector<std::vector<double>>& coded) const {
+  const SurrogateData& d = impl_->data;
+  const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
+  auto set = std::make_shared<SetPosterior::Impl>();
+  set->coded = coded;
+  set->length_scales = impl_->hyper.length_scales;
+  set->a2 = impl_->hyper.amplitude * impl_->hyper.amplitude;
+  Eigen::MatrixXd fs = TrendColumns(d, coded);
+  Eigen::VectorXd mean = fs.transpose() * impl_->beta;
+  Eigen::VectorXd prior = Eigen::VectorXd::Zero(m);
+  if (set->a2 > 0.0) {
+    Eigen::MatrixXd ks(d.x.rows(), m);
+    for (Eigen::Index c = 0; c < m; ++c) ks.col(c) = CrossCovariance(d, impl_->hyper, coded[c].data(), d.x);
+    mean += ks.transpose() * impl_->weights;
+    set->w = impl_->llt.matrixL().solve(ks);
+    prior = (set->a2 - set->w.colwise().squaredNorm().array()).matrix().transpose();
+    fs -= impl_->g.transpose() * set->w;
+  }
+  set->z = impl_->a_llt.matrixL().solve(fs);
+  SetPosterior out;
+  out.mean_.assign(mean.data(), mean.data() + m);
+  out.sd_.resize(static_cast<size_t>(m));
+  for (Eigen::Index c = 0; c < m; ++c) out.sd_[c] = std::sqrt(std::max(0.0, prior(c) + set->z.col(c).squaredNorm()));
+  out.impl_ = std::move(set);
+  return out;
+}
+
+std::vector<double> SetPosterior::Covariance(const std::vector<size_t>& rows, const std::vector<size_t>& cols) const {
+  const Impl& s = *impl_;
+  const Eigen::Index nr = static_cast<Eigen::Index>(rows.size()), nc = static_cast<Eigen::Index>(cols.size());
+  auto gather = [](const Eigen::MatrixXd& from, const std::vector<size_t>& which) {
+    Eigen::MatrixXd out(from.rows(), static_cast<Eigen::Index>(which.size()));
+    for (size_t i = 0; i < which.size(); ++i) out.col(static_cast<Eigen::Index>(i)) = from.col(static_cast<Eigen::Index>(which[i]));
+    return out;
+  };
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(nr, nc);
+  if (s.a2 > 0.0) {
+    for (Eigen::Index i = 0; i < nr; ++i) {
+      const std::vector<double>& a = s.coded[rows[i]];
+      for (Eigen::Index j = 0; j < nc; ++j) {
+        const std::vector<double>& b = s.coded[cols[j]];
+        double s2 = 0.0;
+        for (size_t q = 0; q < a.size(); ++q) {
+          const double u = (a[q] - b[q]) / s.length_scales[q];
+          s2 += u * u;
+        }
+        cov(i, j) = s.a2 * Matern52(std::sqrt(s2));
+      }
+    }
+    cov.noalias() -= gather(s.w, rows).transpose() * gather(s.w, cols);
+  }
+  cov.noalias() += gather(s.z, rows).transpose() * gather(s.z, cols);
+  std::vector<double> out(static_cast<size_t>(nr * nc));
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), nr, nc) = cov;
+  return out;
+}
+
+double Surrogate::RunVariance(const std::vector<double>& coded) const { return RunVarianceAtMean(Mean(coded)); }
+
+double Surrogate::RunVarianceAtMean(double mean) const {
   return impl_->hyper.noise * impl_->hyper.noise +
-         BinomialVariance(Mean(coded), impl_->data.typical_attempts, impl_->data.options.proportion_scale);
+         BinomialVariance(mean, impl_->data.typical_attempts, impl_->data.options.proportion_scale);
 }
 
 Surrogate Surrogate::Believe(const std::vector<double>& coded) const {

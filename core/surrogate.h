@@ -87,6 +87,8 @@ struct SurrogatePrediction {
   int m = 1;
 };
 
+class SetPosterior;
+
 class Surrogate {
  public:
   // Fits the surrogate to `trials` with the polynomial `terms` (intercept first, from core/terms.h). InvalidArgument
@@ -116,9 +118,14 @@ class Surrogate {
   // a.size() x b.size(); Covariance(x, x)'s diagonal is Sd(x)²). O(|a| |b| (n + p)) for n trials and p trend terms.
   std::vector<double> Covariance(const std::vector<std::vector<double>>& a,
                                  const std::vector<std::vector<double>>& b) const;
+  // The posterior over a fixed set of settings, for several covariance queries among them (SurrogateSet): the
+  // cross-covariances with the trials computed once for the whole set.
+  SetPosterior OnSet(const std::vector<std::vector<double>>& coded) const;
   // The noise variance of one new run at `coded` (noise² plus the binomial variance at the posterior mean for the
   // trials' typical attempts): what a run there adds to the posterior's uncertainty about it.
   double RunVariance(const std::vector<double>& coded) const;
+  // The same where the posterior mean is `mean` (known already: no cross-covariance).
+  double RunVarianceAtMean(double mean) const;
 
   // The same surrogate after observing `coded` at its current posterior mean (the kriging believer: the mean is
   // unchanged, the uncertainty near `coded` shrinks). Hyperparameters are kept.
@@ -138,6 +145,24 @@ class Surrogate {
  private:
   explicit Surrogate(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
   std::shared_ptr<const Impl> impl_;
+};
+
+// A Surrogate's posterior over one fixed set of settings (Surrogate::OnSet): means, SDs and covariances between
+// members, equal to Surrogate::Sd and Surrogate::Covariance on the same settings (to rounding) at a fraction of the
+// cost when the same set is queried more than once. Immutable: thread-safe for concurrent const use.
+class SetPosterior {
+ public:
+  const std::vector<double>& mean() const { return mean_; }  // posterior means, in the set's order
+  const std::vector<double>& sd() const { return sd_; }      // posterior SDs of the mean response
+  // Posterior covariances between set[rows[i]] and set[cols[j]] (row-major, rows.size() x cols.size()).
+  std::vector<double> Covariance(const std::vector<size_t>& rows, const std::vector<size_t>& cols) const;
+
+  struct Impl;
+
+ private:
+  friend class Surrogate;
+  std::shared_ptr<const Impl> impl_;
+  std::vector<double> mean_, sd_;
 };
 
 // The MAP search's objective at `hyper`: restricted log likelihood (on the search's trial subset) plus the log priors,

@@ -234,6 +234,32 @@ TEST(Surrogate, CovarianceIsTheOneTheBelieverConditionsOn) {
   }
 }
 
+TEST(Surrogate, SetPosteriorIsSdAndCovarianceOnTheSameSettings) {
+  // OnSet shares one cross-covariance among the queries: the same numbers as Sd and Covariance (the same sums, in a
+  // different grouping: equal to rounding).
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  const std::vector<std::vector<double>> points = ProbePoints();
+  std::vector<double> means;
+  const std::vector<double> sd = s->Sd(points, &means);
+  const SetPosterior set = s->OnSet(points);
+  ASSERT_EQ(set.sd().size(), points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_NEAR(set.mean()[i], means[i], 1e-12 * (1.0 + std::abs(means[i])));
+    EXPECT_NEAR(set.sd()[i], sd[i], 1e-12 * (1.0 + sd[i]));
+    EXPECT_NEAR(s->RunVarianceAtMean(set.mean()[i]), s->RunVariance(points[i]), 1e-12);
+  }
+  const std::vector<size_t> rows = {4, 1}, cols = {0, 2, 4, 6};
+  std::vector<std::vector<double>> row_points, col_points;
+  for (size_t r : rows) row_points.push_back(points[r]);
+  for (size_t c : cols) col_points.push_back(points[c]);
+  const std::vector<double> expected = s->Covariance(row_points, col_points);
+  const std::vector<double> got = set.Covariance(rows, cols);
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expected[i], 1e-12 * (1.0 + std::abs(expected[i])));
+}
+
 TEST(Surrogate, RejectsBadInput) {
   const Analysis a = SeedAnalysis();
   std::vector<SurrogateTrial> trials = SeedTrials();
