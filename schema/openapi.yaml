@@ -2090,8 +2090,9 @@ components:
       oneOf:
         - type: 'null'
         - type: object
-          required: [settings, predicted, se, ci, pi, m, leverage, flags, rule, trend, explanation]
+          required: [response, settings, predicted, se, ci, pi, m, leverage, flags, rule, trend, explanation]
           properties:
+            response: {type: string, description: 'The response key recommended for, or desirability (several responses with goals).'}
             settings: {$ref: '#/components/schemas/CodedActualSettings'}
             predicted: {type: [number, 'null']}
             se: {type: [number, 'null']}
@@ -2160,5 +2161,12 @@ components:
         se: {type: [number, 'null']}
         ci: {type: array, items: {type: [number, 'null']}}
         pi: {type: array, items: {type: [number, 'null']}}
-        expected_improvement: {type: [number, 'null']}
+        expected_improvement:
+          type: [number, 'null']
+          description: >-
+            For explore (and a confirm chosen by it): the knowledge gradient under the surrogate, in response units: how
+            much one run at this setting is expected to raise the best posterior mean over the region (the
+            recommendation's value), E[max after the run] - max now. Not the classic expected improvement over the best
+            observed value. 0 for the other reasons (planned, augment, relocate, and a confirm once no setting promises
+            a gain).
         explanation: {type: string}

@@ -384,7 +384,7 @@ StatusOr<nlohmann::json> AnalyzeOptimumJson(const std::vector<Dataset>& data, co
     nlohmann::json suggestions = nlohmann::json::array();
     for (const Suggestion& s : result->suggestions) suggestions.push_back(SuggestionJson(factors, s));
     out["suggestions"] = std::move(suggestions);
-    nlohmann::json summary = SuggestSummaryJson(factors, *result);
+    nlohmann::json summary = SuggestSummaryJson(factors, state.response, *result);
     summary["response"] = state.response;
     summary["responses"] = std::move(served);
     out["suggest"] = std::move(summary);

@@ -167,9 +167,10 @@ json SuggestionJson(const std::vector<Factor>& factors, const Suggestion& s) {
   return out;
 }
 
-json RecommendationJson(const std::vector<Factor>& factors, const Recommendation& r) {
+json RecommendationJson(const std::vector<Factor>& factors, const std::string& response, const Recommendation& r) {
   if (r.empty()) return nullptr;
-  return {{"settings", SettingsJson(factors, r.coded)},
+  return {{"response", response},
+          {"settings", SettingsJson(factors, r.coded)},
           {"predicted", JsonNumber(r.predicted)},
           {"se", JsonNumber(r.se)},
           {"ci", Interval(r.ci_low, r.ci_high)},
@@ -186,8 +187,8 @@ json RecommendationJson(const std::vector<Factor>& factors, const Recommendation
           {"explanation", r.explanation}};
 }
 
-json SuggestSummaryJson(const std::vector<Factor>& factors, const SuggestResult& result) {
-  json recommended = RecommendationJson(factors, result.recommendation), confirmation = nullptr;
+json SuggestSummaryJson(const std::vector<Factor>& factors, const std::string& response, const SuggestResult& result) {
+  json recommended = RecommendationJson(factors, response, result.recommendation), confirmation = nullptr;
   if (result.confirmation) {
     const ConfirmationReport& c = *result.confirmation;
     confirmation = {{"m", c.m},

@@ -46,10 +46,12 @@ StatusOr<nlohmann::json> OptimumJson(const std::vector<ResponseGoal>& responses,
 nlohmann::json PredictionJson(const std::string& response, const FittedModel& model, const std::vector<double>& coded,
                               int m, double confidence, const ResponseBounds& bounds = {});
 
-// The recommendation (core/suggest.h): {settings{coded, actual}, predicted, se, ci, pi, m, leverage,
-// flags{on_boundary, outside_design_hull, unvisited_corner, extrapolated}, rule, trend, explanation}; null when empty.
-// The same object in GET /optimum and GET /suggestions.
-nlohmann::json RecommendationJson(const std::vector<Factor>& factors, const Recommendation& recommendation);
+// The recommendation (core/suggest.h) for `response` (the response key, or "desirability" for the trials' overall
+// desirability): {response, settings{coded, actual}, predicted, se, ci, pi, m, leverage, flags{on_boundary,
+// outside_design_hull, unvisited_corner, extrapolated}, rule, trend, explanation}; null when empty. The same object in
+// GET /optimum and GET /suggestions.
+nlohmann::json RecommendationJson(const std::vector<Factor>& factors, const std::string& response,
+                                  const Recommendation& recommendation);
 
 // {shape, radius (sphere only), constraints[{terms{key: coefficient}, op "<=", rhs}]} in coded units.
 nlohmann::json RegionJson(const std::vector<Factor>& factors, const Region& region);
@@ -61,8 +63,9 @@ nlohmann::json SettingsJson(const std::vector<Factor>& factors, const std::vecto
 // expected_improvement, explanation}.
 nlohmann::json SuggestionJson(const std::vector<Factor>& factors, const Suggestion& suggestion);
 
-// The rest of a SuggestResult: {model, quadratic_adequate, adequacy_note, recommended (null when none), confirmation
-// (null when none)}.
-nlohmann::json SuggestSummaryJson(const std::vector<Factor>& factors, const SuggestResult& result);
+// The rest of a SuggestResult for `response` (as RecommendationJson): {model, quadratic_adequate, adequacy_note,
+// recommended (null when none), confirmation (null when none)}.
+nlohmann::json SuggestSummaryJson(const std::vector<Factor>& factors, const std::string& response,
+                                  const SuggestResult& result);
 
 }  // namespace fieldtune

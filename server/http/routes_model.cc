@@ -107,7 +107,7 @@ StatusOr<nlohmann::json> RecommendedJson(const ModelSnapshot& snapshot, double c
   options.confidence = confidence;
   StatusOr<Recommendation> recommendation = Recommend(*state, options);
   if (!recommendation.ok()) return recommendation.status();
-  return RecommendationJson(snapshot.study->factors, *recommendation);
+  return RecommendationJson(snapshot.study->factors, state->response, *recommendation);
 }
 
 Problem BadParameter(std::string detail) { return Problem{ProblemKind::kInvalidParameter, std::move(detail), "", nullptr}; }
@@ -374,7 +374,7 @@ Outcome HandleSuggestions(Context& ctx) {
     }
     out.push_back(std::move(j));
   }
-  nlohmann::json body = SuggestSummaryJson(study.factors, *result);
+  nlohmann::json body = SuggestSummaryJson(study.factors, state->response, *result);
   body["study_id"] = snapshot->study_id;
   body["version"] = snapshot->version;
   body["response"] = state->response;

@@ -2,8 +2,8 @@
 """One recommendation (issue 10) through the real server on the seed study (serve --demo, tests/data/tea_bbd_midpoint.csv,
 the paper's 17 runs as percentages with physical bounds 0..100 %).
 
-- GET /optimum's `recommended` is the very object GET /suggestions returns as `recommended` (same settings, estimate,
-  SE, intervals, flags): one surrogate answers both.
+- GET /optimum's `recommended` is the very object GET /suggestions returns as `recommended` (same response, settings,
+  estimate, SE, intervals, flags, explanation): one surrogate answers both.
 - Every interval the two endpoints and POST /predict return stays inside 0..100 %: the surrogate's by construction
   (logit scale), the quadratic's (88.725 % at the unvisited corner omega 3.39, theta 140, lM 40 with a least-squares PI
   up to 114.7 %) clipped and marked `clipped`.
@@ -54,6 +54,10 @@ class RecommendationTest(unittest.TestCase):
         for f in FACTORS:
             self.assertAlmostEqual(a["settings"]["coded"][f], b["settings"]["coded"][f], delta=SAME, msg=f)
         self.assertEqual(a["flags"], b["flags"])
+        # The same computation on the same snapshot (Recommend and Suggest share the surrogate fit and its maximiser):
+        # the whole object is equal, explanation included, and names the response Suggest works on.
+        self.assertEqual(a, b)
+        self.assertEqual(a["response"], sug["response"])
         self.assertEqual(a["rule"], "posterior_mean")
         inside(self, "recommended CI", a["ci"])
         inside(self, "recommended PI", a["pi"])

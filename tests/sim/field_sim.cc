@@ -343,12 +343,16 @@ Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& 
     state.trials.push_back({x, RunTrial(season, x, i), next.reason == SuggestionReason::kConfirm, kAttempts});
     if (const char* trace = std::getenv("FIELD_SIM_TRACE"); trace != nullptr && std::strcmp(trace, "2") == 0) {
       const Point& r = s->recommended_coded;
+      const std::optional<SurrogateHyperparameters>& h = s->recommendation.hyperparameters;
       std::fprintf(stderr, "%s seed %llu trial %d %-8s at (%.2f %.2f %.2f) true %.1f y %.0f ei %.3g | rec (%.2f %.2f %.2f) "
-                   "pred %.1f true %.1f\n", GroundTruthFamilyName(season.truth.family),
+                   "pred %.1f true %.1f | l (%.2f %.2f %.2f) amp %.2f noise %.2f\n",
+                   GroundTruthFamilyName(season.truth.family),
                    static_cast<unsigned long long>(season.seed), i + 1, SuggestionReasonName(next.reason), x[0], x[1],
                    x[2], TrueSuccessRate(season.truth, x), state.trials.back().y, next.expected_improvement,
                    r.empty() ? 0.0 : r[0], r.empty() ? 0.0 : r[1], r.empty() ? 0.0 : r[2],
-                   s->recommended_predicted, r.empty() ? 0.0 : TrueSuccessRate(season.truth, r));
+                   s->recommended_predicted, r.empty() ? 0.0 : TrueSuccessRate(season.truth, r),
+                   h ? h->length_scales[0] : 0.0, h ? h->length_scales[1] : 0.0, h ? h->length_scales[2] : 0.0,
+                   h ? h->amplitude : 0.0, h ? h->noise : 0.0);
     }
   }
   return out;

@@ -448,7 +448,7 @@ export const kMessages = {
   'explain.planned': { en: 'Planned design run {run}.', zh: '设计中的第 {run} 次计划试验。' },
   'explain.confirm': { en: 'A replicate at the recommended optimum, to check the prediction.', zh: '在推荐最优点重复试验，检验预测。' },
   'explain.augment': { en: 'The model cannot be estimated or does not fit: a point that makes it estimable (D-optimal).', zh: '模型尚不可估计或拟合不足：补充一个使其可估计的点（D-最优）。' },
-  'explain.explore': { en: 'Expected improvement {ei} over the best predicted observed value.', zh: '比当前最佳观测点的预测值期望提高 {ei}。' },
+  'explain.explore': { en: 'One run here is expected to raise the best predicted value by {ei} (knowledge gradient).', zh: '在此做一次试验，预计可将最佳预测值提高 {ei}（知识梯度）。' },
   'explain.relocate': { en: 'The optimum lies on the boundary of the region: a step towards a better region.', zh: '最优点位于区域边界：向更优区域移动一步。' },
 };
 
