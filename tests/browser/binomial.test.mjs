@@ -7,9 +7,8 @@
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { after, afterEach, before, test } from 'node:test';
-import AxeBuilder from '@axe-core/playwright';
-import { collectPageErrors, readCsv, requiredEnv, setLang, startDashboard } from './harness.mjs';
+import { test } from 'node:test';
+import { api, axeProblems, page, readCsv, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -25,12 +24,7 @@ const kFactors = [
   { key: 'lM', unit: 'mm', low: 40, high: 58 },
 ];
 
-let server;
-let browser;
-let page;
-let api;
 let studyId;
-const pageErrors = [];
 
 // R's quasi-binomial drop1 LR chi-squared per term.
 function referenceLr() {
@@ -43,10 +37,7 @@ function referenceLr() {
   return out;
 }
 
-before(async () => {
-  ({ server, api, browser, page } = await startDashboard({
-    binary: kBinary, web: kWeb, artifacts: kArtifacts, timeoutMs: kUiTimeoutMs, watch: collectPageErrors(pageErrors),
-  }));
+async function setup() {
   const study = await api('POST', '/studies', {
     name: 'Tea shoot picker, success as counts',
     factors: kFactors,
@@ -62,16 +53,9 @@ before(async () => {
     const successes = Math.round((rows[i].success * kAttempts) / 100);
     await api('POST', `/studies/${studyId}/trials`, { run_id: run.id, responses: { success: { successes, attempts: kAttempts } } });
   }
-});
+}
 
-afterEach(() => {
-  assert.deepEqual(pageErrors.splice(0), [], 'no uncaught errors and no console errors in the page');
-});
-
-after(async () => {
-  if (browser) await browser.close();
-  if (server) await server.stop();
-});
+useDashboard({ binary: kBinary, web: kWeb, artifacts: kArtifacts, timeoutMs: kUiTimeoutMs, setup });
 
 test('the analysis of deviance beside the ANOVA, its LR chi-squared as R, one sentence on which to read', async () => {
   await page.setViewportSize(kSizes.desktop);
@@ -106,10 +90,7 @@ test('phone and desktop, English and 中文: no sideways scroll, axe zero critic
       if (lang === 'zh') assert.match(await page.locator('[data-read-which]').textContent(), /成功率请以此表为准/);
       const w = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
       if (w.scroll > w.inner) failures.push(`${size} ${lang}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
-      const result = await new AxeBuilder({ page }).options({ resultTypes: ['violations'] }).analyze();
-      for (const v of result.violations.filter((x) => x.impact === 'critical' || x.impact === 'serious')) {
-        failures.push(`${size} ${lang}: axe ${v.id} (${v.impact}) x${v.nodes.length}: ${v.nodes[0].target.join(' ')}`);
-      }
+      for (const problem of await axeProblems(page)) failures.push(`${size} ${lang}: axe ${problem}`);
       await page.locator('[data-section=deviance]').screenshot({ path: path.join(kArtifacts, `analysis-deviance-${size}-${lang}.png`) });
     }
   }
