@@ -581,8 +581,15 @@ int Surrogate::k() const { return impl_->data.k; }
 
 namespace {
 
-// Prior log-SD of every hyperparameter: the data may move each a factor e from its prior median at one SD's cost.
+// Prior log-SD of the amplitude and the noise: the data may move each a factor e from its prior median at one SD's
+// cost (the residual mean square measures both to within that).
 constexpr double kPriorLogSd = 1.0;
+// Prior log-SD of each length scale: the design's spacing is only a guess at the size of the features (nothing in 17
+// runs measures a feature narrower than their spacing, nor rules one out), so the prior is wider than the others' -
+// a factor e² at one SD - and the likelihood, not the prior, decides between a smooth and a sharp explanation once
+// the runs show one (a threshold, a narrow peak). With a log-SD of 1 the MAP kept the length scales near the spacing
+// on every surface of the simulator, including those with a step a few hundredths wide.
+constexpr double kLengthScalePriorLogSd = 2.0;
 // Length-scale bounds (coded): below 0.05 (1/40 of the coded range) every run is independent of every other and the
 // surrogate learns nothing between runs; above 20 the residual is flat across the region, indistinguishable from the
 // trend's intercept. The prior makes both ends unlikely anyway; the bounds keep the search finite.
@@ -607,6 +614,7 @@ struct Problem {
   bool fit_noise = false;
   double fixed_noise2 = 0.0;
   std::vector<double> prior_median;  // log scale: k length scales, amplitude, (noise)
+  std::vector<double> prior_sd;      // the same order: kLengthScalePriorLogSd, then kPriorLogSd
   int evaluations = 0;
 };
 
@@ -645,7 +653,7 @@ double NegLogPosterior(const Problem& pr, const double* u, double* grad) {
   for (Eigen::Index i = 0; i < a_llt.matrixLLT().rows(); ++i) log_det += 2.0 * std::log(a_llt.matrixLLT()(i, i));
   double value = 0.5 * (log_det + pr.y.dot(alpha));
   for (int i = 0; i < dim; ++i) {
-    const double z = (u[i] - pr.prior_median[i]) / kPriorLogSd;
+    const double z = (u[i] - pr.prior_median[i]) / pr.prior_sd[i];
     value += 0.5 * z * z;
   }
   if (grad != nullptr) {
@@ -674,7 +682,7 @@ double NegLogPosterior(const Problem& pr, const double* u, double* grad) {
       grad[k] -= 0.5 * w * 2.0 * a2;
       if (pr.fit_noise) grad[k + 1] -= 0.5 * w * 2.0 * noise2;
     }
-    for (int i = 0; i < dim; ++i) grad[i] += (u[i] - pr.prior_median[i]) / (kPriorLogSd * kPriorLogSd);
+    for (int i = 0; i < dim; ++i) grad[i] += (u[i] - pr.prior_median[i]) / (pr.prior_sd[i] * pr.prior_sd[i]);
   }
   return value;
 }
@@ -745,6 +753,8 @@ Problem BuildProblem(const SurrogateData& data, std::vector<double>* lower, std:
   pr.prior_median.push_back(0.5 * std::log(data.residual_ms_floored));
   if (pr.fit_noise) pr.prior_median.push_back(0.5 * std::log(noise_median2));
   const int dim = Dim(pr);
+  pr.prior_sd.assign(dim, kPriorLogSd);
+  for (int j = 0; j < k; ++j) pr.prior_sd[j] = kLengthScalePriorLogSd;
   lower->assign(dim, 0.0);
   upper->assign(dim, 0.0);
   for (int j = 0; j < k; ++j) {
@@ -752,8 +762,8 @@ Problem BuildProblem(const SurrogateData& data, std::vector<double>* lower, std:
     (*upper)[j] = std::log(kMaxLengthScale);
   }
   for (int i = k; i < dim; ++i) {
-    (*lower)[i] = pr.prior_median[i] - kLogBoundSds * kPriorLogSd;
-    (*upper)[i] = pr.prior_median[i] + kLogBoundSds * kPriorLogSd;
+    (*lower)[i] = pr.prior_median[i] - kLogBoundSds * pr.prior_sd[i];
+    (*upper)[i] = pr.prior_median[i] + kLogBoundSds * pr.prior_sd[i];
   }
   return pr;
 }

@@ -24,8 +24,9 @@
 // Priors of the MAP fit (independent normals on the log of each hyperparameter; the log keeps them positive and
 // makes the prior scale-free):
 //   * length scale j: median = the design's spacing (the median over distinct settings of the distance to the nearest
-//     other setting, coded), log-SD 1. The design resolves features about its spacing; shorter ones it cannot see,
-//     and the prior lets the data choose within a factor e of it. Bounded to [kMinLengthScale, kMaxLengthScale].
+//     other setting, coded), log-SD 2. The design resolves features about its spacing; shorter ones it cannot see nor
+//     rule out, so the prior is wide (a factor e² at one SD) and the likelihood decides once the runs show a sharper
+//     feature. Bounded to [kMinLengthScale, kMaxLengthScale].
 //   * amplitude²: median = the polynomial's residual mean square, log-SD 1 on the log of the amplitude. The residual
 //     mean square is the size of what the polynomial already misses where the design went; 17 runs cannot show that
 //     there is nothing where the design never went, and a log-normal prior has zero density at amplitude 0, so the
