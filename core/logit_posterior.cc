@@ -93,6 +93,21 @@ void LogitPosterior::MeanSd(const std::vector<double>& coded, double* mean, doub
   *sd = scale_ * mu * (1.0 - mu) * std::sqrt(model_.dispersion * v);
 }
 
+std::vector<double> LogitPosterior::MeanGradient(const std::vector<double>& coded, double* mean) const {
+  std::vector<double> row = ModelRow(model_.terms, coded);
+  double eta = 0.0;
+  for (size_t a = 0; a < row.size(); ++a) eta += row[a] * model_.beta[a];
+  const double mu = LogitInverse(eta), slope = scale_ * mu * (1.0 - mu);
+  *mean = scale_ * mu;
+  for (double& v : row) v *= slope;
+  return row;
+}
+
+double LogitPosterior::RunVarianceAtMean(double mean) const {
+  const double mu = std::clamp(mean / scale_, 0.0, 1.0);
+  return model_.dispersion * scale_ * scale_ * mu * (1.0 - mu) / std::max(1, typical_attempts_);
+}
+
 SurrogatePrediction LogitPosterior::Predict(const std::vector<double>& coded, int m, int attempts) const {
   SurrogatePrediction out;
   out.m = m;

@@ -18,6 +18,15 @@ class LogitPosterior {
   SurrogatePrediction Predict(const std::vector<double>& coded, int m, int attempts) const;
   double Mean(const std::vector<double>& coded) const;
   void MeanSd(const std::vector<double>& coded, double* mean, double* sd) const;
+  // The gradient of the fitted rate with respect to the coefficients at `coded`, scale mu (1 - mu) f(x) (the delta
+  // method's; with dispersion() * cov_unscaled() it gives the rates' covariances), and the rate in *mean.
+  std::vector<double> MeanGradient(const std::vector<double>& coded, double* mean) const;
+  // The variance of one new run of typical_attempts() where the fitted rate is `mean` (response units):
+  // dispersion scale² mu (1 - mu) / n, the GLM's variance of a run.
+  double RunVarianceAtMean(double mean) const;
+  const std::vector<double>& cov_unscaled() const { return cov_; }  // (X'WX)^-1, p x p (symmetric)
+  double dispersion() const { return model_.dispersion; }
+  const std::vector<Term>& terms() const { return model_.terms; }
   // The same surface after one more run of typical_attempts() at `coded` observed at its fitted rate.
   LogitPosterior Believe(const std::vector<double>& coded) const;
 

@@ -1,12 +1,14 @@
-// The suggestion rules (core/suggest_rules.h): planned runs, D-optimal augmentation, ridge relocation, expected
-// improvement under the surrogate with the kriging believer, confirmation replicates, and the confirmation report.
+// The suggestion rules (core/suggest_rules.h): planned runs, D-optimal augmentation, ridge relocation, the knowledge
+// gradient under the surrogate with the kriging believer, confirmation replicates, and the confirmation report.
 #include "core/suggest_rules.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
+#include "core/knowledge_gradient.h"
 #include "core/quadratic_surface.h"
 #include "core/setting_step.h"
 
@@ -19,6 +21,9 @@ constexpr double kSameSetting = 1e-6;  // coded distance below which two setting
 // Ridge steps at 1.25, 1.5, ... times the recommendation's radius: a quarter of the radius per step keeps each step
 // within about one design spacing of the last, where the quadratic's extrapolation is still worth a run.
 constexpr double kRelocateStep = 0.25;
+// See AddExplore: settings this many posterior SDs below the best mean cannot become the best after one run.
+constexpr double kPlausibleSds = 3.0;
+constexpr double kInvSqrtTwoPi = 0.3989422804014327;  // phi(0)
 
 std::string Format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
   char buf[256];
@@ -183,75 +188,134 @@ int AddRelocate(Context* ctx, const FittedModel& quadratic, const Surrogate& sur
   return added;
 }
 
-Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei) {
+Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_gain) {
   const Recommendation& rec = ctx->result.recommendation;
   if (rec.empty() || slots <= 0) return surrogate;
-  // The incumbent is the best posterior mean over the region (the recommendation's), not the best observed value:
-  // with noisy trials the best observation is biased upwards, and under simple regret a run only pays if it can
-  // move the recommendation.
-  const double f_star = ctx->sign * surrogate.Mean(rec.coded);
+  // Where the best can move to: the candidates (grid + Halton over the whole region), the trials' settings and the
+  // recommendation itself. Runs are chosen among the allowed candidates and the recommendation (a confirmation).
+  // With factor steps the pick is made among the unrounded candidates and then rounded (Make), as every rule does.
   const std::vector<Point> candidates =
       SearchCandidates(ctx->state.region, ctx->state.factors, ctx->options.halton_candidates);
-  std::vector<double> candidate_means;
-  surrogate.Sd(candidates, &candidate_means);
+  std::vector<Point> set = candidates;
+  for (const StudyTrial& t : ctx->state.trials) {
+    if (ctx->region.Inside(t.coded)) set.push_back(t.coded);
+  }
+  set.push_back(rec.coded);
+  const size_t rec_index = set.size() - 1;
   // Set once the recommendation cannot take another confirmation: explore then looks beyond min_distance of it.
   bool avoid_recommendation = false;
   auto allowed_at = [&](const Point& x) {
     return ctx->Free(x) && ctx->Unobserved(x) &&
            !(avoid_recommendation && Distance(x, rec.coded) < ctx->options.min_distance);
   };
+  std::vector<bool> excluded(set.size(), false);  // candidates whose rounded setting is not allowed
   for (int i = 0; i < slots;) {
-    auto ei = [&](const Point& x) {
-      if (!ctx->region.Inside(x) || !allowed_at(x)) return kNegInf;
-      double mean = 0.0, sd = 0.0;
-      surrogate.MeanSd(x, &mean, &sd);
-      return ExpectedImprovement(ctx->sign * mean, sd, f_star);
-    };
-    // The candidates' EI in one batch (one triangular solve for all their SDs; their means do not change under the
-    // believer), then the refinement point by point.
-    std::vector<Point> allowed;
-    std::vector<int> where;
-    for (int c = 0; c < static_cast<int>(candidates.size()); ++c) {
-      if (allowed_at(candidates[c])) {
-        allowed.push_back(candidates[c]);
-        where.push_back(c);
+    // One cross-covariance of the whole set with the trials serves the SDs, the means and the covariances below.
+    const SetPosterior posterior = surrogate.OnSet(set);
+    const std::vector<double>& mean = posterior.mean();
+    const std::vector<double>& sd = posterior.sd();
+    const size_t m = set.size();
+    double best_mean = kNegInf;
+    for (size_t a = 0; a < m; ++a) best_mean = std::max(best_mean, ctx->sign * mean[a]);
+    // The settings that can plausibly become the best after one run: one run moves a setting's mean by at most its
+    // posterior SD times a standard normal, so a setting more than kPlausibleSds SDs below the best mean overtakes it
+    // with probability below 0.14 % and adds nothing visible to the expectation.
+    std::vector<size_t> plausible;
+    for (size_t a = 0; a < m; ++a) {
+      if (ctx->sign * mean[a] + kPlausibleSds * sd[a] >= best_mean) plausible.push_back(a);
+    }
+    // The runs to weigh: the allowed candidates, and the recommendation (a confirmation) unless it is avoided.
+    std::vector<size_t> runs;
+    for (size_t c = 0; c < m; ++c) {
+      const bool allowed =
+          c == rec_index ? !avoid_recommendation : c < candidates.size() && !excluded[c] && allowed_at(set[c]);
+      if (allowed) runs.push_back(c);
+    }
+    const std::vector<double> cov = posterior.Covariance(plausible, runs);  // plausible x runs
+    size_t best = m;
+    double best_gain = kNegInf;
+    // Each run's lines: the plausible settings' means and their slopes, the covariance with the run's outcome over
+    // the SD of that outcome (and the run's own setting when it is not plausible).
+    const size_t np = plausible.size();
+    std::vector<double> slopes(runs.size() * (np + 1));
+    std::vector<bool> own_line(runs.size(), false);
+    std::vector<std::pair<double, size_t>> bound(runs.size());  // (an upper bound on the run's gain, r)
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const size_t c = runs[r];
+      const double denominator = std::sqrt(sd[c] * sd[c] + surrogate.RunVarianceAtMean(mean[c]));
+      double* b = &slopes[r * (np + 1)];
+      double lo = 0.0, hi = 0.0;
+      bool has_c = false;
+      for (size_t q = 0; q < np; ++q) {
+        b[q] = ctx->sign * cov[q * runs.size() + r] / denominator;
+        lo = q == 0 ? b[q] : std::min(lo, b[q]);
+        hi = q == 0 ? b[q] : std::max(hi, b[q]);
+        has_c = has_c || plausible[q] == c;
+      }
+      if (!has_c) {  // the run's own setting is always one the best can move to
+        own_line[r] = true;
+        b[np] = ctx->sign * sd[c] * sd[c] / denominator;
+        lo = np == 0 ? b[np] : std::min(lo, b[np]);
+        hi = np == 0 ? b[np] : std::max(hi, b[np]);
+      }
+      // E[max_i (a_i + b_i Z)] - max_i a_i <= E[max(b_max Z, b_min Z)] = (b_max - b_min) phi(0): the gain cannot
+      // exceed it, so runs whose bound is below the best gain so far need no envelope (the same pick, found sooner).
+      bound[r] = {denominator > 0.0 ? kInvSqrtTwoPi * (hi - lo) : kNegInf, r};
+    }
+    std::stable_sort(bound.begin(), bound.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    std::vector<double> lines_a, lines_b;
+    for (const auto& [limit, r] : bound) {
+      if (limit == kNegInf || !(limit >= best_gain * (1.0 - 1e-12))) break;
+      const size_t c = runs[r];
+      lines_a.clear();
+      lines_b.clear();
+      const double* b = &slopes[r * (np + 1)];
+      for (size_t q = 0; q < np; ++q) {
+        lines_a.push_back(ctx->sign * mean[plausible[q]]);
+        lines_b.push_back(b[q]);
+      }
+      if (own_line[r]) {
+        lines_a.push_back(ctx->sign * mean[c]);
+        lines_b.push_back(b[np]);
+      }
+      const double gain = DiscreteKnowledgeGradient(lines_a, lines_b);
+      // The largest gain; equal gains (to rounding) go to the earlier candidate, as in a scan in candidate order.
+      const bool tie = best < m && std::abs(gain - best_gain) <= 1e-12 * std::abs(best_gain) + 1e-300;
+      if (tie ? c < best : gain > best_gain) {
+        best_gain = gain;
+        best = c;
       }
     }
-    std::vector<double> scores(candidates.size(), kNegInf);
-    const std::vector<double> sd = surrogate.Sd(allowed);
-    for (size_t a = 0; a < allowed.size(); ++a) {
-      scores[where[a]] = ExpectedImprovement(ctx->sign * candidate_means[where[a]], sd[a], f_star);
-    }
-    const std::optional<Point> best = Maximise(ei, candidates, ctx->region.Half(), &scores);
-    if (!best) break;
-    const double value = ei(*best);
-    if (value < min_ei) break;
-    if (Distance(*best, rec.coded) < ctx->options.min_distance) {
-      // The most promising run is at the recommendation itself (typically a setting no run has visited): that run
-      // is a confirmation, not a new setting.
-      const int added = AddConfirm(ctx, surrogate, 1, value);
+    if (best == m || best_gain < min_gain) break;
+    if (best == rec_index || Distance(set[best], rec.coded) < ctx->options.min_distance) {
+      // The most promising run is at the recommendation itself: that run is a confirmation, not a new setting.
+      const int added = AddConfirm(ctx, surrogate, 1, best_gain);
       if (added == 0) {
         avoid_recommendation = true;  // replicates are done or blocked there: the next best elsewhere
         continue;
       }
       for (int r = 0; r < added; ++r) surrogate = surrogate.Believe(rec.coded);
       i += added;
+      // One replicate per batch from here: the rest of the batch goes to other settings (a batch is run before its
+      // results are known, and replicates beyond one are the confirm rule's, once nothing promises a gain).
+      avoid_recommendation = true;
       continue;
     }
-    Suggestion s = ctx->Make(SuggestionReason::kExplore, *best);
+    Suggestion s = ctx->Make(SuggestionReason::kExplore, set[best]);
     if (!allowed_at(s.coded)) {
-      // Rounded onto a pending run, a trial or another pick: the next best instead. The refinement may find *best
-      // again, so block the unrounded point too (it stays out of the candidates from now on).
-      ctx->blocked.push_back(*best);
+      // Rounded to the factors' steps onto a pending run, a trial or another pick: the next best instead (the
+      // candidate is out of the runs from now on).
+      excluded[best] = true;
       continue;
     }
     FillFrom(EstimateAt(surrogate, ctx->state, s.coded, 1), &s);
-    s.expected_improvement = value;
-    s.explanation = "Expected improvement " + Format("%.3g", value) + " over the recommendation's predicted " +
-                    Format("%.4g", ctx->sign * f_star) + " under the surrogate, at " +
-                    SettingText(ctx->state.factors, s.actual) +
-                    Format(" (predicted %.4g, SD %.2g): ", s.predicted, s.se) +
-                    (ctx->sign * surrogate.Mean(s.coded) >= f_star - s.se
+    s.expected_improvement = best_gain;
+    s.explanation = "One run at " + SettingText(ctx->state.factors, s.actual) +
+                    Format(" (predicted %.4g, SD %.2g) is expected to raise the best predicted value, now %.4g at the "
+                           "recommendation, by ",
+                           s.predicted, s.se, ctx->sign * best_mean) +
+                    Format("%.3g (knowledge gradient under the surrogate): ", best_gain) +
+                    (ctx->sign * surrogate.Mean(s.coded) >= best_mean - s.se
                          ? "it may well beat the recommendation."
                          : "little is known there, and what is not known could beat the recommendation.");
     ctx->result.suggestions.push_back(s);
@@ -262,7 +326,8 @@ Surrogate AddExplore(Context* ctx, Surrogate surrogate, int slots, double min_ei
   return surrogate;
 }
 
-int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expected_improvement) {
+int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expected_improvement,
+               bool beyond_replicates) {
   const StudyState& state = ctx->state;
   const Recommendation& rec = ctx->result.recommendation;
   if (rec.empty() || slots <= 0) return 0;
@@ -289,7 +354,8 @@ int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expec
                                            });
     free = free && batch_confirm;
   }
-  const int want = free ? std::min(slots, std::max(0, ctx->options.confirm_replicates - already)) : 0;
+  const int want =
+      !free ? 0 : beyond_replicates ? slots : std::min(slots, std::max(0, ctx->options.confirm_replicates - already));
   if (want <= 0) return 0;
   const Recommendation one = EstimateAt(surrogate, state, at, 1);
   const Recommendation mean_of = EstimateAt(surrogate, state, at, already + want);
@@ -299,11 +365,16 @@ int AddConfirm(Context* ctx, const Surrogate& surrogate, int slots, double expec
     s.pi_low = mean_of.pi_low;
     s.pi_high = mean_of.pi_high;
     s.expected_improvement = expected_improvement;
-    s.explanation = "Confirmation replicate " + std::to_string(already + i + 1) + " of " +
-                    std::to_string(ctx->options.confirm_replicates) + " at the recommended setting " +
+    const int number = already + i + 1;
+    s.explanation = (number <= ctx->options.confirm_replicates
+                         ? "Confirmation replicate " + std::to_string(number) + " of " +
+                               std::to_string(ctx->options.confirm_replicates)
+                         : "Replicate " + std::to_string(number) + " (beyond the " +
+                               std::to_string(ctx->options.confirm_replicates) + " confirmations)") +
+                    " at the recommended setting " +
                     SettingText(state.factors, s.actual) +
                     (expected_improvement > 0.0
-                         ? Format(": the run that promises most (expected improvement %.3g) is the recommendation "
+                         ? Format(": the run that promises most (knowledge gradient %.3g) is the recommendation "
                                   "itself", expected_improvement)
                          : std::string(": no other setting promises a gain")) +
                     Format("; the mean of %.0f runs there should fall in %.4g–%.4g.", already + want, mean_of.pi_low,

@@ -409,6 +409,28 @@ void Surrogate::MeanSd(const std::vector<double>& coded, double* mean, double* s
   *sd = std::sqrt(std::max(0.0, v + z.squaredNorm()));
 }
 
+// The trend's model rows of many settings as columns (p x m).
+static Eigen::MatrixXd TrendColumns(const SurrogateData& d, const std::vector<std::vector<double>>& coded) {
+  const Eigen::Index p = static_cast<Eigen::Index>(d.terms.size());
+  Eigen::MatrixXd fs(p, static_cast<Eigen::Index>(coded.size()));
+  for (Eigen::Index c = 0; c < fs.cols(); ++c) {
+    const std::vector<double> row = ModelRow(d.terms, coded[c]);
+    for (Eigen::Index r = 0; r < p; ++r) fs(r, c) = row[r];
+  }
+  return fs;
+}
+
+// Squared distance of two settings in units of the length scales.
+static double ScaledSquaredDistance(const SurrogateData& d, const SurrogateHyperparameters& h,
+                                    const std::vector<double>& x, const std::vector<double>& y) {
+  double s2 = 0.0;
+  for (int j = 0; j < d.k; ++j) {
+    const double u = (x[j] - y[j]) / h.length_scales[j];
+    s2 += u * u;
+  }
+  return s2;
+}
+
 std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means) const {
   if (logit_) {
     std::vector<double> sd(coded.size()), mean(coded.size());
@@ -418,12 +440,7 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded,
   }
   const SurrogateData& d = impl_->data;
   const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
-  const Eigen::Index p = static_cast<Eigen::Index>(d.terms.size());
-  Eigen::MatrixXd fs(p, m);
-  for (Eigen::Index c = 0; c < m; ++c) {
-    const std::vector<double> row = ModelRow(d.terms, coded[c]);
-    for (Eigen::Index r = 0; r < p; ++r) fs(r, c) = row[r];
-  }
+  Eigen::MatrixXd fs = TrendColumns(d, coded);
   Eigen::VectorXd prior = Eigen::VectorXd::Zero(m);
   Eigen::VectorXd mean = fs.transpose() * impl_->beta;
   if (impl_->hyper.amplitude > 0.0) {
@@ -439,6 +456,145 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded,
   for (Eigen::Index c = 0; c < m; ++c) out[c] = std::sqrt(std::max(0.0, prior(c) + z.col(c).squaredNorm()));
   if (means != nullptr) means->assign(mean.data(), mean.data() + m);
   return out;
+}
+
+// The binomial surface's mean rates of many settings, and the factor z (p x m) of their delta-method covariance:
+// cov(rate_a, rate_b) = z_a'z_b, with z = L' g, g = scale mu (1 - mu) f(x) and L L' = dispersion (X'WX)^-1.
+static Eigen::MatrixXd LogitFactor(const LogitPosterior& logit, const std::vector<std::vector<double>>& coded,
+                                   Eigen::VectorXd* means) {
+  const std::vector<double>& c = logit.cov_unscaled();
+  const Eigen::Index p = static_cast<Eigen::Index>(logit.terms().size());
+  const Eigen::MatrixXd cov = logit.dispersion() * Eigen::Map<const Eigen::MatrixXd>(c.data(), p, p);
+  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (cov + cov.transpose()));
+  Eigen::MatrixXd g(p, static_cast<Eigen::Index>(coded.size()));
+  if (means != nullptr) means->resize(g.cols());
+  for (Eigen::Index j = 0; j < g.cols(); ++j) {
+    double mean = 0.0;
+    const std::vector<double> grad = logit.MeanGradient(coded[j], &mean);
+    for (Eigen::Index r = 0; r < p; ++r) g(r, j) = grad[r];
+    if (means != nullptr) (*means)(j) = mean;
+  }
+  return llt.matrixU() * g;
+}
+
+std::vector<double> Surrogate::Covariance(const std::vector<std::vector<double>>& a,
+                                          const std::vector<std::vector<double>>& b) const {
+  if (logit_) {
+    const Eigen::MatrixXd za = LogitFactor(*logit_, a, nullptr), zb = LogitFactor(*logit_, b, nullptr);
+    const Eigen::MatrixXd cov = za.transpose() * zb;
+    std::vector<double> out(static_cast<size_t>(cov.size()));
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), cov.rows(), cov.cols()) = cov;
+    return out;
+  }
+  const SurrogateData& d = impl_->data;
+  const Eigen::Index na = static_cast<Eigen::Index>(a.size()), nb = static_cast<Eigen::Index>(b.size());
+  Eigen::MatrixXd fa = TrendColumns(d, a), fb = TrendColumns(d, b);
+  // cov(x, y) = amplitude² k(x, y) - w_x'w_y + z_x'z_y with w = L^-1 k(trials, .) and z = L_A^-1 (f - G'w): the
+  // residual process's posterior covariance plus the trend coefficients' (universal kriging).
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(na, nb);
+  const double a2 = impl_->hyper.amplitude * impl_->hyper.amplitude;
+  if (a2 > 0.0) {
+    Eigen::MatrixXd ka(d.x.rows(), na), kb(d.x.rows(), nb);
+    for (Eigen::Index c = 0; c < na; ++c) ka.col(c) = CrossCovariance(d, impl_->hyper, a[c].data(), d.x);
+    for (Eigen::Index c = 0; c < nb; ++c) kb.col(c) = CrossCovariance(d, impl_->hyper, b[c].data(), d.x);
+    const Eigen::MatrixXd wa = impl_->llt.matrixL().solve(ka), wb = impl_->llt.matrixL().solve(kb);
+    for (Eigen::Index i = 0; i < na; ++i) {
+      for (Eigen::Index j = 0; j < nb; ++j) cov(i, j) = a2 * Matern52(std::sqrt(ScaledSquaredDistance(d, impl_->hyper, a[i], b[j])));
+    }
+    cov.noalias() -= wa.transpose() * wb;
+    fa.noalias() -= impl_->g.transpose() * wa;
+    fb.noalias() -= impl_->g.transpose() * wb;
+  }
+  const Eigen::MatrixXd za = impl_->a_llt.matrixL().solve(fa), zb = impl_->a_llt.matrixL().solve(fb);
+  cov.noalias() += za.transpose() * zb;
+  std::vector<double> out(static_cast<size_t>(na * nb));
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), na, nb) = cov;
+  return out;
+}
+
+struct SetPosterior::Impl {
+  std::vector<std::vector<double>> coded;
+  std::vector<double> length_scales;
+  double a2 = 0.0;
+  Eigen::MatrixXd w;  // L^-1 amplitude² k(trials, set), n x m (empty without a residual process)
+  Eigen::MatrixXd z;  // L_A^-1 (f(set) - G'w), p x m
+};
+
+SetPosterior Surrogate::OnSet(const std::vector<std::vector<double>>& coded) const {
+  if (logit_) {  // no residual process: the covariance is z'z alone
+    auto set = std::make_shared<SetPosterior::Impl>();
+    set->coded = coded;
+    Eigen::VectorXd mean;
+    set->z = LogitFactor(*logit_, coded, &mean);
+    SetPosterior out;
+    out.mean_.assign(mean.data(), mean.data() + mean.size());
+    out.sd_.resize(coded.size());
+    for (Eigen::Index c = 0; c < set->z.cols(); ++c) out.sd_[c] = set->z.col(c).norm();
+    out.impl_ = std::move(set);
+    return out;
+  }
+  const SurrogateData& d = impl_->data;
+  const Eigen::Index m = static_cast<Eigen::Index>(coded.size());
+  auto set = std::make_shared<SetPosterior::Impl>();
+  set->coded = coded;
+  set->length_scales = impl_->hyper.length_scales;
+  set->a2 = impl_->hyper.amplitude * impl_->hyper.amplitude;
+  Eigen::MatrixXd fs = TrendColumns(d, coded);
+  Eigen::VectorXd mean = fs.transpose() * impl_->beta;
+  Eigen::VectorXd prior = Eigen::VectorXd::Zero(m);
+  if (set->a2 > 0.0) {
+    Eigen::MatrixXd ks(d.x.rows(), m);
+    for (Eigen::Index c = 0; c < m; ++c) ks.col(c) = CrossCovariance(d, impl_->hyper, coded[c].data(), d.x);
+    mean += ks.transpose() * impl_->weights;
+    set->w = impl_->llt.matrixL().solve(ks);
+    prior = (set->a2 - set->w.colwise().squaredNorm().array()).matrix().transpose();
+    fs -= impl_->g.transpose() * set->w;
+  }
+  set->z = impl_->a_llt.matrixL().solve(fs);
+  SetPosterior out;
+  out.mean_.assign(mean.data(), mean.data() + m);
+  out.sd_.resize(static_cast<size_t>(m));
+  for (Eigen::Index c = 0; c < m; ++c) out.sd_[c] = std::sqrt(std::max(0.0, prior(c) + set->z.col(c).squaredNorm()));
+  out.impl_ = std::move(set);
+  return out;
+}
+
+std::vector<double> SetPosterior::Covariance(const std::vector<size_t>& rows, const std::vector<size_t>& cols) const {
+  const Impl& s = *impl_;
+  const Eigen::Index nr = static_cast<Eigen::Index>(rows.size()), nc = static_cast<Eigen::Index>(cols.size());
+  auto gather = [](const Eigen::MatrixXd& from, const std::vector<size_t>& which) {
+    Eigen::MatrixXd out(from.rows(), static_cast<Eigen::Index>(which.size()));
+    for (size_t i = 0; i < which.size(); ++i) out.col(static_cast<Eigen::Index>(i)) = from.col(static_cast<Eigen::Index>(which[i]));
+    return out;
+  };
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(nr, nc);
+  if (s.a2 > 0.0) {
+    for (Eigen::Index i = 0; i < nr; ++i) {
+      const std::vector<double>& a = s.coded[rows[i]];
+      for (Eigen::Index j = 0; j < nc; ++j) {
+        const std::vector<double>& b = s.coded[cols[j]];
+        double s2 = 0.0;
+        for (size_t q = 0; q < a.size(); ++q) {
+          const double u = (a[q] - b[q]) / s.length_scales[q];
+          s2 += u * u;
+        }
+        cov(i, j) = s.a2 * Matern52(std::sqrt(s2));
+      }
+    }
+    cov.noalias() -= gather(s.w, rows).transpose() * gather(s.w, cols);
+  }
+  cov.noalias() += gather(s.z, rows).transpose() * gather(s.z, cols);
+  std::vector<double> out(static_cast<size_t>(nr * nc));
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), nr, nc) = cov;
+  return out;
+}
+
+double Surrogate::RunVariance(const std::vector<double>& coded) const { return RunVarianceAtMean(Mean(coded)); }
+
+double Surrogate::RunVarianceAtMean(double mean) const {
+  if (logit_) return logit_->RunVarianceAtMean(mean);
+  return impl_->hyper.noise * impl_->hyper.noise +
+         BinomialVariance(mean, impl_->data.typical_attempts, impl_->data.options.proportion_scale);
 }
 
 Surrogate Surrogate::Believe(const std::vector<double>& coded) const {
@@ -485,8 +641,15 @@ StatusOr<Surrogate> Surrogate::FromBinomial(const BinomialModel& model, const st
 
 namespace {
 
-// Prior log-SD of every hyperparameter: the data may move each a factor e from its prior median at one SD's cost.
+// Prior log-SD of the amplitude and the noise: the data may move each a factor e from its prior median at one SD's
+// cost (the residual mean square measures both to within that).
 constexpr double kPriorLogSd = 1.0;
+// Prior log-SD of each length scale: the design's spacing is only a guess at the size of the features (nothing in 17
+// runs measures a feature narrower than their spacing, nor rules one out), so the prior is wider than the others' -
+// a factor e² at one SD - and the likelihood, not the prior, decides between a smooth and a sharp explanation once
+// the runs show one (a threshold, a narrow peak). With a log-SD of 1 the MAP kept the length scales near the spacing
+// on every surface of the simulator, including those with a step a few hundredths wide.
+constexpr double kLengthScalePriorLogSd = 2.0;
 // Length-scale bounds (coded): below 0.05 (1/40 of the coded range) every run is independent of every other and the
 // surrogate learns nothing between runs; above 20 the residual is flat across the region, indistinguishable from the
 // trend's intercept. The prior makes both ends unlikely anyway; the bounds keep the search finite.
@@ -511,6 +674,7 @@ struct Problem {
   bool fit_noise = false;
   double fixed_noise2 = 0.0;
   std::vector<double> prior_median;  // log scale: k length scales, amplitude, (noise)
+  std::vector<double> prior_sd;      // the same order: kLengthScalePriorLogSd, then kPriorLogSd
   int evaluations = 0;
 };
 
@@ -549,7 +713,7 @@ double NegLogPosterior(const Problem& pr, const double* u, double* grad) {
   for (Eigen::Index i = 0; i < a_llt.matrixLLT().rows(); ++i) log_det += 2.0 * std::log(a_llt.matrixLLT()(i, i));
   double value = 0.5 * (log_det + pr.y.dot(alpha));
   for (int i = 0; i < dim; ++i) {
-    const double z = (u[i] - pr.prior_median[i]) / kPriorLogSd;
+    const double z = (u[i] - pr.prior_median[i]) / pr.prior_sd[i];
     value += 0.5 * z * z;
   }
   if (grad != nullptr) {
@@ -578,7 +742,7 @@ double NegLogPosterior(const Problem& pr, const double* u, double* grad) {
       grad[k] -= 0.5 * w * 2.0 * a2;
       if (pr.fit_noise) grad[k + 1] -= 0.5 * w * 2.0 * noise2;
     }
-    for (int i = 0; i < dim; ++i) grad[i] += (u[i] - pr.prior_median[i]) / (kPriorLogSd * kPriorLogSd);
+    for (int i = 0; i < dim; ++i) grad[i] += (u[i] - pr.prior_median[i]) / (pr.prior_sd[i] * pr.prior_sd[i]);
   }
   return value;
 }
@@ -649,6 +813,8 @@ Problem BuildProblem(const SurrogateData& data, std::vector<double>* lower, std:
   pr.prior_median.push_back(0.5 * std::log(data.residual_ms_floored));
   if (pr.fit_noise) pr.prior_median.push_back(0.5 * std::log(noise_median2));
   const int dim = Dim(pr);
+  pr.prior_sd.assign(dim, kPriorLogSd);
+  for (int j = 0; j < k; ++j) pr.prior_sd[j] = kLengthScalePriorLogSd;
   lower->assign(dim, 0.0);
   upper->assign(dim, 0.0);
   for (int j = 0; j < k; ++j) {
@@ -656,8 +822,8 @@ Problem BuildProblem(const SurrogateData& data, std::vector<double>* lower, std:
     (*upper)[j] = std::log(kMaxLengthScale);
   }
   for (int i = k; i < dim; ++i) {
-    (*lower)[i] = pr.prior_median[i] - kLogBoundSds * kPriorLogSd;
-    (*upper)[i] = pr.prior_median[i] + kLogBoundSds * kPriorLogSd;
+    (*lower)[i] = pr.prior_median[i] - kLogBoundSds * pr.prior_sd[i];
+    (*upper)[i] = pr.prior_median[i] + kLogBoundSds * pr.prior_sd[i];
   }
   return pr;
 }

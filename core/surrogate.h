@@ -24,8 +24,9 @@
 // Priors of the MAP fit (independent normals on the log of each hyperparameter; the log keeps them positive and
 // makes the prior scale-free):
 //   * length scale j: median = the design's spacing (the median over distinct settings of the distance to the nearest
-//     other setting, coded), log-SD 1. The design resolves features about its spacing; shorter ones it cannot see,
-//     and the prior lets the data choose within a factor e of it. Bounded to [kMinLengthScale, kMaxLengthScale].
+//     other setting, coded), log-SD 2. The design resolves features about its spacing; shorter ones it cannot see nor
+//     rule out, so the prior is wide (a factor e² at one SD) and the likelihood decides once the runs show a sharper
+//     feature. Bounded to [kMinLengthScale, kMaxLengthScale].
 //   * amplitude²: median = the polynomial's residual mean square, log-SD 1 on the log of the amplitude. The residual
 //     mean square is the size of what the polynomial already misses where the design went; 17 runs cannot show that
 //     there is nothing where the design never went, and a log-normal prior has zero density at amplitude 0, so the
@@ -89,6 +90,7 @@ struct SurrogatePrediction {
 };
 
 class LogitPosterior;  // core/logit_posterior.h
+class SetPosterior;
 
 class Surrogate {
  public:
@@ -130,6 +132,18 @@ class Surrogate {
   // Posterior SDs of the mean response at many settings at once (one triangular solve for all); their posterior
   // means too when `means` is not null.
   std::vector<double> Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means = nullptr) const;
+  // Posterior covariances of the mean response between every setting of `a` and every setting of `b` (row-major,
+  // a.size() x b.size(); Covariance(x, x)'s diagonal is Sd(x)²). O(|a| |b| (n + p)) for n trials and p trend terms.
+  std::vector<double> Covariance(const std::vector<std::vector<double>>& a,
+                                 const std::vector<std::vector<double>>& b) const;
+  // The posterior over a fixed set of settings, for several covariance queries among them (SurrogateSet): the
+  // cross-covariances with the trials computed once for the whole set.
+  SetPosterior OnSet(const std::vector<std::vector<double>>& coded) const;
+  // The noise variance of one new run at `coded` (noise² plus the binomial variance at the posterior mean for the
+  // trials' typical attempts): what a run there adds to the posterior's uncertainty about it.
+  double RunVariance(const std::vector<double>& coded) const;
+  // The same where the posterior mean is `mean` (known already: no cross-covariance).
+  double RunVarianceAtMean(double mean) const;
 
   // The same surrogate after observing `coded` at its current posterior mean (the kriging believer: the mean is
   // unchanged, the uncertainty near `coded` shrinks). Hyperparameters are kept.
@@ -151,6 +165,24 @@ class Surrogate {
   explicit Surrogate(std::shared_ptr<const LogitPosterior> logit) : logit_(std::move(logit)) {}
   std::shared_ptr<const Impl> impl_;            // the Gaussian process, or
   std::shared_ptr<const LogitPosterior> logit_;  // the binomial surface (exactly one of the two is set)
+};
+
+// A Surrogate's posterior over one fixed set of settings (Surrogate::OnSet): means, SDs and covariances between
+// members, equal to Surrogate::Sd and Surrogate::Covariance on the same settings (to rounding) at a fraction of the
+// cost when the same set is queried more than once. Immutable: thread-safe for concurrent const use.
+class SetPosterior {
+ public:
+  const std::vector<double>& mean() const { return mean_; }  // posterior means, in the set's order
+  const std::vector<double>& sd() const { return sd_; }      // posterior SDs of the mean response
+  // Posterior covariances between set[rows[i]] and set[cols[j]] (row-major, rows.size() x cols.size()).
+  std::vector<double> Covariance(const std::vector<size_t>& rows, const std::vector<size_t>& cols) const;
+
+  struct Impl;
+
+ private:
+  friend class Surrogate;
+  std::shared_ptr<const Impl> impl_;
+  std::vector<double> mean_, sd_;
 };
 
 // The MAP search's objective at `hyper`: restricted log likelihood (on the search's trial subset) plus the log priors,

@@ -90,6 +90,39 @@ TEST(LogitSurrogateTest, BelieveIsTheRefitWithOneRunAtTheFittedRate) {
   EXPECT_EQ(believed.trials().size(), s->trials().size() + 1);
 }
 
+// The covariances the knowledge gradient reads (Covariance, OnSet, RunVariance) on the logit surface: OnSet's means
+// and SDs are MeanSd's, its covariances Covariance's with Sd² on the diagonal; and with Believe (a Sherman-Morrison
+// update of (X'WX)^-1, computed apart) they obey the Gaussian update exactly: observing one run at b takes
+// cov(a, b)² / (Var b + RunVariance(b)) from Var a, RunVariance(b) being dispersion scale² mu (1 - mu) / 300.
+TEST(LogitSurrogateTest, CovariancesAreTheDeltaMethodsAndAgreeWithBelieve) {
+  const BinomialAnalysis fit = SeedFit(BinomialFamily::kQuasiBinomial);
+  StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  const SetPosterior set = s->OnSet(kPoints);
+  const std::vector<double> cov = s->Covariance(kPoints, kPoints);
+  const std::vector<size_t> all = {0, 1, 2, 3};
+  const std::vector<double> set_cov = set.Covariance(all, all);
+  const size_t m = kPoints.size();
+  for (size_t i = 0; i < m; ++i) {
+    double mean = 0, sd = 0;
+    s->MeanSd(kPoints[i], &mean, &sd);
+    EXPECT_LT(Rel(mean, set.mean()[i]), kIdentity);
+    EXPECT_LT(Rel(sd, set.sd()[i]), kIdentity);
+    EXPECT_LT(Rel(sd * sd, cov[i * m + i]), kIdentity);
+    for (size_t j = 0; j < m; ++j) EXPECT_LT(Rel(cov[i * m + j], set_cov[i * m + j]), kIdentity);
+  }
+  const double rate_b = s->Mean(kPoints[2]), mu_b = rate_b / 100.0;
+  EXPECT_LT(Rel(fit.fit.dispersion * 1e4 * mu_b * (1 - mu_b) / 300.0, s->RunVariance(kPoints[2])), kIdentity);
+  const Surrogate believed = s->Believe(kPoints[2]);
+  const double var_b = cov[2 * m + 2];
+  for (size_t a = 0; a < m; ++a) {
+    double mean = 0, sd_after = 0;
+    believed.MeanSd(kPoints[a], &mean, &sd_after);
+    const double drop = cov[a * m + 2] * cov[a * m + 2] / (var_b + s->RunVariance(kPoints[2]));
+    EXPECT_LT(Rel(cov[a * m + a] - drop, sd_after * sd_after), kRefit) << a;
+  }
+}
+
 TEST(LogitSurrogateTest, RefusesAModelWithoutAnInterval) {
   BinomialAnalysis fit = SeedFit(BinomialFamily::kQuasiBinomial);
   BinomialModel no_df = fit.model;

@@ -200,6 +200,66 @@ TEST(Surrogate, BelieverKeepsTheMeanAndShrinksTheUncertainty) {
   for (size_t i = 0; i < sd.size(); ++i) EXPECT_NEAR(sd[i], s->Predict(ProbePoints()[i]).se, 1e-9);
 }
 
+// Covariance(x, x)'s diagonal is Sd()², and Covariance(a, b) is its block; the off-diagonal is checked by Gaussian
+// conditioning: after one more run at b (the believer: noise RunVariance(b)), var(a) drops by cov(a, b)² / (var(b) +
+// noise(b)).
+TEST(Surrogate, CovarianceIsTheOneTheBelieverConditionsOn) {
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  const std::vector<std::vector<double>> points = ProbePoints();
+  const size_t m = points.size();
+  const std::vector<double> cov = s->Covariance(points, points);
+  ASSERT_EQ(cov.size(), m * m);
+  const std::vector<double> sd = s->Sd(points);
+  const std::vector<std::vector<double>> some = {points[1], points[4]};
+  const std::vector<double> block = s->Covariance(some, points);  // rows 1 and 4 of the full matrix
+  for (size_t i = 0; i < m; ++i) {
+    EXPECT_NEAR(cov[i * m + i], sd[i] * sd[i], 1e-9 * (1.0 + sd[i] * sd[i]));
+    for (size_t j = 0; j < m; ++j) EXPECT_NEAR(cov[i * m + j], cov[j * m + i], 1e-9 * (1.0 + cov[i * m + i]));
+    EXPECT_NEAR(block[i], cov[1 * m + i], 1e-12 * (1.0 + cov[i * m + i]));
+    EXPECT_NEAR(block[m + i], cov[4 * m + i], 1e-12 * (1.0 + cov[i * m + i]));
+  }
+  // Measured values (no attempts): a new run's noise is the fitted noise alone.
+  EXPECT_NEAR(s->RunVariance(points[0]), s->hyperparameters().noise * s->hyperparameters().noise, kExactTolerance);
+  for (size_t b : {size_t{2}, size_t{6}}) {
+    const Surrogate believed = s->Believe(points[b]);
+    const std::vector<double> after = believed.Sd(points);
+    for (size_t i = 0; i < m; ++i) {
+      const double expected =
+          cov[i * m + i] - cov[i * m + b] * cov[i * m + b] / (cov[b * m + b] + s->RunVariance(points[b]));
+      // Rounding of two Cholesky factorisations and the 1e-10 relative jitter: far below 1e-6 of the variance.
+      EXPECT_NEAR(after[i] * after[i], expected, 1e-6 * cov[i * m + i]) << "point " << i << " after a run at " << b;
+    }
+  }
+}
+
+TEST(Surrogate, SetPosteriorIsSdAndCovarianceOnTheSameSettings) {
+  // OnSet shares one cross-covariance among the queries: the same numbers as Sd and Covariance (the same sums, in a
+  // different grouping: equal to rounding).
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  const std::vector<std::vector<double>> points = ProbePoints();
+  std::vector<double> means;
+  const std::vector<double> sd = s->Sd(points, &means);
+  const SetPosterior set = s->OnSet(points);
+  ASSERT_EQ(set.sd().size(), points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_NEAR(set.mean()[i], means[i], 1e-12 * (1.0 + std::abs(means[i])));
+    EXPECT_NEAR(set.sd()[i], sd[i], 1e-12 * (1.0 + sd[i]));
+    EXPECT_NEAR(s->RunVarianceAtMean(set.mean()[i]), s->RunVariance(points[i]), 1e-12);
+  }
+  const std::vector<size_t> rows = {4, 1}, cols = {0, 2, 4, 6};
+  std::vector<std::vector<double>> row_points, col_points;
+  for (size_t r : rows) row_points.push_back(points[r]);
+  for (size_t c : cols) col_points.push_back(points[c]);
+  const std::vector<double> expected = s->Covariance(row_points, col_points);
+  const std::vector<double> got = set.Covariance(rows, cols);
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expected[i], 1e-12 * (1.0 + std::abs(expected[i])));
+}
+
 TEST(Surrogate, RejectsBadInput) {
   const Analysis a = SeedAnalysis();
   std::vector<SurrogateTrial> trials = SeedTrials();
