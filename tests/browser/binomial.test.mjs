@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { test } from 'node:test';
-import { api, axeProblems, page, readCsv, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
+import { api, axeProblems, page, pageWidths, readCsv, requiredEnv, server, setLang, useDashboard } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
 const kWeb = requiredEnv('FIELDTUNE_WEB');
@@ -88,7 +88,7 @@ test('phone and desktop, English and 中文: no sideways scroll, axe zero critic
       await page.waitForSelector('[data-section=deviance] tr[data-source=A]');
       await page.waitForSelector('#plot-contour .main-svg');  // the plots are drawn last (as in phone.test.mjs)
       if (lang === 'zh') assert.match(await page.locator('[data-read-which]').textContent(), /成功率请以此表为准/);
-      const w = await page.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
+      const w = await pageWidths(page);
       if (w.scroll > w.inner) failures.push(`${size} ${lang}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
       for (const problem of await axeProblems(page)) failures.push(`${size} ${lang}: axe ${problem}`);
       await page.locator('[data-section=deviance]').screenshot({ path: path.join(kArtifacts, `analysis-deviance-${size}-${lang}.png`) });

@@ -209,6 +209,9 @@ export function useDashboard({ binary, web, artifacts, timeoutMs, args = [], wat
   });
 }
 
+// The page's document width and viewport width (px): wider than the viewport is sideways scroll.
+export const pageWidths = (p) => p.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
+
 // axe-core's source (the npm package @axe-core/playwright injects on every call), read once.
 const kAxeSource = fs.readFileSync(createRequire(import.meta.url).resolve('axe-core/axe.min.js'), 'utf8');
 

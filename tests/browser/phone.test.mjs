@@ -8,7 +8,7 @@ import assert from 'node:assert/strict';
 import path from 'node:path';
 import { test } from 'node:test';
 import {
-  api, axeProblems, browser, collectPageErrors, launchPlainBrowser, page, pageErrors, requiredEnv, server, setLang, useDashboard,
+  api, axeProblems, browser, collectPageErrors, launchPlainBrowser, page, pageErrors, pageWidths, requiredEnv, server, setLang, useDashboard,
 } from './harness.mjs';
 
 const kBinary = requiredEnv('FIELDTUNE_BINARY');
@@ -61,9 +61,6 @@ async function go(p, name) {
   await p.waitForSelector(kPages[name].ready);
 }
 
-const widths = (p) => p.evaluate(() => ({ scroll: document.documentElement.scrollWidth, inner: window.innerWidth }));
-
-// Critical and serious axe-core violations (WCAG 2.x A/AA and best practices), as "rule xN (first target)".
 test('every page at 390x844 and 1440x900, English and 中文: no sideways page scroll, axe zero critical/serious', async () => {
   const failures = [];
   for (const [size, viewport] of Object.entries(kSizes)) {
@@ -73,7 +70,7 @@ test('every page at 390x844 and 1440x900, English and 中文: no sideways page s
       for (const name of Object.keys(kPages)) {
         await go(page, name);
         if (name === 'analysis') await page.waitForSelector('#plot-contour .main-svg');
-        const w = await widths(page);
+        const w = await pageWidths(page);
         const started = Date.now();
         if (w.scroll > w.inner) failures.push(`${size} ${lang} ${name}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
         for (const problem of await axeProblems(page)) failures.push(`${size} ${lang} ${name}: axe ${problem}`);
@@ -89,7 +86,7 @@ test('every page at 390x844 and 1440x900, English and 中文: no sideways page s
   await setLang(page, 'en');
   for (const name of Object.keys(kPages)) {
     await go(page, name);
-    const w = await widths(page);
+    const w = await pageWidths(page);
     if (w.scroll > w.inner) failures.push(`360 px ${name}: scrollWidth ${w.scroll} > innerWidth ${w.inner}`);
   }
   assert.deepEqual(failures, []);
