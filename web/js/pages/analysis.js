@@ -187,8 +187,31 @@ export async function render(ctx) {
     return card;
   }
 
+  // A table of tests, one row per source: its label, the numeric columns ([key, header, decimals]; decimals null for an
+  // integer), the p-value and its significance badge. `source` names the row (data-source), `strong` marks it.
+  function testTable(cls, rows, { source, label, columns, strong = () => false }) {
+    const heads = ['anova.source', ...columns.map(([, head]) => head), 'anova.p', 'anova.significance'];
+    return h(
+      `table.data.${cls}`,
+      h('thead', h('tr', heads.map((k) => h('th', t(k))))),
+      h(
+        'tbody',
+        rows.map((r) => {
+          const sig = significance(r.p);
+          return h(
+            'tr',
+            { dataset: { source: source(r) }, class: strong(r) ? 'strong' : '' },
+            h('td', label(r)),
+            ...columns.map(([key, , decimals]) => h('td.num', { dataset: { col: key } }, decimals == null ? r[key] : fixed(r[key], decimals))),
+            h('td.num', { dataset: { col: 'p' } }, pValue(r.p)),
+            h('td', sig ? h(`span.sig.${sig}`, t(`sig.${sig}`)) : ''),
+          );
+        }),
+      ),
+    );
+  }
+
   function anovaCard(a, factors) {
-    const rows = a.anova || [];
     return h(
       'section.card',
       { dataset: { section: 'anova' } },
@@ -196,27 +219,12 @@ export async function render(ctx) {
       h('p.muted', t('analysis.anova_note')),
       scrollBox(
         t('analysis.anova'),
-        h(
-          'table.data.anova',
-          h('thead', h('tr', ['anova.source', 'anova.ss', 'anova.df', 'anova.ms', 'anova.f', 'anova.p', 'anova.significance'].map((k) => h('th', t(k))))),
-          h(
-            'tbody',
-            rows.map((r) => {
-              const sig = significance(r.p);
-              return h(
-                'tr',
-                { dataset: { source: r.source }, class: r.source === 'model' || r.source === 'total' ? 'strong' : '' },
-                h('td', sourceLabel(r.source, factors)),
-                h('td.num', { dataset: { col: 'ss' } }, fixed(r.ss, 2)),
-                h('td.num', { dataset: { col: 'df' } }, r.df),
-                h('td.num', { dataset: { col: 'ms' } }, fixed(r.ms, 2)),
-                h('td.num', { dataset: { col: 'f' } }, fixed(r.f, 2)),
-                h('td.num', { dataset: { col: 'p' } }, pValue(r.p)),
-                h('td', sig ? h(`span.sig.${sig}`, t(`sig.${sig}`)) : ''),
-              );
-            }),
-          ),
-        ),
+        testTable('anova', a.anova || [], {
+          source: (r) => r.source,
+          label: (r) => sourceLabel(r.source, factors),
+          strong: (r) => r.source === 'model' || r.source === 'total',
+          columns: [['ss', 'anova.ss', 2], ['df', 'anova.df', null], ['ms', 'anova.ms', 2], ['f', 'anova.f', 2]],
+        }),
       ),
     );
   }
@@ -231,27 +239,11 @@ export async function render(ctx) {
       h('p.read-which', { dataset: { readWhich: 'binomial' } }, t('analysis.deviance_read')),
       scrollBox(
         t('analysis.deviance'),
-        h(
-          'table.data.deviance',
-          h('thead', h('tr', ['anova.source', 'deviance.deviance', 'anova.df', 'deviance.lr_chisq', 'anova.f', 'anova.p', 'anova.significance'].map((k) => h('th', t(k))))),
-          h(
-            'tbody',
-            (b.deviance_table || []).map((r) => {
-              const sig = significance(r.p);
-              return h(
-                'tr',
-                { dataset: { source: r.term } },
-                h('td', termLabel(r.term, factors)),
-                h('td.num', { dataset: { col: 'deviance' } }, fixed(r.deviance, 2)),
-                h('td.num', { dataset: { col: 'df' } }, r.df),
-                h('td.num', { dataset: { col: 'lr_chisq' } }, fixed(r.lr_chisq, 2)),
-                h('td.num', { dataset: { col: 'f' } }, fixed(r.f, 2)),
-                h('td.num', { dataset: { col: 'p' } }, pValue(r.p)),
-                h('td', sig ? h(`span.sig.${sig}`, t(`sig.${sig}`)) : ''),
-              );
-            }),
-          ),
-        ),
+        testTable('deviance', b.deviance_table || [], {
+          source: (r) => r.term,
+          label: (r) => termLabel(r.term, factors),
+          columns: [['deviance', 'deviance.deviance', 2], ['df', 'anova.df', null], ['lr_chisq', 'deviance.lr_chisq', 2], ['f', 'anova.f', 2]],
+        }),
       ),
       h(
         'dl.stats',
