@@ -13,25 +13,32 @@
 namespace fieldtune {
 namespace {
 
-std::vector<std::string_view> Split(std::string_view path) {
-  std::vector<std::string_view> out;
-  std::size_t start = 1;
-  while (start <= path.size()) {
-    std::size_t end = path.find('/', start);
-    if (end == std::string_view::npos) end = path.size();
-    out.push_back(path.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
+// The next '/'-separated segment of `s` from `*pos` (just after a '/'), advancing `*pos` past it; false when there is
+// none (so "" has no segments, "/" one empty segment, and "/a/" two: "a" and "").
+bool NextSegment(std::string_view s, std::size_t* pos, std::string_view* segment) {
+  if (*pos > s.size()) return false;
+  std::size_t end = s.find('/', *pos);
+  if (end == std::string_view::npos) end = s.size();
+  *segment = s.substr(*pos, end - *pos);
+  *pos = end + 1;
+  return true;
 }
 
-// Matches `path` (after the prefix) against `pattern`; fills `params`.
+// Matches `path` (after the prefix) against `pattern`, segment by segment without allocating (every request tries
+// the routes in order); fills `params` only on a match.
 bool Match(std::string_view pattern, std::string_view path, std::vector<std::string>* params) {
-  std::vector<std::string_view> ps = Split(pattern), xs = Split(path);
-  if (ps.size() != xs.size()) return false;
-  params->clear();
-  for (std::size_t i = 0; i < ps.size(); ++i) {
-    std::string_view p = ps[i], x = xs[i];
+  constexpr std::size_t kMaxParams = 4;
+  std::string_view values[kMaxParams];
+  std::size_t count = 0;
+  std::size_t pi = 1, xi = 1;
+  for (;;) {
+    std::string_view p, x;
+    bool more_p = NextSegment(pattern, &pi, &p);
+    bool more_x = NextSegment(path, &xi, &x);
+    if (!more_p || !more_x) {
+      if (more_p || more_x) return false;  // a different number of segments
+      break;
+    }
     std::size_t open = p.find('{');
     if (open == std::string_view::npos) {
       if (p != x) return false;
@@ -40,9 +47,10 @@ bool Match(std::string_view pattern, std::string_view path, std::vector<std::str
     std::string_view suffix = p.substr(p.find('}') + 1);
     if (x.size() <= suffix.size() || x.substr(x.size() - suffix.size()) != suffix) return false;
     std::string_view value = x.substr(0, x.size() - suffix.size());
-    if (value.find(':') != std::string_view::npos) return false;
-    params->emplace_back(value);
+    if (value.find(':') != std::string_view::npos || count == kMaxParams) return false;
+    values[count++] = value;
   }
+  params->assign(values, values + count);
   return true;
 }
 
@@ -133,7 +141,7 @@ Problem NotFound(std::string what) { return Problem{ProblemKind::kNotFound, std:
 
 void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
   auto start = std::chrono::steady_clock::now();
-  std::string path = req.path.substr(std::string(kApiPrefix).size());
+  std::string_view path = std::string_view(req.path).substr(std::string_view(kApiPrefix).size());
   const Route* route = nullptr;
   std::string allow;
   std::vector<std::string> params;
