@@ -375,6 +375,7 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
   StatusOr<sqlite3*> writer = store_sql::OpenDatabase(path, true, options);
   if (!writer.ok()) return writer.status();
   store->writer_db_ = *writer;
+  store->writer_statements_ = std::make_unique<store_sql::StatementCache>();
   FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA journal_mode = WAL"));
   FIELDTUNE_RETURN_IF_ERROR(ApplyMigrations(store->writer_db_));
   FIELDTUNE_RETURN_IF_ERROR(Exec(store->writer_db_, "PRAGMA wal_autocheckpoint = 0"));
@@ -415,6 +416,7 @@ SqliteStore::~SqliteStore() {
   if (publisher_.joinable()) publisher_.join();
   if (checkpoint_db_) store_sql::CloseDatabase(checkpoint_db_);
   for (sqlite3* db : all_readers_) store_sql::CloseDatabase(db);
+  if (writer_statements_) writer_statements_->Clear();
   if (writer_db_) store_sql::CloseDatabase(writer_db_);
 }
 

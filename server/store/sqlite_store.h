@@ -2,7 +2,8 @@
 // they never wait for the writer); every write is queued to one writer thread that commits concurrent submissions
 // together (group commit); a publisher thread then runs the commit listener (the live refit) and only then returns
 // to each caller of the batch, while the writer already commits the next batch. A write that finds nothing queued,
-// written or published commits and publishes on its caller's thread (no hand-off for a lone client); the
+// being written or waiting for publication commits and publishes on its caller's thread (no hand-off for a lone
+// client; its commit overlaps the previous write's acknowledged work); the
 // acknowledged listener always runs on the publisher thread. Internal to server/store/.
 // Thread-safe.
 #pragma once
@@ -22,6 +23,9 @@
 struct sqlite3;
 
 namespace fieldtune {
+namespace store_sql {
+class StatementCache;
+}  // namespace store_sql
 
 // What the claim writes of one transaction did to the work queue's counters (applied after it committed).
 struct LeaseDelta {
@@ -129,8 +133,10 @@ class SqliteStore final : public Store {
   // The commit listener on `ready` (in order), the stats, every op of them marked done and its caller woken, then
   // the acknowledged listener when `acknowledge_now`. Only by the holder of publisher_busy_.
   void PublishBatches(std::deque<Committed>& ready, bool acknowledge_now) EXCLUDES(queue_mu_, publish_mu_);
-  // A write with nothing else written or published (Submit claimed writer_busy_ and publisher_busy_ for it): committed
-  // and published on the caller's thread; the acknowledged listener follows on the publisher thread.
+  // A write with nothing else being written or waiting for publication (Submit claimed writer_busy_ for it):
+  // committed on the caller's thread, then published there once the publisher has finished what it was doing
+  // (publisher_busy_, taken before writer_busy_ is given back); the acknowledged listener follows on the publisher
+  // thread.
   Status RunInline(WriteOp& op) EXCLUDES(queue_mu_, publish_mu_);
   sqlite3* AcquireReader() EXCLUDES(readers_mu_);
   void ReleaseReader(sqlite3* db) EXCLUDES(readers_mu_);
@@ -140,6 +146,8 @@ class SqliteStore final : public Store {
   // Used by whoever holds writer_busy_ (the writer thread, or a caller writing inline), and Open/the destructor
   // before/after the writer thread runs.
   sqlite3* writer_db_ = nullptr;
+  // writer_db_'s prepared statements, with the same confinement (StatementCache::Use while a batch runs).
+  std::unique_ptr<store_sql::StatementCache> writer_statements_;
 
   Mutex queue_mu_;
   CondVar queue_cv_;  // the writer waits for work
@@ -161,6 +169,7 @@ class SqliteStore final : public Store {
   std::deque<Committed> published_ GUARDED_BY(publish_mu_);
   // The commit listener is running (on the publisher thread, or on an inline writer's): one at a time, in order.
   bool publisher_busy_ GUARDED_BY(publish_mu_) = false;
+  CondVar publisher_idle_cv_;  // with publish_mu_: publisher_busy_ became false (a committed inline write waits)
   bool acknowledge_pending_ GUARDED_BY(publish_mu_) = false;  // an inline write's acknowledged listener is due
   bool publish_stopping_ GUARDED_BY(publish_mu_) = false;
   std::thread publisher_;

@@ -28,13 +28,15 @@ Status SqliteStore::Submit(std::function<Status(Tx&)> fn) {
   op.fn = std::move(fn);
   bool inline_write = false;
   {
-    // Nothing written or published anywhere (a lone client): this caller commits and publishes its write itself, so
-    // its answer waits for no other thread's wake-up (two hand-offs and three wake-ups on a busy machine).
+    // Nothing being written or waiting for publication (a lone client): this caller commits and publishes its write
+    // itself, so its answer waits for no other thread's wake-up (two hand-offs and three wake-ups on a busy machine).
+    // The publisher may still be busy (the previous write's acknowledged listener, or publishing an earlier batch):
+    // the commit overlaps that, and RunInline waits for it before publishing.
     MutexLock publish_lock(&publish_mu_);
     MutexLock lock(&queue_mu_);
     if (stopping_) return UnavailableError("the server is shutting down");
-    inline_write = !writer_busy_ && queue_.empty() && !publisher_busy_ && published_.empty();
-    if (inline_write) writer_busy_ = publisher_busy_ = true;
+    inline_write = !writer_busy_ && queue_.empty() && published_.empty();
+    if (inline_write) writer_busy_ = true;
   }
   if (inline_write) return RunInline(op);
   MutexLock lock(&queue_mu_);
@@ -48,8 +50,13 @@ Status SqliteStore::Submit(std::function<Status(Tx&)> fn) {
 Status SqliteStore::RunInline(WriteOp& op) {
   Committed done = RunBatch({&op});
   {
-    // The writer thread may commit what queued meanwhile; its batches wait for this publication (publisher_busy_),
-    // so the listener still hears every commit in commit order.
+    // What the publisher is doing was committed before this write (nothing can have been committed since: this caller
+    // held writer_busy_), so it goes first; then this caller takes the publisher's turn. Only then may the writer
+    // thread commit what queued meanwhile: its batches wait for this publication (publisher_busy_), so the listener
+    // still hears every commit in commit order.
+    MutexLock publish_lock(&publish_mu_);
+    while (publisher_busy_) publisher_idle_cv_.Wait(&publish_mu_);
+    publisher_busy_ = true;
     MutexLock lock(&queue_mu_);
     writer_busy_ = false;
     if (!queue_.empty() || stopping_) queue_cv_.SignalAll();
@@ -118,6 +125,7 @@ SqliteStore::Committed SqliteStore::RunBatch(std::vector<WriteOp*> batch) {
 }
 
 bool SqliteStore::RunGroup(const std::vector<WriteOp*>& batch, Committed* out) {
+  store_sql::StatementCache::Use statements(writer_statements_.get(), writer_db_);
   if (!Exec(writer_db_, "BEGIN IMMEDIATE").ok()) {
     RollbackWriter();
     return false;  // each write alone reports its own failure
@@ -169,6 +177,7 @@ bool SqliteStore::RunGroup(const std::vector<WriteOp*>& batch, Committed* out) {
 }
 
 Status SqliteStore::RunAlone(WriteOp& op, std::vector<Change>* changes, LeaseDelta* leases) {
+  store_sql::StatementCache::Use statements(writer_statements_.get(), writer_db_);
   Status begin = Exec(writer_db_, "BEGIN IMMEDIATE");
   if (!begin.ok()) {
     RecordWriteFailure(begin);
@@ -209,6 +218,7 @@ void SqliteStore::RollbackWriter() {
     return;
   }
   writer_db_ = *fresh;
+  writer_statements_->Clear();  // they belong to the stuck connection (none is in use: every write's Stmts are gone)
   store_sql::CloseDatabase(stuck);
 }
 
@@ -257,6 +267,7 @@ void SqliteStore::PublishLoop() {
     }
     MutexLock lock(&publish_mu_);
     publisher_busy_ = false;
+    publisher_idle_cv_.SignalAll();  // an inline write may wait to publish
   }
 }
 
