@@ -1,8 +1,12 @@
 // ClaimNextRun: the store's claim, with the suggestion computed outside the writer (Suggest may take tens of
-// milliseconds; the writer never waits for it) and adopted only if the study did not change meanwhile.
+// milliseconds; the writer never waits for it) and adopted only if the study did not change meanwhile; one claim at a
+// time per study computes and adopts one (SuggestionTurn).
 #include "server/live/work_queue.h"
 
 #include <algorithm>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 
 #include "core/suggest.h"
@@ -62,6 +66,20 @@ StatusOr<NewRun> SuggestRun(Store& store, ModelCache& models, std::int64_t study
   return run;
 }
 
+// The turn of one claim at a time per study to compute a suggestion and adopt it. Without it, every claimer that finds
+// no free run runs Suggest on the same state at once, one adopts its suggestion, and the others find the state changed
+// and compute again (up to kMaxClaimAttempts times): about n^2/2 suggestions for n claimers arriving together, all
+// competing for the same cores, instead of n one after the other, each on the state the previous adoption left.
+// Thread-safe: the map under its own lock; a turn is a plain std::mutex that guards no data.
+std::shared_ptr<std::mutex> SuggestionTurn(std::int64_t study_id) {
+  static std::mutex mu;
+  static std::map<std::int64_t, std::shared_ptr<std::mutex>> turns;  // one per study that ever needed a suggestion
+  std::lock_guard<std::mutex> lock(mu);
+  std::shared_ptr<std::mutex>& turn = turns[study_id];
+  if (!turn) turn = std::make_shared<std::mutex>();
+  return turn;
+}
+
 }  // namespace
 
 StatusOr<ClaimWrite> ClaimNextRun(Store& store, ModelCache& models, std::int64_t study_id, const std::string& client,
@@ -69,9 +87,17 @@ StatusOr<ClaimWrite> ClaimNextRun(Store& store, ModelCache& models, std::int64_t
   ClaimRequest request;
   request.client = client;
   request.lease_ms = lease_ms;
+  std::shared_ptr<std::mutex> turn;
+  std::unique_lock<std::mutex> my_turn;  // held from the first suggestion until this claim returns
   for (int attempt = 0; attempt < kMaxClaimAttempts; ++attempt) {
     StatusOr<ClaimWrite> claim = store.ClaimRun(study_id, request, actor);
     if (!claim.ok() || claim->outcome == ClaimOutcome::kClaimed) return claim;
+    if (!my_turn.owns_lock()) {
+      turn = SuggestionTurn(study_id);
+      my_turn = std::unique_lock<std::mutex>(*turn);
+      // The state may have changed while this claim waited (another claim adopted its suggestion, a run was
+      // released): SuggestRun reads the state it computes on (the basis) afresh.
+    }
     StatusOr<NewRun> suggested = SuggestRun(store, models, study_id, &request.basis);
     if (!suggested.ok()) return suggested.status();
     request.fallback = std::move(suggested).value();
