@@ -17,17 +17,10 @@ namespace {
 
 // The top suggestion for the study's snapshot, with every pending run (held or not: none is free, or the writer
 // would have claimed it) moved from the plan to the pending points, so the suggestion is a new point that keeps its
-// distance from the runs being done right now; and the state (`basis`) the store held when it was computed (read
-// before the snapshot, so a write committed in between only makes the claim recompute).
-StatusOr<NewRun> SuggestRun(Store& store, ModelCache& models, std::int64_t study_id, ClaimBasis* basis) {
-  StatusOr<std::vector<PlannedRun>> runs = store.ListRuns(study_id);
-  if (!runs.ok()) return runs.status();
-  std::int64_t cursor = 0;
-  StatusOr<std::vector<Trial>> trials = store.ListTrials(study_id, 0, &cursor);
-  if (!trials.ok()) return trials.status();
-  basis->max_trial_id = cursor;
-  basis->max_run_id = 0;
-  for (const PlannedRun& r : *runs) basis->max_run_id = std::max(basis->max_run_id, r.id);
+// distance from the runs being done right now. The caller read the state it adopts it on (the claim's basis) before
+// this takes the snapshot, so a write committed in between only makes the claim recompute: the snapshot is never older
+// than the basis (a claim returns after its publication, and publications follow the commit order).
+StatusOr<NewRun> SuggestRun(ModelCache& models, std::int64_t study_id) {
   std::shared_ptr<const ModelSnapshot> snapshot = models.Get(study_id);
   if (!snapshot) return NotFoundError("study " + std::to_string(study_id) + " does not exist");
   StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot->study);
@@ -95,11 +88,14 @@ StatusOr<ClaimWrite> ClaimNextRun(Store& store, ModelCache& models, std::int64_t
     if (!my_turn.owns_lock()) {
       turn = SuggestionTurn(study_id);
       my_turn = std::unique_lock<std::mutex>(*turn);
-      // The state may have changed while this claim waited (another claim adopted its suggestion, a run was
-      // released): SuggestRun reads the state it computes on (the basis) afresh.
+      // The state changed while this claim waited if another claim adopted its suggestion (or a run was released):
+      // ask the store again for the state (or the freed run) before computing on it. Not a lost race.
+      --attempt;
+      continue;
     }
-    StatusOr<NewRun> suggested = SuggestRun(store, models, study_id, &request.basis);
+    StatusOr<NewRun> suggested = SuggestRun(models, study_id);
     if (!suggested.ok()) return suggested.status();
+    request.basis = claim->basis;  // read by the store in this claim's write, before SuggestRun took the snapshot
     request.fallback = std::move(suggested).value();
   }
   return UnavailableError("the study changed under " + std::to_string(kMaxClaimAttempts) +
