@@ -75,6 +75,8 @@ const char* PointTypeName(PointType type) {
       return "centre";
     case PointType::kEdge:
       return "edge";
+    case PointType::kLatin:
+      return "latin";
   }
   return "unknown";
 }
@@ -91,6 +93,9 @@ StatusOr<Design> GenerateDesign(const DesignSpec& spec) {
       return InvalidArgumentError("axial_centre_points: only a central composite design has an axial block");
     }
     if (spec.inscribed) return InvalidArgumentError("inscribed: only applies to a central composite design");
+  }
+  if (spec.type != DesignType::kMaximinLatinHypercube && spec.points != 0) {
+    return InvalidArgumentError("points: only a maximin Latin hypercube takes a number of points");
   }
 
   StatusOr<Design> built = entry->generate(spec);

@@ -15,6 +15,9 @@ enum class DesignType {
   kCentralComposite,  // "central_composite": 2-level factorial part + 2k axial points + centre points
   kFactorial2Level,   // "factorial_2level": 2^k (or 2^(k-1)) at coded -1/+1
   kFactorial3Level,   // "factorial_3level": 3^k at coded -1/0/+1
+  // "maximin_latin_hypercube": `points` runs, each factor at `points` equally spaced levels from -1 to +1 used once,
+  // spread by the maximin distance (core/designs/latin_hypercube.h), then centre points.
+  kMaximinLatinHypercube,
 };
 
 // Canonical names come from the design registry (core/designs/design_registry.h).
@@ -43,6 +46,7 @@ enum class PointType {
   kAxial,      // "axial": a CCD star point
   kCentre,     // "centre": all factors at coded 0
   kEdge,       // "edge": a Box–Behnken point (some factors at +-1, the others at 0)
+  kLatin,      // "latin": a run of a Latin hypercube
 };
 const char* PointTypeName(PointType type);
 
@@ -57,6 +61,7 @@ struct DesignSpec {
   double alpha_value = 0.0;                      // CCD with kCustom: the axial distance (> 0)
   bool inscribed = false;  // CCD only: scale all points by 1/alpha so the axial points sit at +-1 (rsm inscribed=TRUE)
   Fraction fraction = Fraction::kFull;  // CCD (k >= 5) and 2-level factorial (k >= 3)
+  int points = 0;  // maximin Latin hypercube only: the number of Latin runs (and of levels per factor); 0 for others
   int replicates = 1;  // copies of every non-centre point (the whole set repeated within its block)
   // Number of blocks. Box–Behnken: 1, or 3 for k = 4 and 2 for k = 5 (rsm's blocking). CCD: 1 (no blocks), or
   // 1 + 2^b (2^b factorial blocks, split by confounding interactions of 3 or more factors, then one axial block).

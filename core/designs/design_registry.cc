@@ -4,6 +4,7 @@
 #include "core/designs/box_behnken.h"
 #include "core/designs/central_composite.h"
 #include "core/designs/factorial.h"
+#include "core/designs/latin_hypercube.h"
 
 namespace fieldtune {
 
@@ -13,6 +14,7 @@ const std::vector<DesignTypeEntry>& DesignRegistry() {
       {DesignType::kCentralComposite, "central_composite", &GenerateCentralComposite},
       {DesignType::kFactorial2Level, "factorial_2level", &GenerateFactorial2Level},
       {DesignType::kFactorial3Level, "factorial_3level", &GenerateFactorial3Level},
+      {DesignType::kMaximinLatinHypercube, "maximin_latin_hypercube", &GenerateMaximinLatinHypercube},
   };
   return kRegistry;
 }

@@ -14,7 +14,8 @@
 //                      told the results; seeded per season); the answer is the best observed trial.
 //   fieldtune          Suggest(state, 1) one trial at a time from the start (the 17 design runs come first, planned);
 //                      the answer at a budget is Suggest's recommended setting for the trials so far.
-//   fieldtune_adaptive the same from a 13-run start (Box–Behnken with one centre point), Suggest choosing the rest.
+//   fieldtune_adaptive the same from a 13-run start (a 12-run maximin Latin hypercube and a centre run, core's design
+//                      registry; see kAdaptiveLatinPoints for why not the Box–Behnken), Suggest choosing the rest.
 // Trial i of a season draws its noise from (seed, family, i) only, so the strategies share it (common random numbers).
 // Usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] [--strategies a,b]
 //                  [--python PATH] [--tpe-script PATH] [--binomial]
@@ -71,7 +72,18 @@ constexpr int kAttempts = 100;        // pick attempts per trial
 constexpr double kRunToRunSd = 0.03;  // SD of the per-trial random offset on the success probability
 constexpr int kDesignRuns = 17;       // 3-factor Box–Behnken with 5 centre points
 constexpr int kCentrePoints = 5;
-constexpr int kAdaptiveCentrePoints = 1;  // the adaptive start: the same Box–Behnken with one centre point, 13 runs
+// The adaptive start, 13 runs: a maximin Latin hypercube of 12 runs and one centre run (core/designs/latin_hypercube.h).
+// Why not the Box–Behnken with one centre point, also 13 runs: it sets every factor at only -1, 0 and +1 and visits
+// only the 12 edge midpoints and the centre, so a feature narrower than half the cube (a peak of SD 0.2-0.5 coded
+// between those points, a threshold in one factor) leaves no mark on the runs, and the surrogate, seeing a smooth
+// quadratic, never looks there. The Latin hypercube puts each factor at 13 distinct settings (the 12 Latin levels,
+// 2/11 apart, and the centre), so every one-factor feature is bracketed to within 2/11 of a coded unit from the start,
+// and the maximin arrangement leaves no part of the cube far from a run (the interior, the octants, the faces); 12
+// distinct points plus the centre still estimate the full quadratic's 10 terms, so the surrogate's mean is the
+// study's model from trial 13 on. The centre run is kept because a region is centred on the experimenter's best current
+// guess, so it is the one setting most worth observing; the Latin runs are placed to keep off it too.
+constexpr int kAdaptiveLatinPoints = 12;
+constexpr int kAdaptiveCentrePoints = 1;
 constexpr int kBudgets[] = {13, 17, 20, 25, 30};
 constexpr int kNumBudgets = sizeof(kBudgets) / sizeof(kBudgets[0]);
 constexpr int kMaxBudget = 30;
@@ -140,6 +152,19 @@ std::vector<DesignRun> BoxBehnken(int centre_points) {
   std::vector<DesignRun> runs = d->runs;
   std::sort(runs.begin(), runs.end(), [](const DesignRun& a, const DesignRun& b) { return a.run_order < b.run_order; });
   return runs;
+}
+
+// The adaptive start from core's design registry: a maximin Latin hypercube of kAdaptiveLatinPoints runs that keeps
+// off its kAdaptiveCentrePoints centre run(s), in standard order (not randomised).
+std::vector<DesignRun> AdaptiveStart() {
+  DesignSpec spec;
+  spec.type = DesignType::kMaximinLatinHypercube;
+  spec.k = kGroundTruthFactors;
+  spec.points = kAdaptiveLatinPoints;
+  spec.centre_points = kAdaptiveCentrePoints;
+  StatusOr<Design> d = GenerateDesign(spec);
+  if (!d.ok()) Die("cannot build the adaptive start: " + d.status().ToString());
+  return d->runs;
 }
 
 StatusOr<Analysis> FitQuadratic(const std::vector<Point>& x, const std::vector<double>& y) {
@@ -609,7 +634,7 @@ void PlaySeason(const Options& o, size_t family_index, int seed_index, TpeProces
       case Strategy::kTpe: recs[s] = tpe->Play(season); break;
       case Strategy::kFieldtune: recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s]); break;
       case Strategy::kFieldtuneAdaptive:
-        recs[s] = PlaySuggest(season, BoxBehnken(kAdaptiveCentrePoints), &reasons[s]);
+        recs[s] = PlaySuggest(season, AdaptiveStart(), &reasons[s]);
         break;
     }
   }
