@@ -1441,7 +1441,15 @@ components:
       additionalProperties: false
       required: [type]
       properties:
-        type: {type: string, enum: [box_behnken, central_composite, factorial_2level, factorial_3level, custom]}
+        type:
+          type: string
+          enum: [box_behnken, central_composite, factorial_2level, factorial_3level, maximin_latin_hypercube, custom]
+          description: >-
+            `maximin_latin_hypercube`: `points` runs (2 to 50), each factor at `points` equally spaced levels from
+            low to high used once, spread as far apart as possible and kept off the centre runs; a start for a study
+            whose next runs come from GET /suggestions, as it leaves no part of the region far from a run (pick
+            points above the model's term count, e.g. 12 and one centre point for a quadratic in 3 factors).
+        points: {type: integer, minimum: 0, description: maximin_latin_hypercube only - the number of Latin runs}
         centre_points: {type: integer, minimum: 0}
         axial_centre_points: {type: integer, minimum: 0}
         replicates: {type: integer, minimum: 1}

@@ -133,7 +133,7 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study, Design* gene
   JsonReader r(v, pointer);
   std::string type;
   r.String("type", &type, true, 40);
-  std::int64_t centre = 0, replicates = 1, blocks = 1, seed = 0, axial_centre = 0;
+  std::int64_t centre = 0, replicates = 1, blocks = 1, seed = 0, axial_centre = 0, points = 0;
   bool randomize = false, inscribed = false;
   std::string alpha_kind = "rotatable", fraction = "full";
   double alpha_value = 0;
@@ -143,6 +143,7 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study, Design* gene
   } else {
     r.Integer("centre_points", &centre, false, 0, 100);
     r.Integer("axial_centre_points", &axial_centre, false, 0, 100);
+    r.Integer("points", &points, false, 0, 1000);  // core's registry says how many a design type takes
     r.Integer("replicates", &replicates, false, 1, 20);
     r.Integer("blocks", &blocks, false, 1, 64);
     r.Bool("randomize", &randomize, false);
@@ -180,6 +181,7 @@ std::optional<Problem> DecodeDesign(const json& v, NewStudy* study, Design* gene
   spec.k = k;
   spec.centre_points = static_cast<int>(centre);
   spec.axial_centre_points = static_cast<int>(axial_centre);
+  spec.points = static_cast<int>(points);
   spec.replicates = static_cast<int>(replicates);
   spec.blocks = static_cast<int>(blocks);
   spec.randomize = randomize;

@@ -2,7 +2,8 @@
 
 The preview must be exactly what POST /studies then stores (same decoder, same core/designs registry): for a
 Box-Behnken design (also checked against Table 2 of the seed paper, tests/data/tea_bbd_midpoint.csv), a rotatable
-CCD with k = 3 (alpha = 8^(1/4), Montgomery's Design and Analysis of Experiments) and a randomised 2-level factorial;
+CCD with k = 3 (alpha = 8^(1/4), Montgomery's Design and Analysis of Experiments), a randomised 2-level factorial and
+a maximin Latin hypercube (the Latin property and the run count, exact identities);
 bad bodies give the problems POST /studies gives, and nothing is stored. The surface grid must equal POST /predict
 at sampled grid points, on the seed study loaded as `serve --demo` loads it, whose centre is the paper's intercept.
 
@@ -112,6 +113,25 @@ class DesignPreviewTest(unittest.TestCase):
         corners = {tuple(sorted(r["coded"].items())) for r in preview["runs"][:8]}
         self.assertEqual(len(corners), 8, "the 8 corners of the cube, each once")
 
+    def test_maximin_latin_hypercube_is_stored_latin_and_keeps_off_the_centre(self):
+        # 12 Latin runs and one centre run, the adaptive start of tests/sim/field_sim.cc: checked by identities - each
+        # factor at the 12 levels -1 + 2 l / 11 (l = 0..11) once each, then the centre; every run distinct.
+        preview = self.assert_same_as_stored({"type": "maximin_latin_hypercube", "points": 12, "centre_points": 1})
+        self.assertEqual(preview["n"], 13)
+        latin, centre = preview["runs"][:12], preview["runs"][12]
+        self.assertEqual(centre["coded"], {f["key"]: 0 for f in SEED_FACTORS})
+        for f in SEED_FACTORS:
+            levels = sorted(round((r["coded"][f["key"]] + 1) * 11 / 2, 9) for r in latin)
+            self.assertEqual(levels, list(range(12)), f"{f['key']}: each of the 12 Latin levels once")
+            for r in latin:
+                mid, half = (f["low"] + f["high"]) / 2, (f["high"] - f["low"]) / 2
+                # coded carries 12 significant digits (CODED_TOLERANCE), scaled by the half-range in settings
+                self.assertAlmostEqual(r["settings"][f["key"]], mid + half * r["coded"][f["key"]],
+                                       delta=half * CODED_TOLERANCE + CODING_TOLERANCE)
+        self.assertEqual(len({tuple(sorted(r["coded"].items())) for r in preview["runs"]}), 13, "13 distinct runs")
+        self.assertEqual(preview["outside_range"], 0)
+        self.assertEqual(preview["design"]["type"], "maximin_latin_hypercube")
+
     def test_problems_are_those_of_post_studies_and_nothing_is_stored(self):
         _, _, before = self.server.json("GET", "/studies?archived=true", role="read", expect=200)
         bad = [
@@ -122,6 +142,10 @@ class DesignPreviewTest(unittest.TestCase):
             ({"type": "nonsense"}, SEED_FACTORS),
             ({"type": "box_behnken", "centre_points": -1}, SEED_FACTORS),
             ({"type": "box_behnken", "colour": "red"}, SEED_FACTORS),
+            ({"type": "maximin_latin_hypercube", "points": 1}, SEED_FACTORS),  # fewer than 2 Latin runs
+            ({"type": "maximin_latin_hypercube", "points": 51}, SEED_FACTORS),  # more than core's 50
+            ({"type": "maximin_latin_hypercube"}, SEED_FACTORS),  # no points
+            ({"type": "box_behnken", "points": 12}, SEED_FACTORS),  # points belong to the Latin hypercube only
         ]
         for design, factors in bad:
             s1, _, p1 = self.server.json("POST", "/designs:preview", {"factors": factors, "design": design}, role="read")

@@ -81,7 +81,20 @@ test('create the seed study in the UI: 3 factors, success maximised, Box-Behnken
   await response.locator('[name=goal]').selectOption('maximize');
   await response.locator('[name=min_value]').fill('0');
   await response.locator('[name=max_value]').fill('100');
+  // The space-filling start: its points field and the sentence on when to pick it show only for it, and its preview
+  // is the server's 12 Latin runs and the centre.
+  await form.locator('[name=design-type]').selectOption('maximin_latin_hypercube');
+  await form.locator('[data-hint=latin]').waitFor();
+  assert.equal(await form.locator('[name=points]').inputValue(), '12');
+  await form.locator('[name=centre-points]').fill('1');
+  await form.locator('button[name=preview]').click();
+  await form.locator('.preview tbody tr').nth(12).waitFor();
+  const latinFactors = kFactors.map(({ step, ...f }) => ({ ...f, low: Number(f.low), high: Number(f.high), ...(step ? { step: Number(step) } : {}) }));
+  const latin = await api('POST', '/designs:preview', { factors: latinFactors, design: { type: 'maximin_latin_hypercube', points: 12, centre_points: 1 } });
+  assert.equal(latin.n, 13);
+  assert.equal(await form.locator('.preview tbody tr').count(), latin.n, 'preview: 12 Latin runs + 1 centre point');
   await form.locator('[name=design-type]').selectOption('box_behnken');
+  assert.equal(await form.locator('[data-hint=latin]').isVisible(), false, 'the Latin hint only for the Latin design');
   await form.locator('[name=centre-points]').fill('5');
   await form.locator('button[name=preview]').click();
   await form.locator('.preview tbody tr').nth(16).waitFor();

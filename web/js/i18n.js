@@ -170,6 +170,12 @@ export const kMessages = {
   'design.central_composite': { en: 'Central composite', zh: '中心组合设计' },
   'design.factorial_2level': { en: '2-level factorial', zh: '二水平全因子' },
   'design.factorial_3level': { en: '3-level factorial', zh: '三水平全因子' },
+  'design.maximin_latin_hypercube': { en: 'Space-filling (maximin Latin hypercube)', zh: '空间填充（最大最小拉丁超立方）' },
+  'design.points': { en: 'Latin runs', zh: '拉丁试验点数' },
+  'design.latin_hint': {
+    en: 'Pick it to start a study whose next runs come from the suggestions: each factor is tried at as many settings as there are runs and no part of the region is left far from a run, so a narrow peak or a sudden drop between the usual design points can still show; use a little more than the model has terms (12 runs and 1 centre point for a quadratic in 3 factors).',
+    zh: '若后续试验由系统建议决定，可选此设计作为起点：每个因子取与试验点数相同的不同水平，区域内没有远离试验点的部分，常规设计点之间的窄峰或骤降也能被发现；点数略多于模型项数（3 因子二次模型取 12 个点加 1 个中心点）。',
+  },
   'design.custom': { en: 'Custom runs', zh: '自定义' },
   'design.centre_points': { en: 'Centre points', zh: '中心点数' },
   'design.replicates': { en: 'Replicates', zh: '重复次数' },

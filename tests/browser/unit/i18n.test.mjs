@@ -60,7 +60,7 @@ test('key families built at run time are complete', () => {
     nav: ['studies', 'run', 'results', 'analysis', 'optimum', 'studies_short', 'run_short', 'results_short', 'analysis_short', 'optimum_short'],
     role: ['admin', 'field', 'read', 'anonymous'],
     status: ['done', 'pending', 'excluded', 'queued', 'suggested'],
-    design: ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level', 'custom'],
+    design: ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level', 'maximin_latin_hypercube', 'custom'],
     goal: ['maximize', 'minimize', 'target', 'in_range', 'none'],
     alpha: ['rotatable', 'orthogonal', 'spherical', 'face_centred', 'custom'],
     model: ['mean', 'linear', '2fi', 'quadratic', 'cubic'],

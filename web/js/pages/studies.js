@@ -8,7 +8,7 @@ import { canAdmin, signInLink } from '../session.js';
 import { emptyState, errorBox, field, factorName, scrollBox } from '../ui.js';
 
 const kGoals = ['maximize', 'minimize', 'target', 'in_range', 'none'];
-const kDesigns = ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level'];
+const kDesigns = ['box_behnken', 'central_composite', 'factorial_2level', 'factorial_3level', 'maximin_latin_hypercube'];
 const kAlphas = ['rotatable', 'orthogonal', 'spherical', 'face_centred', 'custom'];
 const kModels = ['quadratic', '2fi', 'linear', 'cubic'];
 const kPreviewDelayMs = 400; // the preview follows the form's edits after this pause
@@ -160,6 +160,7 @@ function readForm(form) {
   const design = { type: form.elements['design-type'].value, centre_points: Number(form.elements['centre-points'].value || 0) };
   const replicates = Number(form.elements.replicates.value || 1);
   if (replicates > 1) design.replicates = replicates;
+  if (design.type === 'maximin_latin_hypercube') design.points = Number(form.elements.points.value || 0);
   if (design.type === 'central_composite') {
     design.alpha = form.elements.alpha.value;
     if (design.alpha === 'custom') design.alpha_value = Number(form.elements['alpha-value'].value);
@@ -286,8 +287,14 @@ function createForm() {
     field('design.alpha_value', input('alpha-value', { type: 'number', step: 'any', min: 0 })),
     field('design.fraction', h('select', { name: 'fraction' }, h('option', { value: 'full' }, t('fraction.full')), h('option', { value: 'half' }, t('fraction.half')))),
   );
+  const latinOnly = h(
+    'div.row.latin-only',
+    field('design.points', input('points', { type: 'number', min: 2, max: 50, step: 1, value: 12 })),
+    h('p.muted', { dataset: { hint: 'latin' } }, t('design.latin_hint')),
+  );
   const showCcd = () => {
     ccdOnly.hidden = designType.value !== 'central_composite';
+    latinOnly.hidden = designType.value !== 'maximin_latin_hypercube';
   };
   designType.addEventListener('change', showCcd);
   showCcd();
@@ -315,6 +322,7 @@ function createForm() {
       field('design.seed', input('seed', { type: 'number', min: 0, step: 1, value: 1 })),
     ),
     ccdOnly,
+    latinOnly,
     h(
       'div.row',
       h('button.secondary', { type: 'button', name: 'preview', onclick: () => showPreview() }, t('create.preview')),
