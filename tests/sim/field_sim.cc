@@ -74,14 +74,14 @@ constexpr int kDesignRuns = 17;       // 3-factor Box–Behnken with 5 centre po
 constexpr int kCentrePoints = 5;
 // The adaptive start, 13 runs: a maximin Latin hypercube of 12 runs and one centre run (core/designs/latin_hypercube.h).
 // Why not the Box–Behnken with one centre point, also 13 runs: it sets every factor at only -1, 0 and +1 and visits
-// only the 12 edge midpoints and the centre, so a feature narrower than half the cube (a peak of SD 0.2-0.5 coded
-// between those points, a threshold in one factor) leaves no mark on the runs, and the surrogate, seeing a smooth
-// quadratic, never looks there. The Latin hypercube puts each factor at 13 distinct settings (the 12 Latin levels,
-// 2/11 apart, and the centre), so every one-factor feature is bracketed to within 2/11 of a coded unit from the start,
-// and the maximin arrangement leaves no part of the cube far from a run (the interior, the octants, the faces); 12
-// distinct points plus the centre still estimate the full quadratic's 10 terms, so the surrogate's mean is the
-// study's model from trial 13 on. The centre run is kept because a region is centred on the experimenter's best current
-// guess, so it is the one setting most worth observing; the Latin runs are placed to keep off it too.
+// only the 12 edge midpoints and the centre, so a feature narrower than half the cube (a peak between those points, a
+// threshold in one factor) leaves no mark on the runs, and the surrogate, seeing a smooth quadratic, never looks there.
+// The Latin hypercube puts each factor at 13 distinct settings (the 12 Latin levels, 2/11 apart, and the centre), so
+// every one-factor feature is bracketed to within 2/11 of a coded unit from the start, and the maximin arrangement
+// leaves no part of the cube far from a run (the interior, the octants, the faces); 12 distinct points plus the centre
+// still estimate the full quadratic's 10 terms, so the surrogate's mean is the study's model from trial 13 on. The
+// centre run is kept because a region is centred on the experimenter's best current guess, so it is the one setting
+// most worth observing; the Latin runs are placed to keep off it too.
 constexpr int kAdaptiveLatinPoints = 12;
 constexpr int kAdaptiveCentrePoints = 1;
 constexpr int kBudgets[] = {13, 17, 20, 25, 30};
