@@ -1,5 +1,7 @@
-// Private to core/surrogate.cc and core/logit_posterior.cc: the binomial (logit) surface's answers behind
-// Surrogate::FromBinomial (core/surrogate.h states the model). Immutable once built: thread-safe for const use.
+// Private to core/surrogate.cc and core/logit_posterior.cc: the binomial (logit) surface behind
+// Surrogate::FromBinomial (core/surrogate.h states the model): a Gaussian process on the logit scale fitted by a
+// Laplace approximation, and its answers on the rate scale by the delta method. Immutable once built: thread-safe for
+// const use.
 #pragma once
 
 #include <vector>
@@ -15,44 +17,46 @@ class LogitPosterior {
   static StatusOr<LogitPosterior> Build(const BinomialModel& model, const std::vector<SurrogateTrial>& trials,
                                         const SurrogateOptions& options);
 
+  // The latent surface: a Gaussian surrogate of the logit at the Laplace mode (its working responses and variances).
+  const Surrogate& latent() const { return latent_; }
+  double Rate(double eta) const;   // scale * logistic(eta)
+  double Slope(double eta) const;  // d rate / d eta = scale mu (1 - mu)
+
   SurrogatePrediction Predict(const std::vector<double>& coded, int m, int attempts) const;
   double Mean(const std::vector<double>& coded) const;
   void MeanSd(const std::vector<double>& coded, double* mean, double* sd) const;
-  // The gradient of the fitted rate with respect to the coefficients at `coded`, scale mu (1 - mu) f(x) (the delta
-  // method's; with dispersion() * cov_unscaled() it gives the rates' covariances), and the rate in *mean.
-  std::vector<double> MeanGradient(const std::vector<double>& coded, double* mean) const;
-  // The variance of one new run of typical_attempts() where the fitted rate is `mean` (response units):
+  // The variance of one new run of typical_attempts() where the rate is `mean` (response units):
   // dispersion scale² mu (1 - mu) / n, the GLM's variance of a run.
   double RunVarianceAtMean(double mean) const;
-  const std::vector<double>& cov_unscaled() const { return cov_; }  // (X'WX)^-1, p x p (symmetric)
-  double dispersion() const { return model_.dispersion; }
-  const std::vector<Term>& terms() const { return model_.terms; }
-  // The same surface after one more run of typical_attempts() at `coded` observed at its fitted rate.
+  // The same surface after one more run of typical_attempts() at `coded` observed at its rate there: on the logit
+  // scale a working response at the latent mean with variance dispersion / (n mu (1 - mu)).
   LogitPosterior Believe(const std::vector<double>& coded) const;
 
   const SurrogateHyperparameters& hyperparameters() const { return hyper_; }
   double quantile() const { return quantile_; }
-  int noise_df() const { return model_.df_residual; }
-  double design_spacing() const { return spacing_; }
-  double max_leverage() const { return max_leverage_; }
+  int noise_df() const { return df_residual_; }
+  double design_spacing() const { return latent_.design_spacing(); }
+  double max_leverage() const { return latent_.max_leverage(); }
   const std::vector<SurrogateTrial>& trials() const { return trials_; }
-  int k() const { return static_cast<int>(model_.factors.size()); }
+  int k() const { return latent_.k(); }
   int typical_attempts() const { return typical_attempts_; }
+  double dispersion() const { return dispersion_; }
+  int laplace_iterations() const { return iterations_; }  // Newton steps to the mode, over every MAP round
+  bool converged() const { return converged_; }           // whether the last round's Newton steps converged
 
  private:
-  LogitPosterior() = default;
-  // eta = x'beta and v = x'(X'WX)^-1 x (unscaled) at `coded`.
-  void Linear(const std::vector<double>& coded, double* eta, double* v) const;
+  explicit LogitPosterior(Surrogate latent) : latent_(std::move(latent)) {}
 
-  BinomialModel model_;
-  std::vector<double> cov_;  // (X'WX)^-1, p x p row-major (model_.cov_unscaled, updated by Believe)
+  Surrogate latent_;
   std::vector<SurrogateTrial> trials_;
-  SurrogateHyperparameters hyper_;  // amplitude 0; noise the dispersion's square root on the logit scale
+  SurrogateHyperparameters hyper_;  // the latent's length scales and amplitude; noise = sqrt(dispersion)
+  double dispersion_ = 1.0;
   double scale_ = 100.0;
   double quantile_ = 0.0;
-  double max_leverage_ = 0.0;
-  double spacing_ = 1.0;
+  int df_residual_ = 0;
   int typical_attempts_ = 0;
+  int iterations_ = 0;
+  bool converged_ = false;
 };
 
 }  // namespace fieldtune

@@ -14,6 +14,7 @@
 #include "core/distributions.h"
 #include "core/logit_posterior.h"
 #include "core/point_class.h"
+#include "core/surrogate_internal.h"
 
 namespace fieldtune {
 
@@ -168,6 +169,31 @@ double Matern52(double r) {
   return (1.0 + s + s * s / 3.0) * std::exp(-s);
 }
 
+// An empty SurrogateData of n trials of k factors for the trend `terms` (matrices sized, nothing filled).
+SurrogateData SizedData(const std::vector<Term>& terms, const SurrogateOptions& options, int k, int n) {
+  SurrogateData d;
+  d.terms = terms;
+  d.options = options;
+  d.k = k;
+  const int p = static_cast<int>(terms.size());
+  d.f.resize(n, p);
+  d.x.resize(n, k);
+  d.y.resize(n);
+  d.binomial.resize(n);
+  return d;
+}
+
+// (F'F)^-1 and the largest trend leverage over the trials (F filled).
+void SetLeverage(SurrogateData* d) {
+  const Eigen::Index p = d->f.cols();
+  d->ftf_inv = (d->f.transpose() * d->f).ldlt().solve(Eigen::MatrixXd::Identity(p, p));
+  d->max_leverage = 0.0;
+  for (Eigen::Index i = 0; i < d->f.rows(); ++i) {
+    const Eigen::VectorXd fi = d->f.row(i).transpose();
+    d->max_leverage = std::max(d->max_leverage, fi.dot(d->ftf_inv * fi));
+  }
+}
+
 // ---- Data preparation shared by Fit and WithHyperparameters ----
 
 StatusOr<SurrogateData> PrepareData(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
@@ -194,15 +220,8 @@ StatusOr<SurrogateData> PrepareData(const std::vector<Term>& terms, const std::v
     return InvalidArgumentError("surrogate: " + std::to_string(n) + " trials cannot fit a " + std::to_string(p) +
                                 "-term trend with residual degrees of freedom");
   }
-  SurrogateData d;
-  d.terms = terms;
+  SurrogateData d = SizedData(terms, options, k, n);
   d.trials = trials;
-  d.options = options;
-  d.k = k;
-  d.f.resize(n, p);
-  d.x.resize(n, k);
-  d.y.resize(n);
-  d.binomial.resize(n);
   std::vector<int> attempts;
   for (int i = 0; i < n; ++i) {
     const std::vector<double> row = ModelRow(terms, trials[i].coded);
@@ -218,7 +237,7 @@ StatusOr<SurrogateData> PrepareData(const std::vector<Term>& terms, const std::v
   // replicates).
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(d.f);
   if (qr.rank() < p) return InvalidArgumentError("surrogate: the trials cannot estimate every term of the trend");
-  d.ftf_inv = (d.f.transpose() * d.f).ldlt().solve(Eigen::MatrixXd::Identity(p, p));
+  SetLeverage(&d);
   const Eigen::VectorXd beta = qr.solve(d.y);
   const double sse = (d.y - d.f * beta).squaredNorm();
   d.residual_df = n - p;
@@ -227,11 +246,6 @@ StatusOr<SurrogateData> PrepareData(const std::vector<Term>& terms, const std::v
   d.variance_floor = kRelativeVarianceFloor * (var_y > 0.0 ? var_y : 1.0);
   d.residual_ms = sse / d.residual_df;
   d.mean_binomial = d.binomial.mean();
-  d.max_leverage = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::VectorXd fi = d.f.row(i).transpose();
-    d.max_leverage = std::max(d.max_leverage, fi.dot(d.ftf_inv * fi));
-  }
 
   const PureError pe = PooledPureError(trials, options.proportion_scale);
   d.pure_error_df = pe.df;
@@ -432,10 +446,14 @@ static double ScaledSquaredDistance(const SurrogateData& d, const SurrogateHyper
 }
 
 std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded, std::vector<double>* means) const {
-  if (logit_) {
-    std::vector<double> sd(coded.size()), mean(coded.size());
-    for (size_t c = 0; c < coded.size(); ++c) logit_->MeanSd(coded[c], &mean[c], &sd[c]);
-    if (means != nullptr) *means = std::move(mean);
+  if (logit_) {  // the latent (logit-scale) SDs times the delta method's slopes
+    std::vector<double> eta;
+    std::vector<double> sd = logit_->latent().Sd(coded, &eta);
+    for (size_t c = 0; c < coded.size(); ++c) {
+      sd[c] *= logit_->Slope(eta[c]);
+      eta[c] = logit_->Rate(eta[c]);
+    }
+    if (means != nullptr) *means = std::move(eta);
     return sd;
   }
   const SurrogateData& d = impl_->data;
@@ -458,33 +476,16 @@ std::vector<double> Surrogate::Sd(const std::vector<std::vector<double>>& coded,
   return out;
 }
 
-// The binomial surface's mean rates of many settings, and the factor z (p x m) of their delta-method covariance:
-// cov(rate_a, rate_b) = z_a'z_b, with z = L' g, g = scale mu (1 - mu) f(x) and L L' = dispersion (X'WX)^-1.
-static Eigen::MatrixXd LogitFactor(const LogitPosterior& logit, const std::vector<std::vector<double>>& coded,
-                                   Eigen::VectorXd* means) {
-  const std::vector<double>& c = logit.cov_unscaled();
-  const Eigen::Index p = static_cast<Eigen::Index>(logit.terms().size());
-  const Eigen::MatrixXd cov = logit.dispersion() * Eigen::Map<const Eigen::MatrixXd>(c.data(), p, p);
-  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (cov + cov.transpose()));
-  Eigen::MatrixXd g(p, static_cast<Eigen::Index>(coded.size()));
-  if (means != nullptr) means->resize(g.cols());
-  for (Eigen::Index j = 0; j < g.cols(); ++j) {
-    double mean = 0.0;
-    const std::vector<double> grad = logit.MeanGradient(coded[j], &mean);
-    for (Eigen::Index r = 0; r < p; ++r) g(r, j) = grad[r];
-    if (means != nullptr) (*means)(j) = mean;
-  }
-  return llt.matrixU() * g;
-}
-
 std::vector<double> Surrogate::Covariance(const std::vector<std::vector<double>>& a,
                                           const std::vector<std::vector<double>>& b) const {
-  if (logit_) {
-    const Eigen::MatrixXd za = LogitFactor(*logit_, a, nullptr), zb = LogitFactor(*logit_, b, nullptr);
-    const Eigen::MatrixXd cov = za.transpose() * zb;
-    std::vector<double> out(static_cast<size_t>(cov.size()));
-    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), cov.rows(), cov.cols()) = cov;
-    return out;
+  if (logit_) {  // the delta method: the latent covariances times the slopes scale mu (1 - mu) at both ends
+    std::vector<double> cov = logit_->latent().Covariance(a, b);
+    std::vector<double> sa(a.size()), sb(b.size());
+    for (size_t i = 0; i < a.size(); ++i) sa[i] = logit_->Slope(logit_->latent().Mean(a[i]));
+    for (size_t j = 0; j < b.size(); ++j) sb[j] = logit_->Slope(logit_->latent().Mean(b[j]));
+    for (size_t i = 0; i < a.size(); ++i)
+      for (size_t j = 0; j < b.size(); ++j) cov[i * b.size() + j] *= sa[i] * sb[j];
+    return cov;
   }
   const SurrogateData& d = impl_->data;
   const Eigen::Index na = static_cast<Eigen::Index>(a.size()), nb = static_cast<Eigen::Index>(b.size());
@@ -518,18 +519,23 @@ struct SetPosterior::Impl {
   double a2 = 0.0;
   Eigen::MatrixXd w;  // L^-1 amplitude² k(trials, set), n x m (empty without a residual process)
   Eigen::MatrixXd z;  // L_A^-1 (f(set) - G'w), p x m
+  // The logit surface's delta-method slopes scale mu (1 - mu), one per member (empty: covariances as they are).
+  std::vector<double> slope;
 };
 
 SetPosterior Surrogate::OnSet(const std::vector<std::vector<double>>& coded) const {
-  if (logit_) {  // no residual process: the covariance is z'z alone
-    auto set = std::make_shared<SetPosterior::Impl>();
-    set->coded = coded;
-    Eigen::VectorXd mean;
-    set->z = LogitFactor(*logit_, coded, &mean);
+  if (logit_) {  // the latent posterior on the set, its means and SDs on the rate scale, the slopes kept
+    SetPosterior latent = logit_->latent().OnSet(coded);
+    auto set = std::make_shared<SetPosterior::Impl>(*latent.impl_);
     SetPosterior out;
-    out.mean_.assign(mean.data(), mean.data() + mean.size());
-    out.sd_.resize(coded.size());
-    for (Eigen::Index c = 0; c < set->z.cols(); ++c) out.sd_[c] = set->z.col(c).norm();
+    out.mean_ = latent.mean_;
+    out.sd_ = latent.sd_;
+    set->slope.resize(coded.size());
+    for (size_t c = 0; c < coded.size(); ++c) {
+      set->slope[c] = logit_->Slope(latent.mean_[c]);
+      out.mean_[c] = logit_->Rate(latent.mean_[c]);
+      out.sd_[c] *= set->slope[c];
+    }
     out.impl_ = std::move(set);
     return out;
   }
@@ -584,6 +590,10 @@ std::vector<double> SetPosterior::Covariance(const std::vector<size_t>& rows, co
     cov.noalias() -= gather(s.w, rows).transpose() * gather(s.w, cols);
   }
   cov.noalias() += gather(s.z, rows).transpose() * gather(s.z, cols);
+  if (!s.slope.empty()) {
+    for (Eigen::Index i = 0; i < nr; ++i)
+      for (Eigen::Index j = 0; j < nc; ++j) cov(i, j) *= s.slope[rows[i]] * s.slope[cols[j]];
+  }
   std::vector<double> out(static_cast<size_t>(nr * nc));
   Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(out.data(), nr, nc) = cov;
   return out;
@@ -599,10 +609,16 @@ double Surrogate::RunVarianceAtMean(double mean) const {
 
 Surrogate Surrogate::Believe(const std::vector<double>& coded) const {
   if (logit_) return Surrogate(std::make_shared<const LogitPosterior>(logit_->Believe(coded)));
+  return SurrogateInternal::BelieveWithVariance(
+      *this, coded, BinomialVariance(Mean(coded), impl_->data.typical_attempts, impl_->data.options.proportion_scale));
+}
+
+Surrogate SurrogateInternal::BelieveWithVariance(const Surrogate& s, const std::vector<double>& coded,
+                                                 double variance) {
   // The data with one more row, observed at the posterior mean; everything else (noise rule and df, spacing,
   // leverage reference, priors) is kept: a fantasy is not new evidence about any of them.
-  SurrogateData d = impl_->data;
-  const double y = Mean(coded);
+  SurrogateData d = s.impl_->data;
+  const double y = s.Mean(coded);
   d.trials.push_back({coded, y, d.typical_attempts});
   const Eigen::Index n = d.x.rows();
   d.x.conservativeResize(n + 1, Eigen::NoChange);
@@ -613,10 +629,23 @@ Surrogate Surrogate::Believe(const std::vector<double>& coded) const {
   for (size_t c = 0; c < row.size(); ++c) d.f(n, static_cast<Eigen::Index>(c)) = row[c];
   for (int j = 0; j < d.k; ++j) d.x(n, j) = coded[j];
   d.y(n) = y;
-  d.binomial(n) = BinomialVariance(y, d.typical_attempts, d.options.proportion_scale);
-  StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(d), impl_->hyper, impl_->log_posterior);
-  if (!impl.ok()) return *this;
+  d.binomial(n) = variance;
+  StatusOr<std::shared_ptr<Surrogate::Impl>> impl = BuildPosterior(std::move(d), s.impl_->hyper, s.impl_->log_posterior);
+  if (!impl.ok()) return s;
   return Surrogate(std::move(impl).value());
+}
+
+std::vector<double> SurrogateInternal::FittedAtTrials(const Surrogate& s) {
+  const Surrogate::Impl& im = *s.impl_;
+  Eigen::VectorXd fitted = im.data.f * im.beta;
+  if (im.hyper.amplitude > 0.0) {
+    // amplitude² K(trials, trials) Sigma^-1 (y - F beta), K without the noise diagonal.
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(im.data.x.rows());
+    Eigen::MatrixXd k = TrialCovariance(im.data, im.hyper, im.data.x, zero);
+    k.diagonal().array() = im.hyper.amplitude * im.hyper.amplitude;
+    fitted += k * im.weights;
+  }
+  return {fitted.data(), fitted.data() + fitted.size()};
 }
 
 const SurrogateHyperparameters& Surrogate::hyperparameters() const {
@@ -624,7 +653,7 @@ const SurrogateHyperparameters& Surrogate::hyperparameters() const {
 }
 double Surrogate::quantile() const { return logit_ ? logit_->quantile() : impl_->quantile; }
 int Surrogate::noise_df() const { return logit_ ? logit_->noise_df() : impl_->data.noise_df; }
-double Surrogate::log_posterior() const { return logit_ ? kNaN : impl_->log_posterior; }
+double Surrogate::log_posterior() const { return logit_ ? logit_->latent().log_posterior() : impl_->log_posterior; }
 double Surrogate::design_spacing() const { return logit_ ? logit_->design_spacing() : impl_->data.spacing; }
 double Surrogate::max_leverage() const { return logit_ ? logit_->max_leverage() : impl_->data.max_leverage; }
 const std::vector<SurrogateTrial>& Surrogate::trials() const { return logit_ ? logit_->trials() : impl_->data.trials; }
@@ -828,48 +857,12 @@ Problem BuildProblem(const SurrogateData& data, std::vector<double>* lower, std:
   return pr;
 }
 
-}  // namespace
-
-StatusOr<double> SurrogateLogPosterior(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
-                                       const SurrogateHyperparameters& hyper, const SurrogateOptions& options) {
-  StatusOr<SurrogateData> prepared = PrepareData(terms, trials, options);
-  if (!prepared.ok()) return prepared.status();
-  const SurrogateData& data = *prepared;
-  if (static_cast<int>(hyper.length_scales.size()) != data.k || !(hyper.amplitude > 0.0) || !(hyper.noise > 0.0)) {
-    return InvalidArgumentError("surrogate: log posterior needs one length scale per factor and positive amplitude "
-                                "and noise");
-  }
-  std::vector<double> lower, upper;
-  Problem pr = BuildProblem(data, &lower, &upper);
-  std::vector<double> u;
-  for (double l : hyper.length_scales) u.push_back(std::log(l));
-  u.push_back(std::log(hyper.amplitude));
-  if (pr.fit_noise) u.push_back(std::log(hyper.noise));
-  return -NegLogPosterior(pr, u.data(), nullptr);
-}
-
-StatusOr<Surrogate> Surrogate::Fit(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
-                                   const SurrogateOptions& options) {
-  StatusOr<SurrogateData> prepared = PrepareData(terms, trials, options);
-  if (!prepared.ok()) return prepared.status();
-  SurrogateData data = std::move(prepared).value();
+// The MAP hyperparameters of `data` (options.residual): L-BFGS from the deterministic starts of core/surrogate.h;
+// `medians` are the prior medians in natural units (the warm start's floors). *log_posterior is the maximum.
+SurrogateHyperparameters SearchMap(const SurrogateData& data, const SurrogateOptions& options,
+                                   const SurrogateHyperparameters& medians, double* log_posterior) {
   const int k = data.k;
-  SurrogateHyperparameters medians;
-  medians.length_scales.assign(k, data.spacing);
-  medians.amplitude = std::sqrt(data.residual_ms_floored);
   const bool fit_noise = data.noise_rule == SurrogateData::NoiseRule::kFitted;
-  const double noise_median2 =
-      std::max({data.residual_ms - data.mean_binomial, kNoiseFloorFraction * data.residual_ms, data.variance_floor});
-  medians.noise = fit_noise ? std::sqrt(noise_median2) : std::sqrt(data.fixed_noise2);
-
-  if (!options.residual) {
-    SurrogateHyperparameters h = medians;
-    h.amplitude = 0.0;
-    StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(data), h, kNaN);
-    if (!impl.ok()) return impl.status();
-    return Surrogate(std::move(impl).value());
-  }
-
   std::vector<double> lower, upper;
   Problem pr = BuildProblem(data, &lower, &upper);
   const int dim = Dim(pr);
@@ -912,8 +905,116 @@ StatusOr<Surrogate> Surrogate::Fit(const std::vector<Term>& terms, const std::ve
     }
     nlopt_destroy(opt);
   }
-  const SurrogateHyperparameters h = FromLogs(pr, best.data());
-  StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(data), h, -best_value);
+  *log_posterior = -best_value;
+  return FromLogs(pr, best.data());
+}
+
+}  // namespace
+
+StatusOr<double> SurrogateLogPosterior(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
+                                       const SurrogateHyperparameters& hyper, const SurrogateOptions& options) {
+  StatusOr<SurrogateData> prepared = PrepareData(terms, trials, options);
+  if (!prepared.ok()) return prepared.status();
+  const SurrogateData& data = *prepared;
+  if (static_cast<int>(hyper.length_scales.size()) != data.k || !(hyper.amplitude > 0.0) || !(hyper.noise > 0.0)) {
+    return InvalidArgumentError("surrogate: log posterior needs one length scale per factor and positive amplitude "
+                                "and noise");
+  }
+  std::vector<double> lower, upper;
+  Problem pr = BuildProblem(data, &lower, &upper);
+  std::vector<double> u;
+  for (double l : hyper.length_scales) u.push_back(std::log(l));
+  u.push_back(std::log(hyper.amplitude));
+  if (pr.fit_noise) u.push_back(std::log(hyper.noise));
+  return -NegLogPosterior(pr, u.data(), nullptr);
+}
+
+StatusOr<Surrogate> Surrogate::Fit(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
+                                   const SurrogateOptions& options) {
+  StatusOr<SurrogateData> prepared = PrepareData(terms, trials, options);
+  if (!prepared.ok()) return prepared.status();
+  SurrogateData data = std::move(prepared).value();
+  const int k = data.k;
+  SurrogateHyperparameters medians;
+  medians.length_scales.assign(k, data.spacing);
+  medians.amplitude = std::sqrt(data.residual_ms_floored);
+  const bool fit_noise = data.noise_rule == SurrogateData::NoiseRule::kFitted;
+  const double noise_median2 =
+      std::max({data.residual_ms - data.mean_binomial, kNoiseFloorFraction * data.residual_ms, data.variance_floor});
+  medians.noise = fit_noise ? std::sqrt(noise_median2) : std::sqrt(data.fixed_noise2);
+
+  if (!options.residual) {
+    SurrogateHyperparameters h = medians;
+    h.amplitude = 0.0;
+    StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(data), h, kNaN);
+    if (!impl.ok()) return impl.status();
+    return Surrogate(std::move(impl).value());
+  }
+
+  double value = 0.0;
+  const SurrogateHyperparameters h = SearchMap(data, options, medians, &value);
+  StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(data), h, value);
+  if (!impl.ok()) return impl.status();
+  return Surrogate(std::move(impl).value());
+}
+
+StatusOr<Surrogate> SurrogateInternal::FitKnownNoise(const KnownNoiseData& in, const SurrogateOptions& options,
+                                                     const std::optional<SurrogateHyperparameters>& hyper) {
+  if (in.terms.empty()) return InvalidArgumentError("surrogate: the trend needs at least one term");
+  const int k = static_cast<int>(in.terms.front().powers.size());
+  FIELDTUNE_RETURN_IF_ERROR(options.Validate(k));
+  const int n = static_cast<int>(in.coded.size());
+  const int p = static_cast<int>(in.terms.size());
+  if (in.y.size() != in.coded.size() || in.variances.size() != in.coded.size()) {
+    return InvalidArgumentError("surrogate: one working response and variance per setting");
+  }
+  if (n < p || (n == p && options.residual && !hyper)) {
+    return InvalidArgumentError("surrogate: the working model needs residual degrees of freedom");
+  }
+  if (!(in.amplitude_median > 0.0) || !std::isfinite(in.amplitude_median)) {
+    return InvalidArgumentError("surrogate: the amplitude's prior median must be finite and > 0");
+  }
+  SurrogateData d = SizedData(in.terms, options, k, n);
+  for (int i = 0; i < n; ++i) {
+    if (static_cast<int>(in.coded[i].size()) != k) return InvalidArgumentError("surrogate: a setting of the wrong size");
+    if (!std::isfinite(in.y[i]) || !(in.variances[i] > 0.0) || !std::isfinite(in.variances[i])) {
+      return InvalidArgumentError("surrogate: working responses must be finite and their variances finite and > 0");
+    }
+    const std::vector<double> row = ModelRow(in.terms, in.coded[i]);
+    for (int c = 0; c < p; ++c) d.f(i, c) = row[c];
+    for (int j = 0; j < k; ++j) d.x(i, j) = in.coded[i][j];
+    d.y(i) = in.y[i];
+    d.binomial(i) = in.variances[i];  // the known noise variance of each working response
+    d.trials.push_back({in.coded[i], in.y[i], 0});
+  }
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(d.f);
+  if (qr.rank() < p) return InvalidArgumentError("surrogate: the settings cannot estimate every term of the trend");
+  SetLeverage(&d);
+  d.residual_df = n - p;
+  const double var_y = (d.y.array() - d.y.mean()).square().sum() / std::max(1, n - 1);
+  d.variance_floor = kRelativeVarianceFloor * (var_y > 0.0 ? var_y : 1.0);
+  d.residual_ms = d.residual_ms_floored = in.amplitude_median * in.amplitude_median;
+  d.mean_binomial = d.binomial.mean();
+  d.noise_rule = SurrogateData::NoiseRule::kResidual;  // nothing beyond the known variances: noise 0, not searched
+  d.fixed_noise2 = 0.0;
+  d.noise_df = in.noise_df;
+  d.spacing = DesignSpacing(in.coded);
+
+  SurrogateHyperparameters h;
+  double value = kNaN;
+  if (hyper) {
+    if (static_cast<int>(hyper->length_scales.size()) != k || !(hyper->amplitude >= 0.0)) {
+      return InvalidArgumentError("surrogate: hyperparameters need one length scale per factor and amplitude >= 0");
+    }
+    h = *hyper;
+  } else {
+    h.length_scales.assign(k, d.spacing);
+    h.amplitude = in.amplitude_median;
+    if (options.residual) h = SearchMap(d, options, h, &value);
+    else h.amplitude = 0.0;
+  }
+  h.noise = 0.0;
+  StatusOr<std::shared_ptr<Surrogate::Impl>> impl = BuildPosterior(std::move(d), h, value);
   if (!impl.ok()) return impl.status();
   return Surrogate(std::move(impl).value());
 }

@@ -106,19 +106,33 @@ class Surrogate {
                                                  const SurrogateHyperparameters& hyper,
                                                  const SurrogateOptions& options = {});
 
-  // The binomial (logit) surface of a success rate as the surrogate (issue 15): the same questions answered by the GLM
-  // `model` fitted to `trials` (core/binomial_glm.h) instead of a Gaussian process, in response units of
-  // options.proportion_scale (rates in percent). Mean = scale * logistic(x'beta); its SD the delta method,
-  // scale * mu (1 - mu) * se(eta), so an interval computed on the logit scale between the bounds 0 and scale
-  // (core/bounded_interval.h) is exactly eta -+ q se(eta) transformed; q is t(df_residual) for the quasi-binomial,
-  // the normal quantile for the binomial. The PI adds dispersion / (m n mu (1 - mu)) on the logit scale for m new runs
-  // of n attempts (the trials' median attempts). Believe() adds one run of the median attempts at the fitted rate:
-  // beta is unchanged and (X'WX)^-1 gets its rank-one update, the exact information of such a run. No residual
-  // process: amplitude 0, no hyperparameters to search. InvalidArgument for an empty or inconsistent model, a model
-  // without an interval (quasi-binomial with no residual df, non-finite dispersion) or trials without attempts.
+  // The binomial (logit) surface of a success rate as the surrogate (issue 15), in response units of
+  // options.proportion_scale (rates in percent). A Gaussian process on the logit scale:
+  //   successes_i ~ quasi-Binomial(attempts_i, logistic(eta(x_i))),  eta(x) = f(x)'beta + z(x),
+  //   z ~ GP(0, amplitude² Matérn-5/2), beta flat (universal kriging),
+  // f the GLM `model`'s estimable terms (fitted to `trials`, core/binomial_glm.h). The priors of the length scales and
+  // the amplitude are Fit's (above), on the logit scale: the amplitude's median is the polynomial's residual mean
+  // square on the working scale, the GLM's working residuals (p - mu) / (mu (1 - mu)) squared over n - p; so 17 runs
+  // cannot collapse the residual, and a link that is wrong where the design never went (a quadratic in the rate is
+  // not one in its logit) widens the intervals there instead of being silently believed. The likelihood is handled by
+  // a Laplace approximation: Newton (IRLS) on the latent logits, each step the kriging posterior of the working
+  // responses z = eta + (p - mu) / (mu (1 - mu)) with known variances dispersion / (attempts mu (1 - mu)) (the
+  // quasi-binomial dispersion of `model`, Pearson's, scales them; no other noise), iterated to the mode; the
+  // hyperparameters by MAP on that working model, alternated with the mode until they settle. Deterministic.
+  // Mean = scale * logistic(eta_hat), eta_hat the latent posterior mean (the rate at the latent mean, the posterior
+  // median of the rate); its SD the delta method, scale mu (1 - mu) sd(eta), so an interval computed on the logit
+  // scale between the bounds 0 and scale (core/bounded_interval.h) is exactly eta_hat -+ q sd(eta) transformed; q is
+  // t(df_residual) for the quasi-binomial, the normal quantile for the binomial. The PI adds dispersion /
+  // (m n mu (1 - mu)) on the logit scale for m new runs of n attempts (the trials' median attempts). Covariances are
+  // the latent's times the slopes; Believe() adds one run of the median attempts observed at the rate there (a working
+  // response at the latent mean with that run's working variance). With options.residual false (or no residual df)
+  // the amplitude is 0 and the surface is the GLM itself: its rates, CIs and (X'WX)^-1 (the unit test holds them to
+  // R's glm). hyperparameters(): the latent's length scales and amplitude (logit units), noise = sqrt(dispersion).
+  // InvalidArgument for an empty or inconsistent model, a model without an interval (quasi-binomial with no residual
+  // df, non-finite dispersion) or trials without attempts.
   static StatusOr<Surrogate> FromBinomial(const BinomialModel& model, const std::vector<SurrogateTrial>& trials,
                                           const SurrogateOptions& options = {});
-  // Whether this is the binomial surface of FromBinomial (no Gaussian-process hyperparameters).
+  // Whether this is the binomial surface of FromBinomial (a Gaussian process on the logit scale).
   bool logit() const { return logit_ != nullptr; }
 
   // Posterior at `coded` (one value per factor). `m` >= 1 new runs for the PI, their attempts (0 = measured values;
@@ -161,6 +175,7 @@ class Surrogate {
   struct Impl;
 
  private:
+  friend struct SurrogateInternal;  // core/surrogate_internal.h: the known-noise working model of FromBinomial
   explicit Surrogate(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
   explicit Surrogate(std::shared_ptr<const LogitPosterior> logit) : logit_(std::move(logit)) {}
   std::shared_ptr<const Impl> impl_;            // the Gaussian process, or

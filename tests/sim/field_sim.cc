@@ -21,7 +21,8 @@
 //   --check exits 1 unless the issue's criteria hold (every criterion is printed with PASS/FAIL and its numbers).
 //   --binomial (issue 15) plays 25 trials per season instead (the Box–Behnken's 17 runs, then its first 8 runs in run
 //   order again) and compares the least-squares quadratic's own maximum with the quasi-binomial (logit) surface's
-//   rate maximum (core/binomial_glm.h) on the same trials: the regret of each, and how often each one's 95 % CI at
+//   recommendation on the same trials (Recommend on Surrogate::FromBinomial: the quadratic GLM's trend plus a Matérn
+//   residual on the logit scale, the maximum of its rate): the regret of each, and how often each one's 95 % CI at
 //   its recommendation covers the true rate there (the OLS CI clipped to 0..100 %); with --check, 1 unless the
 //   binomial median regret is no worse on every family and its coverage is at least 93 %.
 // FIELD_SIM_TRACE=1 prints to stderr every Suggest call that named no run; FIELD_SIM_TRACE=2 prints each season's true
@@ -526,8 +527,9 @@ void PlayBinomial(const Season& season, double true_optimum, ModelAnswer* ols, M
   BinomialGlmOptions options;
   options.family = BinomialFamily::kQuasiBinomial;
   options.likelihood_ratio_tests = false;
+  options.optimum = false;  // the recommendation is the surrogate's (below), not the GLM's own maximum
   StatusOr<BinomialAnalysis> glm = FitBinomialGlm(data, options);
-  if (!fit.ok() || !glm.ok() || !glm->optimum.available) {
+  if (!fit.ok() || !glm.ok()) {
     Die("a fit failed (" + fit.status().ToString() + " / " + glm.status().ToString() + ")");
   }
   const Point ols_x = PaperOptimum(fit->fitted, y, false);
@@ -535,10 +537,17 @@ void PlayBinomial(const Season& season, double true_optimum, ModelAnswer* ols, M
   const double ols_true = TrueSuccessRate(season.truth, ols_x);
   ols->regret = true_optimum - ols_true;
   ols->covered = std::max(p.ci_low, 0.0) <= ols_true && ols_true <= std::min(p.ci_high, 100.0);
-  const RateOptimum& o = glm->optimum;
-  const double glm_true = TrueSuccessRate(season.truth, o.coded);
+  // The binomial surface's recommendation, as GET /optimum?family=quasibinomial gives it: Recommend on the logit
+  // surface (Surrogate::FromBinomial), the maximum of its rate with the CI there.
+  StudyState state = InitialState(design);
+  for (StudyRun& r : state.design) r.done = true;
+  for (size_t i = 0; i < x.size(); ++i) state.trials.push_back({x[i], y[i], false, kAttempts});
+  state.binomial = glm->model;
+  StatusOr<Recommendation> rec = Recommend(state);
+  if (!rec.ok() || rec->empty()) Die("the binomial recommendation failed: " + rec.status().ToString());
+  const double glm_true = TrueSuccessRate(season.truth, rec->coded);
   binomial->regret = true_optimum - glm_true;
-  binomial->covered = o.prediction.ci_low <= glm_true && glm_true <= o.prediction.ci_high;
+  binomial->covered = rec->ci_low <= glm_true && glm_true <= rec->ci_high;
 }
 
 // The --binomial table over o.families (a fresh surface per seed, as the main table); with o.check, 1 unless the

@@ -1,14 +1,22 @@
-// Surrogate::FromBinomial (issue 15): the logit surface as the suggestions' surrogate. Its predictions are
-// PredictRate's (core/binomial_model.h) to rounding; its believer is the exact refit with one more run at the fitted
-// rate (the GLM's beta is unchanged and (X'WX)^-1 gets that run's information); Suggest and Recommend on it give the
-// rate's maximum with the link-scale intervals; the PI is the stated quasi-binomial one.
+// Surrogate::FromBinomial (issue 15): the logit surface as the suggestions' surrogate, a Gaussian process on the logit
+// scale (the GLM's polynomial trend, a Matérn residual) fitted by a Laplace approximation. Without the residual
+// (amplitude 0) it is the GLM itself: its rates and link-scale CIs are R's glm's (tests/data/binomial_glm_reference.csv,
+// printed by tests/reference_r/binomial_glm.R) and PredictRate's, and its believer is the exact refit with one more
+// run at the fitted rate. With the residual, the Laplace mode solves the GLM's score equations F'(s - n mu) = 0 (the
+// trend's coefficients have a flat prior), its covariances obey the Gaussian update under Believe, and Suggest and
+// Recommend give its rate's maximum with its link-scale intervals.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
 #include "core/binomial_glm.h"
 #include "core/suggest.h"
 #include "core/surrogate.h"
+#include "tests/unit/core/analysis_test_util.h"
 #include "tests/unit/core/seed_binomial_fixture.h"
 
 namespace fieldtune {
@@ -16,7 +24,11 @@ namespace {
 
 constexpr double kIdentity = 1e-9;   // the same formula computed two ways (relative)
 constexpr double kRefit = 1e-6;      // against a second IRLS fit converged to tolerance 1e-10 (relative)
-constexpr double kOptimumCoded = 1e-3;  // two optimisers (SLSQP, pattern search) on the same smooth function
+// R prints 17 significant digits of a fit converged to 1e-14; ours converges to 1e-10 (as binomial_glm_reference_test).
+constexpr double kR = 1e-6;
+// The score equations at the Laplace mode, relative to the total successes: Newton stops when no logit moves more than
+// 1e-10, so the fitted counts are that close to the mode's.
+constexpr double kScore = 1e-8;
 const std::vector<std::vector<double>> kPoints = {{0, 0, 0}, {1, -1, -1}, {-0.5, 0.5, 0.25}, {0.3, 0.9, -0.7}};
 
 double Rel(double expected, double actual) { return std::fabs(expected - actual) / std::max(std::fabs(expected), 1e-12); }
@@ -30,6 +42,12 @@ BinomialAnalysis SeedFit(BinomialFamily family, const BinomialDataset& d = testi
   return *a;
 }
 
+SurrogateOptions NoResidual() {
+  SurrogateOptions o;
+  o.residual = false;
+  return o;
+}
+
 std::vector<SurrogateTrial> SeedTrials() {
   std::vector<SurrogateTrial> out;
   for (const BinomialObservation& o : testing::SeedBinomialDataset().runs) {
@@ -38,26 +56,27 @@ std::vector<SurrogateTrial> SeedTrials() {
   return out;
 }
 
-TEST(LogitSurrogateTest, PredictionsArePredictRatesWithLinkScaleIntervals) {
+TEST(LogitSurrogateTest, WithoutResidualPredictionsArePredictRatesWithLinkScaleIntervals) {
   for (BinomialFamily family : {BinomialFamily::kBinomial, BinomialFamily::kQuasiBinomial}) {
     const BinomialAnalysis fit = SeedFit(family);
-    StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials());
+    StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials(), NoResidual());
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     EXPECT_TRUE(s->logit());
     for (const std::vector<double>& x : kPoints) {
       const RatePrediction r = PredictRate(fit.model, x, 0.95);
       const SurrogatePrediction p = s->Predict(x, 1, -1);
       const double mu = r.rate / 100.0;
-      EXPECT_LT(Rel(r.rate, p.mean), kIdentity);
-      EXPECT_LT(Rel(r.rate, s->Mean(x)), kIdentity);
-      EXPECT_LT(Rel(100.0 * mu * (1 - mu) * r.se_eta, p.se), kIdentity);  // the delta method
-      EXPECT_LT(Rel(r.ci_low, p.ci_low), kIdentity);
-      EXPECT_LT(Rel(r.ci_high, p.ci_high), kIdentity);
+      // The same fit reached twice (the GLM's IRLS, then the surface's Newton from it): kRefit, not kIdentity.
+      EXPECT_LT(Rel(r.rate, p.mean), kRefit);
+      EXPECT_LT(Rel(r.rate, s->Mean(x)), kRefit);
+      EXPECT_LT(Rel(100.0 * mu * (1 - mu) * r.se_eta, p.se), kRefit);  // the delta method
+      EXPECT_LT(Rel(r.ci_low, p.ci_low), kRefit);
+      EXPECT_LT(Rel(r.ci_high, p.ci_high), kRefit);
       // One new run of the trials' 300 attempts: dispersion / (300 mu (1 - mu)) more on the logit scale.
       const double q = family == BinomialFamily::kQuasiBinomial ? s->quantile() : 1.959963984540054;
       const double se_pred = std::sqrt(r.se_eta * r.se_eta + fit.fit.dispersion / (300.0 * mu * (1 - mu)));
-      EXPECT_LT(Rel(100.0 / (1.0 + std::exp(-(r.eta + q * se_pred))), p.pi_high), kIdentity);
-      EXPECT_LT(Rel(100.0 / (1.0 + std::exp(-(r.eta - q * se_pred))), p.pi_low), kIdentity);
+      EXPECT_LT(Rel(100.0 / (1.0 + std::exp(-(r.eta + q * se_pred))), p.pi_high), kRefit);
+      EXPECT_LT(Rel(100.0 / (1.0 + std::exp(-(r.eta - q * se_pred))), p.pi_low), kRefit);
       double mean = 0, sd = 0;
       s->MeanSd(x, &mean, &sd);
       EXPECT_LT(Rel(p.se, sd), kIdentity);
@@ -65,12 +84,107 @@ TEST(LogitSurrogateTest, PredictionsArePredictRatesWithLinkScaleIntervals) {
   }
 }
 
-// The kriging believer: one more run of 300 attempts at x observed at the fitted rate. Refitting with that run (its
+// Amplitude 0 against R's glm itself (the reference numbers binomial_glm_reference_test matches FitBinomialGlm to), on
+// the seed data and on Bliss's beetles: the rate, its delta-method SD and the link-scale CI at R's prediction points.
+TEST(LogitSurrogateTest, WithoutResidualItIsRsGlmFitAndCi) {
+  const testing_util::Table t = testing_util::ReadFixture("binomial_glm_reference.csv");
+  auto ref = [&](const std::string& dataset, const std::string& family, const std::string& kind,
+                 const std::string& name) {
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+      if (t.rows[r][0] == dataset && t.rows[r][1] == family && t.rows[r][2] == kind && t.rows[r][3] == name) {
+        return t.Number(r, "value");
+      }
+    }
+    ADD_FAILURE() << "no reference " << dataset << " " << family << " " << kind << " " << name;
+    return std::nan("");
+  };
+  const testing_util::Table beetle = testing_util::ReadFixture("beetle_bliss.csv");
+  BinomialDataset beetles;
+  beetles.factors = {{"dose", "log10 CS2", "log10 mg/l", 1.6907, 1.8839}};
+  beetles.response = "killed";
+  std::vector<SurrogateTrial> beetle_trials;
+  for (size_t r = 0; r < beetle.rows.size(); ++r) {
+    const double coded = beetles.factors[0].ToCoded(beetle.Number(r, "dose"));
+    beetles.runs.push_back({{coded}, beetle.Number(r, "killed"), beetle.Number(r, "beetles"), static_cast<int>(r) + 1});
+    beetle_trials.push_back({{coded}, 100.0 * beetle.Number(r, "killed") / beetle.Number(r, "beetles"),
+                             static_cast<int>(beetle.Number(r, "beetles"))});
+  }
+  struct Case {
+    std::string dataset;
+    BinomialDataset data;
+    std::vector<SurrogateTrial> trials;
+    std::vector<std::pair<std::string, std::vector<double>>> points;
+  };
+  const std::vector<Case> cases = {
+      {"seed", testing::SeedBinomialDataset(), SeedTrials(),
+       {{"0;0;0", {0, 0, 0}}, {"1;-1;-1", {1, -1, -1}}, {"-0.5;0.5;0.25", {-0.5, 0.5, 0.25}}, {"1;1;1", {1, 1, 1}}}},
+      {"beetle", beetles, beetle_trials, {{"-1", {-1}}, {"0", {0}}, {"0.3", {0.3}}, {"1", {1}}}}};
+  int compared = 0;
+  for (const Case& c : cases) {
+    for (BinomialFamily family : {BinomialFamily::kBinomial, BinomialFamily::kQuasiBinomial}) {
+      const std::string fam = BinomialFamilyName(family);
+      StatusOr<Surrogate> s = Surrogate::FromBinomial(SeedFit(family, c.data).model, c.trials, NoResidual());
+      ASSERT_TRUE(s.ok()) << s.status().ToString();
+      EXPECT_EQ(s->hyperparameters().amplitude, 0.0);
+      for (const auto& [key, x] : c.points) {
+        const SurrogatePrediction p = s->Predict(x, 1, -1);
+        const double rate = ref(c.dataset, fam, "pred_rate", key), mu = rate / 100.0;
+        EXPECT_LT(Rel(rate, p.mean), kR) << c.dataset << " " << fam << " " << key;
+        EXPECT_LT(Rel(100.0 * mu * (1 - mu) * ref(c.dataset, fam, "pred_se_eta", key), p.se), kR) << key;
+        EXPECT_LT(Rel(ref(c.dataset, fam, "pred_ci_low", key), p.ci_low), kR) << c.dataset << " " << fam << " " << key;
+        EXPECT_LT(Rel(ref(c.dataset, fam, "pred_ci_high", key), p.ci_high), kR) << c.dataset << " " << fam << " " << key;
+        compared += 4;
+      }
+    }
+  }
+  EXPECT_EQ(compared, 64);
+}
+
+// The residual surface's Laplace mode: the trend's coefficients have a flat prior, so the mode solves the polynomial's
+// score equations sum_i f_j(x_i) (s_i - n_i mu_i) = 0 for every term j, as the GLM's fit does (here with mu the
+// surface's rate at each run, residual included); the residual is there (amplitude > 0: the log-normal prior has no
+// mass at 0) and the fit is deterministic.
+TEST(LogitSurrogateTest, LaplaceModeSolvesTheScoreEquationsWithAResidual) {
+  for (BinomialFamily family : {BinomialFamily::kBinomial, BinomialFamily::kQuasiBinomial}) {
+    const BinomialAnalysis fit = SeedFit(family);
+    StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials());
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    EXPECT_GT(s->hyperparameters().amplitude, 0.0);
+    EXPECT_EQ(s->hyperparameters().length_scales.size(), 3u);
+    double total = 0.0;
+    std::vector<double> score(fit.model.terms.size(), 0.0);
+    for (const SurrogateTrial& t : SeedTrials()) {
+      const std::vector<double> row = ModelRow(fit.model.terms, t.coded);
+      const double residual = t.attempts * (t.y - s->Mean(t.coded)) / 100.0;  // s_i - n_i mu_i
+      for (size_t j = 0; j < row.size(); ++j) score[j] += row[j] * residual;
+      total += t.attempts * t.y / 100.0;
+    }
+    for (size_t j = 0; j < score.size(); ++j) EXPECT_LT(std::fabs(score[j]) / total, kScore) << "term " << j;
+    StatusOr<Surrogate> again = Surrogate::FromBinomial(fit.model, SeedTrials());
+    ASSERT_TRUE(again.ok());
+    for (const std::vector<double>& x : kPoints) {
+      EXPECT_EQ(s->Predict(x).mean, again->Predict(x).mean);
+      EXPECT_EQ(s->Predict(x).se, again->Predict(x).se);
+      const SurrogatePrediction p = s->Predict(x);
+      EXPECT_GT(p.ci_low, 0.0);
+      EXPECT_LT(p.ci_high, 100.0);
+    }
+    std::printf("  %s: amplitude %.3f (logit), length scales %.3f %.3f %.3f; at the corner 1,-1,-1 %.2f %% CI "
+                "%.2f..%.2f (GLM %.2f %% CI %.2f..%.2f)\n",
+                BinomialFamilyName(family), s->hyperparameters().amplitude,
+                s->hyperparameters().length_scales[0], s->hyperparameters().length_scales[1],
+                s->hyperparameters().length_scales[2], s->Predict(kPoints[1]).mean, s->Predict(kPoints[1]).ci_low,
+                s->Predict(kPoints[1]).ci_high, PredictRate(fit.model, kPoints[1]).rate,
+                PredictRate(fit.model, kPoints[1]).ci_low, PredictRate(fit.model, kPoints[1]).ci_high);
+  }
+}
+
+// Without the residual, the kriging believer: one more run of 300 attempts at x observed at the fitted rate. Refitting with that run (its
 // successes 300 mu, a non-integer count the GLM takes) leaves beta where it was, and x'(X'WX)^-1 x anywhere is the
 // believed one.
 TEST(LogitSurrogateTest, BelieveIsTheRefitWithOneRunAtTheFittedRate) {
   const BinomialAnalysis fit = SeedFit(BinomialFamily::kBinomial);
-  StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials());
+  StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials(), NoResidual());
   ASSERT_TRUE(s.ok());
   const std::vector<double> at = {0.5, -0.5, 0.3};
   const Surrogate believed = s->Believe(at);
@@ -91,12 +205,16 @@ TEST(LogitSurrogateTest, BelieveIsTheRefitWithOneRunAtTheFittedRate) {
 }
 
 // The covariances the knowledge gradient reads (Covariance, OnSet, RunVariance) on the logit surface: OnSet's means
-// and SDs are MeanSd's, its covariances Covariance's with Sd² on the diagonal; and with Believe (a Sherman-Morrison
-// update of (X'WX)^-1, computed apart) they obey the Gaussian update exactly: observing one run at b takes
-// cov(a, b)² / (Var b + RunVariance(b)) from Var a, RunVariance(b) being dispersion scale² mu (1 - mu) / 300.
+// and SDs are MeanSd's, its covariances Covariance's with Sd² on the diagonal; and with Believe (a kriging update on
+// the logit scale, computed apart) they obey the Gaussian update exactly: observing one run at b takes
+// cov(a, b)² / (Var b + RunVariance(b)) from Var a, RunVariance(b) being dispersion scale² mu (1 - mu) / 300. With and
+// without the residual process.
 TEST(LogitSurrogateTest, CovariancesAreTheDeltaMethodsAndAgreeWithBelieve) {
   const BinomialAnalysis fit = SeedFit(BinomialFamily::kQuasiBinomial);
-  StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials());
+  for (bool residual : {false, true}) {
+  SurrogateOptions options;
+  options.residual = residual;
+  StatusOr<Surrogate> s = Surrogate::FromBinomial(fit.model, SeedTrials(), options);
   ASSERT_TRUE(s.ok());
   const SetPosterior set = s->OnSet(kPoints);
   const std::vector<double> cov = s->Covariance(kPoints, kPoints);
@@ -119,7 +237,9 @@ TEST(LogitSurrogateTest, CovariancesAreTheDeltaMethodsAndAgreeWithBelieve) {
     double mean = 0, sd_after = 0;
     believed.MeanSd(kPoints[a], &mean, &sd_after);
     const double drop = cov[a * m + 2] * cov[a * m + 2] / (var_b + s->RunVariance(kPoints[2]));
-    EXPECT_LT(Rel(cov[a * m + a] - drop, sd_after * sd_after), kRefit) << a;
+    EXPECT_LT(Rel(cov[a * m + a] - drop, sd_after * sd_after), kRefit) << a << " residual " << residual;
+    EXPECT_LT(Rel(s->Mean(kPoints[a]), mean), kIdentity) << "the believer keeps the mean";
+  }
   }
 }
 
@@ -135,8 +255,9 @@ TEST(LogitSurrogateTest, RefusesAModelWithoutAnInterval) {
   EXPECT_FALSE(Surrogate::FromBinomial(empty, SeedTrials()).ok());
 }
 
-// Suggest and Recommend with StudyState::binomial: the recommendation is the rate's maximum over the cube
-// (OptimizeRate), predicted with PredictRate's CI; every suggestion is predicted by the logit surface, inside 0..100.
+// Suggest and Recommend with StudyState::binomial: the recommendation is the surface's rate maximum over the cube (no
+// setting of a 0.1 grid predicts more), predicted with the surface's own link-scale CI; every suggestion is predicted
+// by the logit surface, inside 0..100. (Before the residual process this was the GLM's OptimizeRate and PredictRate.)
 TEST(LogitSurrogateTest, SuggestAndRecommendOnTheLogitSurface) {
   const BinomialAnalysis fit = SeedFit(BinomialFamily::kQuasiBinomial);
   StudyState state;
@@ -153,14 +274,17 @@ TEST(LogitSurrogateTest, SuggestAndRecommendOnTheLogitSurface) {
   EXPECT_EQ(result->model, SuggestModel::kBinomial);
   const Recommendation& rec = result->recommendation;
   ASSERT_FALSE(rec.empty());
-  StatusOr<RateOptimum> best = OptimizeRate(fit.model, true, OptimizeOptions{});
-  ASSERT_TRUE(best.ok());
-  for (size_t j = 0; j < rec.coded.size(); ++j) EXPECT_NEAR(rec.coded[j], best->coded[j], kOptimumCoded);
-  const RatePrediction at = PredictRate(fit.model, rec.coded, 0.95);
-  EXPECT_LT(Rel(at.rate, rec.predicted), kIdentity);
+  StatusOr<Surrogate> surface = Surrogate::FromBinomial(fit.model, SeedTrials());
+  ASSERT_TRUE(surface.ok());
+  const SurrogatePrediction at = surface->Predict(rec.coded, 1, -1);
+  EXPECT_LT(Rel(at.mean, rec.predicted), kIdentity);
   EXPECT_LT(Rel(at.ci_low, rec.ci_low), kIdentity);
   EXPECT_LT(Rel(at.ci_high, rec.ci_high), kIdentity);
-  EXPECT_GE(rec.predicted, best->prediction.rate - 1e-6);  // no worse than SLSQP's maximum
+  double grid_max = 0.0;
+  for (double a = -1; a <= 1.0001; a += 0.1)
+    for (double b = -1; b <= 1.0001; b += 0.1)
+      for (double c = -1; c <= 1.0001; c += 0.1) grid_max = std::max(grid_max, surface->Mean({a, b, c}));
+  EXPECT_GE(rec.predicted, grid_max - 1e-6);  // the maximiser finds at least the grid's best
   EXPECT_EQ(rec.rule, "rate_maximum");
   EXPECT_FALSE(rec.hyperparameters.has_value());
   StatusOr<Recommendation> alone = Recommend(state);
@@ -169,8 +293,7 @@ TEST(LogitSurrogateTest, SuggestAndRecommendOnTheLogitSurface) {
   EXPECT_EQ(alone->predicted, rec.predicted);
   ASSERT_FALSE(result->suggestions.empty());
   for (const Suggestion& g : result->suggestions) {
-    const RatePrediction p = PredictRate(fit.model, g.coded, 0.95);
-    EXPECT_LT(Rel(p.rate, g.predicted), kIdentity) << SuggestionReasonName(g.reason);
+    EXPECT_LT(Rel(surface->Mean(g.coded), g.predicted), kIdentity) << SuggestionReasonName(g.reason);
     EXPECT_GT(g.ci_low, 0.0);
     EXPECT_LT(g.ci_high, 100.0);
     EXPECT_LE(g.ci_low, g.predicted);
