@@ -165,7 +165,7 @@ Recommendation RecommendFrom(const Surrogate& surrogate, const StudyState& state
   const double level = 100.0 * options.confidence;
   if (surrogate.logit()) {
     r.rule = "rate_maximum";
-    r.explanation = "Best setting under the " + trend_name + " (fitted to " +
+    r.explanation = "Best setting under the " + trend_name + " plus a Matérn residual on the logit scale (fitted to " +
                     std::to_string(surrogate.trials().size()) + " trials' successes out of attempts): " +
                     SettingText(state.factors, r.actual) + Format(", predicted %.4g (%.3g %% CI ", r.predicted, level) +
                     Format("%.4g–%.4g, on the logit scale).", r.ci_low, r.ci_high);

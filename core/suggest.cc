@@ -170,10 +170,12 @@ StatusOr<SuggestResult> Suggest(const StudyState& state, int count, const Sugges
   const SurrogateHyperparameters& h = surrogate->hyperparameters();
   const SurrogatePrediction at_rec = surrogate->Predict(ctx.result.recommendation.coded, 1, -1);
   const double noise_sd = std::sqrt(std::max(0.0, at_rec.se_pred * at_rec.se_pred - at_rec.se * at_rec.se));
-  char buf[200];
+  char buf[256];
   if (surrogate->logit()) {
-    std::snprintf(buf, sizeof(buf), " Surrogate: the %s, dispersion %.3g, one run's SD %.3g at the recommendation.",
-                  trend_name.c_str(), h.noise * h.noise, noise_sd);
+    std::snprintf(buf, sizeof(buf),
+                  " Surrogate: the %s, residual SD %.3g on the logit scale, dispersion %.3g, one run's SD %.3g at the "
+                  "recommendation.",
+                  trend_name.c_str(), h.amplitude, h.noise * h.noise, noise_sd);
   } else {
     std::snprintf(buf, sizeof(buf), " Surrogate: %s trend, residual SD %.3g, noise SD %.3g at the recommendation.",
                   trend_name.c_str(), h.amplitude, noise_sd);

@@ -915,10 +915,11 @@ paths:
           description: >-
             The model the recommendation, the predictions and the acquisition come from. `gaussian`: the
             Gaussian-process surrogate (the study's polynomial trend plus a Matérn residual; model `surrogate`).
-            `binomial` or `quasibinomial`: the response's logit surface of this model version (GET /model?family=),
-            model `binomial_glm`: rates and their CIs and PIs computed on the logit scale (inside 0..100 %), the SD of
-            the expected improvement by the delta method, the kriging believer as one more run of the trials' median
-            attempts at the fitted rate. 409 when that surface cannot be fitted yet (too few trials, a trial given as a
+            `binomial` or `quasibinomial`: the response's logit surface of this model version (GET /model?family=)
+            as the trend of a Gaussian process on the logit scale (a Matérn residual, fitted by a Laplace
+            approximation), model `binomial_glm`: rates and their CIs and PIs computed on the logit scale (inside
+            0..100 %), the SD of the expected improvement by the delta method, the kriging believer as one more run of
+            the trials' median attempts at the fitted rate. 409 when that surface cannot be fitted yet (too few trials, a trial given as a
             number), 400 when the suggestions work on the desirability of several responses. Default: `quasibinomial`
             when the suggestions work on one response declared `kind: proportion` - falling back to `gaussian` while
             its surface cannot be fitted, with the reason in `family_detail` - else `gaussian`.
