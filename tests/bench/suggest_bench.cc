@@ -2,14 +2,18 @@
 // (tests/bench/baseline_suggest_v1.*, main fd50ed4) on the same studies in the same run. Issue 10 budgets: k = 3 with
 // 60 trials, 5 suggestions < 20 ms; k = 8 with 200 trials < 300 ms; the seed's recommendation (k = 3, 17 trials)
 // a few ms at most (/optimum < 5 ms p50 through the API). Compare BM_Suggest* with BM_Baseline* of the same study.
+// Issue 15's logit surface (Surrogate::FromBinomial) on the seed as successes out of 100: the surface alone with its
+// Matérn residual (/1) against the bare GLM surface (/0, amplitude 0) in the same run, and Suggest / Recommend on it.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdint>
 
+#include "core/binomial_glm.h"
 #include "core/design.h"
 #include "core/optimize.h"
 #include "core/suggest.h"
+#include "core/surrogate.h"
 #include "tests/bench/baseline_suggest_v1.h"
 #include "tests/unit/core/seed_bbd_fixture.h"
 
@@ -123,4 +127,40 @@ BENCHMARK(BM_RecommendK3n60)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RecommendK3n60Warm)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+// The seed study with its quasi-binomial logit surface (StudyState::binomial), successes out of 100 per run.
+StudyState SeedBinomialState() {
+  StudyState s = SeedState();
+  BinomialDataset data;
+  data.factors = s.factors;
+  data.response = "success";
+  for (size_t i = 0; i < s.trials.size(); ++i) {
+    data.runs.push_back({s.trials[i].coded, s.trials[i].y, 100.0, static_cast<int>(i) + 1});
+  }
+  BinomialGlmOptions options;
+  options.family = BinomialFamily::kQuasiBinomial;
+  options.likelihood_ratio_tests = false;
+  options.optimum = false;
+  StatusOr<BinomialAnalysis> fit = FitBinomialGlm(data, options);
+  if (fit.ok()) s.binomial = fit->model;
+  return s;
+}
+
+void BM_LogitSurfaceSeed(benchmark::State& state) {
+  const StudyState study = SeedBinomialState();
+  std::vector<SurrogateTrial> trials;
+  for (const StudyTrial& t : study.trials) trials.push_back({t.coded, t.y, t.attempts});
+  SurrogateOptions options;
+  options.residual = state.range(0) == 1;
+  for (auto _ : state) {
+    StatusOr<Surrogate> s = Surrogate::FromBinomial(*study.binomial, trials, options);
+    benchmark::DoNotOptimize(s);
+    if (!s.ok()) state.SkipWithError(s.status().ToString().c_str());
+  }
+}
+BENCHMARK(BM_LogitSurfaceSeed)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+void BM_SuggestBinomialBatch5SeedK3n17(benchmark::State& state) { Run(state, SeedBinomialState(), Current(5)); }
+void BM_RecommendBinomialSeedK3n17(benchmark::State& state) { RunRecommend(state, SeedBinomialState(), false); }
+BENCHMARK(BM_SuggestBinomialBatch5SeedK3n17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecommendBinomialSeedK3n17)->Unit(benchmark::kMillisecond);
+
 }  // namespace fieldtune
