@@ -1,5 +1,5 @@
 // The field simulator: plays tea-picking seasons against the randomised ground-truth families of core/ground_truth.h
-// (a fresh surface per seed) with binomial trials (100 attempts) plus run-to-run noise, for seven strategies, and
+// (a fresh surface per seed) with binomial trials (100 attempts) plus run-to-run noise, for eight strategies, and
 // prints the median and 90th percentile of the simple regret after 13, 17, 20, 25 and 30 trials as a Markdown table,
 // then the count of each suggestion reason, then (with --check) the criteria with PASS/FAIL.
 // Strategies (3 factors, the seed study's factors and coding; the region and the engineering limits are the coded cube):
@@ -15,6 +15,12 @@
 //   fieldtune          Suggest(state, 1) one trial at a time from the start (the 17 design runs come first, planned);
 //                      the answer at a budget is Suggest's recommended setting for the trials so far.
 //   fieldtune_adaptive the same from a 13-run start (Box–Behnken with one centre point), Suggest choosing the rest.
+//   fieldtune_proportion  fieldtune as a study whose response is declared kind "proportion" is served by default
+//                      (GET /suggestions and /optimum's recommended without ?family): StudyState::binomial is the
+//                      quasi-binomial GLM of the study's quadratic fitted to the trials so far (as server/live's
+//                      TargetState), so Suggest and Recommend run on the logit surface (Surrogate::FromBinomial); while
+//                      that GLM cannot be fitted or has no residual df the Gaussian surrogate serves, as the server's
+//                      fallback. Played and printed, not part of --check's criteria.
 // Trial i of a season draws its noise from (seed, family, i) only, so the strategies share it (common random numbers).
 // Usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] [--strategies a,b]
 //                  [--python PATH] [--tpe-script PATH] [--binomial]
@@ -175,10 +181,12 @@ Point PaperOptimum(const FittedModel& model, const std::vector<double>& y, bool 
   Die("the optimiser failed");
 }
 
-enum class Strategy { kPaper, kPaperCapped, kRandom, kPaperRandom, kTpe, kFieldtune, kFieldtuneAdaptive };
-constexpr Strategy kStrategies[] = {Strategy::kPaper, Strategy::kPaperCapped, Strategy::kRandom,
-                                    Strategy::kPaperRandom, Strategy::kTpe, Strategy::kFieldtune,
-                                    Strategy::kFieldtuneAdaptive};
+enum class Strategy {
+  kPaper, kPaperCapped, kRandom, kPaperRandom, kTpe, kFieldtune, kFieldtuneAdaptive, kFieldtuneProportion
+};
+constexpr Strategy kStrategies[] = {Strategy::kPaper,       Strategy::kPaperCapped,        Strategy::kRandom,
+                                    Strategy::kPaperRandom, Strategy::kTpe,                Strategy::kFieldtune,
+                                    Strategy::kFieldtuneAdaptive, Strategy::kFieldtuneProportion};
 constexpr int kNumStrategies = sizeof(kStrategies) / sizeof(kStrategies[0]);
 const char* StrategyName(Strategy s) {
   switch (s) {
@@ -189,10 +197,13 @@ const char* StrategyName(Strategy s) {
     case Strategy::kTpe: return "tpe";
     case Strategy::kFieldtune: return "fieldtune";
     case Strategy::kFieldtuneAdaptive: return "fieldtune_adaptive";
+    case Strategy::kFieldtuneProportion: return "fieldtune_proportion";
   }
   return "?";
 }
-bool UsesSuggestions(Strategy s) { return s == Strategy::kFieldtune || s == Strategy::kFieldtuneAdaptive; }
+bool UsesSuggestions(Strategy s) {
+  return s == Strategy::kFieldtune || s == Strategy::kFieldtuneAdaptive || s == Strategy::kFieldtuneProportion;
+}
 
 // The recommended setting after each budget for one season; empty where the strategy has no answer at that budget.
 using Recommendations = std::array<std::optional<Point>, kNumBudgets>;
@@ -279,7 +290,8 @@ StatusOr<SuggestResult> SuggestOrDie(const StudyState& state, std::optional<Surr
   options.warm_start = *warm;
   StatusOr<SuggestResult> s = Suggest(state, 1, options);
   if (!s.ok()) Die("Suggest failed: " + s.status().ToString());
-  if (s->recommendation.hyperparameters) *warm = s->recommendation.hyperparameters;
+  // Only the Gaussian surrogate's: a logit surface's would be on another scale.
+  if (s->recommendation.hyperparameters && !state.binomial) *warm = s->recommendation.hyperparameters;
   return s;
 }
 
@@ -306,10 +318,34 @@ Recommendations PlayPaperRandom(const Season& season) {
   return out;
 }
 
-// Suggest(state, 1) one trial at a time from `design`; counts the trials by reason.
-Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& design, ReasonCounts* reasons) {
+// The quasi-binomial GLM of the full quadratic on `state`'s trials (successes = y * attempts / 100), as the server
+// fits a proportion response's default family (server/live/binomial_surface.cc FitStudyBinomial); nullopt while it
+// cannot be fitted or has no residual degrees of freedom for its dispersion (server/live/study_state.cc TargetState's
+// FailedPrecondition, on which GET /suggestions falls back to the Gaussian surrogate).
+std::optional<BinomialModel> ProportionSurface(const StudyState& state) {
+  BinomialDataset data;
+  data.factors = state.factors;
+  data.response = state.response;
+  for (size_t i = 0; i < state.trials.size(); ++i) {
+    const StudyTrial& t = state.trials[i];
+    data.runs.push_back({t.coded, t.y * t.attempts / 100.0, static_cast<double>(t.attempts), static_cast<int>(i) + 1});
+  }
+  if (data.runs.empty()) return std::nullopt;
+  BinomialGlmOptions options;
+  options.family = BinomialFamily::kQuasiBinomial;
+  options.likelihood_ratio_tests = false;  // the tests and the GLM's own optimum do not enter the surface
+  options.optimum = false;
+  StatusOr<BinomialAnalysis> glm = FitBinomialGlm(data, options);
+  if (!glm.ok() || !std::isfinite(glm->model.dispersion)) return std::nullopt;
+  return glm->model;
+}
+
+// Suggest(state, 1) one trial at a time from `design`; counts the trials by reason. With `proportion` the
+// suggestions and the recommendation are those of a proportion response's default surface (ProportionSurface).
+Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& design, ReasonCounts* reasons,
+                            bool proportion = false) {
   StudyState state = InitialState(design);
-  std::optional<SurrogateHyperparameters> warm;
+  std::optional<SurrogateHyperparameters> warm;  // the Gaussian surrogate's (Recommend does not warm-start FromBinomial)
   Recommendations out;
   if (const char* trace = std::getenv("FIELD_SIM_TRACE"); trace != nullptr && std::strcmp(trace, "2") == 0) {
     const TrueOptimum opt = FindTrueOptimum(season.truth);
@@ -318,6 +354,7 @@ Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& 
                  opt.coded[1], opt.coded[2]);
   }
   for (int i = 0; i <= kMaxBudget; ++i) {
+    if (proportion) state.binomial = ProportionSurface(state);
     StatusOr<SuggestResult> s = SuggestOrDie(state, &warm);
     if (i > 0) AtBudget(i, Answer(*s, state), out);
     if (i == kMaxBudget) break;
@@ -619,6 +656,9 @@ void PlaySeason(const Options& o, size_t family_index, int seed_index, TpeProces
       case Strategy::kFieldtune: recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s]); break;
       case Strategy::kFieldtuneAdaptive:
         recs[s] = PlaySuggest(season, BoxBehnken(kAdaptiveCentrePoints), &reasons[s]);
+        break;
+      case Strategy::kFieldtuneProportion:
+        recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s], true);
         break;
     }
   }
