@@ -850,7 +850,10 @@ paths:
             maximum, the minimum for goal minimize) over the region, with the CI at `confidence` computed on the logit
             scale, so inside 0..100 %; responses whose trials are not all successes out of attempts are listed in
             not_estimable; `recommended` is GET /suggestions?family='s recommendation under the same surface (null
-            when the suggestions work on a desirability or the surface cannot be fitted yet).
+            when the suggestions work on a desirability or the surface cannot be fitted yet). Without the parameter,
+            `recommended` is always GET /suggestions' own default recommendation (its `family`: the logit surface of
+            a one-response proportion target once it can be fitted, else the Gaussian-process surrogate), whichever
+            family the rest of the answer defaults to.
           schema: {type: string, enum: [gaussian, binomial, quasibinomial]}
       responses:
         '200':
@@ -922,7 +925,12 @@ paths:
             the trials' median attempts at the fitted rate. 409 when that surface cannot be fitted yet (too few trials, a trial given as a
             number), 400 when the suggestions work on the desirability of several responses. Default: `quasibinomial`
             when the suggestions work on one response declared `kind: proportion` - falling back to `gaussian` while
-            its surface cannot be fitted, with the reason in `family_detail` - else `gaussian`.
+            its surface cannot be fitted, with the reason in `family_detail` - else `gaussian`. The logit surface is
+            the default for a proportion because it is the model of a rate (binomial variance from the rate, the
+            field's extra variation as the quasi-binomial dispersion, intervals inside 0..100 % by construction), and
+            in the simulator (tests/sim/field_sim.cc, strategy fieldtune_proportion against fieldtune, 100 seasons
+            per family) its recommendation after 25 trials is as good as the Gaussian surrogate's or better on most
+            surface families.
           schema: {type: string, enum: [gaussian, binomial, quasibinomial]}
       responses:
         '200':

@@ -96,15 +96,22 @@ Outcome ReplyAndRemember(Context& ctx, const ModelSnapshot& snapshot, const std:
 }
 
 // GET /optimum's `recommended`: Recommend on the study's suggestion target, the state GET /suggestions builds (null
-// when the study has no response or no surrogate can be fitted yet). With `family`, its logit surface is the
-// surrogate (as GET /suggestions?family=), and null when the target has none (several responses, no fit yet).
+// when the study has no response or no surrogate can be fitted yet). Without ?family= (`family_given` false) the
+// state of GET /suggestions without it (DefaultTargetState: a proportion's logit surface once it can be fitted, else
+// the Gaussian surrogate), whatever family the rest of /optimum defaults to, so the two defaults recommend the same.
+// With an explicit binomial `family`, its logit surface is the surrogate (as GET /suggestions?family=), and null when
+// the target has none (several responses, no fit yet); with an explicit gaussian (nullopt) the Gaussian surrogate.
 StatusOr<nlohmann::json> RecommendedJson(const ModelSnapshot& snapshot, double confidence,
-                                         std::optional<BinomialFamily> family = std::nullopt) {
+                                         std::optional<BinomialFamily> family, bool family_given) {
   StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot.study);
   if (!target.ok()) return target.status();
   if (target->responses.empty()) return nlohmann::json(nullptr);
-  StatusOr<StudyState> state = family ? TargetState(snapshot, *target, *family) : TargetState(snapshot, *target);
-  if (family && !state.ok() && state.status().code() != StatusCode::kInternal) return nlohmann::json(nullptr);
+  StatusOr<StudyState> state = !family_given ? DefaultTargetState(snapshot, *target, &family)
+                               : family      ? TargetState(snapshot, *target, *family)
+                                             : TargetState(snapshot, *target);
+  if (family_given && family && !state.ok() && state.status().code() != StatusCode::kInternal) {
+    return nlohmann::json(nullptr);
+  }
   if (!state.ok()) return state.status();
   SuggestOptions options;
   options.confidence = confidence;
@@ -238,7 +245,8 @@ Outcome ReplyBinomialModel(Context& ctx, const ResponseModel& m, BinomialFamily 
 
 // GET /optimum?family=binomial|quasibinomial: each proportion response's rate optimum (its maximum, or minimum for
 // goal minimize) over the region, with the CI on the logit scale (inside 0..100 %).
-Outcome ReplyBinomialOptimum(Context& ctx, const ModelSnapshot& snapshot, BinomialFamily family,
+// `family_given`: whether ?family= was there (RecommendedJson).
+Outcome ReplyBinomialOptimum(Context& ctx, const ModelSnapshot& snapshot, BinomialFamily family, bool family_given,
                              const OptimumRequest& request, const std::string& answer_key) {
   nlohmann::json optima = nlohmann::json::array(), missing = nlohmann::json::array();
   for (const ResponseDef& def : snapshot.study->responses) {
@@ -267,8 +275,9 @@ Outcome ReplyBinomialOptimum(Context& ctx, const ModelSnapshot& snapshot, Binomi
                          {"method", "NLopt SLSQP multi-start on the logit of the rate; CI on the logit scale"},
                          {"model_optima", std::move(optima)},
                          {"not_estimable", std::move(missing)}};
-  // The recommendation: the suggestions' best setting under the same logit surface (GET /suggestions?family=).
-  StatusOr<nlohmann::json> recommended = RecommendedJson(snapshot, request.confidence, family);
+  // The recommendation: the suggestions' best setting under the same logit surface (GET /suggestions?family=), or
+  // without ?family= GET /suggestions' own default.
+  StatusOr<nlohmann::json> recommended = RecommendedJson(snapshot, request.confidence, family, family_given);
   if (!recommended.ok()) return ProblemFromStatus(recommended.status());
   body["recommended"] = std::move(recommended).value();
   return ReplyAndRemember(ctx, snapshot, answer_key, body);
@@ -337,12 +346,15 @@ Outcome HandleOptimum(Context& ctx) {
   if (auto p = ParseRegion(ctx, *snapshot->study, &request.region)) return p;
   if (auto p = ParseIntervalParams(ctx, &request)) return p;
   std::optional<BinomialFamily> family;
-  if (auto p = ParseFamily(ctx, DefaultOptimumFamily(*snapshot->study), &family)) return p;
+  bool family_given = false;
+  if (auto p = ParseFamily(ctx, DefaultOptimumFamily(*snapshot->study), &family, &family_given)) return p;
+  // The default's `recommended` can differ from the explicit family's (RecommendedJson), so its own cache entry.
   const std::string answer_key = "optimum region=" + ctx.req.get_param_value("region") +
                                  " m=" + std::to_string(request.m) + " confidence=" + ExactDecimal(request.confidence) +
-                                 (family ? std::string(" family=") + BinomialFamilyName(*family) : std::string());
+                                 (family ? std::string(" family=") + BinomialFamilyName(*family) : std::string()) +
+                                 (family_given ? "" : " default");
   if (auto cached = snapshot->Answer(answer_key)) return ReplyCachedJson(ctx, *cached);
-  if (family) return ReplyBinomialOptimum(ctx, *snapshot, *family, request, answer_key);
+  if (family) return ReplyBinomialOptimum(ctx, *snapshot, *family, family_given, request, answer_key);
   std::vector<std::string> missing;
   StatusOr<std::vector<ResponseGoal>> responses = OptimumResponses(*snapshot, &missing);
   if (!responses.ok()) return ProblemFromStatus(responses.status());
@@ -363,7 +375,7 @@ Outcome HandleOptimum(Context& ctx) {
   body["method"] = "NLopt SLSQP multi-start from the design points and a fixed Halton set";
   body["not_estimable"] = missing;
   // The recommendation: the surrogate's best setting (the same object as GET /suggestions' `recommended`).
-  StatusOr<nlohmann::json> recommended = RecommendedJson(*snapshot, request.confidence);
+  StatusOr<nlohmann::json> recommended = RecommendedJson(*snapshot, request.confidence, family, family_given);
   if (!recommended.ok()) return ProblemFromStatus(recommended.status());
   body["recommended"] = std::move(recommended).value();
   return ReplyAndRemember(ctx, *snapshot, answer_key, body);
@@ -397,12 +409,10 @@ Outcome HandleSuggestions(Context& ctx) {
   // Gaussian process while that surface cannot be fitted (too few trials), saying why in family_detail; an explicit
   // family=binomial|quasibinomial is a 409 then (400 for a desirability target).
   std::string family_detail;
-  StatusOr<StudyState> state = family ? TargetState(*snapshot, *target, *family) : TargetState(*snapshot, *target);
-  if (family && !state.ok() && !family_given && state.status().code() == StatusCode::kFailedPrecondition) {
-    family_detail = state.status().message() + "; the Gaussian-process surrogate drives the suggestions meanwhile";
-    family.reset();
-    state = TargetState(*snapshot, *target);
-  }
+  StatusOr<StudyState> state = !family_given ? DefaultTargetState(*snapshot, *target, &family, &family_detail)
+                               : family      ? TargetState(*snapshot, *target, *family)
+                                             : TargetState(*snapshot, *target);
+  if (!family_detail.empty()) family_detail += "; the Gaussian-process surrogate drives the suggestions meanwhile";
   if (family && !state.ok() && state.status().code() == StatusCode::kInvalidArgument) {
     return BadParameter(state.status().message());
   }

@@ -267,4 +267,16 @@ std::optional<BinomialFamily> DefaultTargetFamily(const StudySuggestionTarget& t
   return DefaultFamily(*target.responses.front());
 }
 
+StatusOr<StudyState> DefaultTargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
+                                        std::optional<BinomialFamily>* family, std::string* fallback_detail) {
+  *family = DefaultTargetFamily(target);
+  if (fallback_detail != nullptr) fallback_detail->clear();
+  if (!*family) return TargetState(snapshot, target);
+  StatusOr<StudyState> state = TargetState(snapshot, target, **family);
+  if (state.ok() || state.status().code() != StatusCode::kFailedPrecondition) return state;
+  if (fallback_detail != nullptr) *fallback_detail = state.status().message();
+  family->reset();
+  return TargetState(snapshot, target);
+}
+
 }  // namespace fieldtune

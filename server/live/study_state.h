@@ -73,4 +73,11 @@ StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySugge
 // binomial_surface.h), nullopt (least squares and the Gaussian-process surrogate) for a desirability target.
 std::optional<BinomialFamily> DefaultTargetFamily(const StudySuggestionTarget& target);
 
+// The state the suggestions and the recommendation of `target` use without ?family= (GET /suggestions, GET /optimum's
+// `recommended`, the claim queue's fallback run): TargetState with DefaultTargetFamily while that surface can be
+// fitted, else the Gaussian-process surrogate's TargetState. *family is the family used (nullopt: Gaussian);
+// *fallback_detail, when not null, gets why the default family's surface could not be used (empty when it was).
+StatusOr<StudyState> DefaultTargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
+                                        std::optional<BinomialFamily>* family, std::string* fallback_detail = nullptr);
+
 }  // namespace fieldtune

@@ -34,11 +34,8 @@ StatusOr<NewRun> SuggestRun(Store& store, ModelCache& models, std::int64_t study
   }
   // As GET /suggestions without ?family=: a proportion's logit surface once it can be fitted, else the Gaussian
   // process.
-  const std::optional<BinomialFamily> family = DefaultTargetFamily(*target);
-  StatusOr<StudyState> state = family ? TargetState(*snapshot, *target, *family) : TargetState(*snapshot, *target);
-  if (family && !state.ok() && state.status().code() == StatusCode::kFailedPrecondition) {
-    state = TargetState(*snapshot, *target);
-  }
+  std::optional<BinomialFamily> family;
+  StatusOr<StudyState> state = DefaultTargetState(*snapshot, *target, &family);
   if (!state.ok()) return state.status();
   std::vector<StudyRun> design;
   for (const StudyRun& r : state->design) {

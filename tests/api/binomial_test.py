@@ -299,6 +299,16 @@ class BinomialApiTest(unittest.TestCase):
         self.assertEqual(body["suggestions"][0]["reason"], "planned")
         reply = self.server.request("GET", f"/studies/{study['id']}/suggestions?family=quasibinomial", role="read")
         assert_problem(self, "GET", "suggestions", reply, 409, "conflict")
+        # /optimum's default recommends what /suggestions' default does (the Gaussian surrogate, 5 trials = k + 2, the
+        # first count with a recommendation), though the rest of /optimum is the quasi-binomial answer; with the family
+        # asked for by name there is no surface to recommend from.
+        _, _, optimum = self.server.json("GET", f"/studies/{study['id']}/optimum", role="read", expect=200)
+        self.assertEqual(optimum["family"], "quasibinomial")
+        self.assertIsNotNone(body["recommended"])
+        self.assertEqual(optimum["recommended"], body["recommended"])
+        _, _, named = self.server.json("GET", f"/studies/{study['id']}/optimum?family=quasibinomial", role="read",
+                                       expect=200)
+        self.assertIsNone(named["recommended"])
 
     def test_suggestions_of_a_desirability_have_no_binomial_family(self):
         two = dict(SEED_STUDY, responses=[PROPORTION, dict(PROPORTION, key="intact")])
@@ -307,6 +317,18 @@ class BinomialApiTest(unittest.TestCase):
         self.assertEqual((body["response"], body["family"]), ("desirability", "gaussian"))
         reply = self.server.request("GET", f"/studies/{study['id']}/suggestions?family=binomial", role="read")
         assert_problem(self, "GET", "suggestions", reply, 400, "invalid-parameter")
+        # With trials, /optimum's default (quasi-binomial: every response is a proportion) recommends what
+        # /suggestions' default does: the Gaussian surrogate's best overall desirability.
+        for i, run in enumerate(study["runs"]):
+            counts = {"success": {"successes": 150 + 7 * i, "attempts": 300},
+                      "intact": {"successes": 260 - 5 * i, "attempts": 300}}
+            self.server.json("POST", f"/studies/{study['id']}/trials", {"run_id": run["id"], "responses": counts},
+                             role="field", expect=201)
+        _, _, body = self.server.json("GET", f"/studies/{study['id']}/suggestions", role="read", expect=200)
+        _, _, optimum = self.server.json("GET", f"/studies/{study['id']}/optimum", role="read", expect=200)
+        self.assertEqual(optimum["family"], "quasibinomial")
+        self.assertIsNotNone(body["recommended"])
+        self.assertEqual(optimum["recommended"], body["recommended"])
 
     def eta_from_r(self, ref, coded):
         eta = 0.0
