@@ -121,8 +121,9 @@ StatusOr<LogitPosterior> LogitPosterior::Build(const BinomialModel& model, const
   bool converged = false;
   std::optional<Surrogate> latent;
   for (int round = 0; round < kMaxRounds; ++round) {
-    // The hyperparameters at the current mode (MAP, warm-started from the previous round), then Newton to the mode.
-    if (residual) latent_options.warm_start = previous;
+    // The hyperparameters at the current mode (MAP, warm-started from the previous round; the first round from
+    // options.warm_start, an earlier fit of this study's logit surface, when given), then Newton to the mode.
+    if (residual) latent_options.warm_start = round == 0 ? options.warm_start : previous;
     StatusOr<Surrogate> gp = SurrogateInternal::FitKnownNoise(data, latent_options, fixed);
     if (!gp.ok()) return gp.status();
     const SurrogateHyperparameters h = gp->hyperparameters();

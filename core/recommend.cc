@@ -104,8 +104,8 @@ std::optional<Surrogate> FitStudySurrogate(const StudyState& state, const Sugges
   so.max_fit_trials = options.max_fit_trials;
   if (state.binomial) {
     // The logit surface the caller fitted to these trials, with its own terms: no smaller trend to fall back to (an
-    // unusable model is the caller's to report, not silently a Gaussian process).
-    so.warm_start.reset();
+    // unusable model is the caller's to report, not silently a Gaussian process). A warm start is the latent's
+    // hyperparameters of an earlier recommendation on this surface (logit units).
     StatusOr<Surrogate> s = Surrogate::FromBinomial(*state.binomial, trials, so);
     if (!s.ok()) return std::nullopt;
     *trend_name = std::string(state.binomial->quasi ? "quasi-binomial" : "binomial") + " logit " +
@@ -163,6 +163,7 @@ Recommendation RecommendFrom(const Surrogate& surrogate, const StudyState& state
   Recommendation r = EstimateAt(surrogate, state, *best, 1);
   r.trend = trend_name;
   const double level = 100.0 * options.confidence;
+  r.hyperparameters = surrogate.hyperparameters();  // the next call's warm start (either surface's own)
   if (surrogate.logit()) {
     r.rule = "rate_maximum";
     r.explanation = "Best setting under the " + trend_name + " plus a Matérn residual on the logit scale (fitted to " +
@@ -170,7 +171,6 @@ Recommendation RecommendFrom(const Surrogate& surrogate, const StudyState& state
                     SettingText(state.factors, r.actual) + Format(", predicted %.4g (%.3g %% CI ", r.predicted, level) +
                     Format("%.4g–%.4g, on the logit scale).", r.ci_low, r.ci_high);
   } else {
-    r.hyperparameters = surrogate.hyperparameters();
     r.explanation = "Best setting under the surrogate (posterior mean of the " + trend_name +
                     " trend plus a Matérn residual, fitted to " + std::to_string(surrogate.trials().size()) +
                     " trials): " + SettingText(state.factors, r.actual) +

@@ -110,7 +110,8 @@ struct SuggestOptions {
   int halton_candidates = 256;       // space-filling candidates added to the grid of the search (core/suggest_search.h)
   double confidence = 0.95;
   // Surrogate hyperparameters of an earlier call on the same study (SuggestResult::recommendation.hyperparameters):
-  // the MAP search starts there (faster; the server caches them).
+  // the MAP search starts there (faster; the server caches them). Those of the same surface: the Gaussian surrogate's
+  // for the Gaussian surrogate, the logit surface's (logit units) with StudyState::binomial.
   std::optional<SurrogateHyperparameters> warm_start;
   int max_fit_trials = 40;           // trials the MAP search's likelihood uses (SurrogateOptions::max_fit_trials)
 

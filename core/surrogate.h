@@ -67,7 +67,8 @@ struct SurrogateOptions {
   // Response units of a proportion of 1 for trials with attempts (100: the server stores success rates in percent).
   double proportion_scale = 100.0;
   double confidence = 0.95;  // of the CI and PI
-  // Hyperparameters of an earlier fit of the same study (same factors): one more start of the MAP search.
+  // Hyperparameters of an earlier fit of the same study (same factors): one more start of the MAP search (for
+  // FromBinomial, of its first round; an earlier FromBinomial's hyperparameters(), logit units).
   std::optional<SurrogateHyperparameters> warm_start;
   // Where the MAP search evaluates the likelihood: at most this many trials, but at least the trend's terms + 20 (a
   // deterministic spread-out subset; the posterior itself uses every trial). Each evaluation costs O(n³) in them;

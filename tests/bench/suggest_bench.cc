@@ -160,7 +160,10 @@ void BM_LogitSurfaceSeed(benchmark::State& state) {
 BENCHMARK(BM_LogitSurfaceSeed)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 void BM_SuggestBinomialBatch5SeedK3n17(benchmark::State& state) { Run(state, SeedBinomialState(), Current(5)); }
 void BM_RecommendBinomialSeedK3n17(benchmark::State& state) { RunRecommend(state, SeedBinomialState(), false); }
+// Warm-started from the previous recommendation's hyperparameters (the logit surface's own, in logit units).
+void BM_RecommendBinomialSeedK3n17Warm(benchmark::State& state) { RunRecommend(state, SeedBinomialState(), true); }
 BENCHMARK(BM_SuggestBinomialBatch5SeedK3n17)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RecommendBinomialSeedK3n17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecommendBinomialSeedK3n17Warm)->Unit(benchmark::kMillisecond);
 
 }  // namespace fieldtune

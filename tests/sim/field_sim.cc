@@ -287,7 +287,8 @@ Point Answer(const SuggestResult& s, const StudyState& state) {
 // server does (`warm`, updated).
 StatusOr<SuggestResult> SuggestOrDie(const StudyState& state, std::optional<SurrogateHyperparameters>* warm) {
   SuggestOptions options;
-  options.warm_start = *warm;
+  // The logit surface cold, as the server fits it (GET /suggestions keeps no hyperparameters between versions).
+  if (!state.binomial) options.warm_start = *warm;
   StatusOr<SuggestResult> s = Suggest(state, 1, options);
   if (!s.ok()) Die("Suggest failed: " + s.status().ToString());
   // Only the Gaussian surrogate's: a logit surface's would be on another scale.

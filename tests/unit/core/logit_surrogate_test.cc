@@ -179,6 +179,40 @@ TEST(LogitSurrogateTest, LaplaceModeSolvesTheScoreEquationsWithAResidual) {
   }
 }
 
+// A warm start at the surface's own hyperparameters (Recommendation::hyperparameters of the last call) finds the same
+// MAP: its length scales and amplitude to within the rounds' stopping rule (logs moving < 1e-3 per round, a few rounds)
+// and the same rates; the mode still solves the score equations. A warm start for other factors is refused.
+TEST(LogitSurrogateTest, WarmStartAtItsOwnHyperparametersKeepsTheFit) {
+  constexpr double kWarmLog = 1e-2;   // |log h_warm - log h_cold|: a few rounds of kHyperTolerance 1e-3
+  constexpr double kWarmRate = 1e-3;  // relative rate at the check points, which such a change moves far less
+  const BinomialAnalysis fit = SeedFit(BinomialFamily::kQuasiBinomial);
+  StatusOr<Surrogate> cold = Surrogate::FromBinomial(fit.model, SeedTrials());
+  ASSERT_TRUE(cold.ok()) << cold.status().ToString();
+  SurrogateOptions options;
+  options.warm_start = cold->hyperparameters();
+  StatusOr<Surrogate> warm = Surrogate::FromBinomial(fit.model, SeedTrials(), options);
+  ASSERT_TRUE(warm.ok()) << warm.status().ToString();
+  for (size_t j = 0; j < 3; ++j) {
+    EXPECT_LT(std::fabs(std::log(warm->hyperparameters().length_scales[j] / cold->hyperparameters().length_scales[j])),
+              kWarmLog) << "length scale " << j;
+  }
+  EXPECT_LT(std::fabs(std::log(warm->hyperparameters().amplitude / cold->hyperparameters().amplitude)), kWarmLog);
+  for (const std::vector<double>& x : kPoints) EXPECT_LT(Rel(warm->Mean(x), cold->Mean(x)), kWarmRate);
+  double total = 0.0;
+  std::vector<double> score(fit.model.terms.size(), 0.0);
+  for (const SurrogateTrial& t : SeedTrials()) {
+    const std::vector<double> row = ModelRow(fit.model.terms, t.coded);
+    const double residual = t.attempts * (t.y - warm->Mean(t.coded)) / 100.0;
+    for (size_t j = 0; j < row.size(); ++j) score[j] += row[j] * residual;
+    total += t.attempts * t.y / 100.0;
+  }
+  for (size_t j = 0; j < score.size(); ++j) EXPECT_LT(std::fabs(score[j]) / total, kScore) << "term " << j;
+  options.warm_start->length_scales.pop_back();
+  StatusOr<Surrogate> bad = Surrogate::FromBinomial(fit.model, SeedTrials(), options);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
+}
+
 // Without the residual, the kriging believer: one more run of 300 attempts at x observed at the fitted rate. Refitting with that run (its
 // successes 300 mu, a non-integer count the GLM takes) leaves beta where it was, and x'(X'WX)^-1 x anywhere is the
 // believed one.
@@ -286,7 +320,11 @@ TEST(LogitSurrogateTest, SuggestAndRecommendOnTheLogitSurface) {
       for (double c = -1; c <= 1.0001; c += 0.1) grid_max = std::max(grid_max, surface->Mean({a, b, c}));
   EXPECT_GE(rec.predicted, grid_max - 1e-6);  // the maximiser finds at least the grid's best
   EXPECT_EQ(rec.rule, "rate_maximum");
-  EXPECT_FALSE(rec.hyperparameters.has_value());
+  // The surface's own hyperparameters, a warm start for the next call (identity: the same deterministic fit).
+  ASSERT_TRUE(rec.hyperparameters.has_value());
+  EXPECT_EQ(rec.hyperparameters->length_scales, surface->hyperparameters().length_scales);
+  EXPECT_EQ(rec.hyperparameters->amplitude, surface->hyperparameters().amplitude);
+  EXPECT_EQ(rec.hyperparameters->noise, std::sqrt(fit.model.dispersion));
   StatusOr<Recommendation> alone = Recommend(state);
   ASSERT_TRUE(alone.ok());
   EXPECT_EQ(alone->coded, rec.coded);
