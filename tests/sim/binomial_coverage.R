@@ -1,5 +1,6 @@
-# Why the quasi-binomial surface's 95 % CI at its recommendation covers the seed truth's rate in only ~74 % of the
-# field simulator's seasons (field_sim --binomial, issue 15), with R's glm alone. An analysis, not a test; run:
+# Why the bare quasi-binomial GLM's 95 % CI at its rate maximum covered the seed truth's rate in only ~74 % of the
+# field simulator's seasons (field_sim --binomial, issue 15, before the residual process), with R's glm alone. An
+# analysis, not a test; run:
 #   Rscript tests/sim/binomial_coverage.R
 # Truth: the seed paper's rate-scale quadratic (core/ground_truth.cc SeedSurface), its maximum 88.725 % at the cube
 # corner A=+1, B=-1, C=-1, which a Box-Behnken never runs. Trials as field_sim plays them: the 17 Box-Behnken runs and
@@ -20,6 +21,20 @@
 # dispersion is estimated about right (1.34 against the sampling's ~1.4). The least-squares quadratic covers 95 %
 # because this truth is exactly in its model class; on the logistic truth it is the other way round (field_sim:
 # binomial 95 %, OLS 94 %).
+# Since then: that bare GLM is no longer the binomial surface. field_sim --binomial recommends by Recommend on
+# Surrogate::FromBinomial, the GLM's quadratic as the trend of a Gaussian process on the logit scale with a Matérn-5/2
+# residual (Laplace approximation), whose residual is there to widen the interval where the design never went - the
+# link's bias this script shows. This script still fits the bare GLM (R has no such surface); it explains the bias,
+# not today's numbers. field_sim --binomial --seeds 100 now prints (seeds 1..100; regret median / p90, points):
+#   seed       OLS 0.0 / 6.8    binomial 0.0 / 6.8    coverage OLS 95 %  binomial 82 %   (bare GLM ~74 %)
+#   quadratic  OLS 1.0 / 4.4    binomial 1.0 / 4.2    coverage OLS 90 %  binomial 95 %
+#   peaks      OLS 16.7 / 31.6  binomial 17.4 / 31.3  coverage OLS 73 %  binomial 79 %
+#   plateau    OLS 0.1 / 2.3    binomial 0.1 / 1.2    coverage OLS 58 %  binomial 81 %
+#   ridge      OLS 2.4 / 8.6    binomial 2.5 / 8.0    coverage OLS 94 %  binomial 96 %
+#   cliff      OLS 8.0 / 14.1   binomial 8.4 / 14.0   coverage OLS 59 %  binomial 61 %
+# so the residual took the seed's coverage from ~74 % to 82 % but not to 93 %: 8 of --check's 12 criteria still fail
+# (coverage on seed, peaks, plateau and cliff; median regret on four families, peaks, ridge and cliff among them -
+# the fourth differs from OLS only below the table's rounding).
 seedf <- function(a,b,c) 40.80 + 6.625*a - 3.125*b - 6.25*c + 9.25*a*b - 6.00*a*c + 13.50*b*c + 7.975*a^2 + 6.475*b^2 + 7.225*c^2
 # The 3-factor Box-Behnken in standard order: AB edges, AC edges, BC edges, 5 centre runs.
 edges <- cbind(c(-1, 1, -1, 1), c(-1, -1, 1, 1))
