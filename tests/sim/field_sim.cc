@@ -1,5 +1,5 @@
 // The field simulator: plays tea-picking seasons against the randomised ground-truth families of core/ground_truth.h
-// (a fresh surface per seed) with binomial trials (100 attempts) plus run-to-run noise, for seven strategies, and
+// (a fresh surface per seed) with binomial trials (100 attempts) plus run-to-run noise, for eight strategies, and
 // prints the median and 90th percentile of the simple regret after 13, 17, 20, 25 and 30 trials as a Markdown table,
 // then the count of each suggestion reason, then (with --check) the issue's criteria with PASS/FAIL.
 // Strategies (3 factors, the seed study's factors and coding; the region and the engineering limits are the coded cube):
@@ -16,13 +16,20 @@
 //                      the answer at a budget is Suggest's recommended setting for the trials so far.
 //   fieldtune_adaptive the same from a 13-run start (a 12-run maximin Latin hypercube and a centre run, core's design
 //                      registry; see kAdaptiveLatinPoints for why not the Box–Behnken), Suggest choosing the rest.
+//   fieldtune_proportion  fieldtune as a study whose response is declared kind "proportion" is served by default
+//                      (GET /suggestions and /optimum's recommended without ?family): StudyState::binomial is the
+//                      quasi-binomial GLM of the study's quadratic fitted to the trials so far (as server/live's
+//                      TargetState), so Suggest and Recommend run on the logit surface (Surrogate::FromBinomial); while
+//                      that GLM cannot be fitted or has no residual df the Gaussian surrogate serves, as the server's
+//                      fallback. Played and printed, not part of --check's criteria.
 // Trial i of a season draws its noise from (seed, family, i) only, so the strategies share it (common random numbers).
 // Usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] [--strategies a,b]
 //                  [--python PATH] [--tpe-script PATH] [--binomial]
 //   --check exits 1 unless the issue's criteria hold (every criterion is printed with PASS/FAIL and its numbers).
 //   --binomial (issue 15) plays 25 trials per season instead (the Box–Behnken's 17 runs, then its first 8 runs in run
 //   order again) and compares the least-squares quadratic's own maximum with the quasi-binomial (logit) surface's
-//   rate maximum (core/binomial_glm.h) on the same trials: the regret of each, and how often each one's 95 % CI at
+//   recommendation on the same trials (Recommend on Surrogate::FromBinomial: the quadratic GLM's trend plus a Matérn
+//   residual on the logit scale, the maximum of its rate): the regret of each, and how often each one's 95 % CI at
 //   its recommendation covers the true rate there (the OLS CI clipped to 0..100 %); with --check, 1 unless the
 //   binomial median regret is no worse on every family and its coverage is at least 93 %.
 // FIELD_SIM_TRACE=1 prints to stderr every Suggest call that named no run; FIELD_SIM_TRACE=2 prints each season's true
@@ -199,10 +206,12 @@ Point PaperOptimum(const FittedModel& model, const std::vector<double>& y, bool 
   Die("the optimiser failed");
 }
 
-enum class Strategy { kPaper, kPaperCapped, kRandom, kPaperRandom, kTpe, kFieldtune, kFieldtuneAdaptive };
-constexpr Strategy kStrategies[] = {Strategy::kPaper, Strategy::kPaperCapped, Strategy::kRandom,
-                                    Strategy::kPaperRandom, Strategy::kTpe, Strategy::kFieldtune,
-                                    Strategy::kFieldtuneAdaptive};
+enum class Strategy {
+  kPaper, kPaperCapped, kRandom, kPaperRandom, kTpe, kFieldtune, kFieldtuneAdaptive, kFieldtuneProportion
+};
+constexpr Strategy kStrategies[] = {Strategy::kPaper,       Strategy::kPaperCapped,        Strategy::kRandom,
+                                    Strategy::kPaperRandom, Strategy::kTpe,                Strategy::kFieldtune,
+                                    Strategy::kFieldtuneAdaptive, Strategy::kFieldtuneProportion};
 constexpr int kNumStrategies = sizeof(kStrategies) / sizeof(kStrategies[0]);
 const char* StrategyName(Strategy s) {
   switch (s) {
@@ -213,10 +222,13 @@ const char* StrategyName(Strategy s) {
     case Strategy::kTpe: return "tpe";
     case Strategy::kFieldtune: return "fieldtune";
     case Strategy::kFieldtuneAdaptive: return "fieldtune_adaptive";
+    case Strategy::kFieldtuneProportion: return "fieldtune_proportion";
   }
   return "?";
 }
-bool UsesSuggestions(Strategy s) { return s == Strategy::kFieldtune || s == Strategy::kFieldtuneAdaptive; }
+bool UsesSuggestions(Strategy s) {
+  return s == Strategy::kFieldtune || s == Strategy::kFieldtuneAdaptive || s == Strategy::kFieldtuneProportion;
+}
 
 // The recommended setting after each budget for one season; empty where the strategy has no answer at that budget.
 using Recommendations = std::array<std::optional<Point>, kNumBudgets>;
@@ -300,10 +312,12 @@ Point Answer(const SuggestResult& s, const StudyState& state) {
 // server does (`warm`, updated).
 StatusOr<SuggestResult> SuggestOrDie(const StudyState& state, std::optional<SurrogateHyperparameters>* warm) {
   SuggestOptions options;
-  options.warm_start = *warm;
+  // The logit surface cold, as the server fits it (GET /suggestions keeps no hyperparameters between versions).
+  if (!state.binomial) options.warm_start = *warm;
   StatusOr<SuggestResult> s = Suggest(state, 1, options);
   if (!s.ok()) Die("Suggest failed: " + s.status().ToString());
-  if (s->recommendation.hyperparameters) *warm = s->recommendation.hyperparameters;
+  // Only the Gaussian surrogate's: a logit surface's would be on another scale.
+  if (s->recommendation.hyperparameters && !state.binomial) *warm = s->recommendation.hyperparameters;
   return s;
 }
 
@@ -330,10 +344,34 @@ Recommendations PlayPaperRandom(const Season& season) {
   return out;
 }
 
-// Suggest(state, 1) one trial at a time from `design`; counts the trials by reason.
-Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& design, ReasonCounts* reasons) {
+// The quasi-binomial GLM of the full quadratic on `state`'s trials (successes = y * attempts / 100), as the server
+// fits a proportion response's default family (server/live/binomial_surface.cc FitStudyBinomial); nullopt while it
+// cannot be fitted or has no residual degrees of freedom for its dispersion (server/live/study_state.cc TargetState's
+// FailedPrecondition, on which GET /suggestions falls back to the Gaussian surrogate).
+std::optional<BinomialModel> ProportionSurface(const StudyState& state) {
+  BinomialDataset data;
+  data.factors = state.factors;
+  data.response = state.response;
+  for (size_t i = 0; i < state.trials.size(); ++i) {
+    const StudyTrial& t = state.trials[i];
+    data.runs.push_back({t.coded, t.y * t.attempts / 100.0, static_cast<double>(t.attempts), static_cast<int>(i) + 1});
+  }
+  if (data.runs.empty()) return std::nullopt;
+  BinomialGlmOptions options;
+  options.family = BinomialFamily::kQuasiBinomial;
+  options.likelihood_ratio_tests = false;  // the tests and the GLM's own optimum do not enter the surface
+  options.optimum = false;
+  StatusOr<BinomialAnalysis> glm = FitBinomialGlm(data, options);
+  if (!glm.ok() || !std::isfinite(glm->model.dispersion)) return std::nullopt;
+  return glm->model;
+}
+
+// Suggest(state, 1) one trial at a time from `design`; counts the trials by reason. With `proportion` the
+// suggestions and the recommendation are those of a proportion response's default surface (ProportionSurface).
+Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& design, ReasonCounts* reasons,
+                            bool proportion = false) {
   StudyState state = InitialState(design);
-  std::optional<SurrogateHyperparameters> warm;
+  std::optional<SurrogateHyperparameters> warm;  // the Gaussian surrogate's (Recommend does not warm-start FromBinomial)
   Recommendations out;
   if (const char* trace = std::getenv("FIELD_SIM_TRACE"); trace != nullptr && std::strcmp(trace, "2") == 0) {
     const TrueOptimum opt = FindTrueOptimum(season.truth);
@@ -342,6 +380,7 @@ Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& 
                  opt.coded[1], opt.coded[2]);
   }
   for (int i = 0; i <= kMaxBudget; ++i) {
+    if (proportion) state.binomial = ProportionSurface(state);
     StatusOr<SuggestResult> s = SuggestOrDie(state, &warm);
     if (i > 0) AtBudget(i, Answer(*s, state), out);
     if (i == kMaxBudget) break;
@@ -551,8 +590,9 @@ void PlayBinomial(const Season& season, double true_optimum, ModelAnswer* ols, M
   BinomialGlmOptions options;
   options.family = BinomialFamily::kQuasiBinomial;
   options.likelihood_ratio_tests = false;
+  options.optimum = false;  // the recommendation is the surrogate's (below), not the GLM's own maximum
   StatusOr<BinomialAnalysis> glm = FitBinomialGlm(data, options);
-  if (!fit.ok() || !glm.ok() || !glm->optimum.available) {
+  if (!fit.ok() || !glm.ok()) {
     Die("a fit failed (" + fit.status().ToString() + " / " + glm.status().ToString() + ")");
   }
   const Point ols_x = PaperOptimum(fit->fitted, y, false);
@@ -560,10 +600,17 @@ void PlayBinomial(const Season& season, double true_optimum, ModelAnswer* ols, M
   const double ols_true = TrueSuccessRate(season.truth, ols_x);
   ols->regret = true_optimum - ols_true;
   ols->covered = std::max(p.ci_low, 0.0) <= ols_true && ols_true <= std::min(p.ci_high, 100.0);
-  const RateOptimum& o = glm->optimum;
-  const double glm_true = TrueSuccessRate(season.truth, o.coded);
+  // The binomial surface's recommendation, as GET /optimum?family=quasibinomial gives it: Recommend on the logit
+  // surface (Surrogate::FromBinomial), the maximum of its rate with the CI there.
+  StudyState state = InitialState(design);
+  for (StudyRun& r : state.design) r.done = true;
+  for (size_t i = 0; i < x.size(); ++i) state.trials.push_back({x[i], y[i], false, kAttempts});
+  state.binomial = glm->model;
+  StatusOr<Recommendation> rec = Recommend(state);
+  if (!rec.ok() || rec->empty()) Die("the binomial recommendation failed: " + rec.status().ToString());
+  const double glm_true = TrueSuccessRate(season.truth, rec->coded);
   binomial->regret = true_optimum - glm_true;
-  binomial->covered = o.prediction.ci_low <= glm_true && glm_true <= o.prediction.ci_high;
+  binomial->covered = rec->ci_low <= glm_true && glm_true <= rec->ci_high;
 }
 
 // The --binomial table over o.families (a fresh surface per seed, as the main table); with o.check, 1 unless the
@@ -635,6 +682,9 @@ void PlaySeason(const Options& o, size_t family_index, int seed_index, TpeProces
       case Strategy::kFieldtune: recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s]); break;
       case Strategy::kFieldtuneAdaptive:
         recs[s] = PlaySuggest(season, AdaptiveStart(), &reasons[s]);
+        break;
+      case Strategy::kFieldtuneProportion:
+        recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s], true);
         break;
     }
   }
