@@ -35,12 +35,6 @@ constexpr double kHyperTolerance = 1e-3;
 // mean square of 0, but a log-normal prior needs a positive median (core/surrogate.cc's kRelativeVarianceFloor).
 constexpr double kRelativeAmplitudeFloor = 1e-6;
 
-double Median(std::vector<int> v) {
-  std::sort(v.begin(), v.end());
-  const size_t h = v.size() / 2;
-  return v.size() % 2 == 1 ? v[h] : 0.5 * (v[h - 1] + v[h]);
-}
-
 // The working response z = eta + (p - mu) / (mu (1 - mu)) and its variance dispersion / (n mu (1 - mu)) of every
 // trial at the logits `eta` (one Newton step of the binomial log likelihood as a Gaussian observation).
 void Working(const std::vector<double>& p, const std::vector<int>& n, const std::vector<double>& eta,
@@ -152,7 +146,7 @@ StatusOr<LogitPosterior> LogitPosterior::Build(const BinomialModel& model, const
   out.scale_ = options.proportion_scale;
   out.dispersion_ = model.dispersion;
   out.df_residual_ = model.df_residual;
-  out.typical_attempts_ = static_cast<int>(std::lround(Median(attempts)));
+  out.typical_attempts_ = TypicalAttempts(trials);
   const double upper = 0.5 + 0.5 * options.confidence;
   out.quantile_ = model.quasi ? TQuantile(upper, model.df_residual) : NormalQuantile(upper);
   out.hyper_ = out.latent_.hyperparameters();

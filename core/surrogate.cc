@@ -110,6 +110,14 @@ double BinomialVariance(double y, int attempts, double scale) {
   return scale * scale * p * (1.0 - p) / attempts;
 }
 
+int TypicalAttempts(const std::vector<SurrogateTrial>& trials) {
+  std::vector<double> attempts;
+  for (const SurrogateTrial& t : trials) {
+    if (t.attempts > 0) attempts.push_back(t.attempts);
+  }
+  return attempts.empty() ? 0 : static_cast<int>(std::lround(Median(std::move(attempts))));
+}
+
 PureError PooledPureError(const std::vector<SurrogateTrial>& trials, double proportion_scale) {
   PureError pe;
   std::vector<bool> used(trials.size(), false);
@@ -222,16 +230,14 @@ StatusOr<SurrogateData> PrepareData(const std::vector<Term>& terms, const std::v
   }
   SurrogateData d = SizedData(terms, options, k, n);
   d.trials = trials;
-  std::vector<int> attempts;
   for (int i = 0; i < n; ++i) {
     const std::vector<double> row = ModelRow(terms, trials[i].coded);
     for (int c = 0; c < p; ++c) d.f(i, c) = row[c];
     for (int j = 0; j < k; ++j) d.x(i, j) = trials[i].coded[j];
     d.y(i) = trials[i].y;
     d.binomial(i) = BinomialVariance(trials[i].y, trials[i].attempts, options.proportion_scale);
-    if (trials[i].attempts > 0) attempts.push_back(trials[i].attempts);
   }
-  d.typical_attempts = attempts.empty() ? 0 : static_cast<int>(std::lround(Median({attempts.begin(), attempts.end()})));
+  d.typical_attempts = TypicalAttempts(trials);
 
   // Ordinary least squares: leverage, residual mean square (the scale of the priors and of the noise without
   // replicates).

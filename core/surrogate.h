@@ -210,6 +210,10 @@ StatusOr<double> SurrogateLogPosterior(const std::vector<Term>& terms, const std
 // 1/2) / (attempts + 1); 0 when attempts is 0.
 double BinomialVariance(double y, int attempts, double scale);
 
+// The attempts a new run is assumed to have: the median attempts of the trials with attempts (> 0), rounded; 0 when
+// none has any.
+int TypicalAttempts(const std::vector<SurrogateTrial>& trials);
+
 // Pure error of `trials`: the pooled within-setting sum of squares and its df (settings equal to 1e-9 coded).
 struct PureError {
   double ss = 0.0;
