@@ -88,13 +88,6 @@ double LatinLevelCoded(int level, int n) { return n == 1 ? 0.0 : -1.0 + 2.0 * le
 
 std::vector<std::vector<int>> MaximinLatinHypercubeLevels(int k, int n, LatinCentre centre) {
   assert(k >= 1 && n >= 2);
-  assert(centre != LatinCentre::kMember || n % 2 == 1);
-  const int member = centre == LatinCentre::kMember ? n / 2 : -1;
-  // The runs that may change places: all but a member centre.
-  std::vector<int> movable;
-  for (int i = 0; i < n; ++i) {
-    if (i != member) movable.push_back(i);
-  }
   // Fewer starts for large designs, so that a request for one stays well under a second; a fixed rule of k and n,
   // so the design is still fixed. One start's descent costs about k n^3 exchange terms per sweep.
   const double sweep_cost = static_cast<double>(k) * n * n * n;
@@ -106,10 +99,10 @@ std::vector<std::vector<int>> MaximinLatinHypercubeLevels(int k, int n, LatinCen
     std::vector<std::vector<int>> grid(n, std::vector<int>(k));  // doubled levels: 2 level
     for (int i = 0; i < n; ++i) grid[i][0] = 2 * i;
     for (int c = 1; c < k; ++c) {
-      std::vector<int> levels = movable;  // the levels a movable run may take: all but the member centre's
+      std::vector<int> levels(n);
+      std::iota(levels.begin(), levels.end(), 0);
       Shuffle(levels, rng);
-      for (size_t m = 0; m < movable.size(); ++m) grid[movable[m]][c] = 2 * levels[m];
-      if (member >= 0) grid[member][c] = 2 * member;
+      for (int i = 0; i < n; ++i) grid[i][c] = 2 * levels[i];
     }
     if (centre == LatinCentre::kAvoid) grid.push_back(std::vector<int>(k, n - 1));  // the centre run, fixed
     PhiTerms phi(grid, k, n);
@@ -120,9 +113,8 @@ std::vector<std::vector<int>> MaximinLatinHypercubeLevels(int k, int n, LatinCen
     for (bool improved = k > 1; improved;) {
       improved = false;
       for (int c = 1; c < k; ++c) {
-        for (size_t a = 0; a < movable.size(); ++a) {
-          for (size_t b = a + 1; b < movable.size(); ++b) {
-            const int i = movable[a], j = movable[b];
+        for (int i = 0; i < n; ++i) {
+          for (int j = i + 1; j < n; ++j) {
             const double delta = phi.ExchangeDelta(i, j, c, false);
             if (delta < -1e-12 * total) {
               phi.ExchangeDelta(i, j, c, true);

@@ -25,10 +25,9 @@ namespace fieldtune {
 // phi_p = (sum over pairs of d^-p)^(1/p) with p = kMaximinPhiP (Euclidean distance on the level grid), from a fixed
 // set of seeded starting permutations, keeping the best: so the smallest pairwise distance is as large as the search
 // finds, and among equals the number of pairs at it is small. `centre` says where the design's centre point is.
-// Requires 1 <= k, 2 <= n, and n odd for kMember.
+// Requires 1 <= k, 2 <= n.
 enum class LatinCentre {
   kNone,    // no centre run: only the n runs' distances count
-  kMember,  // n odd: the middle run has the middle level in every factor (the centre) and is never exchanged
   kAvoid,   // a centre run outside the n (appended by the caller) counts in the distances, so the runs keep off it
 };
 std::vector<std::vector<int>> MaximinLatinHypercubeLevels(int k, int n, LatinCentre centre);

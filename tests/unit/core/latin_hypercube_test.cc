@@ -1,6 +1,6 @@
 // Tests for core/designs/latin_hypercube: the Latin property (every factor at n distinct equally spaced levels, each
 // once), the maximin distance against an exhaustive search over every Latin hypercube for small n and k (with and
-// without an appended centre run), the member centre, exact run counts, the full quadratic's estimability,
+// without an appended centre run), exact run counts, the full quadratic's estimability,
 // determinism and the spec's errors.
 #include "core/designs/latin_hypercube.h"
 
@@ -110,18 +110,8 @@ TEST(MaximinLatinHypercubeTest, KeepsOffAnAppendedCentreAsFarAsTheExhaustiveSear
   }
 }
 
-TEST(MaximinLatinHypercubeTest, FixedCentreKeepsTheMiddleRunAtTheMiddleLevel) {
-  for (int k = 2; k <= 5; ++k) {
-    for (int n : {5, 9, 13}) {
-      const std::vector<std::vector<int>> points = MaximinLatinHypercubeLevels(k, n, LatinCentre::kMember);
-      ExpectLatin(points, k, n);
-      for (int c = 0; c < k; ++c) EXPECT_EQ(points[n / 2][c], n / 2) << "k " << k << " n " << n;
-    }
-  }
-}
-
 TEST(MaximinLatinHypercubeTest, IsTheSameOnEveryCall) {
-  EXPECT_EQ(MaximinLatinHypercubeLevels(3, 13, LatinCentre::kMember), MaximinLatinHypercubeLevels(3, 13, LatinCentre::kMember));
+  EXPECT_EQ(MaximinLatinHypercubeLevels(3, 12, LatinCentre::kAvoid), MaximinLatinHypercubeLevels(3, 12, LatinCentre::kAvoid));
   EXPECT_EQ(MaximinLatinHypercubeLevels(5, 20, LatinCentre::kNone), MaximinLatinHypercubeLevels(5, 20, LatinCentre::kNone));
 }
 
