@@ -95,6 +95,16 @@ Outcome ReplyAndRemember(Context& ctx, const ModelSnapshot& snapshot, const std:
   return std::nullopt;
 }
 
+// The state of `target`'s suggestions for a request: without ?family= (`family_given` false) GET /suggestions' default
+// (DefaultTargetState, which sets *family to the family it used and *fallback_detail to why it fell back), else the
+// family asked for (*family; nullopt the Gaussian-process surrogate).
+StatusOr<StudyState> RequestedTargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
+                                          bool family_given, std::optional<BinomialFamily>* family,
+                                          std::string* fallback_detail = nullptr) {
+  if (!family_given) return DefaultTargetState(snapshot, target, family, fallback_detail);
+  return *family ? TargetState(snapshot, target, **family) : TargetState(snapshot, target);
+}
+
 // GET /optimum's `recommended`: Recommend on the study's suggestion target, the state GET /suggestions builds (null
 // when the study has no response or no surrogate can be fitted yet). Without ?family= (`family_given` false) the
 // state of GET /suggestions without it (DefaultTargetState: a proportion's logit surface once it can be fitted, else
@@ -106,9 +116,7 @@ StatusOr<nlohmann::json> RecommendedJson(const ModelSnapshot& snapshot, double c
   StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*snapshot.study);
   if (!target.ok()) return target.status();
   if (target->responses.empty()) return nlohmann::json(nullptr);
-  StatusOr<StudyState> state = !family_given ? DefaultTargetState(snapshot, *target, &family)
-                               : family      ? TargetState(snapshot, *target, *family)
-                                             : TargetState(snapshot, *target);
+  StatusOr<StudyState> state = RequestedTargetState(snapshot, *target, family_given, &family);
   if (family_given && family && !state.ok() && state.status().code() != StatusCode::kInternal) {
     return nlohmann::json(nullptr);
   }
@@ -409,9 +417,7 @@ Outcome HandleSuggestions(Context& ctx) {
   // Gaussian process while that surface cannot be fitted (too few trials), saying why in family_detail; an explicit
   // family=binomial|quasibinomial is a 409 then (400 for a desirability target).
   std::string family_detail;
-  StatusOr<StudyState> state = !family_given ? DefaultTargetState(*snapshot, *target, &family, &family_detail)
-                               : family      ? TargetState(*snapshot, *target, *family)
-                                             : TargetState(*snapshot, *target);
+  StatusOr<StudyState> state = RequestedTargetState(*snapshot, *target, family_given, &family, &family_detail);
   if (!family_detail.empty()) family_detail += "; the Gaussian-process surrogate drives the suggestions meanwhile";
   if (family && !state.ok() && state.status().code() == StatusCode::kInvalidArgument) {
     return BadParameter(state.status().message());
