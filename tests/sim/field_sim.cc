@@ -212,7 +212,6 @@ enum class Strategy {
 constexpr Strategy kStrategies[] = {Strategy::kPaper,       Strategy::kPaperCapped,        Strategy::kRandom,
                                     Strategy::kPaperRandom, Strategy::kTpe,                Strategy::kFieldtune,
                                     Strategy::kFieldtuneAdaptive, Strategy::kFieldtuneProportion};
-constexpr int kNumStrategies = sizeof(kStrategies) / sizeof(kStrategies[0]);
 const char* StrategyName(Strategy s) {
   switch (s) {
     case Strategy::kPaper: return "paper";
