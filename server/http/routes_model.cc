@@ -485,8 +485,8 @@ Outcome HandlePredict(Context& ctx) {
       continue;
     }
     ResponseBounds bounds;
-    for (const ResponseDef& r : study.responses) {
-      if (r.key == rm.key) bounds = {r.min_value, r.max_value};
+    for (const ResponseDef& def : study.responses) {
+      if (def.key == rm.key) bounds = {def.min_value, def.max_value};
     }
     nlohmann::json prediction =
         PredictionJson(rm.key, rm.Full()->fitted, coded, static_cast<int>(m), confidence, bounds);
