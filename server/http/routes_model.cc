@@ -338,12 +338,13 @@ Outcome HandleGetModel(Context& ctx) {
     ctx.res.status = 304;
     return std::nullopt;
   }
-  if (gzip) {
-    ctx.res.set_header("Content-Encoding", "gzip");
-    ctx.res.set_content(m->GzipBody(diagnostics), kJsonContentType);
-  } else {
-    ctx.res.set_content(m->Body(diagnostics), kJsonContentType);
-  }
+  if (gzip) ctx.res.set_header("Content-Encoding", "gzip");
+  const std::string* body = gzip ? &m->GzipBody(diagnostics) : &m->Body(diagnostics);
+  ctx.res.set_content_provider(
+      body->size(), kJsonContentType,
+      [snapshot, body](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        return sink.write(body->data() + offset, length);
+      });
   return std::nullopt;
 }
 
