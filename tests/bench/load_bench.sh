@@ -140,10 +140,21 @@ rps() { grep -o 'Requests/sec: *[0-9.]*' | awk '{print $2}'; }
 run_wrk() { wrk -t"$THREADS" -c"$CONNECTIONS" -d"${SECONDS_PER_PHASE}s" "$@"; }
 
 echo "== fieldtune load benchmark: $CONNECTIONS connections, $THREADS wrk threads, ${SECONDS_PER_PHASE}s per phase =="
-HEALTH_OUT=$(run_wrk "$BASE/health")
-HEALTH=$(echo "$HEALTH_OUT" | rps)
-MODEL_OUT=$(run_wrk -H "$AUTH" "$BASE/studies/1/model?response=success")
-MODEL=$(echo "$MODEL_OUT" | rps)
+# /health and /model in PAIRS alternating short phases (the same total time as one phase each), their rates from
+# the summed requests: on a shared machine the ceiling drifts by 10-15 % between two 10-second phases, and alternating
+# gives both endpoints the same drift instead of one of them all of it.
+PAIRS=5
+PAIR_SECONDS=$(( (SECONDS_PER_PHASE + PAIRS - 1) / PAIRS ))
+requests() { grep -o '[0-9]* requests in' | awk '{print $1}'; }
+HEALTH_REQUESTS=0; MODEL_REQUESTS=0; PAIR_RATIOS=""
+for _ in $(seq "$PAIRS"); do
+  h=$(wrk -t"$THREADS" -c"$CONNECTIONS" -d"${PAIR_SECONDS}s" "$BASE/health" | requests)
+  m=$(wrk -t"$THREADS" -c"$CONNECTIONS" -d"${PAIR_SECONDS}s" -H "$AUTH" "$BASE/studies/1/model?response=success" | requests)
+  HEALTH_REQUESTS=$((HEALTH_REQUESTS + h)); MODEL_REQUESTS=$((MODEL_REQUESTS + m))
+  PAIR_RATIOS="$PAIR_RATIOS $(python3 -c "print(round(100 * $m / $h, 1))")"
+done
+HEALTH=$(python3 -c "print($HEALTH_REQUESTS / ($PAIRS * $PAIR_SECONDS))")
+MODEL=$(python3 -c "print($MODEL_REQUESTS / ($PAIRS * $PAIR_SECONDS))")
 STORED0=$(metric fieldtune_trials_stored_total); COMMITS0=$(metric fieldtune_commits_total)
 REFIT_SUM0=$(metric fieldtune_refit_duration_seconds_sum); REFITS0=$(metric fieldtune_refits_total)
 STUDY_N0=$(curl -s -H "$AUTH" "$BASE/studies/2/model" | python3 -c "import json,sys; print(json.load(sys.stdin)['n'])")
@@ -196,7 +207,7 @@ BASELINE=$(python3 -c "print(round($BASELINE_ROWS / ($T1 - $T0), 1))")
 
 python3 - "$HEALTH" "$MODEL" "$POST" "$P50" "$P99" "$BASELINE" "$NON2XX" "$STORED" "$COMMITS" "$REFITS" "$REFIT_SUM" \
   "$STUDY_N0" "$SEQ_P50" "$OPT_P50" "$SUG_P50" "$CLAIMS" "$CLAIM_P50" "$CLAIM_P99" "$CLAIM_NON2XX" "$CLAIMED" \
-  "$ADDED" "$CLAIM_RUNS" <<'PY'
+  "$ADDED" "$CLAIM_RUNS" "$PAIR_RATIOS" <<'PY'
 import sys
 health, model, post, p50, p99, baseline = map(float, sys.argv[1:7])
 non2xx, stored, commits, refits = (int(float(x)) for x in sys.argv[7:11])
@@ -205,9 +216,11 @@ study_n0 = int(sys.argv[12])
 seq_p50, opt_p50, sug_p50 = map(float, sys.argv[13:16])
 claims, claim_p50, claim_p99 = map(float, sys.argv[16:19])
 claim_non2xx, claimed, added, claim_runs = (int(float(x)) for x in sys.argv[19:23])
+pair_ratios = sys.argv[23]
 tx_ms = 1000.0 / baseline  # the mean one-row durable transaction
 print(f"GET  /health                 {health:10.1f} req/s   (ceiling)")
-print(f"GET  /model                  {model:10.1f} req/s   ({100 * model / health:.1f} % of /health; budget >= 90 %)")
+print(f"GET  /model                  {model:10.1f} req/s   ({100 * model / health:.1f} % of /health; budget >= 90 %;"
+      f" per pair of phases:{pair_ratios} %)")
 print(f"POST /trials (durable)       {post:10.1f} req/s   p50 {p50:.2f} ms  p99 {p99:.2f} ms (budget < 20 ms); "
       f"study at {study_n0} trials before the phase; non-2xx {non2xx}")
 print(f"plain SQLite insert, 1 row/transaction, WAL + synchronous=FULL: {baseline:10.1f} rows/s = {tx_ms:.3f} ms each "
