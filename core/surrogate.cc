@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 
 #include <Eigen/Dense>
 #include <nlopt.h>
@@ -56,6 +57,11 @@ struct Surrogate::Impl {
   Eigen::VectorXd beta;               // generalised least-squares trend coefficients
   Eigen::VectorXd weights;            // Sigma^-1 (y - F beta)
   double quantile = 0.0;
+  // Whether the hyperparameters are a MAP estimate (Fit, FitKnownNoise without given ones) whose uncertainty the
+  // intervals of Predict take in (HyperparameterSigmaPoints); false for WithHyperparameters, Believe and amplitude 0.
+  bool marginal = false;
+  mutable std::once_flag sigma_once;
+  mutable std::vector<std::shared_ptr<const Impl>> sigma_points;  // built on the first Predict
 
   double Mean(const double* x) const;
   // Posterior variance of the mean response at x; the trend row in `leverage_row` when not null.
@@ -74,6 +80,9 @@ Eigen::MatrixXd TrialCovariance(const SurrogateData& d, const SurrogateHyperpara
                                 const Eigen::VectorXd& extra_diagonal);
 StatusOr<std::shared_ptr<Surrogate::Impl>> BuildPosterior(SurrogateData data, const SurrogateHyperparameters& hyper,
                                                           double log_posterior);
+// The posteriors at the hyperparameters one posterior SD either way of the MAP along each principal axis of the
+// Laplace approximation of their posterior (defined with the MAP search below).
+std::vector<std::shared_ptr<const Surrogate::Impl>> HyperparameterSigmaPoints(const Surrogate::Impl& im);
 
 
 namespace {
@@ -386,13 +395,40 @@ StatusOr<Surrogate> Surrogate::WithHyperparameters(const std::vector<Term>& term
   return Surrogate(std::move(impl).value());
 }
 
+// The hyperparameters' uncertainty in the intervals: three-point Gauss–Hermite quadrature along each principal axis
+// of the Laplace approximation (nodes at 0 and +-sqrt(3) SDs, weights 2/3 and 1/6: exact for polynomials of degree 5
+// along the axis). The variance grows about exponentially in the log amplitude and the log length scales' shortening,
+// so a rule exact only to degree 2 (+-1 SD, weights 1/2) would take in about half of E[amplitude²]'s growth.
+constexpr double kSigmaPointSds = 1.7320508075688772;  // sqrt(3)
+constexpr double kSigmaPointWeight = 1.0 / 6.0;
+
+// The posterior variance of the mean response at x with the hyperparameters' uncertainty taken in: the mean squared
+// deviation from the MAP's mean `mean` under the Laplace approximation N(MAP, H^-1) of their logs, E[s²(x) + (m(x) -
+// mean)²], by the second-order rule through the points one SD either way along each eigenvector of H (exact when the
+// integrand is quadratic in the logs): g* + sum_j (g(+j) + g(-j) - 2 g*) / 2, g* = the MAP's variance `map_variance`.
+// Never below g*: the MAP's interval is what the data say at their most likely explanation, and the other
+// explanations they allow (a shorter length scale, a larger residual) only add the ways the truth can differ from it
+// where the runs are sparse - at an unvisited corner the MAP of 17 runs may hold the residual at a length scale that
+// shows almost no variance there, while shorter ones, nearly as likely, show a lot.
+double MarginalVariance(const Surrogate::Impl& im, const std::vector<double>& x, double mean, double map_variance) {
+  std::call_once(im.sigma_once, [&] { im.sigma_points = HyperparameterSigmaPoints(im); });
+  if (im.sigma_points.empty()) return map_variance;
+  double correction = 0.0;
+  for (const std::shared_ptr<const Surrogate::Impl>& point : im.sigma_points) {
+    const double d = point->Mean(x.data()) - mean;
+    correction += kSigmaPointWeight * (point->Variance(x, nullptr) + d * d - map_variance);
+  }
+  return map_variance + std::max(0.0, correction);
+}
+
 SurrogatePrediction Surrogate::Predict(const std::vector<double>& coded, int m, int attempts) const {
   if (logit_) return logit_->Predict(coded, m, attempts);
   SurrogatePrediction out;
   out.m = m;
   Eigen::VectorXd f;
   out.mean = impl_->Mean(coded.data());
-  const double var = impl_->Variance(coded, &f);
+  double var = impl_->Variance(coded, &f);
+  if (impl_->marginal) var = MarginalVariance(*impl_, coded, out.mean, var);
   out.se = std::sqrt(var);
   out.leverage = f.dot(impl_->data.ftf_inv * f);
   const int a = attempts < 0 ? impl_->data.typical_attempts : attempts;
@@ -915,7 +951,56 @@ SurrogateHyperparameters SearchMap(const SurrogateData& data, const SurrogateOpt
   return FromLogs(pr, best.data());
 }
 
+// Step (log units) of the central differences of the analytic gradient that give the Hessian: the logs matter to a
+// few hundredths, and the gradient's rounding error over 1e-4 is far below its change.
+constexpr double kHessianStep = 1e-4;
+
 }  // namespace
+
+std::vector<std::shared_ptr<const Surrogate::Impl>> HyperparameterSigmaPoints(const Surrogate::Impl& im) {
+  std::vector<double> lower, upper;
+  const Problem pr = BuildProblem(im.data, &lower, &upper);
+  const int dim = Dim(pr);
+  std::vector<double> u;
+  for (double l : im.hyper.length_scales) u.push_back(std::log(l));
+  u.push_back(std::log(im.hyper.amplitude));
+  if (pr.fit_noise) u.push_back(std::log(im.hyper.noise));
+  // The Hessian of the negative log posterior at the MAP, from the analytic gradient.
+  Eigen::MatrixXd hessian(dim, dim);
+  std::vector<double> plus(dim), minus(dim);
+  for (int j = 0; j < dim; ++j) {
+    std::vector<double> up = u, down = u;
+    up[j] += kHessianStep;
+    down[j] -= kHessianStep;
+    if (!std::isfinite(NegLogPosterior(pr, up.data(), plus.data())) ||
+        !std::isfinite(NegLogPosterior(pr, down.data(), minus.data()))) {
+      return {};
+    }
+    for (int i = 0; i < dim; ++i) hessian(i, j) = (plus[i] - minus[i]) / (2.0 * kHessianStep);
+  }
+  hessian = (0.5 * (hessian + hessian.transpose())).eval();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(hessian);
+  if (eigen.info() != Eigen::Success) return {};
+  // The posterior is never wider than the widest prior: each curvature at least the smallest prior precision (a MAP
+  // on a bound, or a direction the likelihood does not see, leaves only the prior's curvature; the likelihood's may
+  // even be negative there).
+  double min_precision = std::numeric_limits<double>::infinity();
+  for (double sd : pr.prior_sd) min_precision = std::min(min_precision, 1.0 / (sd * sd));
+  std::vector<std::shared_ptr<const Surrogate::Impl>> points;
+  for (int j = 0; j < dim; ++j) {
+    const double sd = kSigmaPointSds / std::sqrt(std::max(eigen.eigenvalues()(j), min_precision));
+    for (double sign : {1.0, -1.0}) {
+      std::vector<double> v = u;
+      for (int i = 0; i < dim; ++i) v[i] = std::clamp(u[i] + sign * sd * eigen.eigenvectors()(i, j), lower[i], upper[i]);
+      SurrogateHyperparameters h = FromLogs(pr, v.data());
+      if (!pr.fit_noise) h.noise = im.hyper.noise;
+      StatusOr<std::shared_ptr<Surrogate::Impl>> point = BuildPosterior(im.data, h, kNaN);
+      if (!point.ok()) return {};
+      points.push_back(std::move(point).value());
+    }
+  }
+  return points;
+}
 
 StatusOr<double> SurrogateLogPosterior(const std::vector<Term>& terms, const std::vector<SurrogateTrial>& trials,
                                        const SurrogateHyperparameters& hyper, const SurrogateOptions& options) {
@@ -961,6 +1046,7 @@ StatusOr<Surrogate> Surrogate::Fit(const std::vector<Term>& terms, const std::ve
   const SurrogateHyperparameters h = SearchMap(data, options, medians, &value);
   StatusOr<std::shared_ptr<Impl>> impl = BuildPosterior(std::move(data), h, value);
   if (!impl.ok()) return impl.status();
+  (*impl)->marginal = h.amplitude > 0.0;
   return Surrogate(std::move(impl).value());
 }
 
@@ -1022,6 +1108,9 @@ StatusOr<Surrogate> SurrogateInternal::FitKnownNoise(const KnownNoiseData& in, c
   h.noise = 0.0;
   StatusOr<std::shared_ptr<Surrogate::Impl>> impl = BuildPosterior(std::move(d), h, value);
   if (!impl.ok()) return impl.status();
+  // Given hyperparameters here are the logit surface's MAP of an earlier Laplace round (LogitPosterior::Build), so
+  // their uncertainty belongs in the intervals as much as after a search.
+  (*impl)->marginal = options.residual && h.amplitude > 0.0;
   return Surrogate(std::move(impl).value());
 }
 

@@ -35,6 +35,15 @@
 // The restricted likelihood (beta integrated out) is maximised by NLopt L-BFGS with analytic gradients from
 // deterministic starts: the prior medians and length scales half and twice as long; with a caller's warm start, the
 // warm start and the prior medians only (the previous optimum is usually still the optimum).
+// Predict's SE, CI and PI (what the user is told) take in the hyperparameters' own uncertainty: the mean squared
+// deviation from the MAP's mean under a Laplace approximation of their posterior (the Hessian of the log posterior at
+// the MAP, each curvature at least the smallest prior precision), by three-point Gauss–Hermite quadrature along each
+// of its principal axes, never below the MAP's variance. A MAP of a few runs often holds the residual at a length
+// scale that shows almost no variance at an unvisited corner while shorter ones, nearly as likely, show a lot; the
+// MAP's own interval there undercovers. Mean, MeanSd, Sd, Covariance and OnSet (the acquisition's joint posterior,
+// evaluated thousands of times per suggestion) are the MAP's; so is everything after Believe or WithHyperparameters
+// (fixed hyperparameters have no uncertainty to take in). The sigma-point posteriors (2 per hyperparameter) are built
+// on the first Predict.
 #pragma once
 
 #include <memory>

@@ -196,8 +196,31 @@ TEST(Surrogate, BelieverKeepsTheMeanAndShrinksTheUncertainty) {
   const Surrogate b = s->Believe(corner);
   for (const auto& x : ProbePoints()) EXPECT_NEAR(b.Mean(x), s->Mean(x), 1e-7);
   EXPECT_LT(b.Predict(corner).se, 0.8 * s->Predict(corner).se);
+  // Sd is the MAP's posterior SD: Predict's SE of the same surrogate with its hyperparameters fixed (no uncertainty
+  // in them to take in).
+  StatusOr<Surrogate> fixed = Surrogate::WithHyperparameters(a.fitted.terms, SeedTrials(), s->hyperparameters());
+  ASSERT_TRUE(fixed.ok());
   const std::vector<double> sd = s->Sd(ProbePoints());
-  for (size_t i = 0; i < sd.size(); ++i) EXPECT_NEAR(sd[i], s->Predict(ProbePoints()[i]).se, 1e-9);
+  for (size_t i = 0; i < sd.size(); ++i) EXPECT_NEAR(sd[i], fixed->Predict(ProbePoints()[i]).se, 1e-9);
+}
+
+// Predict's SE takes in the hyperparameters' uncertainty (core/surrogate.h): never below the MAP's SD, the same
+// mean, and at the seed's unvisited corner, where the length scales decide how much the residual can do, wider.
+TEST(Surrogate, HyperparameterUncertaintyOnlyWidensTheIntervals) {
+  const Analysis a = SeedAnalysis();
+  StatusOr<Surrogate> s = Surrogate::Fit(a.fitted.terms, SeedTrials());
+  ASSERT_TRUE(s.ok());
+  StatusOr<Surrogate> fixed = Surrogate::WithHyperparameters(a.fitted.terms, SeedTrials(), s->hyperparameters());
+  ASSERT_TRUE(fixed.ok());
+  for (const auto& x : ProbePoints()) {
+    const SurrogatePrediction marginal = s->Predict(x), map = fixed->Predict(x);
+    EXPECT_NEAR(marginal.mean, map.mean, 1e-9);
+    EXPECT_GE(marginal.se, map.se - 1e-12);
+    EXPECT_GE(marginal.se_pred, map.se_pred - 1e-12);
+    EXPECT_NEAR(marginal.ci_high - marginal.mean, s->quantile() * marginal.se, 1e-9);
+  }
+  const std::vector<double> corner = {1, -1, -1};
+  EXPECT_GT(s->Predict(corner).se, 1.05 * fixed->Predict(corner).se);
 }
 
 // Covariance(x, x)'s diagonal is Sd()², and Covariance(a, b) is its block; the off-diagonal is checked by Gaussian
