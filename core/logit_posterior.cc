@@ -165,6 +165,13 @@ double LogitPosterior::Slope(double eta) const {
 
 double LogitPosterior::Mean(const std::vector<double>& coded) const { return Rate(latent_.Mean(coded)); }
 
+double LogitPosterior::ExpectedRate(const std::vector<double>& coded) const {
+  double eta = 0.0, sd_eta = 0.0;
+  latent_.MeanSd(coded, &eta, &sd_eta);
+  constexpr double kPi = 3.14159265358979323846;
+  return Rate(eta / std::sqrt(1.0 + kPi * sd_eta * sd_eta / 8.0));
+}
+
 void LogitPosterior::MeanSd(const std::vector<double>& coded, double* mean, double* sd) const {
   double eta = 0.0, sd_eta = 0.0;
   latent_.MeanSd(coded, &eta, &sd_eta);

@@ -24,6 +24,7 @@ class LogitPosterior {
 
   SurrogatePrediction Predict(const std::vector<double>& coded, int m, int attempts) const;
   double Mean(const std::vector<double>& coded) const;
+  double ExpectedRate(const std::vector<double>& coded) const;  // Surrogate::ExpectedMean
   void MeanSd(const std::vector<double>& coded, double* mean, double* sd) const;
   // The variance of one new run of typical_attempts() where the rate is `mean` (response units):
   // dispersion scale² mu (1 - mu) / n, the GLM's variance of a run.

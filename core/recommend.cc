@@ -157,7 +157,9 @@ Recommendation RecommendFrom(const Surrogate& surrogate, const StudyState& state
   for (const StudyTrial& t : state.trials) {
     if (region.Inside(t.coded)) starts.push_back(t.coded);
   }
-  auto objective = [&](const Point& x) { return region.Inside(x) ? sign * surrogate.Mean(x) : kNegInf; };
+  // The best setting by the response's posterior mean: what it gives on average (on the logit surface the expected
+  // rate, not the rate at the latent mean, which an unvisited corner with a wide latent interval can inflate).
+  auto objective = [&](const Point& x) { return region.Inside(x) ? sign * surrogate.ExpectedMean(x) : kNegInf; };
   const std::optional<Point> best = Maximise(objective, starts, region.Half());
   if (!best) return {};
   Recommendation r = EstimateAt(surrogate, state, *best, 1);
@@ -165,7 +167,7 @@ Recommendation RecommendFrom(const Surrogate& surrogate, const StudyState& state
   const double level = 100.0 * options.confidence;
   r.hyperparameters = surrogate.hyperparameters();  // the next call's warm start (either surface's own)
   if (surrogate.logit()) {
-    r.rule = "rate_maximum";
+    r.rule = "rate_posterior_mean";
     r.explanation = "Best setting under the " + trend_name + " plus a Matérn residual on the logit scale (fitted to " +
                     std::to_string(surrogate.trials().size()) + " trials' successes out of attempts): " +
                     SettingText(state.factors, r.actual) + Format(", predicted %.4g (%.3g %% CI ", r.predicted, level) +

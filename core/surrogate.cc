@@ -447,6 +447,10 @@ double Surrogate::Mean(const std::vector<double>& coded) const {
   return logit_ ? logit_->Mean(coded) : impl_->Mean(coded.data());
 }
 
+double Surrogate::ExpectedMean(const std::vector<double>& coded) const {
+  return logit_ ? logit_->ExpectedRate(coded) : impl_->Mean(coded.data());
+}
+
 void Surrogate::MeanSd(const std::vector<double>& coded, double* mean, double* sd) const {
   if (logit_) return logit_->MeanSd(coded, mean, sd);
   const Impl& im = *impl_;

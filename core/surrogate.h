@@ -149,8 +149,14 @@ class Surrogate {
   // > 0 adds the binomial variance at the predicted rate). Intervals are symmetric here (FromBinomial: on the logit
   // scale, and attempts <= 0 means the trials' median); see core/bounded_interval.h for physical bounds.
   SurrogatePrediction Predict(const std::vector<double>& coded, int m = 1, int attempts = 0) const;
-  // Posterior mean only (cheap: O(n k)).
+  // Posterior mean only (cheap: O(n k)). FromBinomial: the rate at the latent mean (the rate's posterior median).
   double Mean(const std::vector<double>& coded) const;
+  // The response's posterior mean (what the setting gives on average): Mean() for the Gaussian surface; for
+  // FromBinomial the expected rate E[scale logistic(eta)], eta ~ N(eta_hat, sd²) the latent's posterior, by MacKay's
+  // probit approximation scale logistic(eta_hat / sqrt(1 + pi sd² / 8)) (within about 0.02 of the proportion's
+  // scale). Below the median where the rate is above a half and uncertain, so it does not reward a corner just for
+  // being unvisited. O(n² + n k), as MeanSd.
+  double ExpectedMean(const std::vector<double>& coded) const;
   // Posterior mean and SD of the mean response at one setting (one cross-covariance for both; O(n² + n k)).
   void MeanSd(const std::vector<double>& coded, double* mean, double* sd) const;
   // Posterior SDs of the mean response at many settings at once (one triangular solve for all); their posterior

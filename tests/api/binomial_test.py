@@ -277,7 +277,7 @@ class BinomialApiTest(unittest.TestCase):
             se_pred = math.sqrt(se_eta ** 2 + ref[("dispersion", "")] / (SEED_ATTEMPTS * mu * (1 - mu)))
             self.close(f"seed {family} recommended pi_low", 100 / (1 + math.exp(-(eta - q * se_pred))), rec["pi"][0])
             self.close(f"seed {family} recommended pi_high", 100 / (1 + math.exp(-(eta + q * se_pred))), rec["pi"][1])
-            self.assertEqual(rec["rule"], "rate_maximum")
+            self.assertEqual(rec["rule"], "rate_posterior_mean")
             for g in body["suggestions"]:
                 self.assertTrue(0 < g["ci"][0] <= g["predicted"] <= g["ci"][1] < 100, g)
             # /optimum of the same family recommends the same, beside the rate's own optimum.

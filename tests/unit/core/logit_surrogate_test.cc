@@ -317,9 +317,10 @@ TEST(LogitSurrogateTest, SuggestAndRecommendOnTheLogitSurface) {
   double grid_max = 0.0;
   for (double a = -1; a <= 1.0001; a += 0.1)
     for (double b = -1; b <= 1.0001; b += 0.1)
-      for (double c = -1; c <= 1.0001; c += 0.1) grid_max = std::max(grid_max, surface->Mean({a, b, c}));
-  EXPECT_GE(rec.predicted, grid_max - 1e-6);  // the maximiser finds at least the grid's best
-  EXPECT_EQ(rec.rule, "rate_maximum");
+      for (double c = -1; c <= 1.0001; c += 0.1) grid_max = std::max(grid_max, surface->ExpectedMean({a, b, c}));
+  // The maximiser of the expected rate finds at least the grid's best.
+  EXPECT_GE(surface->ExpectedMean(rec.coded), grid_max - 1e-6);
+  EXPECT_EQ(rec.rule, "rate_posterior_mean");
   // The surface's own hyperparameters, a warm start for the next call (identity: the same deterministic fit).
   ASSERT_TRUE(rec.hyperparameters.has_value());
   EXPECT_EQ(rec.hyperparameters->length_scales, surface->hyperparameters().length_scales);
@@ -340,6 +341,32 @@ TEST(LogitSurrogateTest, SuggestAndRecommendOnTheLogitSurface) {
   std::printf("  logit recommendation %.4f %.4f %.4f: %.3f %% CI %.3f..%.3f; %zu suggestions, first %s\n",
               rec.coded[0], rec.coded[1], rec.coded[2], rec.predicted, rec.ci_low, rec.ci_high,
               result->suggestions.size(), SuggestionReasonName(result->suggestions[0].reason));
+}
+
+// ExpectedMean on the logit surface is the rate's posterior mean E[100 logistic(eta)], eta ~ N(eta_hat, sd²) the
+// latent posterior: checked against the integral by the trapezoid rule over +-8 SD (2001 nodes) at the seed's
+// settings and unvisited corners, within MacKay's probit approximation's error (0.02 of the scale at most, far less
+// for the SDs here), and below the rate at the latent mean wherever that is above 50 %.
+TEST(LogitSurrogate, ExpectedMeanIsTheRatesPosteriorMean) {
+  const BinomialAnalysis fit = SeedFit(BinomialFamily::kQuasiBinomial);
+  StatusOr<Surrogate> surface = Surrogate::FromBinomial(fit.model, SeedTrials());
+  ASSERT_TRUE(surface.ok());
+  const std::vector<std::vector<double>> points = {{0, 0, 0}, {1, 0, 1}, {1, -1, -1}, {-1, 1, 1}, {1, 1, -1}};
+  for (const std::vector<double>& x : points) {
+    double rate = 0.0, sd = 0.0;
+    surface->MeanSd(x, &rate, &sd);
+    const double mu = rate / 100.0, eta = std::log(mu / (1.0 - mu)), sd_eta = sd / (100.0 * mu * (1.0 - mu));
+    constexpr int kNodes = 2001;
+    constexpr double kPi = 3.14159265358979323846;
+    double integral = 0.0;
+    for (int i = 0; i < kNodes; ++i) {
+      const double z = -8.0 + 16.0 * i / (kNodes - 1);
+      const double w = (i == 0 || i == kNodes - 1 ? 0.5 : 1.0) * 16.0 / (kNodes - 1);
+      integral += w * std::exp(-0.5 * z * z) / std::sqrt(2.0 * kPi) * 100.0 / (1.0 + std::exp(-(eta + sd_eta * z)));
+    }
+    EXPECT_NEAR(surface->ExpectedMean(x), integral, 2.0) << x[0] << " " << x[1] << " " << x[2];
+    if (mu > 0.5) EXPECT_LT(surface->ExpectedMean(x), rate);
+  }
 }
 
 }  // namespace
