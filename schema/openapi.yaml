@@ -769,10 +769,14 @@ paths:
         - name: family
           in: query
           description: >-
-            Default: `quasibinomial` for a response declared `kind: proportion`, `gaussian` for every other (a `value`
-            response, such as the seed paper's percentages, whose default stays the Design-Expert table).
-            `gaussian`: the least-squares analysis in Design-Expert's form, the pre-rendered body described here (ask
-            for it explicitly for a proportion). `binomial` or `quasibinomial`: the logit
+            Default: `quasibinomial` for a proportion - a response declared `kind: proportion`, or a `value` response
+            with at least one active trial whose active trials all give successes out of attempts in this model
+            version (a proportion by implication) - and `gaussian` for every other (a `value` response with no trial
+            yet or a plain number among its trials, such as the seed paper's percentages, whose default stays the
+            Design-Expert table). The data decide what an undeclared response is, per version: its default turns to
+            `gaussian` only when a trial arrives as a plain number, which is exactly when its logit surface can no
+            longer be fitted. `gaussian`: the least-squares analysis in Design-Expert's form, the pre-rendered body
+            described here (ask for it explicitly for a proportion). `binomial` or `quasibinomial`: the logit
             surface of a proportion (successes out of attempts) with the same terms - Wald and Type III
             likelihood-ratio tests (analysis of deviance), deviance lack of fit, dispersion, deviance and McFadden
             R², the rate's optimum with its CI computed on the logit scale (inside 0..100 %), a separation report and
@@ -844,7 +848,9 @@ paths:
         - name: family
           in: query
           description: >-
-            Default: `quasibinomial` when every response of the study is declared `kind: proportion`, else `gaussian`.
+            Default: `quasibinomial` when every response of the study is a proportion in this model version (declared
+            `kind: proportion`, or a `value` whose active trials are all successes out of attempts, at least one; as
+            GET /model's default), else `gaussian`.
             `gaussian`: the least-squares models' optima and the desirability, as described here.
             `binomial` or `quasibinomial`: the optimum of each proportion response's rate on its logit surface (its
             maximum, the minimum for goal minimize) over the region, with the CI at `confidence` computed on the logit
@@ -924,11 +930,13 @@ paths:
             0..100 %), the SD of the expected improvement by the delta method, the kriging believer as one more run of
             the trials' median attempts at the fitted rate. 409 when that surface cannot be fitted yet (too few trials, a trial given as a
             number), 400 when the suggestions work on the desirability of several responses. Default: `quasibinomial`
-            when the suggestions work on one response declared `kind: proportion` - falling back to `gaussian` while
+            when the suggestions work on one response that is a proportion in this model version (declared
+            `kind: proportion`, or a `value` whose active trials are all successes out of attempts, at least one; as
+            GET /model's default) - falling back to `gaussian` while
             its surface cannot be fitted, with the reason in `family_detail` - else `gaussian`. The logit surface is
             the default for a proportion because it is the model of a rate (binomial variance from the rate, the
             field's extra variation as the quasi-binomial dispersion, intervals inside 0..100 % by construction), and
-            in the simulator (tests/sim/field_sim.cc, strategy fieldtune_proportion against fieldtune, 100 seasons
+            in the simulator (tests/sim/field_sim.cc, strategy fieldtune against fieldtune_gaussian, 100 seasons
             per family) its recommendation after 25 trials is as good as the Gaussian surrogate's or better on most
             surface families.
           schema: {type: string, enum: [gaussian, binomial, quasibinomial]}
@@ -1443,8 +1451,9 @@ components:
             `value`: a measured number. `proportion`: a success rate recorded as successes out of attempts - every
             trial must give `{successes, attempts}` (a plain number is 422 invalid-value, 0 attempts 422 out-of-range),
             min_value and max_value default to 0 and 100, and GET /model?family=quasibinomial (or binomial) fits its
-            logit surface. A `value` response whose trials all come as counts is a proportion by implication: the
-            binomial families work on it too.
+            logit surface. A `value` response whose active trials all come as counts (at least one) is a proportion by
+            implication: the binomial families work on it too, and they are its default (GET /model, /optimum and
+            /suggestions without `family`) until a trial arrives as a plain number.
     Design:
       type: object
       additionalProperties: false

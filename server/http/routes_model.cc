@@ -199,7 +199,8 @@ Outcome ParseSurfaceParams(Context& ctx, const std::vector<Factor>& factors, Sur
 }
 
 // ?family=gaussian (the least-squares, Design-Expert analysis), binomial or quasibinomial (the logit surface of a
-// proportion); without it `fallback` (the default of the response kind, server/live/binomial_surface.h DefaultFamily).
+// proportion); without it `fallback` (the response's default in this version, server/live/binomial_surface.h
+// DefaultFamily).
 // nullopt in *family for gaussian; *given whether the parameter was there.
 std::optional<Problem> ParseFamily(Context& ctx, std::optional<BinomialFamily> fallback,
                                    std::optional<BinomialFamily>* family, bool* given = nullptr) {
@@ -221,13 +222,14 @@ std::optional<Problem> ParseFamily(Context& ctx, std::optional<BinomialFamily> f
   return std::nullopt;
 }
 
-// The default family of GET /optimum: the quasi-binomial when every response of the study is declared a proportion
-// (the binomial answer lists each one's rate optimum), else least squares (desirability needs every response's model).
-std::optional<BinomialFamily> DefaultOptimumFamily(const Study& study) {
-  if (study.responses.empty()) return std::nullopt;
+// The default family of GET /optimum: the quasi-binomial when every response of the study is a proportion in this
+// version (declared, or every trial of it counts: DefaultResponseFamily; the binomial answer lists each one's rate
+// optimum), else least squares (desirability needs every response's model).
+std::optional<BinomialFamily> DefaultOptimumFamily(const ModelSnapshot& snapshot) {
+  if (snapshot.study->responses.empty()) return std::nullopt;
   std::optional<BinomialFamily> family;
-  for (const ResponseDef& r : study.responses) {
-    family = DefaultFamily(r);
+  for (const ResponseDef& r : snapshot.study->responses) {
+    family = DefaultResponseFamily(snapshot, r.key);
     if (!family) return std::nullopt;
   }
   return family;
@@ -320,12 +322,8 @@ Outcome HandleGetModel(Context& ctx) {
   }
   const ResponseModel* m = snapshot->Find(key);
   if (!m) return NotFound("study " + std::to_string(snapshot->study_id) + " has no response '" + key + "'");
-  std::optional<BinomialFamily> fallback;
-  for (const ResponseDef& r : snapshot->study->responses) {
-    if (r.key == key) fallback = DefaultFamily(r);
-  }
   std::optional<BinomialFamily> family;
-  if (auto p = ParseFamily(ctx, fallback, &family)) return p;
+  if (auto p = ParseFamily(ctx, m->default_family, &family)) return p;
   if (family) return ReplyBinomialModel(ctx, *m, *family);
   const bool gzip = AcceptsGzip(ctx.req.get_header_value("Accept-Encoding"));
   const std::string etag = m->Etag(diagnostics, gzip);
@@ -355,7 +353,7 @@ Outcome HandleOptimum(Context& ctx) {
   if (auto p = ParseIntervalParams(ctx, &request)) return p;
   std::optional<BinomialFamily> family;
   bool family_given = false;
-  if (auto p = ParseFamily(ctx, DefaultOptimumFamily(*snapshot->study), &family, &family_given)) return p;
+  if (auto p = ParseFamily(ctx, DefaultOptimumFamily(*snapshot), &family, &family_given)) return p;
   // The default's `recommended` can differ from the explicit family's (RecommendedJson), so its own cache entry.
   const std::string answer_key = "optimum region=" + ctx.req.get_param_value("region") +
                                  " m=" + std::to_string(request.m) + " confidence=" + ExactDecimal(request.confidence) +
@@ -407,7 +405,7 @@ Outcome HandleSuggestions(Context& ctx) {
   }
   std::optional<BinomialFamily> family;
   bool family_given = false;
-  if (auto p = ParseFamily(ctx, DefaultTargetFamily(*target), &family, &family_given)) return p;
+  if (auto p = ParseFamily(ctx, DefaultTargetFamily(*snapshot, *target), &family, &family_given)) return p;
   const std::string answer_key = "suggestions count=" + std::to_string(count) + " family=" +
                                  (family ? BinomialFamilyName(*family) : "gaussian") + (family_given ? "" : " default");
   if (auto cached = snapshot->Answer(answer_key)) return ReplyCachedJson(ctx, *cached);

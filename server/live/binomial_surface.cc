@@ -30,7 +30,7 @@ StatusOr<BinomialDataset> BuildBinomialDataset(const Study& study, const TrialLo
 
 bool MaximizesRate(const ResponseDef& def) { return def.goal != "minimize"; }
 
-std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def) {
+std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def, const ResponseValueKinds& kinds) {
   // Quasi-binomial rather than binomial: field trials vary from run to run more than binomial sampling alone (rows,
   // shoots, the operator; the seed's Pearson dispersion is about 3, tests/reference_r), and the quasi-binomial
   // dispersion widens the SEs, tests and intervals by exactly that, while its estimates are the binomial ones. Plain
@@ -40,12 +40,16 @@ std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def) {
   // rate (variance from the rate itself, extra variation as the dispersion, trend and residual on the logit scale so
   // a saturating rate is a straight line there and every interval lies inside 0..100 %), while the Gaussian surrogate
   // fits percentages with a constant run-to-run noise and clips its intervals. Measured: field_sim --seeds 100,
-  // fieldtune_proportion (this default) vs fieldtune (the Gaussian) at 25 trials, median / p90 regret in points:
+  // fieldtune_proportion (this default; now field_sim's fieldtune) vs fieldtune (the Gaussian; now
+  // fieldtune_gaussian) at 25 trials, median / p90 regret in points:
   // seed 0.00/0.00 vs 0.00/0.00, quadratic 0.66/3.36 vs 0.81/3.57, peaks 13.36/27.51 vs 12.59/25.92, plateau
   // 0.02/1.41 vs 0.32/2.44, ridge 1.23/5.69 vs 1.32/5.36, cliff 5.63/11.86 vs 4.76/12.89; against issue 10's bars
   // (paper@20, paper_random@25, TPE@25 off peaks) 3 failures (cliff) vs 7 (plateau, cliff). Worse by less than a point
   // of median on peaks and cliff, clearly better on the plateau: the model of what the data are stays the default.
   if (def.kind == "proportion") return BinomialFamily::kQuasiBinomial;
+  // An undeclared response whose every active trial is a count is a proportion by implication (the rule in the
+  // header); one plain number, or no trial yet, leaves it a measured value.
+  if (def.kind == "value" && kinds.counts > 0 && kinds.numbers == 0) return BinomialFamily::kQuasiBinomial;
   return std::nullopt;
 }
 

@@ -29,9 +29,23 @@ StatusOr<BinomialAnalysis> FitStudyBinomial(const Study& study, const TrialLog::
 // Whether the rate's optimum of `def` is its maximum (every goal but minimize).
 bool MaximizesRate(const ResponseDef& def);
 
-// The family GET /model, /optimum and /suggestions use for `def` without ?family=: the quasi-binomial logit surface
-// for a response declared `kind: "proportion"`, least squares (nullopt) for any other. Decided by the declaration, not
-// by the trials, so the default cannot change under a client when one more trial arrives.
-std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def);
+// How the active trials of one response give it in a published version: successes out of attempts, or a plain number
+// (ResponseModel::kinds, kept by the model cache as trials arrive, are excluded or corrected).
+struct ResponseValueKinds {
+  int counts = 0;   // active trials with successes out of attempts (attempts > 0)
+  int numbers = 0;  // active trials with a plain number
+};
+
+// The family GET /model, /optimum and /suggestions (and the claim queue's suggestions) use for a response without
+// ?family=: the quasi-binomial logit surface when the response is a proportion, least squares (nullopt) otherwise.
+// A response is a proportion when it is declared `kind: "proportion"`, or when it is a plain "value" whose trials say
+// so: at least one active trial and every active trial of it successes out of attempts (`kinds`, of the version
+// served). The data say what the response is: a study created without `kind` whose results are posted as
+// {successes, attempts} (issue 10's new user, issue 15's "implied" clause) is a success rate and gets the model of
+// one. The implied default changes only when a trial arrives as a plain number, which is exactly when the logit
+// surface can no longer be fitted (BuildBinomialDataset needs counts for every trial), so it never promises a surface
+// that the same version cannot serve; and it is decided from the version's trials, so every answer of one version
+// agrees on it. ?family=gaussian keeps the least-squares (Design-Expert) analysis reachable in either case.
+std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def, const ResponseValueKinds& kinds);
 
 }  // namespace fieldtune

@@ -86,6 +86,12 @@ void SetCounts(const ResponseValue& value, Observation* obs) {
   obs->attempts = static_cast<double>(*value.attempts);
 }
 
+// One active observation more (`delta` +1) or less (-1) in `kinds`: a count when it gives successes out of attempts
+// (attempts > 0, as BuildBinomialDataset needs), else a plain number.
+void CountValueKind(const Observation& obs, int delta, ResponseValueKinds* kinds) {
+  (obs.attempts > 0 ? kinds->counts : kinds->numbers) += delta;
+}
+
 }  // namespace
 
 const std::string& ResponseModel::GzipBody(bool with_diagnostics) const {
@@ -176,9 +182,12 @@ void ModelCache::ApplyTrial(Live& live, const Trial& t) {
   live.version = std::max(live.version, t.cursor);
   if (!live.fits_stale) {
     for (auto& [key, fit] : live.fits) {
-      if (!fit.analysis) continue;
       std::optional<Observation> was = old ? TrialObservation(live.study, *old, key) : std::nullopt;
       std::optional<Observation> now = TrialObservation(live.study, t, key);
+      ResponseValueKinds& kinds = live.kinds[key];
+      if (was) CountValueKind(*was, -1, &kinds);
+      if (now) CountValueKind(*now, +1, &kinds);
+      if (!fit.analysis) continue;
       Status s;
       if (was && now) {
         s = fit.analysis->Replace(*now);  // a correction
@@ -219,7 +228,14 @@ void ModelCache::SetStudy(Live& live, const Study& study) {
 
 void ModelCache::RebuildFits(Live& live) {
   live.fits.clear();
+  live.kinds.clear();
   for (const ResponseDef& r : live.study.responses) {
+    ResponseValueKinds& kinds = live.kinds[r.key];
+    for (std::size_t i = 0; i < live.trials.size(); ++i) {
+      if (std::optional<Observation> obs = TrialObservation(live.study, live.trials[i], r.key)) {
+        CountValueKind(*obs, +1, &kinds);
+      }
+    }
     Live::Fit& fit = live.fits[r.key];
     StatusOr<IncrementalAnalysis> created = IncrementalAnalysis::Create(live.study.factors, r.key, live.options);
     if (!created.ok()) {
@@ -278,6 +294,8 @@ void ModelCache::Publish(Live& live) {
     m.version = live.version;
     const Live::Fit& fit = live.fits[r.key];
     m.n = fit.analysis ? fit.analysis->n() : 0;
+    m.kinds = live.kinds[r.key];
+    m.default_family = DefaultFamily(r, m.kinds);
     // Whether the model can be fitted (one fit); the analysis itself waits for Settle.
     const Status estimable = !fit.analysis ? fit.error
                              : m.n == 0    ? FailedPreconditionError("no trials yet")

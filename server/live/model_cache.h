@@ -27,6 +27,7 @@
 #include "server/base/metrics.h"
 #include "server/base/mutex.h"
 #include "server/base/thread_annotations.h"
+#include "server/live/binomial_surface.h"
 #include "server/live/trial_log.h"
 #include "server/store/store.h"
 
@@ -39,6 +40,10 @@ struct ResponseModel {
   std::int64_t study_id = 0, version = 0;
   int n = 0;
   std::string detail;  // what is missing when not estimable
+  // How this version's active trials give the response (counts or plain numbers), and the family its answers use
+  // without ?family= (DefaultFamily of the response's definition and these kinds, server/live/binomial_surface.h).
+  ResponseValueKinds kinds;
+  std::optional<BinomialFamily> default_family;
 
   // The analysis without the run statistics (IncrementalAnalysis::Current) of this version, computed once: by the
   // model cache as soon as the writers of this version were acknowledged (ModelCache::Settle), or by the first reader
@@ -164,6 +169,8 @@ class ModelCache {
       Status error;  // why `analysis` is missing
     };
     std::map<std::string, Fit> fits;
+    // Per response key, how its active trials give it (counts or numbers), kept with `fits` (rebuilt with them).
+    std::map<std::string, ResponseValueKinds> kinds;
     bool fits_stale = true;
   };
   // Applies one trial's new state to `live` and its incremental analyses.

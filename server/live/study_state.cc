@@ -262,14 +262,19 @@ StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySugge
   return state;
 }
 
-std::optional<BinomialFamily> DefaultTargetFamily(const StudySuggestionTarget& target) {
+std::optional<BinomialFamily> DefaultResponseFamily(const ModelSnapshot& snapshot, const std::string& key) {
+  const ResponseModel* m = snapshot.Find(key);
+  return m ? m->default_family : std::nullopt;
+}
+
+std::optional<BinomialFamily> DefaultTargetFamily(const ModelSnapshot& snapshot, const StudySuggestionTarget& target) {
   if (target.desirability || target.responses.empty()) return std::nullopt;
-  return DefaultFamily(*target.responses.front());
+  return DefaultResponseFamily(snapshot, target.responses.front()->key);
 }
 
 StatusOr<StudyState> DefaultTargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
                                         std::optional<BinomialFamily>* family, std::string* fallback_detail) {
-  *family = DefaultTargetFamily(target);
+  *family = DefaultTargetFamily(snapshot, target);
   if (fallback_detail != nullptr) fallback_detail->clear();
   if (!*family) return TargetState(snapshot, target);
   StatusOr<StudyState> state = TargetState(snapshot, target, **family);

@@ -69,9 +69,14 @@ StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySugge
 StatusOr<StudyState> TargetState(const ModelSnapshot& snapshot, const StudySuggestionTarget& target,
                                  BinomialFamily family);
 
-// The family the suggestions of `target` use without ?family=: DefaultFamily of its one response (server/live/
-// binomial_surface.h), nullopt (least squares and the Gaussian-process surrogate) for a desirability target.
-std::optional<BinomialFamily> DefaultTargetFamily(const StudySuggestionTarget& target);
+// The family the suggestions of `target` use without ?family=: the default family of its one response in `snapshot`
+// (ResponseModel::default_family, DefaultFamily in server/live/binomial_surface.h), nullopt (least squares and the
+// Gaussian-process surrogate) for a desirability target.
+std::optional<BinomialFamily> DefaultTargetFamily(const ModelSnapshot& snapshot, const StudySuggestionTarget& target);
+
+// The family GET /model and /optimum use for response `key` of `snapshot` without ?family=: its
+// ResponseModel::default_family (nullopt for a key the snapshot does not have).
+std::optional<BinomialFamily> DefaultResponseFamily(const ModelSnapshot& snapshot, const std::string& key);
 
 // The state the suggestions and the recommendation of `target` use without ?family= (GET /suggestions, GET /optimum's
 // `recommended`, the claim queue's fallback run): TargetState with DefaultTargetFamily while that surface can be

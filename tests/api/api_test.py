@@ -336,8 +336,14 @@ class SeedStudyTest(unittest.TestCase):
             self.assertEqual([s["reason"] for s in sug["suggestions"]], ["planned"] * 3)
             self.assertEqual(sug["suggestions"][0]["run_id"], study["runs"][1]["id"])
 
-            # No model yet: no optimum, the response listed as not estimable.
+            # No model yet: no optimum, the response listed as not estimable. Its one trial is a count, so the
+            # default is the quasi-binomial surface (a proportion by implication), not fitted yet; the least-squares
+            # answer (the desirability with it) by name.
             _, _, opt = server.json("GET", f"/studies/{sid}/optimum", role="read", expect=200)
+            self.assertEqual(opt["family"], "quasibinomial")
+            self.assertEqual(opt["model_optima"], [])
+            self.assertEqual(opt["not_estimable"], ["success"])
+            _, _, opt = server.json("GET", f"/studies/{sid}/optimum?family=gaussian", role="read", expect=200)
             self.assertEqual(opt["model_optima"], [])
             self.assertEqual(opt["desirability"]["solutions"], [])
             self.assertFalse(opt["desirability"]["capped"])

@@ -1,8 +1,9 @@
 """API tests of proportion responses and the binomial (logit) surface (issue 15): a response declared
 `kind: "proportion"` keeps its trials as successes out of attempts through the store, the model cache and the core;
 GET /model?family=binomial|quasibinomial, GET /optimum?family=... and GET /suggestions?family=... are answered from the
-model snapshot of each version; the quasi-binomial family is the default of a declared proportion and least squares
-(gaussian) that of a value response such as the seed paper's percentages; a trial with 0 attempts (or a plain number
+model snapshot of each version; the quasi-binomial family is the default of a proportion (declared, or a value response
+whose trials all arrive as successes out of attempts) and least squares (gaussian) that of a value response with a
+plain number among its trials, such as the seed paper's percentages; a trial with 0 attempts (or a plain number
 for a proportion) is refused with a 422 and nothing is stored.
 
 Usage: binomial_test.py --binary PATH/fieldtune --data tests/data
@@ -70,8 +71,9 @@ class BinomialApiTest(unittest.TestCase):
 
     # ---- fixtures
     @classmethod
-    def create_seed(cls):
-        _, _, study = cls.server.json("POST", "/studies", SEED_STUDY, expect=201)
+    def create_seed(cls, spec=SEED_STUDY):
+        """A study of `spec` with the seed's 17 results posted as successes out of 300 attempts, one per run."""
+        _, _, study = cls.server.json("POST", "/studies", spec, expect=201)
         rows, used = read_rows("tea_bbd_midpoint.csv"), set()
         for run in study["runs"]:
             s = run["settings"]
@@ -234,14 +236,7 @@ class BinomialApiTest(unittest.TestCase):
         self.same_body(f"/studies/{sid}/optimum", "family=gaussian")
         self.same_body(f"/studies/{sid}/suggestions", "family=gaussian")
         _, body = self.model(self.percent, "gaussian")
-        self.assertNotIn("family", body)
-        # The paper's ANOVA (JIA et al. 2022, Table 3, printed to 2 decimals: model SS 2698.45 on 9 df, F 5.87; BC
-        # 729.00, F 14.27), as the seed study shows it by default.
-        rows = {r["source"]: r for r in body["anova"]}
-        for source, ss, df, f in (("model", 2698.45, 9, 5.87), ("BC", 729.00, 1, 14.27)):
-            self.assertEqual(rows[source]["df"], df)
-            self.assertAlmostEqual(rows[source]["ss"], ss, delta=PAPER_ROUNDING)
-            self.assertAlmostEqual(rows[source]["f"], f, delta=PAPER_ROUNDING)
+        self.check_paper_anova(body)  # as the seed study shows it by default
         _, _, suggestions = self.server.json("GET", f"/studies/{sid}/suggestions", role="read", expect=200)
         self.assertEqual((suggestions["family"], suggestions["model"]), ("gaussian", "surrogate"))
         # A value response has no binomial surface to drive suggestions: asked for explicitly, a 409 saying why.
@@ -258,34 +253,97 @@ class BinomialApiTest(unittest.TestCase):
         sid = self.seed["id"]
         self.same_body(f"/studies/{sid}/suggestions", "family=quasibinomial")
         for family in ("binomial", "quasibinomial"):
-            ref = self.reference[("seed", family)]
             _, _, body = self.server.json("GET", f"/studies/{sid}/suggestions?family={family}", role="read",
                                           expect=200)
-            self.assertEqual((body["family"], body["model"]), (family, "binomial_glm"))
-            self.assertNotIn("family_detail", body)
+            self.check_logit_recommendation(family, body)
             rec = body["recommended"]
-            coded = [rec["settings"]["coded"][f["key"]] for f in FACTORS]
-            self.assertEqual(coded, [1, -1, -1], rec)
-            key = "1;-1;-1"
-            high = ref[("pred_ci_high", key)] / 100
-            q = (math.log(high / (1 - high)) - ref[("pred_eta", key)]) / ref[("pred_se_eta", key)]
-            mu = rec["predicted"] / 100
-            eta = math.log(mu / (1 - mu))
-            se_eta = rec["se"] / (100 * mu * (1 - mu))
-            self.close(f"seed {family} recommended ci_low", 100 / (1 + math.exp(-(eta - q * se_eta))), rec["ci"][0])
-            self.close(f"seed {family} recommended ci_high", 100 / (1 + math.exp(-(eta + q * se_eta))), rec["ci"][1])
-            se_pred = math.sqrt(se_eta ** 2 + ref[("dispersion", "")] / (SEED_ATTEMPTS * mu * (1 - mu)))
-            self.close(f"seed {family} recommended pi_low", 100 / (1 + math.exp(-(eta - q * se_pred))), rec["pi"][0])
-            self.close(f"seed {family} recommended pi_high", 100 / (1 + math.exp(-(eta + q * se_pred))), rec["pi"][1])
-            self.assertEqual(rec["rule"], "rate_maximum")
-            for g in body["suggestions"]:
-                self.assertTrue(0 < g["ci"][0] <= g["predicted"] <= g["ci"][1] < 100, g)
             # /optimum of the same family recommends the same, beside the rate's own optimum.
             _, _, optimum = self.server.json("GET", f"/studies/{sid}/optimum?family={family}", role="read",
                                              expect=200)
             self.assertEqual(optimum["recommended"], rec)
             print(f"  seed {family} suggestions: {[g['reason'] for g in body['suggestions']]}, recommended "
                   f"{rec['predicted']:.3f} % CI {rec['ci'][0]:.3f}..{rec['ci'][1]:.3f} PI {rec['pi'][0]:.3f}..{rec['pi'][1]:.3f}")
+
+    def check_logit_recommendation(self, family, body):
+        """GET /suggestions' body of the seed study on `family`'s logit surface: the recommendation at the seed's
+        corner A=+1, B=-1, C=-1 with its CI and PI from R's quantile and dispersion there
+        (test_suggestions_on_the_logit_surface), every suggestion's CI inside 0..100 %."""
+        ref = self.reference[("seed", family)]
+        self.assertEqual((body["family"], body["model"]), (family, "binomial_glm"))
+        self.assertNotIn("family_detail", body)
+        rec = body["recommended"]
+        coded = [rec["settings"]["coded"][f["key"]] for f in FACTORS]
+        self.assertEqual(coded, [1, -1, -1], rec)
+        key = "1;-1;-1"
+        high = ref[("pred_ci_high", key)] / 100
+        q = (math.log(high / (1 - high)) - ref[("pred_eta", key)]) / ref[("pred_se_eta", key)]
+        mu = rec["predicted"] / 100
+        eta = math.log(mu / (1 - mu))
+        se_eta = rec["se"] / (100 * mu * (1 - mu))
+        self.close(f"seed {family} recommended ci_low", 100 / (1 + math.exp(-(eta - q * se_eta))), rec["ci"][0])
+        self.close(f"seed {family} recommended ci_high", 100 / (1 + math.exp(-(eta + q * se_eta))), rec["ci"][1])
+        se_pred = math.sqrt(se_eta ** 2 + ref[("dispersion", "")] / (SEED_ATTEMPTS * mu * (1 - mu)))
+        self.close(f"seed {family} recommended pi_low", 100 / (1 + math.exp(-(eta - q * se_pred))), rec["pi"][0])
+        self.close(f"seed {family} recommended pi_high", 100 / (1 + math.exp(-(eta + q * se_pred))), rec["pi"][1])
+        self.assertEqual(rec["rule"], "rate_maximum")
+        for g in body["suggestions"]:
+            self.assertTrue(0 < g["ci"][0] <= g["predicted"] <= g["ci"][1] < 100, g)
+
+    def check_paper_anova(self, body):
+        """The paper's ANOVA (JIA et al. 2022, Table 3, printed to 2 decimals: model SS 2698.45 on 9 df, F 5.87; BC
+        729.00, F 14.27) in a least-squares GET /model body."""
+        self.assertNotIn("family", body)
+        rows = {r["source"]: r for r in body["anova"]}
+        for source, ss, df, f in (("model", 2698.45, 9, 5.87), ("BC", 729.00, 1, 14.27)):
+            self.assertEqual(rows[source]["df"], df)
+            self.assertAlmostEqual(rows[source]["ss"], ss, delta=PAPER_ROUNDING)
+            self.assertAlmostEqual(rows[source]["f"], f, delta=PAPER_ROUNDING)
+
+    def test_undeclared_counts_are_a_proportion_by_implication(self):
+        """Issue 15's implied proportion (issue 10's new user): a study created without `kind`, the seed's results
+        posted as successes out of 300 attempts. Every default (GET /model, /optimum with its `recommended`,
+        /suggestions) is the quasi-binomial logit surface, matched to R's glm as for the declared study; the
+        Design-Expert analysis is still there by name (?family=gaussian: the paper's ANOVA). One trial posted as a plain
+        number turns every default to least squares (the logit surface can no longer be fitted)."""
+        plain = {"key": "success", "unit": "%", "goal": "maximize"}
+        study = self.create_seed(dict(SEED_STUDY, responses=[plain]))
+        sid = study["id"]
+        _, _, stored = self.server.json("GET", f"/studies/{sid}", role="read", expect=200)
+        self.assertEqual(stored["responses"][0]["kind"], "value")
+        # GET /model: the quasi-binomial surface, R's numbers.
+        self.same_body(f"/studies/{sid}/model", "family=quasibinomial")
+        _, _, model = self.server.json("GET", f"/studies/{sid}/model", role="read", expect=200)
+        self.assertEqual(model["family"], "quasibinomial")
+        self.assertEqual((model["n"], model["attempts"]), (17, 17 * SEED_ATTEMPTS))
+        checked = self.check_against_r("seed", "quasibinomial", model)
+        self.assertGreaterEqual(checked, 60)
+        # GET /optimum: the rate's optimum from R's coefficients, and the suggestions' recommendation.
+        self.same_body(f"/studies/{sid}/optimum", "family=quasibinomial")
+        _, _, optimum = self.server.json("GET", f"/studies/{sid}/optimum", role="read", expect=200)
+        self.assertEqual((optimum["family"], optimum["not_estimable"]), ("quasibinomial", []))
+        self.check_rate_optimum("seed", "quasibinomial", FACTORS, optimum["model_optima"][0], True)
+        # GET /suggestions: the logit surface's recommendation at the seed's corner with R's CI and PI there.
+        self.same_body(f"/studies/{sid}/suggestions", "family=quasibinomial")
+        _, _, suggestions = self.server.json("GET", f"/studies/{sid}/suggestions", role="read", expect=200)
+        self.check_logit_recommendation("quasibinomial", suggestions)
+        self.assertEqual(optimum["recommended"], suggestions["recommended"])
+        # The Design-Expert analysis by name: the paper's ANOVA of the same 17 rates, the least-squares optimum.
+        _, gaussian = self.model(study, "gaussian")
+        self.check_paper_anova(gaussian)
+        _, _, ls_optimum = self.server.json("GET", f"/studies/{sid}/optimum?family=gaussian", role="read", expect=200)
+        self.assertIn("desirability", ls_optimum)
+        _, _, ls_suggestions = self.server.json("GET", f"/studies/{sid}/suggestions?family=gaussian", role="read",
+                                                expect=200)
+        self.assertEqual((ls_suggestions["family"], ls_suggestions["model"]), ("gaussian", "surrogate"))
+        # One more trial as a plain number: the response is a measured value again, every default least squares.
+        self.server.json("POST", f"/studies/{sid}/trials",
+                         {"run_id": study["runs"][0]["id"], "responses": {"success": 58}}, role="field", expect=201)
+        self.same_body(f"/studies/{sid}/model", "family=gaussian")
+        self.same_body(f"/studies/{sid}/optimum", "family=gaussian")
+        self.same_body(f"/studies/{sid}/suggestions", "family=gaussian")
+        _, body = self.model(study, "quasibinomial")
+        self.assertFalse(body["estimable"])
+        self.assertIn("successes out of attempts", body["detail"])
 
     def test_suggestions_fall_back_while_the_surface_cannot_be_fitted(self):
         study = self.server.json("POST", "/studies", SEED_STUDY, expect=201)[2]

@@ -2,7 +2,9 @@
 // 2022, Table 2): each snapshot answers from the trials its models were fitted on — a correction committed after a
 // snapshot was taken never pairs the corrected value with that snapshot's model (the /suggestions bug of issue 11) —
 // the incremental refit after exclusions and corrections equals core's Analyze() of the same trials, and the
-// complete analysis (run statistics, diagnostics) is Analyze's, computed on first use.
+// complete analysis (run statistics, diagnostics) is Analyze's, computed on first use; each snapshot's default family
+// (server/live/binomial_surface.h DefaultFamily) follows the kinds of its own trials (the seed's rates as counts out of
+// 100): the implied proportion turns to least squares exactly when its logit surface can no longer be fitted.
 #include "server/live/model_cache.h"
 
 #include <cmath>
@@ -24,6 +26,9 @@ namespace {
 constexpr double kIdentityTolerance = 1e-9;
 constexpr int kCorrectedTrial = 5;
 constexpr double kCorrection = 10.0;
+constexpr int kAttempts = 100;       // the seed's rates as counts out of 100 (they are whole percentages)
+constexpr int kPlainTrial = 4;       // the trial corrected to a plain number
+constexpr double kPlainValue = 61.0;  // its number (a percentage, as a value response takes it)
 
 Study SeedStudy() {
   Study s;
@@ -49,6 +54,15 @@ std::vector<Trial> SeedTrials() {
     out.push_back(trial);
   }
   return out;
+}
+
+// The same trials with each rate given as round(rate) successes out of kAttempts.
+std::vector<Trial> AsCounts(std::vector<Trial> trials) {
+  for (Trial& t : trials) {
+    ResponseValue& v = t.data.responses.at("success");
+    v = ResponseValue::FromCounts(static_cast<int>(std::lround(v.value)), kAttempts);
+  }
+  return trials;
 }
 
 // A later state of `trial` (a correction or an exclusion row): version + 1, cursor = `row`.
@@ -233,6 +247,106 @@ TEST(ModelCacheTest, BodiesLeaveDiagnosticsOutUnlessAsked) {
   EXPECT_FALSE(m->GzipBody(false).empty());
   EXPECT_EQ(static_cast<unsigned char>(m->GzipBody(false)[0]), 0x1f);  // gzip magic (RFC 1952)
   EXPECT_EQ(static_cast<unsigned char>(m->GzipBody(false)[1]), 0x8b);
+}
+
+TEST(ModelCacheTest, DefaultFamilyWithoutTrialsIsLeastSquares) {
+  ModelCache cache(nullptr);
+  cache.Load(SeedStudy(), {});
+  std::shared_ptr<const ModelSnapshot> s = cache.Get(1);
+  ASSERT_NE(s, nullptr);
+  const ResponseModel* m = s->Find("success");
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->kinds.counts, 0);
+  EXPECT_EQ(m->kinds.numbers, 0);
+  EXPECT_EQ(m->default_family, std::nullopt);
+  EXPECT_EQ(DefaultResponseFamily(*s, "success"), std::nullopt);
+}
+
+// The snapshot's default follows the trials of its own version, and whenever it is the logit surface that surface
+// can be fitted on the same version (and when it is not, the surface cannot).
+TEST(ModelCacheTest, ImpliedDefaultFamilyFollowsTheVersionsTrials) {
+  const Study study = SeedStudy();
+  const std::vector<Trial> trials = AsCounts(SeedTrials());
+  ModelCache cache(nullptr);
+  cache.Load(study, trials);
+  std::shared_ptr<const ModelSnapshot> counts = cache.Get(1);
+  const ResponseModel* m = counts->Find("success");
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->kinds.counts, 17);
+  EXPECT_EQ(m->kinds.numbers, 0);
+  EXPECT_EQ(m->default_family, BinomialFamily::kQuasiBinomial);
+  EXPECT_NE(m->Binomial(BinomialFamily::kQuasiBinomial), nullptr);
+  StatusOr<StudySuggestionTarget> target = SuggestionTargetOf(*counts->study);
+  ASSERT_TRUE(target.ok());
+  EXPECT_EQ(DefaultTargetFamily(*counts, *target), BinomialFamily::kQuasiBinomial);
+  std::optional<BinomialFamily> used;
+  std::string fallback;
+  StatusOr<StudyState> state = DefaultTargetState(*counts, *target, &used, &fallback);
+  ASSERT_TRUE(state.ok()) << state.status().ToString();
+  EXPECT_EQ(used, BinomialFamily::kQuasiBinomial);
+  EXPECT_TRUE(fallback.empty()) << fallback;
+  EXPECT_TRUE(state->binomial.has_value());
+
+  // One trial corrected to a plain number: least squares, and the logit surface of this version cannot be fitted.
+  Trial plain = Amended(trials[kPlainTrial - 1], 18);
+  plain.data.responses["success"] = ResponseValue{kPlainValue, std::nullopt, std::nullopt};
+  cache.Apply({Change{1, std::nullopt, {plain}}});
+  std::shared_ptr<const ModelSnapshot> mixed = cache.Get(1);
+  m = mixed->Find("success");
+  EXPECT_EQ(m->kinds.counts, 16);
+  EXPECT_EQ(m->kinds.numbers, 1);
+  EXPECT_EQ(m->default_family, std::nullopt);
+  EXPECT_EQ(m->Binomial(BinomialFamily::kQuasiBinomial), nullptr);
+  EXPECT_EQ(DefaultTargetFamily(*mixed, *target), std::nullopt);
+  // The earlier version keeps its own default.
+  EXPECT_EQ(counts->Find("success")->default_family, BinomialFamily::kQuasiBinomial);
+
+  // That trial excluded: every active trial is a count again.
+  Trial excluded = Amended(plain, 19);
+  excluded.excluded = true;
+  cache.Apply({Change{1, std::nullopt, {excluded}}});
+  m = cache.Get(1)->Find("success");
+  EXPECT_EQ(m->kinds.counts, 16);
+  EXPECT_EQ(m->kinds.numbers, 0);
+  EXPECT_EQ(m->default_family, BinomialFamily::kQuasiBinomial);
+  EXPECT_NE(m->Binomial(BinomialFamily::kQuasiBinomial), nullptr);
+
+  // Included again and corrected back to a count, in one commit: 17 counts.
+  Trial back = Amended(excluded, 20);
+  back.excluded = false;
+  back.data.responses["success"] = trials[kPlainTrial - 1].data.responses.at("success");
+  cache.Apply({Change{1, std::nullopt, {back}}});
+  m = cache.Get(1)->Find("success");
+  EXPECT_EQ(m->kinds.counts, 17);
+  EXPECT_EQ(m->kinds.numbers, 0);
+  EXPECT_EQ(m->default_family, BinomialFamily::kQuasiBinomial);
+}
+
+// A study whose responses change (SetStudy rebuilds the fits) recounts the kinds from every trial: the same counts
+// as one built incrementally.
+TEST(ModelCacheTest, ValueKindsAreRecountedWhenTheResponsesChange) {
+  Study study = SeedStudy();
+  ModelCache cache(nullptr);
+  cache.Load(study, AsCounts(SeedTrials()));
+  ResponseDef force;
+  force.key = "force";
+  study.responses.push_back(force);
+  cache.Apply({Change{1, study, {}}});
+  std::shared_ptr<const ModelSnapshot> s = cache.Get(1);
+  EXPECT_EQ(s->Find("success")->kinds.counts, 17);
+  EXPECT_EQ(s->Find("success")->default_family, BinomialFamily::kQuasiBinomial);
+  EXPECT_EQ(s->Find("force")->kinds.counts, 0);
+  EXPECT_EQ(s->Find("force")->default_family, std::nullopt);
+}
+
+// A declared proportion is the logit surface before its first trial (GET /suggestions falls back to the Gaussian
+// surrogate then, DefaultTargetState).
+TEST(ModelCacheTest, DeclaredProportionDefaultsToTheQuasiBinomialBeforeAnyTrial) {
+  Study study = SeedStudy();
+  study.responses[0].kind = "proportion";
+  ModelCache cache(nullptr);
+  cache.Load(study, {});
+  EXPECT_EQ(cache.Get(1)->Find("success")->default_family, BinomialFamily::kQuasiBinomial);
 }
 
 }  // namespace
