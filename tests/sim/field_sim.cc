@@ -13,15 +13,19 @@
 //   tpe                Optuna's TPE sampler (tests/sim/optuna_tpe.py, a child process that asks for settings and is
 //                      told the results; seeded per season); the answer is the best observed trial.
 //   fieldtune          Suggest(state, 1) one trial at a time from the start (the 17 design runs come first, planned);
-//                      the answer at a budget is Suggest's recommended setting for the trials so far.
+//                      the answer at a budget is Suggest's recommended setting for the trials so far. Played as the
+//                      server serves a study whose results arrive as successes out of 100 attempts by default (GET
+//                      /suggestions and /optimum's recommended without ?family, for a declared proportion or an
+//                      undeclared response whose trials are all counts, server/live/binomial_surface.h DefaultFamily):
+//                      StudyState::binomial is the quasi-binomial GLM of the study's quadratic fitted to the trials so
+//                      far (as server/live's TargetState), so Suggest and Recommend run on the logit surface
+//                      (Surrogate::FromBinomial); while that GLM cannot be fitted or has no residual df the Gaussian
+//                      surrogate serves, as the server's fallback.
 //   fieldtune_adaptive the same from a 13-run start (a 12-run maximin Latin hypercube and a centre run, core's design
 //                      registry; see kAdaptiveLatinPoints for why not the Box–Behnken), Suggest choosing the rest.
-//   fieldtune_proportion  fieldtune as a study whose response is declared kind "proportion" is served by default
-//                      (GET /suggestions and /optimum's recommended without ?family): StudyState::binomial is the
-//                      quasi-binomial GLM of the study's quadratic fitted to the trials so far (as server/live's
-//                      TargetState), so Suggest and Recommend run on the logit surface (Surrogate::FromBinomial); while
-//                      that GLM cannot be fitted or has no residual df the Gaussian surrogate serves, as the server's
-//                      fallback. Played and printed, not part of --check's criteria.
+//   fieldtune_gaussian fieldtune on the Gaussian-process surrogate with each trial's binomial variance (what
+//                      ?family=gaussian serves, and the default of a response with a plain number among its trials).
+//                      Played and printed, not part of --check's criteria.
 // Trial i of a season draws its noise from (seed, family, i) only, so the strategies share it (common random numbers).
 // Usage: field_sim [--seeds N] [--first-seed S] [--jobs J] [--check] [--families a,b] [--strategies a,b]
 //                  [--python PATH] [--tpe-script PATH] [--binomial]
@@ -207,11 +211,11 @@ Point PaperOptimum(const FittedModel& model, const std::vector<double>& y, bool 
 }
 
 enum class Strategy {
-  kPaper, kPaperCapped, kRandom, kPaperRandom, kTpe, kFieldtune, kFieldtuneAdaptive, kFieldtuneProportion
+  kPaper, kPaperCapped, kRandom, kPaperRandom, kTpe, kFieldtune, kFieldtuneAdaptive, kFieldtuneGaussian
 };
 constexpr Strategy kStrategies[] = {Strategy::kPaper,       Strategy::kPaperCapped,        Strategy::kRandom,
                                     Strategy::kPaperRandom, Strategy::kTpe,                Strategy::kFieldtune,
-                                    Strategy::kFieldtuneAdaptive, Strategy::kFieldtuneProportion};
+                                    Strategy::kFieldtuneAdaptive, Strategy::kFieldtuneGaussian};
 const char* StrategyName(Strategy s) {
   switch (s) {
     case Strategy::kPaper: return "paper";
@@ -221,12 +225,12 @@ const char* StrategyName(Strategy s) {
     case Strategy::kTpe: return "tpe";
     case Strategy::kFieldtune: return "fieldtune";
     case Strategy::kFieldtuneAdaptive: return "fieldtune_adaptive";
-    case Strategy::kFieldtuneProportion: return "fieldtune_proportion";
+    case Strategy::kFieldtuneGaussian: return "fieldtune_gaussian";
   }
   return "?";
 }
 bool UsesSuggestions(Strategy s) {
-  return s == Strategy::kFieldtune || s == Strategy::kFieldtuneAdaptive || s == Strategy::kFieldtuneProportion;
+  return s == Strategy::kFieldtune || s == Strategy::kFieldtuneAdaptive || s == Strategy::kFieldtuneGaussian;
 }
 
 // The recommended setting after each budget for one season; empty where the strategy has no answer at that budget.
@@ -365,10 +369,16 @@ std::optional<BinomialModel> ProportionSurface(const StudyState& state) {
   return glm->model;
 }
 
-// Suggest(state, 1) one trial at a time from `design`; counts the trials by reason. With `proportion` the
-// suggestions and the recommendation are those of a proportion response's default surface (ProportionSurface).
+// Which surrogate PlaySuggest's suggestions and recommendation come from.
+enum class SuggestSurface {
+  kServerDefault,  // what the server serves trials of successes out of attempts by default: ProportionSurface
+  kGaussian,       // the Gaussian-process surrogate (?family=gaussian)
+};
+
+// Suggest(state, 1) one trial at a time from `design` on `surface`; counts the trials by reason.
 Recommendations PlaySuggest(const Season& season, const std::vector<DesignRun>& design, ReasonCounts* reasons,
-                            bool proportion = false) {
+                            SuggestSurface surface) {
+  const bool proportion = surface == SuggestSurface::kServerDefault;
   StudyState state = InitialState(design);
   std::optional<SurrogateHyperparameters> warm;  // the Gaussian surrogate's (Recommend does not warm-start FromBinomial)
   Recommendations out;
@@ -678,12 +688,14 @@ void PlaySeason(const Options& o, size_t family_index, int seed_index, TpeProces
       case Strategy::kRandom: recs[s] = PlayRandom(season); break;
       case Strategy::kPaperRandom: recs[s] = PlayPaperRandom(season); break;
       case Strategy::kTpe: recs[s] = tpe->Play(season); break;
-      case Strategy::kFieldtune: recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s]); break;
-      case Strategy::kFieldtuneAdaptive:
-        recs[s] = PlaySuggest(season, AdaptiveStart(), &reasons[s]);
+      case Strategy::kFieldtune:
+        recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s], SuggestSurface::kServerDefault);
         break;
-      case Strategy::kFieldtuneProportion:
-        recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s], true);
+      case Strategy::kFieldtuneAdaptive:
+        recs[s] = PlaySuggest(season, AdaptiveStart(), &reasons[s], SuggestSurface::kServerDefault);
+        break;
+      case Strategy::kFieldtuneGaussian:
+        recs[s] = PlaySuggest(season, BoxBehnken(kCentrePoints), &reasons[s], SuggestSurface::kGaussian);
         break;
     }
   }
