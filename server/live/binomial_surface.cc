@@ -46,6 +46,9 @@ std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def, const Respon
   // 0.02/1.41 vs 0.32/2.44, ridge 1.23/5.69 vs 1.32/5.36, cliff 5.63/11.86 vs 4.76/12.89; against issue 10's bars
   // (paper@20, paper_random@25, TPE@25 off peaks) 3 failures (cliff) vs 7 (plateau, cliff). Worse by less than a point
   // of median on peaks and cliff, clearly better on the plateau: the model of what the data are stays the default.
+  // From field_sim's 13-run adaptive start (fieldtune_adaptive, 25 trials, this default vs the Gaussian surrogate of
+  // the same tree): quadratic 0.58/2.19 vs 1.21/3.16, plateau 0.09/1.08 vs 0.47/1.71, ridge 0.86/4.76 vs 0.74/4.99,
+  // peaks 12.00/24.37 vs 11.26/24.52, but cliff 6.05/10.45 vs 3.51/7.78 (it then fails against TPE and random there).
   if (def.kind == "proportion") return BinomialFamily::kQuasiBinomial;
   // An undeclared response whose every active trial is a count is a proportion by implication (the rule in the
   // header); one plain number, or no trial yet, leaves it a measured value.
