@@ -13,7 +13,10 @@ Study CountStudy() {
   Study study;
   study.id = 1;
   study.factors = {Factor{"omega", "", "", 2.62, 3.39}};
-  study.responses = {ResponseDef{"success"}, ResponseDef{"force"}};
+  ResponseDef success, force;
+  success.key = "success";
+  force.key = "force";
+  study.responses = {success, force};
   return study;
 }
 
