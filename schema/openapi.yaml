@@ -2155,7 +2155,7 @@ components:
             m: {type: integer}
             leverage: {type: [number, 'null']}
             flags: {$ref: '#/components/schemas/SolutionFlags'}
-            rule: {type: string, description: 'How the setting was chosen, e.g. posterior_mean.'}
+            rule: {type: string, description: 'How the setting was chosen: posterior_mean (the Gaussian surrogate''s posterior mean), or rate_posterior_mean on a logit surface (the expected success rate, E[logistic(eta)] under the latent posterior).'}
             trend: {type: string, description: 'The surrogate''s trend, e.g. quadratic.'}
             explanation: {type: string}
     CodedActualSettings:
