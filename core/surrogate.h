@@ -35,6 +35,15 @@
 // The restricted likelihood (beta integrated out) is maximised by NLopt L-BFGS with analytic gradients from
 // deterministic starts: the prior medians and length scales half and twice as long; with a caller's warm start, the
 // warm start and the prior medians only (the previous optimum is usually still the optimum).
+// Predict's SE, CI and PI (what the user is told) take in the hyperparameters' own uncertainty: the mean squared
+// deviation from the MAP's mean under a Laplace approximation of their posterior (the Hessian of the log posterior at
+// the MAP, each curvature at least the smallest prior precision), by three-point Gauss–Hermite quadrature along each
+// of its principal axes, never below the MAP's variance. A MAP of a few runs often holds the residual at a length
+// scale that shows almost no variance at an unvisited corner while shorter ones, nearly as likely, show a lot; the
+// MAP's own interval there undercovers. Mean, MeanSd, Sd, Covariance and OnSet (the acquisition's joint posterior,
+// evaluated thousands of times per suggestion) are the MAP's; so is everything after Believe or WithHyperparameters
+// (fixed hyperparameters have no uncertainty to take in). The sigma-point posteriors (2 per hyperparameter) are built
+// on the first Predict.
 #pragma once
 
 #include <memory>
@@ -140,8 +149,14 @@ class Surrogate {
   // > 0 adds the binomial variance at the predicted rate). Intervals are symmetric here (FromBinomial: on the logit
   // scale, and attempts <= 0 means the trials' median); see core/bounded_interval.h for physical bounds.
   SurrogatePrediction Predict(const std::vector<double>& coded, int m = 1, int attempts = 0) const;
-  // Posterior mean only (cheap: O(n k)).
+  // Posterior mean only (cheap: O(n k)). FromBinomial: the rate at the latent mean (the rate's posterior median).
   double Mean(const std::vector<double>& coded) const;
+  // The response's posterior mean (what the setting gives on average): Mean() for the Gaussian surface; for
+  // FromBinomial the expected rate E[scale logistic(eta)], eta ~ N(eta_hat, sd²) the latent's posterior, by MacKay's
+  // probit approximation scale logistic(eta_hat / sqrt(1 + pi sd² / 8)) (within about 0.02 of the proportion's
+  // scale). Below the median where the rate is above a half and uncertain, so it does not reward a corner just for
+  // being unvisited. O(n² + n k), as MeanSd.
+  double ExpectedMean(const std::vector<double>& coded) const;
   // Posterior mean and SD of the mean response at one setting (one cross-covariance for both; O(n² + n k)).
   void MeanSd(const std::vector<double>& coded, double* mean, double* sd) const;
   // Posterior SDs of the mean response at many settings at once (one triangular solve for all); their posterior
