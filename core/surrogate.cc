@@ -404,8 +404,8 @@ constexpr double kSigmaPointWeight = 1.0 / 6.0;
 
 // The posterior variance of the mean response at x with the hyperparameters' uncertainty taken in: the mean squared
 // deviation from the MAP's mean `mean` under the Laplace approximation N(MAP, H^-1) of their logs, E[s²(x) + (m(x) -
-// mean)²], by the second-order rule through the points one SD either way along each eigenvector of H (exact when the
-// integrand is quadratic in the logs): g* + sum_j (g(+j) + g(-j) - 2 g*) / 2, g* = the MAP's variance `map_variance`.
+// mean)²], as a sum of one-dimensional integrals along the eigenvectors of H, each by the Gauss–Hermite rule above:
+// g* + sum_j (g(+j) + g(-j) - 2 g*) / 6, g(+-j) at sqrt(3) SDs either way, g* = the MAP's variance `map_variance`.
 // Never below g*: the MAP's interval is what the data say at their most likely explanation, and the other
 // explanations they allow (a shorter length scale, a larger residual) only add the ways the truth can differ from it
 // where the runs are sparse - at an unvisited corner the MAP of 17 runs may hold the residual at a length scale that
