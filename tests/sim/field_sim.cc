@@ -629,12 +629,17 @@ int BinomialMain(const Options& o) {
   constexpr double kMinCoverage = 0.93;
   std::printf("OLS quadratic vs quasi-binomial surface on the same %d trials (the Box-Behnken's 17 runs and its first 8 "
               "again), %d seeds (%llu..%llu), a fresh surface per seed, %d attempts per trial, run-to-run SD %.0f %%: "
-              "simple regret (percentage points) median / 90th percentile, and the share of seasons whose 95 %% CI at "
+              "simple regret (percentage points) median / 90th percentile, the seasons where the binomial surface's "
+              "regret is more than 0.5 points below / above the OLS one's, and the share of seasons whose 95 %% CI at "
               "the recommendation covers the true rate.\n\n",
               kBinomialTrials, o.seeds, static_cast<unsigned long long>(o.first_seed),
               static_cast<unsigned long long>(o.first_seed + o.seeds - 1), kAttempts, kRunToRunSd * 100);
-  std::printf("| family (mean optimum) | OLS regret | binomial regret | OLS CI coverage | binomial CI coverage |\n"
-              "|---|---|---|---|---|\n");
+  // Seasons where one recommendation's regret is more than this below the other's (percentage points: less is the
+  // true rates' rounding in the table, and both models often pick the same corner).
+  constexpr double kPairedMargin = 0.5;
+  std::printf("| family (mean optimum) | OLS regret | binomial regret | binomial better / worse | OLS CI coverage | "
+              "binomial CI coverage |\n"
+              "|---|---|---|---|---|---|\n");
   int failures = 0;
   for (GroundTruthFamily family : o.families) {
     std::vector<double> ols_regret, glm_regret;
@@ -653,11 +658,16 @@ int BinomialMain(const Options& o) {
       ols_covered += ols.covered;
       glm_covered += glm.covered;
     }
+    int better = 0, worse = 0;
+    for (size_t i = 0; i < ols_regret.size(); ++i) {
+      better += glm_regret[i] < ols_regret[i] - kPairedMargin;
+      worse += glm_regret[i] > ols_regret[i] + kPairedMargin;
+    }
     const double ols_median = Quantile(ols_regret, 0.5), glm_median = Quantile(glm_regret, 0.5);
     const double glm_coverage = static_cast<double>(glm_covered) / o.seeds;
-    std::printf("| %s (%.1f %%) | %.1f / %.1f | %.1f / %.1f | %.0f %% | %.0f %% |\n", GroundTruthFamilyName(family),
-                mean_optimum, ols_median, Quantile(ols_regret, 0.9), glm_median, Quantile(glm_regret, 0.9),
-                100.0 * ols_covered / o.seeds, 100.0 * glm_coverage);
+    std::printf("| %s (%.1f %%) | %.2f / %.2f | %.2f / %.2f | %d / %d | %.0f %% | %.0f %% |\n",
+                GroundTruthFamilyName(family), mean_optimum, ols_median, Quantile(ols_regret, 0.9), glm_median,
+                Quantile(glm_regret, 0.9), better, worse, 100.0 * ols_covered / o.seeds, 100.0 * glm_coverage);
     std::fflush(stdout);
     if (o.check) failures += (glm_median > ols_median) + (glm_coverage < kMinCoverage);
   }
