@@ -2,8 +2,9 @@
 # Load benchmark of `fieldtune serve` with wrk (Debian package wrk), all from one run, each figure beside its baseline:
 #   GET /health req/s (the ceiling) and GET /model req/s (pre-rendered body); durable POST /trials req/s with p50/p99
 #   at 32 connections on a study already holding >= 25 000 trials (imported first), the refit mean over that phase,
-#   against the rate of one-row-per-transaction durable SQLite inserts (WAL, synchronous=FULL, same disk); one client
-#   posting one trial at a time (p50) against the mean one-row durable transaction; GET /optimum and
+#   against the rate of one-row-per-transaction durable SQLite inserts (WAL, synchronous=FULL, same disk, measured
+#   just before and after that phase); one client posting one trial at a time (p50) against the mean one-row durable
+#   transaction measured just before and after it; GET /optimum and
 #   GET /suggestions?count=1 p50 on a cached model version. Trials are posted for the bench study's planned runs
 #   (replicates at the design points, as in the field). Budget (issue 18, 2-core machine): /model >= 90 % of /health,
 #   trials/s >= plain inserts/s, p99 < 20 ms, sequential p50 <= one-row transaction + 0.3 ms, optimum and
@@ -139,6 +140,30 @@ lua_field() { grep -o "$1=[0-9.]*" | cut -d= -f2; }
 rps() { grep -o 'Requests/sec: *[0-9.]*' | awk '{print $2}'; }
 run_wrk() { wrk -t"$THREADS" -c"$CONNECTIONS" -d"${SECONDS_PER_PHASE}s" "$@"; }
 
+# Baseline: one row per transaction, durable, in the same folder (same disk), with the sqlite3 shell. It is measured
+# in quarters of BASELINE_ROWS that bracket the phases it is compared with (one before and one after the 32-connection
+# POST phase, one before and one after the one-client phase): the disk's fsync time drifts on a shared machine, and a
+# baseline taken minutes away from its phase compared the two under different disks.
+BASELINE_DB="$WORK/data/baseline.db"
+sqlite3 "$BASELINE_DB" "PRAGMA journal_mode=WAL; CREATE TABLE t (id INTEGER PRIMARY KEY, study_id INTEGER, settings TEXT, responses TEXT, client_id TEXT UNIQUE) STRICT;" > /dev/null
+# baseline_quarter K: runs quarter K (0..3) of BASELINE_ROWS one-row durable transactions; prints their wall time in
+# seconds. (Called in $(...), a subshell: the quarter number keeps the rows' client ids apart.)
+baseline_quarter() {
+  local rows=$((BASELINE_ROWS / 4)) sql="$WORK/baseline.sql"
+  local first=$(( $1 * rows ))
+  {
+    echo "PRAGMA synchronous=FULL;"
+    for i in $(seq "$rows"); do
+      echo "INSERT INTO t (study_id, settings, responses, client_id) VALUES (1, '[3.0,150.0,45.0]', '{\"success\":50.0}', 'c$((first + i))');"
+    done
+  } > "$sql"
+  local t0 t1
+  t0=$(date +%s.%N)
+  sqlite3 "$BASELINE_DB" < "$sql" > /dev/null
+  t1=$(date +%s.%N)
+  python3 -c "print($t1 - $t0)"
+}
+
 echo "== fieldtune load benchmark: $CONNECTIONS connections, $THREADS wrk threads, ${SECONDS_PER_PHASE}s per phase =="
 # /health and /model in PAIRS alternating short phases (the same total time as one phase each), their rates from
 # the summed requests: on a shared machine the ceiling drifts by 10-15 % between two 10-second phases, and alternating
@@ -158,7 +183,9 @@ MODEL=$(python3 -c "print($MODEL_REQUESTS / ($PAIRS * $PAIR_SECONDS))")
 STORED0=$(metric fieldtune_trials_stored_total); COMMITS0=$(metric fieldtune_commits_total)
 REFIT_SUM0=$(metric fieldtune_refit_duration_seconds_sum); REFITS0=$(metric fieldtune_refits_total)
 STUDY_N0=$(curl -s -H "$AUTH" "$BASE/studies/2/model" | python3 -c "import json,sys; print(json.load(sys.stdin)['n'])")
+BASE_A=$(baseline_quarter 0)
 POST_OUT=$(run_wrk -H "$AUTH" -H "Content-Type: application/json" -s "$WORK/post.lua" "$BASE/studies/2/trials" -- "$FIRST_RUN" "$LAST_RUN")
+BASE_B=$(baseline_quarter 1)
 POST=$(echo "$POST_OUT" | rps)
 P50=$(echo "$POST_OUT" | lua_field p50_ms)
 P99=$(echo "$POST_OUT" | lua_field p99_ms)
@@ -179,8 +206,10 @@ CLAIMED=$(python3 -c "print(int($(metric fieldtune_run_claims_total) - $CLAIMS0)
 ADDED=$(curl -s -H "$AUTH" "$BASE/studies/$CLAIM_STUDY/runs" | python3 -c 'import json,sys; print(sum(r["source"] == "added" for r in json.load(sys.stdin)["runs"]))')
 
 # One client, one trial at a time, on the field-sized study 3 (durable, refit included).
+BASE_C=$(baseline_quarter 2)
 SEQ_OUT=$(wrk -t1 -c1 -d"${SECONDS_PER_PHASE}s" -H "$AUTH" -H "Content-Type: application/json" -s "$WORK/post.lua" \
   "$BASE/studies/3/trials" -- "$FIELD_FIRST" "$FIELD_LAST")
+BASE_D=$(baseline_quarter 3)
 SEQ_P50=$(echo "$SEQ_OUT" | lua_field p50_ms)
 NON2XX=$((NON2XX + $(echo "$SEQ_OUT" | lua_field non2xx)))
 
@@ -191,23 +220,13 @@ SUG_OUT=$(wrk -t1 -c1 -d"$(( (SECONDS_PER_PHASE + 1) / 2 ))s" -H "$AUTH" -s "$WO
 SUG_P50=$(echo "$SUG_OUT" | lua_field p50_ms)
 NON2XX=$((NON2XX + $(echo "$OPT_OUT" | lua_field non2xx) + $(echo "$SUG_OUT" | lua_field non2xx)))
 
-# Baseline: one row per transaction, durable, in the same folder (same disk), with the sqlite3 shell.
-BASELINE_DB="$WORK/data/baseline.db"
-{
-  echo "PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL;"
-  echo "CREATE TABLE t (id INTEGER PRIMARY KEY, study_id INTEGER, settings TEXT, responses TEXT, client_id TEXT UNIQUE) STRICT;"
-  for i in $(seq "$BASELINE_ROWS"); do
-    echo "INSERT INTO t (study_id, settings, responses, client_id) VALUES (1, '[3.0,150.0,45.0]', '{\"success\":50.0}', 'c$i');"
-  done
-} > "$WORK/baseline.sql"
-T0=$(date +%s.%N)
-sqlite3 "$BASELINE_DB" < "$WORK/baseline.sql" > /dev/null
-T1=$(date +%s.%N)
-BASELINE=$(python3 -c "print(round($BASELINE_ROWS / ($T1 - $T0), 1))")
+QUARTER_ROWS=$((BASELINE_ROWS / 4))
+BASELINE=$(python3 -c "print(round(2 * $QUARTER_ROWS / ($BASE_A + $BASE_B), 1))")  # rows/s around the POST phase
+SEQ_TX_MS=$(python3 -c "print(1000 * ($BASE_C + $BASE_D) / (2 * $QUARTER_ROWS))")  # ms each around the one-client phase
 
 python3 - "$HEALTH" "$MODEL" "$POST" "$P50" "$P99" "$BASELINE" "$NON2XX" "$STORED" "$COMMITS" "$REFITS" "$REFIT_SUM" \
   "$STUDY_N0" "$SEQ_P50" "$OPT_P50" "$SUG_P50" "$CLAIMS" "$CLAIM_P50" "$CLAIM_P99" "$CLAIM_NON2XX" "$CLAIMED" \
-  "$ADDED" "$CLAIM_RUNS" "$PAIR_RATIOS" <<'PY'
+  "$ADDED" "$CLAIM_RUNS" "$PAIR_RATIOS" "$SEQ_TX_MS" <<'PY'
 import sys
 health, model, post, p50, p99, baseline = map(float, sys.argv[1:7])
 non2xx, stored, commits, refits = (int(float(x)) for x in sys.argv[7:11])
@@ -217,6 +236,7 @@ seq_p50, opt_p50, sug_p50 = map(float, sys.argv[13:16])
 claims, claim_p50, claim_p99 = map(float, sys.argv[16:19])
 claim_non2xx, claimed, added, claim_runs = (int(float(x)) for x in sys.argv[19:23])
 pair_ratios = sys.argv[23]
+seq_tx_ms = float(sys.argv[24])  # the one-row transaction around the one-client phase
 tx_ms = 1000.0 / baseline  # the mean one-row durable transaction
 print(f"GET  /health                 {health:10.1f} req/s   (ceiling)")
 print(f"GET  /model                  {model:10.1f} req/s   ({100 * model / health:.1f} % of /health; budget >= 90 %;"
@@ -224,10 +244,10 @@ print(f"GET  /model                  {model:10.1f} req/s   ({100 * model / healt
 print(f"POST /trials (durable)       {post:10.1f} req/s   p50 {p50:.2f} ms  p99 {p99:.2f} ms (budget < 20 ms); "
       f"study at {study_n0} trials before the phase; non-2xx {non2xx}")
 print(f"plain SQLite insert, 1 row/transaction, WAL + synchronous=FULL: {baseline:10.1f} rows/s = {tx_ms:.3f} ms each "
-      f"(budget: trials/s >= this)")
+      f"around the POST phase (budget: trials/s >= this), {seq_tx_ms:.3f} ms each around the one-client phase")
 print(f"trials stored {stored} in {commits} commits ({stored / max(commits, 1):.1f} per commit); "
       f"{refits} refits, mean {1000 * refit_sum / max(refits, 1):.3f} ms")
-print(f"POST /trials, one client, one at a time: p50 {seq_p50:.3f} ms = one-row transaction + {seq_p50 - tx_ms:.3f} ms "
+print(f"POST /trials, one client, one at a time: p50 {seq_p50:.3f} ms = one-row transaction + {seq_p50 - seq_tx_ms:.3f} ms "
       f"(budget + 0.3 ms)")
 print(f"POST /runs:claim (durable)   {claims:10.1f} req/s   p50 {claim_p50:.2f} ms  p99 {claim_p99:.2f} ms; "
       f"non-2xx {claim_non2xx}; {claimed} claims of {claim_runs} planned runs, {added} suggestions adopted")
@@ -235,7 +255,7 @@ print(f"claims / trials: {claims / post:.2f} (each a new run held by a new clien
 print(f"GET  /optimum p50 {opt_p50:.3f} ms, GET /suggestions?count=1 p50 {sug_p50:.3f} ms (cached version; budget < 1 ms)")
 checks = [("model >= 90% health", model >= 0.9 * health), ("trials >= plain inserts", post >= baseline),
           ("p99 < 20 ms", p99 < 20), ("study >= 25000 trials", study_n0 >= 25000),
-          ("sequential p50 <= tx + 0.3 ms", seq_p50 <= tx_ms + 0.3),
+          ("sequential p50 <= tx + 0.3 ms", seq_p50 <= seq_tx_ms + 0.3),
           ("optimum p50 < 1 ms", opt_p50 < 1), ("suggestions p50 < 1 ms", sug_p50 < 1), ("no errors", non2xx == 0)]
 ok = all(good for _, good in checks)
 print("budget: " + ", ".join(f"{name} {'PASS' if good else 'FAIL'}" for name, good in checks))
