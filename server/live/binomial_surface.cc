@@ -39,16 +39,16 @@ std::optional<BinomialFamily> DefaultFamily(const ResponseDef& def, const Respon
   // not to the Gaussian surrogate that is given the same trials' binomial variance: the logit surface models the
   // rate (variance from the rate itself, extra variation as the dispersion, trend and residual on the logit scale so
   // a saturating rate is a straight line there and every interval lies inside 0..100 %), while the Gaussian surrogate
-  // fits percentages with a constant run-to-run noise and clips its intervals. Measured: field_sim --seeds 100,
-  // fieldtune_proportion (this default; now field_sim's fieldtune) vs fieldtune (the Gaussian; now
-  // fieldtune_gaussian) at 25 trials, median / p90 regret in points:
-  // seed 0.00/0.00 vs 0.00/0.00, quadratic 0.66/3.36 vs 0.81/3.57, peaks 13.36/27.51 vs 12.59/25.92, plateau
-  // 0.02/1.41 vs 0.32/2.44, ridge 1.23/5.69 vs 1.32/5.36, cliff 5.63/11.86 vs 4.76/12.89; against issue 10's bars
-  // (paper@20, paper_random@25, TPE@25 off peaks) 3 failures (cliff) vs 7 (plateau, cliff). Worse by less than a point
-  // of median on peaks and cliff, clearly better on the plateau: the model of what the data are stays the default.
-  // From field_sim's 13-run adaptive start (fieldtune_adaptive, 25 trials, this default vs the Gaussian surrogate of
-  // the same tree): quadratic 0.58/2.19 vs 1.21/3.16, plateau 0.09/1.08 vs 0.47/1.71, ridge 0.86/4.76 vs 0.74/4.99,
-  // peaks 12.00/24.37 vs 11.26/24.52, but cliff 6.05/10.45 vs 3.51/7.78 (it then fails against TPE and random there).
+  // fits percentages with a constant run-to-run noise and clips its intervals. Measured: field_sim --seeds 100 at 25
+  // trials, median / p90 regret in points, this default (field_sim's fieldtune) vs the Gaussian surrogate
+  // (fieldtune_gaussian): seed 0.00/0.00 vs 0.00/0.00, quadratic 0.59/3.21 vs 0.81/3.57, peaks 13.16/27.51 vs
+  // 12.59/25.92, plateau 0.03/1.11 vs 0.32/2.44, ridge 1.24/4.79 vs 1.32/5.36, cliff 5.64/11.85 vs 4.76/12.89; against
+  // issue 10's bars (paper@20, paper_random@25, TPE@25 off peaks) 3 failures (cliff) vs 7 (plateau, cliff). From the
+  // 13-run adaptive start (fieldtune_adaptive) this default vs the Gaussian surrogate (at ac2b265, when it was
+  // fieldtune_adaptive's): quadratic 0.55/2.23 vs 1.21/3.16,
+  // plateau 0.08/1.08 vs 0.47/1.71, ridge 0.83/4.76 vs 0.74/4.99, peaks 12.12/24.59 vs 11.26/24.52, but cliff
+  // 5.99/10.71 vs 3.51/7.78 (it then fails against TPE and random there). Worse on the cliff and by under a point of
+  // median on peaks, clearly better on the plateau and the quadratic: the model of what the data are stays the default.
   if (def.kind == "proportion") return BinomialFamily::kQuasiBinomial;
   // An undeclared response whose every active trial is a count is a proportion by implication (the rule in the
   // header); one plain number, or no trial yet, leaves it a measured value.
