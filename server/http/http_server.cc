@@ -6,12 +6,15 @@
 #include <netdb.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <exception>
+#include <string_view>
 
 #include "server/http/connection_gate.h"
 #include "server/http/raw_response.h"
@@ -114,7 +117,21 @@ class DeadlineStream : public httplib::Stream {
     return static_cast<ssize_t>(n);
   }
 
+  // httplib writes a response's status line and headers in one call and its body in the next. A head that announces
+  // a Content-Length (its body follows at once, whole) is held and goes out with the body in one sendmsg: one
+  // segment and one wake-up of the client per response instead of two. Any other head (chunked: an event stream's
+  // first chunk may come much later) is written at once; Flush sends a held head no body followed (304, HEAD).
   ssize_t write(const char* ptr, size_t size) override {
+    if (!held_.empty()) {
+      const std::string head = std::move(held_);
+      held_.clear();
+      if (!SendAll(head.data(), head.size(), ptr, size)) return -1;
+      return static_cast<ssize_t>(size);
+    }
+    if (written_ == 0 && AnnouncesLength(ptr, size)) {
+      held_.assign(ptr, size);
+      return static_cast<ssize_t>(size);
+    }
     for (;;) {
       if (!is_writable()) return -1;
       ssize_t n = ::send(sock_, ptr, size, MSG_NOSIGNAL);
@@ -123,6 +140,13 @@ class DeadlineStream : public httplib::Stream {
       return n;
     }
   }
+  // Sends a held head (see write); false when the connection failed.
+  bool Flush() {
+    if (held_.empty()) return true;
+    const std::string head = std::move(held_);
+    held_.clear();
+    return SendAll(head.data(), head.size(), nullptr, 0);
+  }
 
   void get_remote_ip_and_port(std::string& ip, int& port) const override { Address(true, ip, port); }
   void get_local_ip_and_port(std::string& ip, int& port) const override { Address(false, ip, port); }
@@ -130,12 +154,46 @@ class DeadlineStream : public httplib::Stream {
 
  private:
   static constexpr std::size_t kReadChunk = 4096;
+  std::string held_;  // a response head waiting for its body (write)
 
   Clock::time_point Deadline() const {
     if (min_body_rate_ <= 0) return deadline_;
     auto by_rate =
         body_start_ + std::chrono::milliseconds(static_cast<std::int64_t>(body_bytes_) * 1000 / min_body_rate_);
     return std::min(deadline_, by_rate);
+  }
+
+  // Whether `data` is a whole response head (a status line, ending with the blank line) with a Content-Length field.
+  static bool AnnouncesLength(const char* data, std::size_t size) {
+    const std::string_view head(data, size);
+    if (head.size() < 9 || head.substr(0, 5) != "HTTP/" || head.substr(head.size() - 4) != "\r\n\r\n") return false;
+    return head.find("\r\nContent-Length: ") != std::string_view::npos;
+  }
+
+  // Writes a, then b, whole (one sendmsg of both while both remain), each wait a poll within the write timeout.
+  bool SendAll(const char* a, std::size_t a_size, const char* b, std::size_t b_size) {
+    while (a_size + b_size > 0) {
+      if (!is_writable()) return false;
+      iovec parts[2];
+      std::size_t count = 0;
+      if (a_size > 0) parts[count++] = {const_cast<char*>(a), a_size};
+      if (b_size > 0) parts[count++] = {const_cast<char*>(b), b_size};
+      msghdr message{};
+      message.msg_iov = parts;
+      message.msg_iovlen = count;
+      const ssize_t n = ::sendmsg(sock_, &message, MSG_NOSIGNAL);
+      if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) continue;
+      if (n <= 0) return false;
+      written_ += static_cast<std::size_t>(n);
+      std::size_t sent = static_cast<std::size_t>(n);
+      const std::size_t from_a = std::min(sent, a_size);
+      a += from_a;
+      a_size -= from_a;
+      sent -= from_a;
+      b += sent;
+      b_size -= sent;
+    }
+    return true;
   }
 
   int Poll(short events, int ms) const {
@@ -241,6 +299,7 @@ class ListeningServer : public httplib::Server {
     bool connection_closed = false;
     current_stream = &stream;
     bool ret = process_request(stream, closing, connection_closed, nullptr);
+    ret = stream.Flush() && ret;
     current_stream = nullptr;
     ++c->requests;
     if (stream.timed_out()) {
@@ -248,6 +307,7 @@ class ListeningServer : public httplib::Server {
       if (stream.written() == 0) {
         std::string reply = RawProblemResponse(RequestTimeoutProblem(gate_options_));
         stream.write(reply.data(), reply.size());
+        stream.Flush();
       }
       // (A head still incomplete here was one over the front's longest: the header deadline cut it.)
       metrics_->RecordConnection(c->head_complete ? ConnectionEvent::kBodyTimeout : ConnectionEvent::kHeaderTimeout);
