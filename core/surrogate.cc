@@ -57,8 +57,9 @@ struct Surrogate::Impl {
   Eigen::VectorXd beta;               // generalised least-squares trend coefficients
   Eigen::VectorXd weights;            // Sigma^-1 (y - F beta)
   double quantile = 0.0;
-  // Whether the hyperparameters are a MAP estimate (Fit, FitKnownNoise without given ones) whose uncertainty the
-  // intervals of Predict take in (HyperparameterSigmaPoints); false for WithHyperparameters, Believe and amplitude 0.
+  // Whether the hyperparameters are a MAP estimate (Fit; FitKnownNoise, whose given ones are the logit surface's MAP)
+  // whose uncertainty the intervals of Predict take in (HyperparameterSigmaPoints); false for WithHyperparameters,
+  // Believe and amplitude 0.
   bool marginal = false;
   mutable std::once_flag sigma_once;
   mutable std::vector<std::shared_ptr<const Impl>> sigma_points;  // built on the first Predict
@@ -66,6 +67,8 @@ struct Surrogate::Impl {
   double Mean(const double* x) const;
   // Posterior variance of the mean response at x; the trend row in `leverage_row` when not null.
   double Variance(const std::vector<double>& x, Eigen::VectorXd* leverage_row) const;
+  // Mean and Variance at x with one cross-covariance for both.
+  void MeanVariance(const std::vector<double>& x, double* mean, double* variance) const;
 };
 
 double SquaredDistance(const std::vector<double>& a, const std::vector<double>& b);
@@ -80,8 +83,8 @@ Eigen::MatrixXd TrialCovariance(const SurrogateData& d, const SurrogateHyperpara
                                 const Eigen::VectorXd& extra_diagonal);
 StatusOr<std::shared_ptr<Surrogate::Impl>> BuildPosterior(SurrogateData data, const SurrogateHyperparameters& hyper,
                                                           double log_posterior);
-// The posteriors at the hyperparameters one posterior SD either way of the MAP along each principal axis of the
-// Laplace approximation of their posterior (defined with the MAP search below).
+// The posteriors at the hyperparameters kSigmaPointSds posterior SDs either way of the MAP along each principal axis
+// of the Laplace approximation of their posterior (defined with the MAP search below).
 std::vector<std::shared_ptr<const Surrogate::Impl>> HyperparameterSigmaPoints(const Surrogate::Impl& im);
 
 
@@ -415,8 +418,10 @@ double MarginalVariance(const Surrogate::Impl& im, const std::vector<double>& x,
   if (im.sigma_points.empty()) return map_variance;
   double correction = 0.0;
   for (const std::shared_ptr<const Surrogate::Impl>& point : im.sigma_points) {
-    const double d = point->Mean(x.data()) - mean;
-    correction += kSigmaPointWeight * (point->Variance(x, nullptr) + d * d - map_variance);
+    double point_mean = 0.0, point_variance = 0.0;
+    point->MeanVariance(x, &point_mean, &point_variance);
+    const double d = point_mean - mean;
+    correction += kSigmaPointWeight * (point_variance + d * d - map_variance);
   }
   return map_variance + std::max(0.0, correction);
 }
@@ -451,22 +456,27 @@ double Surrogate::ExpectedMean(const std::vector<double>& coded) const {
   return logit_ ? logit_->ExpectedRate(coded) : impl_->Mean(coded.data());
 }
 
+void Surrogate::Impl::MeanVariance(const std::vector<double>& x, double* mean, double* variance) const {
+  const std::vector<double> row = ModelRow(data.terms, x);
+  Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(row.data(), static_cast<Eigen::Index>(row.size()));
+  *mean = f.dot(beta);
+  double v = 0.0;
+  if (hyper.amplitude > 0.0) {
+    const Eigen::VectorXd kv = CrossCovariance(data, hyper, x.data(), data.x);
+    *mean += kv.dot(weights);
+    const Eigen::VectorXd w = llt.matrixL().solve(kv);
+    v = hyper.amplitude * hyper.amplitude - w.squaredNorm();
+    f.noalias() -= g.transpose() * w;
+  }
+  const Eigen::VectorXd z = a_llt.matrixL().solve(f);
+  *variance = std::max(0.0, v + z.squaredNorm());
+}
+
 void Surrogate::MeanSd(const std::vector<double>& coded, double* mean, double* sd) const {
   if (logit_) return logit_->MeanSd(coded, mean, sd);
-  const Impl& im = *impl_;
-  const std::vector<double> row = ModelRow(im.data.terms, coded);
-  Eigen::VectorXd f = Eigen::Map<const Eigen::VectorXd>(row.data(), static_cast<Eigen::Index>(row.size()));
-  *mean = f.dot(im.beta);
-  double v = 0.0;
-  if (im.hyper.amplitude > 0.0) {
-    const Eigen::VectorXd kv = CrossCovariance(im.data, im.hyper, coded.data(), im.data.x);
-    *mean += kv.dot(im.weights);
-    const Eigen::VectorXd w = im.llt.matrixL().solve(kv);
-    v = im.hyper.amplitude * im.hyper.amplitude - w.squaredNorm();
-    f.noalias() -= im.g.transpose() * w;
-  }
-  const Eigen::VectorXd z = im.a_llt.matrixL().solve(f);
-  *sd = std::sqrt(std::max(0.0, v + z.squaredNorm()));
+  double variance = 0.0;
+  impl_->MeanVariance(coded, mean, &variance);
+  *sd = std::sqrt(variance);
 }
 
 // The trend's model rows of many settings as columns (p x m).
