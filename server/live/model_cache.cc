@@ -231,21 +231,20 @@ void ModelCache::RebuildFits(Live& live) {
   live.kinds.clear();
   for (const ResponseDef& r : live.study.responses) {
     ResponseValueKinds& kinds = live.kinds[r.key];
-    for (std::size_t i = 0; i < live.trials.size(); ++i) {
-      if (std::optional<Observation> obs = TrialObservation(live.study, live.trials[i], r.key)) {
-        CountValueKind(*obs, +1, &kinds);
-      }
-    }
     Live::Fit& fit = live.fits[r.key];
     StatusOr<IncrementalAnalysis> created = IncrementalAnalysis::Create(live.study.factors, r.key, live.options);
-    if (!created.ok()) {
+    if (created.ok()) {
+      fit.analysis.emplace(std::move(created).value());
+    } else {
       fit.error = created.status();
-      continue;
     }
-    fit.analysis.emplace(std::move(created).value());
-    for (std::size_t i = 0; i < live.trials.size() && fit.analysis; ++i) {
+    // One walk over the trials: every observation counts towards the kinds, and goes into the analysis while there is
+    // one (an observation it refuses ends it, with the reason).
+    for (std::size_t i = 0; i < live.trials.size(); ++i) {
       std::optional<Observation> obs = TrialObservation(live.study, live.trials[i], r.key);
       if (!obs) continue;
+      CountValueKind(*obs, +1, &kinds);
+      if (!fit.analysis) continue;
       Status added = fit.analysis->Add(*obs);
       if (!added.ok()) {
         fit.error = InvalidArgumentError("run " + std::to_string(obs->run) + ": " + added.message());
