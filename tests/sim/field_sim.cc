@@ -590,31 +590,20 @@ void PlayBinomial(const Season& season, double true_optimum, ModelAnswer* ols, M
     y.push_back(RunTrial(season, x.back(), i));
   }
   StatusOr<Analysis> fit = FitQuadratic(x, y);
-  BinomialDataset data;
-  data.factors = SeedFactors();
-  data.response = "success";
-  for (size_t i = 0; i < x.size(); ++i) {
-    data.runs.push_back({x[i], y[i] * kAttempts / 100.0, static_cast<double>(kAttempts), static_cast<int>(i) + 1});
-  }
-  BinomialGlmOptions options;
-  options.family = BinomialFamily::kQuasiBinomial;
-  options.likelihood_ratio_tests = false;
-  options.optimum = false;  // the recommendation is the surrogate's (below), not the GLM's own maximum
-  StatusOr<BinomialAnalysis> glm = FitBinomialGlm(data, options);
-  if (!fit.ok() || !glm.ok()) {
-    Die("a fit failed (" + fit.status().ToString() + " / " + glm.status().ToString() + ")");
-  }
+  if (!fit.ok()) Die("the least-squares fit failed: " + fit.status().ToString());
+  StudyState state = InitialState(design);
+  for (StudyRun& r : state.design) r.done = true;
+  for (size_t i = 0; i < x.size(); ++i) state.trials.push_back({x[i], y[i], false, kAttempts});
+  state.binomial = ProportionSurface(state);
+  if (!state.binomial) Die("the quasi-binomial GLM could not be fitted");
   const Point ols_x = PaperOptimum(fit->fitted, y, false);
   const Prediction p = Predict(fit->fitted, ols_x);
   const double ols_true = TrueSuccessRate(season.truth, ols_x);
   ols->regret = true_optimum - ols_true;
   ols->covered = std::max(p.ci_low, 0.0) <= ols_true && ols_true <= std::min(p.ci_high, 100.0);
   // The binomial surface's recommendation, as GET /optimum?family=quasibinomial gives it: Recommend on the logit
-  // surface (Surrogate::FromBinomial), the maximum of its rate with the CI there.
-  StudyState state = InitialState(design);
-  for (StudyRun& r : state.design) r.done = true;
-  for (size_t i = 0; i < x.size(); ++i) state.trials.push_back({x[i], y[i], false, kAttempts});
-  state.binomial = glm->model;
+  // surface (Surrogate::FromBinomial) of the same quasi-binomial GLM as the server's (ProportionSurface), the maximum
+  // of its expected rate with the CI there.
   StatusOr<Recommendation> rec = Recommend(state);
   if (!rec.ok() || rec->empty()) Die("the binomial recommendation failed: " + rec.status().ToString());
   const double glm_true = TrueSuccessRate(season.truth, rec->coded);
