@@ -13,44 +13,78 @@
 namespace fieldtune {
 namespace {
 
-// The next '/'-separated segment of `s` from `*pos` (just after a '/'), advancing `*pos` past it; false when there is
-// none (so "" has no segments, "/" one empty segment, and "/a/" two: "a" and "").
-bool NextSegment(std::string_view s, std::size_t* pos, std::string_view* segment) {
-  if (*pos > s.size()) return false;
-  std::size_t end = s.find('/', *pos);
-  if (end == std::string_view::npos) end = s.size();
-  *segment = s.substr(*pos, end - *pos);
-  *pos = end + 1;
-  return true;
+// At most this many '/'-separated segments in a route's pattern (and so in a path that can match one).
+constexpr std::size_t kMaxSegments = 8;
+constexpr std::size_t kMaxParams = 4;
+
+// Splits `s` (after the prefix, starting with '/') into its segments without allocating: "" has none, "/" one empty
+// segment, "/a/" two ("a" and ""). Returns the count, or kMaxSegments + 1 when there are more.
+std::size_t SplitSegments(std::string_view s, std::string_view (&out)[kMaxSegments]) {
+  if (s.empty()) return 0;
+  std::size_t count = 0, pos = 1;
+  for (;;) {
+    std::size_t end = s.find('/', pos);
+    if (end == std::string_view::npos) end = s.size();
+    if (count == kMaxSegments) return kMaxSegments + 1;
+    out[count++] = s.substr(pos, end - pos);
+    if (end == s.size()) return count;
+    pos = end + 1;
+  }
 }
 
-// Matches `path` (after the prefix) against `pattern`, segment by segment without allocating (every request tries
-// the routes in order); fills `params` only on a match.
-bool Match(std::string_view pattern, std::string_view path, std::vector<std::string>* params) {
-  constexpr std::size_t kMaxParams = 4;
-  std::string_view values[kMaxParams];
-  std::size_t count = 0;
-  std::size_t pi = 1, xi = 1;
-  for (;;) {
-    std::string_view p, x;
-    bool more_p = NextSegment(pattern, &pi, &p);
-    bool more_x = NextSegment(path, &xi, &x);
-    if (!more_p || !more_x) {
-      if (more_p || more_x) return false;  // a different number of segments
-      break;
+// One segment of a route's pattern: a literal, or a parameter ("{id}") with an optional literal suffix (":claim").
+struct PatternSegment {
+  bool parameter = false;
+  std::string_view text;  // the literal, or the parameter's suffix
+};
+
+// A route with its pattern split once, at the first request (every request tries the routes in order).
+struct CompiledRoute {
+  const Route* route;
+  std::size_t count;
+  PatternSegment segments[kMaxSegments];
+};
+
+const std::vector<CompiledRoute>& CompiledRoutes() {
+  static const std::vector<CompiledRoute> kCompiled = [] {
+    std::vector<CompiledRoute> out;
+    for (const Route& r : Routes()) {
+      CompiledRoute c{&r, 0, {}};
+      std::string_view split[kMaxSegments];
+      c.count = SplitSegments(r.pattern, split);  // the patterns are this file's: at most kMaxSegments
+      for (std::size_t i = 0; i < c.count; ++i) {
+        std::size_t open = split[i].find('{');
+        c.segments[i] = open == std::string_view::npos
+                            ? PatternSegment{false, split[i]}
+                            : PatternSegment{true, split[i].substr(split[i].find('}') + 1)};
+      }
+      out.push_back(c);
     }
-    std::size_t open = p.find('{');
-    if (open == std::string_view::npos) {
-      if (p != x) return false;
+    return out;
+  }();
+  return kCompiled;
+}
+
+// Matches a path's `segments` against `route`'s; fills `params` only on a match. A parameter's value is a non-empty
+// segment without ':' (so "{id}" never swallows "{id}:claim").
+bool Match(const CompiledRoute& route, const std::string_view* segments, std::size_t count,
+           std::vector<std::string>* params) {
+  if (route.count != count) return false;
+  std::string_view values[kMaxParams];
+  std::size_t found = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const PatternSegment& p = route.segments[i];
+    std::string_view x = segments[i];
+    if (!p.parameter) {
+      if (p.text != x) return false;
       continue;
     }
-    std::string_view suffix = p.substr(p.find('}') + 1);
-    if (x.size() <= suffix.size() || x.substr(x.size() - suffix.size()) != suffix) return false;
-    std::string_view value = x.substr(0, x.size() - suffix.size());
-    if (value.find(':') != std::string_view::npos || count == kMaxParams) return false;
-    values[count++] = value;
+    if (x.size() <= p.text.size() || x.substr(x.size() - p.text.size()) != p.text) return false;
+    std::string_view value = x.substr(0, x.size() - p.text.size());
+    if (value.find(':') != std::string_view::npos || found == kMaxParams) return false;
+    values[found++] = value;
   }
-  params->assign(values, values + count);
+  params->assign(values, values + found);
   return true;
 }
 
@@ -145,9 +179,12 @@ void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
   const Route* route = nullptr;
   std::string allow;
   std::vector<std::string> params;
-  for (const Route& r : Routes()) {
+  std::string_view segments[kMaxSegments];
+  const std::size_t count = SplitSegments(path, segments);
+  for (const CompiledRoute& compiled : CompiledRoutes()) {
+    const Route& r = *compiled.route;
     std::vector<std::string> p;
-    if (!Match(r.pattern, path, &p)) continue;
+    if (!Match(compiled, segments, count, &p)) continue;
     // HEAD is GET without the body (RFC 9110 section 9.3.2): httplib sends the headers only.
     if (req.method == r.method || (req.method == "HEAD" && std::string_view(r.method) == "GET")) {
       route = &r;
