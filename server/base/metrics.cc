@@ -22,10 +22,18 @@ void Metrics::Histogram::Observe(double seconds) {
   sum += seconds;
 }
 
-void Metrics::RecordRequest(const std::string& method, const std::string& route, int status, double seconds) {
+void Metrics::RecordRequest(std::string_view method, std::string_view route, int status, double seconds) {
   std::lock_guard<std::mutex> lock(mu_);
-  ++requests_[{method, route, status}];
-  latency_[{method, route}].Observe(seconds);
+  auto count = requests_.find(std::make_tuple(method, route, status));
+  if (count == requests_.end()) {
+    count = requests_.emplace(std::make_tuple(std::string(method), std::string(route), status), 0).first;
+  }
+  ++count->second;
+  auto histogram = latency_.find(std::make_tuple(method, route));
+  if (histogram == latency_.end()) {
+    histogram = latency_.emplace(std::make_tuple(std::string(method), std::string(route)), Histogram{}).first;
+  }
+  histogram->second.Observe(seconds);
 }
 
 void Metrics::RecordRefit(double seconds) {
@@ -60,7 +68,7 @@ std::string Metrics::Render(std::uint64_t trials_stored, std::uint64_t commits) 
   out += "# HELP fieldtune_http_request_duration_seconds Time from routing to the response, by method and route.\n";
   out += "# TYPE fieldtune_http_request_duration_seconds histogram\n";
   for (const auto& [key, h] : latency_) {
-    histogram("fieldtune_http_request_duration_seconds", "method=\"" + key.first + "\",route=\"" + key.second + "\"",
+    histogram("fieldtune_http_request_duration_seconds", "method=\"" + std::get<0>(key) + "\",route=\"" + std::get<1>(key) + "\"",
               h);
   }
   out += "# HELP fieldtune_trials_stored_total Trials committed since the server started.\n";

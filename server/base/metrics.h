@@ -6,9 +6,11 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <tuple>
 
 namespace fieldtune {
@@ -47,7 +49,8 @@ class Metrics {
   static constexpr std::array<double, 12> kLatencyBuckets = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
                                                             0.05,   0.1,   0.25,   0.5,   1.0,  2.5};
 
-  void RecordRequest(const std::string& method, const std::string& route, int status, double seconds);
+  // (Allocates only the first time a method, route and status are seen.)
+  void RecordRequest(std::string_view method, std::string_view route, int status, double seconds);
   void RecordRefit(double seconds);
   void RecordConnection(ConnectionEvent event);
   void SetOpenConnections(std::int64_t open) { open_connections_ = open; }
@@ -63,8 +66,8 @@ class Metrics {
     void Observe(double seconds);
   };
   mutable std::mutex mu_;
-  std::map<std::tuple<std::string, std::string, int>, std::uint64_t> requests_;
-  std::map<std::pair<std::string, std::string>, Histogram> latency_;
+  std::map<std::tuple<std::string, std::string, int>, std::uint64_t, std::less<>> requests_;
+  std::map<std::tuple<std::string, std::string>, Histogram, std::less<>> latency_;
   Histogram refit_;
   static constexpr std::size_t kConnectionEvents = static_cast<std::size_t>(ConnectionEvent::kIdleEvicted) + 1;
   std::array<std::atomic<std::uint64_t>, kConnectionEvents> connections_{};

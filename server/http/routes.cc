@@ -194,7 +194,7 @@ void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
     allow += (allow.empty() ? "" : ", ") + std::string(r.method);
     if (std::string_view(r.method) == "GET") allow += ", HEAD";
   }
-  std::string route_name = route ? route->pattern : "unmatched";
+  const std::string_view route_name = route ? route->pattern : "unmatched";
   Outcome problem;
   if (!route && allow.empty()) {
     problem = NotFound("no endpoint " + req.path);
