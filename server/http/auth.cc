@@ -1,6 +1,7 @@
 // Token lookup by constant-time comparison of hashes against every known token.
 #include "server/http/auth.h"
 
+#include <atomic>
 #include <cstdio>
 
 namespace fieldtune {
@@ -35,20 +36,48 @@ bool Auth::empty() const {
   return entries_.empty();
 }
 
+namespace {
+
+// Whether a and b are equal, in a time that depends on their lengths only.
+bool ConstantTimeEqualText(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  unsigned char diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+// A thread's last accepted secret and its principal, for the Auth instance `owner` (0: none).
+struct RememberedSecret {
+  std::uint64_t owner = 0;
+  std::string secret;
+  Principal principal;
+};
+thread_local RememberedSecret remembered;
+
+}  // namespace
+
+std::uint64_t Auth::NextId() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
 std::optional<Principal> Auth::Authenticate(std::string_view authorization) const {
   if (authorization.empty()) return Principal{};
   constexpr std::string_view kScheme = "Bearer ";
   if (authorization.size() <= kScheme.size() || authorization.substr(0, kScheme.size()) != kScheme) {
     return std::nullopt;
   }
-  Sha256Digest presented = Sha256(authorization.substr(kScheme.size()));
+  const std::string_view secret = authorization.substr(kScheme.size());
+  if (remembered.owner == id_ && ConstantTimeEqualText(remembered.secret, secret)) return remembered.principal;
+  Sha256Digest presented = Sha256(secret);
   std::lock_guard<std::mutex> lock(mu_);
   const Entry* found = nullptr;
   for (const Entry& e : entries_) {  // no early exit: the time does not depend on which token matched
     if (ConstantTimeEqual(e.hash, presented)) found = &e;
   }
   if (!found) return std::nullopt;
-  return Principal{found->role, found->name};
+  remembered = {id_, std::string(secret), Principal{found->role, found->name}};
+  return remembered.principal;
 }
 
 StatusOr<std::string> Auth::NewSecret() {

@@ -1,7 +1,8 @@
-// Bearer-token authentication with roles (admin > field > read). Tokens are kept only as SHA-256 hashes and
+// Bearer-token authentication with roles (admin > field > read). Tokens are known only by their SHA-256 hashes and
 // compared in constant time. Thread-safe.
 #pragma once
 
+#include <cstdint>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -31,7 +32,9 @@ class Auth {
   bool empty() const;
 
   // The principal for an Authorization header value ("Bearer <secret>"), or nullopt when the header is present
-  // but the token is unknown or malformed. An empty header gives the anonymous principal.
+  // but the token is unknown or malformed. An empty header gives the anonymous principal. A thread's last accepted
+  // secret is remembered (tokens are only ever added, so its principal stays): the same secret again, compared in
+  // constant time, skips the hash and the lock.
   std::optional<Principal> Authenticate(std::string_view authorization) const;
 
   // A new random secret (URL-safe, 32 bytes of /dev/urandom as hex with a "ft_" prefix).
@@ -46,6 +49,8 @@ class Auth {
     Role role;
     Sha256Digest hash;
   };
+  const std::uint64_t id_ = NextId();  // tells this instance's remembered secret from another's
+  static std::uint64_t NextId();
   mutable std::mutex mu_;
   std::vector<Entry> entries_;
   AuthRateLimit failures_;
