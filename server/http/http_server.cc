@@ -97,6 +97,10 @@ class DeadlineStream : public httplib::Stream {
   }
 
   ssize_t read(char* ptr, size_t size) override {
+    if (size == 1 && buffered()) {  // httplib reads the request line and headers a byte at a time
+      *ptr = in_[off_++];
+      return 1;
+    }
     while (!buffered()) {
       if (!is_readable()) return -1;
       in_.resize(kReadChunk);
