@@ -30,6 +30,23 @@ if(FIELDTUNE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "FIELDTUNE_FUZZ needs clang (libFuzzer): configure with CXX=clang++-16 or the sanitize preset")
 endif()
 
+# The x86-64-v3 instruction set (AVX2, FMA, BMI2: x86 processors since about 2013) where the compiler can target it
+# and the building machine can run it: Eigen's matrix products, the IRLS passes and the vectorised exp/log run on
+# 4-wide registers with fused multiply-adds (binomial_bench at n = 100k, k = 8: the binomial analysis with its
+# per-term LR tests 426 -> 238 ms, the OLS full analysis 135 -> 110 ms). `make run` and `make test` build and run on the
+# same machine; -DFIELDTUNE_X86_64_V3=OFF builds for the x86-64 baseline, for a binary that must run on older hosts.
+# Results differ from a baseline build's in the last bits only (fused multiply-adds round once): the same 420 tests
+# pass, and field_sim's tables agree to the printed digit but one. The sanitizer trees stay on the baseline (they
+# check memory and threads, not speed).
+include(CheckCXXSourceRuns)
+set(CMAKE_REQUIRED_FLAGS -march=x86-64-v3)
+check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") && __builtin_cpu_supports(\"bmi2\") ? 0 : 1; }" FIELDTUNE_HOST_RUNS_X86_64_V3)
+unset(CMAKE_REQUIRED_FLAGS)
+option(FIELDTUNE_X86_64_V3 "Build for x86-64-v3 (AVX2, FMA)" ${FIELDTUNE_HOST_RUNS_X86_64_V3})
+if(FIELDTUNE_X86_64_V3 AND NOT (FIELDTUNE_SANITIZE OR FIELDTUNE_FUZZ OR FIELDTUNE_TSAN))
+  add_compile_options(-march=x86-64-v3)
+endif()
+
 # Warnings as an INTERFACE target (cpp-best-practices cmake_template).
 add_library(fieldtune_warnings INTERFACE)
 target_compile_options(fieldtune_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
