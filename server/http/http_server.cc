@@ -40,6 +40,12 @@ constexpr std::size_t kGzipApiMinBytes = 1024;  // smaller answers fit a packet 
 
 bool IsApiPath(const std::string& path) { return path.rfind(kApiPrefix, 0) == 0; }
 
+// Whether `path` is one the API route (kApiPrefix + "(/.*)?") matches: the prefix alone or followed by '/'.
+bool MatchesApiRoute(const std::string& path) {
+  const std::size_t n = std::string_view(kApiPrefix).size();
+  return IsApiPath(path) && (path.size() == n || path[n] == '/');
+}
+
 // Whether a (percent-decoded) request path has a ".." segment, a backslash or a NUL.
 bool EscapesRoot(const std::string& path) {
   if (path.find('\\') != std::string::npos || path.find('\0') != std::string::npos) return true;
@@ -408,10 +414,16 @@ HttpServer::HttpServer(App* app, HttpOptions options)
   // A decoded path with a ".." segment (or a NUL or backslash) is refused before the static mount or the API
   // see it; httplib would not serve it either, but this says why.
   // Dashboard files are answered here (precompressed gzip, immutable hashed names, ETag and 304: static_files.h);
-  // what is not a regular file goes on to httplib's mount and the API.
-  s.set_pre_routing_handler([web_dir = options_.web_dir](const httplib::Request& req, httplib::Response& res) {
+  // what is not a regular file goes on to httplib's mount and the API. An API GET or HEAD (no body to read first) is
+  // dispatched here too, as the API route below would: without httplib's regular-expression match of every path and,
+  // when the dashboard is served, its stat() of the path under the web folder.
+  s.set_pre_routing_handler([a, web_dir = options_.web_dir](const httplib::Request& req, httplib::Response& res) {
     if (!EscapesRoot(req.path)) {
       if (ServeStaticFile(web_dir, req, res)) return httplib::Server::HandlerResponse::Handled;
+      if ((req.method == "GET" || req.method == "HEAD") && MatchesApiRoute(req.path)) {
+        Dispatch(*a, req, res);
+        return httplib::Server::HandlerResponse::Handled;
+      }
       return httplib::Server::HandlerResponse::Unhandled;
     }
     res.set_header("Connection", "close");  // any body is left unread
