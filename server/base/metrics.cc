@@ -68,8 +68,8 @@ std::string Metrics::Render(std::uint64_t trials_stored, std::uint64_t commits) 
   out += "# HELP fieldtune_http_request_duration_seconds Time from routing to the response, by method and route.\n";
   out += "# TYPE fieldtune_http_request_duration_seconds histogram\n";
   for (const auto& [key, h] : latency_) {
-    histogram("fieldtune_http_request_duration_seconds", "method=\"" + std::get<0>(key) + "\",route=\"" + std::get<1>(key) + "\"",
-              h);
+    histogram("fieldtune_http_request_duration_seconds",
+              "method=\"" + std::get<0>(key) + "\",route=\"" + std::get<1>(key) + "\"", h);
   }
   out += "# HELP fieldtune_trials_stored_total Trials committed since the server started.\n";
   out += "# TYPE fieldtune_trials_stored_total counter\n";

@@ -51,8 +51,8 @@ const std::vector<CompiledRoute>& CompiledRoutes() {
     for (const Route& r : Routes()) {
       CompiledRoute c{&r, 0, {}};
       std::string_view split[kMaxSegments];
-      c.count = SplitSegments(r.pattern, split);  // the patterns are this file's: at most kMaxSegments
-      for (std::size_t i = 0; i < c.count; ++i) {
+      c.count = SplitSegments(r.pattern, split);  // kMaxSegments + 1 (longer): Match never matches it
+      for (std::size_t i = 0; i < std::min(c.count, kMaxSegments); ++i) {
         std::size_t open = split[i].find('{');
         c.segments[i] = open == std::string_view::npos
                             ? PatternSegment{false, split[i]}
@@ -69,7 +69,7 @@ const std::vector<CompiledRoute>& CompiledRoutes() {
 // segment without ':' (so "{id}" never swallows "{id}:claim").
 bool Match(const CompiledRoute& route, const std::string_view* segments, std::size_t count,
            std::vector<std::string>* params) {
-  if (route.count != count) return false;
+  if (route.count != count || count > kMaxSegments) return false;
   std::string_view values[kMaxParams];
   std::size_t found = 0;
   for (std::size_t i = 0; i < count; ++i) {
