@@ -41,6 +41,12 @@ std::string AddressOf(const sockaddr_storage& addr) {
   return text;
 }
 
+int PortOf(const sockaddr_storage& addr) {
+  if (addr.ss_family == AF_INET) return ntohs(reinterpret_cast<const sockaddr_in&>(addr).sin_port);
+  if (addr.ss_family == AF_INET6) return ntohs(reinterpret_cast<const sockaddr_in6&>(addr).sin6_port);
+  return 0;
+}
+
 bool EqualsIgnoringCase(const std::string& a, const char* b) {
   std::size_t n = std::strlen(b);
   if (a.size() != n) return false;
@@ -280,6 +286,13 @@ void ConnectionGate::AcceptAll(GateClock::time_point now) {
     auto c = std::make_unique<GateConnection>();
     c->fd = fd;
     c->address = std::move(address);
+    c->port = PortOf(addr);
+    sockaddr_storage local{};
+    socklen_t local_len = sizeof local;
+    if (::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &local_len) == 0) {
+      c->local_address = AddressOf(local);
+      c->local_port = PortOf(local);
+    }
     GateConnection* p = c.get();
     connections_[fd] = std::move(c);
     ++addresses_[p->address].open;

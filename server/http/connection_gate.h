@@ -44,6 +44,9 @@ using GateClock = std::chrono::steady_clock;
 struct GateConnection {
   int fd = -1;
   std::string address;             // the peer's numeric address: the per-address limit's key
+  int port = 0;                    // the peer's port
+  std::string local_address;       // the numeric address and port the connection was accepted on
+  int local_port = 0;
   std::string received;            // bytes read and not yet consumed (the next request's head, maybe its body)
   std::size_t requests = 0;        // requests served on this connection
   GateClock::time_point head_started;  // when the first byte of the request in `received` arrived

@@ -3,7 +3,6 @@
 // deadlines (httplib's read timeout is per read: a client sending a byte a second would hold a pool thread for hours).
 #include "server/http/http_server.h"
 
-#include <netdb.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/uio.h>
@@ -66,7 +65,11 @@ bool EscapesRoot(const std::string& path) {
 class DeadlineStream : public httplib::Stream {
  public:
   DeadlineStream(const GateConnection& c, const GateOptions& o, int write_timeout_ms)
-      : sock_(c.fd), read_timeout_ms_(o.read_timeout_ms), write_timeout_ms_(write_timeout_ms), in_(c.received) {
+      : connection_(c),
+        sock_(c.fd),
+        read_timeout_ms_(o.read_timeout_ms),
+        write_timeout_ms_(write_timeout_ms),
+        in_(c.received) {
     deadline_ = c.head_started + std::chrono::milliseconds(o.request_timeout_ms);
     if (!c.head_complete) {
       deadline_ = std::min(deadline_, c.head_started + std::chrono::milliseconds(o.header_timeout_ms));
@@ -158,8 +161,15 @@ class DeadlineStream : public httplib::Stream {
     return SendAll(head.data(), head.size(), nullptr, 0);
   }
 
-  void get_remote_ip_and_port(std::string& ip, int& port) const override { Address(true, ip, port); }
-  void get_local_ip_and_port(std::string& ip, int& port) const override { Address(false, ip, port); }
+  // As the front recorded them when it accepted the connection (no system call per request).
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    ip = connection_.address;
+    port = connection_.port;
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    ip = connection_.local_address;
+    port = connection_.local_port;
+  }
   socket_t socket() const override { return sock_; }
 
  private:
@@ -215,20 +225,7 @@ class DeadlineStream : public httplib::Stream {
     return r;
   }
 
-  void Address(bool remote, std::string& ip, int& port) const {
-    sockaddr_storage addr{};
-    socklen_t len = sizeof addr;
-    int r = remote ? ::getpeername(sock_, reinterpret_cast<sockaddr*>(&addr), &len)
-                   : ::getsockname(sock_, reinterpret_cast<sockaddr*>(&addr), &len);
-    if (r != 0) return;
-    char host[NI_MAXHOST], service[NI_MAXSERV];
-    if (::getnameinfo(reinterpret_cast<sockaddr*>(&addr), len, host, sizeof host, service, sizeof service,
-                      NI_NUMERICHOST | NI_NUMERICSERV) == 0) {
-      ip = host;
-      port = std::atoi(service);
-    }
-  }
-
+  const GateConnection& connection_;
   int sock_;
   int read_timeout_ms_;
   int write_timeout_ms_;
