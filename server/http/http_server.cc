@@ -135,12 +135,7 @@ class DeadlineStream : public httplib::Stream {
   // segment and one wake-up of the client per response instead of two. Any other head (chunked: an event stream's
   // first chunk may come much later) is written at once; Flush sends a held head no body followed (304, HEAD).
   ssize_t write(const char* ptr, size_t size) override {
-    if (!held_.empty()) {
-      const std::string head = std::move(held_);
-      held_.clear();
-      if (!SendAll(head.data(), head.size(), ptr, size)) return -1;
-      return static_cast<ssize_t>(size);
-    }
+    if (!held_.empty()) return SendHeld(ptr, size) ? static_cast<ssize_t>(size) : -1;
     if (written_ == 0 && AnnouncesLength(ptr, size)) {
       held_.assign(ptr, size);
       return static_cast<ssize_t>(size);
@@ -154,12 +149,7 @@ class DeadlineStream : public httplib::Stream {
     }
   }
   // Sends a held head (see write); false when the connection failed.
-  bool Flush() {
-    if (held_.empty()) return true;
-    const std::string head = std::move(held_);
-    held_.clear();
-    return SendAll(head.data(), head.size(), nullptr, 0);
-  }
+  bool Flush() { return held_.empty() || SendHeld(nullptr, 0); }
 
   // As the front recorded them when it accepted the connection (no system call per request).
   void get_remote_ip_and_port(std::string& ip, int& port) const override {
@@ -188,6 +178,13 @@ class DeadlineStream : public httplib::Stream {
     const std::string_view head(data, size);
     if (head.size() < 9 || head.substr(0, 5) != "HTTP/" || head.substr(head.size() - 4) != "\r\n\r\n") return false;
     return head.find("\r\nContent-Length: ") != std::string_view::npos;
+  }
+
+  // Sends the held head, then `size` bytes of body (none: nullptr, 0), and holds nothing after.
+  bool SendHeld(const char* body, std::size_t size) {
+    const std::string head = std::move(held_);
+    held_.clear();
+    return SendAll(head.data(), head.size(), body, size);
   }
 
   // Writes a, then b, whole (one sendmsg of both while both remain), each wait a poll within the write timeout.
