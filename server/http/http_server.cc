@@ -105,29 +105,14 @@ class DeadlineStream : public httplib::Stream {
     return ::recv(sock_, &c, 1, MSG_PEEK) > 0;
   }
 
+  // httplib reads the request line and headers a byte at a time: those are answered here from the buffer, and
+  // everything else (a wait, a recv, a larger read) in ReadMore, kept out of line so this stays a few instructions.
   ssize_t read(char* ptr, size_t size) override {
-    if (size == 1 && buffered()) {  // httplib reads the request line and headers a byte at a time
-      *ptr = in_[off_++];
+    if (size == 1 && off_ < in_.size()) {
+      *ptr = in_.data()[off_++];
       return 1;
     }
-    while (!buffered()) {
-      if (!is_readable()) return -1;
-      in_.resize(kReadChunk);
-      off_ = 0;
-      ssize_t n = ::recv(sock_, in_.data(), in_.size(), 0);
-      if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) n = 0, in_.clear();
-      else if (n <= 0) {
-        in_.clear();
-        return n;
-      } else {
-        in_.resize(static_cast<std::size_t>(n));
-        body_bytes_ += static_cast<std::size_t>(n);
-      }
-    }
-    std::size_t n = std::min(size, in_.size() - off_);
-    std::memcpy(ptr, in_.data() + off_, n);
-    off_ += n;
-    return static_cast<ssize_t>(n);
+    return ReadMore(ptr, size);
   }
 
   // httplib writes a response's status line and headers in one call and its body in the next. A head that announces
@@ -164,6 +149,29 @@ class DeadlineStream : public httplib::Stream {
 
  private:
   static constexpr std::size_t kReadChunk = 4096;
+
+  // read's slow path: waits for and receives more when nothing is buffered, then copies what it can.
+  [[gnu::noinline]] ssize_t ReadMore(char* ptr, size_t size) {
+    while (!buffered()) {
+      if (!is_readable()) return -1;
+      in_.resize(kReadChunk);
+      off_ = 0;
+      ssize_t n = ::recv(sock_, in_.data(), in_.size(), 0);
+      if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK)) n = 0, in_.clear();
+      else if (n <= 0) {
+        in_.clear();
+        return n;
+      } else {
+        in_.resize(static_cast<std::size_t>(n));
+        body_bytes_ += static_cast<std::size_t>(n);
+      }
+    }
+    std::size_t n = std::min(size, in_.size() - off_);
+    std::memcpy(ptr, in_.data() + off_, n);
+    off_ += n;
+    return static_cast<ssize_t>(n);
+  }
+
   std::string held_;  // a response head waiting for its body (write)
 
   Clock::time_point Deadline() const {
