@@ -171,6 +171,11 @@ bool IfNoneMatchHits(const std::string& field, const std::string& etag) {
   return false;
 }
 
+std::string_view HeaderView(const httplib::Request& req, const std::string& name) {
+  auto it = req.headers.find(name);
+  return it == req.headers.end() ? std::string_view() : std::string_view(it->second);
+}
+
 Problem NotFound(std::string what) { return Problem{ProblemKind::kNotFound, std::move(what), "", nullptr}; }
 
 void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
@@ -206,7 +211,7 @@ void Dispatch(App& app, const httplib::Request& req, httplib::Response& res) {
     Role needed = route->role;
     std::optional<Principal> who = needed == Role::kAnonymous
                                        ? Principal{}
-                                       : app.auth->Authenticate(req.get_header_value("Authorization"));
+                                       : app.auth->Authenticate(HeaderView(req, kAuthorizationHeader));
     if (needed == Role::kRead && app.open_reads) needed = Role::kAnonymous;
     int retry_after_s = 0;
     if (!who && app.auth->failures().Blocked(req.remote_addr, start, &retry_after_s)) {

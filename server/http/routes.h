@@ -63,6 +63,13 @@ Problem NotFound(std::string what);
 // Whether an If-None-Match field matches `etag` (RFC 9110 section 13.1.2): "*", or any listed tag by weak
 // comparison (W/"x" and "x" are the same tag).
 bool IfNoneMatchHits(const std::string& field, const std::string& etag);
+// Header names the hot paths look up, made once (httplib takes a name as a std::string).
+inline const std::string kAuthorizationHeader = "Authorization";
+inline const std::string kAcceptEncodingHeader = "Accept-Encoding";
+inline const std::string kIfNoneMatchHeader = "If-None-Match";
+// The first value of the request's header `name` ("" when absent), without the copy get_header_value makes. Valid
+// while the request is.
+std::string_view HeaderView(const httplib::Request& req, const std::string& name);
 // The study of path parameter 0 from the live snapshot (no database read), or a 404 problem (routes_trials.cc).
 Outcome LoadStudy(Context& ctx, std::shared_ptr<const Study>* out);
 

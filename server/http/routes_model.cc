@@ -235,14 +235,23 @@ std::optional<BinomialFamily> DefaultOptimumFamily(const ModelSnapshot& snapshot
   return family;
 }
 
+// The headers of a /model body rendered once per version: its ETag; no-cache (a client revalidates, as the next
+// trial makes a new version); Vary, as the gzip form has its own ETag. Emplaced rather than set_header'ed: the values
+// are ours (an ETag is digits, a response key and a family name: ValidKey), so there is no CR or LF to scan for.
+void SetRenderedValidators(httplib::Response& res, const std::string& etag) {
+  static const std::string kEtag = "ETag", kCacheControl = "Cache-Control", kNoCache = "no-cache", kVary = "Vary",
+                           kAcceptEncoding = "Accept-Encoding";
+  res.headers.emplace(kEtag, etag);
+  res.headers.emplace(kCacheControl, kNoCache);
+  res.headers.emplace(kVary, kAcceptEncoding);
+}
+
 // GET /model?family=binomial|quasibinomial: the response's binomial body of this version (rendered once).
 Outcome ReplyBinomialModel(Context& ctx, const ResponseModel& m, BinomialFamily family) {
-  const bool gzip = AcceptsGzip(ctx.req.get_header_value("Accept-Encoding"));
+  const bool gzip = AcceptsGzip(HeaderView(ctx.req, kAcceptEncodingHeader));
   const std::string etag = m.BinomialEtag(family, gzip);
-  ctx.res.set_header("ETag", etag);
-  ctx.res.set_header("Cache-Control", "no-cache");
-  ctx.res.set_header("Vary", "Accept-Encoding");
-  const std::string if_none_match = ctx.req.get_header_value("If-None-Match");
+  SetRenderedValidators(ctx.res, etag);
+  const std::string if_none_match(HeaderView(ctx.req, kIfNoneMatchHeader));
   if (!if_none_match.empty() &&
       (IfNoneMatchHits(if_none_match, etag) || IfNoneMatchHits(if_none_match, m.BinomialEtag(family, !gzip)))) {
     ctx.res.status = 304;
@@ -325,12 +334,10 @@ Outcome HandleGetModel(Context& ctx) {
   std::optional<BinomialFamily> family;
   if (auto p = ParseFamily(ctx, m->default_family, &family)) return p;
   if (family) return ReplyBinomialModel(ctx, *m, *family);
-  const bool gzip = AcceptsGzip(ctx.req.get_header_value("Accept-Encoding"));
+  const bool gzip = AcceptsGzip(HeaderView(ctx.req, kAcceptEncodingHeader));
   const std::string etag = m->Etag(diagnostics, gzip);
-  ctx.res.set_header("ETag", etag);
-  ctx.res.set_header("Cache-Control", "no-cache");
-  ctx.res.set_header("Vary", "Accept-Encoding");
-  const std::string if_none_match = ctx.req.get_header_value("If-None-Match");
+  SetRenderedValidators(ctx.res, etag);
+  const std::string if_none_match(HeaderView(ctx.req, kIfNoneMatchHeader));
   if (!if_none_match.empty() &&
       (IfNoneMatchHits(if_none_match, etag) || IfNoneMatchHits(if_none_match, m->Etag(diagnostics, !gzip)))) {
     ctx.res.status = 304;
