@@ -64,8 +64,9 @@ bool EscapesRoot(const std::string& path) {
 // (after an allowance of the read timeout) or past the whole request's deadline.
 class DeadlineStream : public httplib::Stream {
  public:
-  DeadlineStream(const GateConnection& c, const GateOptions& o, int write_timeout_ms)
+  DeadlineStream(const GateConnection& c, const GateOptions& o, int write_timeout_ms, Metrics* metrics)
       : connection_(c),
+        metrics_(metrics),
         sock_(c.fd),
         read_timeout_ms_(o.read_timeout_ms),
         write_timeout_ms_(write_timeout_ms),
@@ -89,11 +90,11 @@ class DeadlineStream : public httplib::Stream {
     if (buffered()) return true;
     auto left = std::chrono::duration_cast<std::chrono::milliseconds>(Deadline() - Clock::now()).count();
     if (left <= 0) {
-      timed_out_ = true;
+      MarkTimedOut();
       return false;
     }
     int r = Poll(POLLIN, static_cast<int>(std::min<long long>(left, read_timeout_ms_)));
-    if (r == 0) timed_out_ = true;
+    if (r == 0) MarkTimedOut();
     return r > 0;
   }
 
@@ -174,6 +175,15 @@ class DeadlineStream : public httplib::Stream {
 
   std::string held_;  // a response head waiting for its body (write)
 
+  // Marks the stream timed out and counts it, once, before anything about it is written: a client that reads the
+  // 408 and then /metrics finds it counted.
+  void MarkTimedOut() const {
+    if (timed_out_) return;
+    timed_out_ = true;
+    metrics_->RecordConnection(connection_.head_complete ? ConnectionEvent::kBodyTimeout
+                                                         : ConnectionEvent::kHeaderTimeout);
+  }
+
   Clock::time_point Deadline() const {
     if (min_body_rate_ <= 0) return deadline_;
     auto by_rate =
@@ -231,6 +241,7 @@ class DeadlineStream : public httplib::Stream {
   }
 
   const GateConnection& connection_;
+  Metrics* metrics_;
   int sock_;
   int read_timeout_ms_;
   int write_timeout_ms_;
@@ -306,7 +317,8 @@ class ListeningServer : public httplib::Server {
   // Serves the request that has arrived on `c` (what came after it left in c->received). Returns whether the
   // connection stays open for another request.
   bool ServeRequest(GateConnection* c, bool closing) {
-    DeadlineStream stream(*c, gate_options_, static_cast<int>(write_timeout_sec_ * 1000 + write_timeout_usec_ / 1000));
+    DeadlineStream stream(*c, gate_options_, static_cast<int>(write_timeout_sec_ * 1000 + write_timeout_usec_ / 1000),
+                          metrics_);
     closing = closing || c->requests + 1 >= keep_alive_max_count_;
     bool connection_closed = false;
     current_stream = &stream;
@@ -321,8 +333,8 @@ class ListeningServer : public httplib::Server {
         stream.write(reply.data(), reply.size());
         stream.Flush();
       }
-      // (A head still incomplete here was one over the front's longest: the header deadline cut it.)
-      metrics_->RecordConnection(c->head_complete ? ConnectionEvent::kBodyTimeout : ConnectionEvent::kHeaderTimeout);
+      // (Counted when it timed out: MarkTimedOut. A head still incomplete here was one over the front's longest: the
+      // header deadline cut it.)
       return false;
     }
     c->received = stream.TakeUnread();
