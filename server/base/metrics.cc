@@ -106,6 +106,11 @@ std::string Metrics::Render(std::uint64_t trials_stored, std::uint64_t commits) 
          "\n";
   out += "fieldtune_connections_idle_closed_total{reason=\"evicted\"} " + connections(ConnectionEvent::kIdleEvicted) +
          "\n";
+  out += "# HELP fieldtune_http_plain_requests_total Requests (API GETs and HEADs without escapes, ranges or a body) "
+         "answered past httplib's own request parsing and response writing.\n";
+  out += "# TYPE fieldtune_http_plain_requests_total counter\n";
+  out += "fieldtune_http_plain_requests_total " + std::to_string(plain_requests_.load(std::memory_order_relaxed)) +
+         "\n";
   out += "# HELP fieldtune_connections_open Connections open now (idle, receiving, or being served).\n";
   out += "# TYPE fieldtune_connections_open gauge\n";
   out += "fieldtune_connections_open " + std::to_string(open_connections_.load(std::memory_order_relaxed)) + "\n";

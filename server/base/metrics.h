@@ -53,6 +53,8 @@ class Metrics {
   void RecordRequest(std::string_view method, std::string_view route, int status, double seconds);
   void RecordRefit(double seconds);
   void RecordConnection(ConnectionEvent event);
+  // A request answered on the plain path (server/http/plain_get.h), past httplib's own parsing and writing.
+  void RecordPlainRequest() { plain_requests_.fetch_add(1, std::memory_order_relaxed); }
   void SetOpenConnections(std::int64_t open) { open_connections_ = open; }
 
   // The Prometheus text exposition (version 0.0.4). `trials_stored` and `commits` come from the store.
@@ -72,6 +74,7 @@ class Metrics {
   static constexpr std::size_t kConnectionEvents = static_cast<std::size_t>(ConnectionEvent::kIdleEvicted) + 1;
   std::array<std::atomic<std::uint64_t>, kConnectionEvents> connections_{};
   std::atomic<std::int64_t> open_connections_{0};
+  std::atomic<std::uint64_t> plain_requests_{0};
 };
 
 }  // namespace fieldtune

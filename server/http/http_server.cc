@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "server/http/connection_gate.h"
+#include "server/http/plain_get.h"
 #include "server/http/raw_response.h"
 #include "server/http/routes.h"
 #include "server/codec/gzip.h"
@@ -85,6 +86,18 @@ class DeadlineStream : public httplib::Stream {
   bool buffered() const { return off_ < in_.size(); }
   // What was received and not consumed (the start of a pipelined request), for the front.
   std::string TakeUnread() { return in_.substr(off_); }
+  // Marks the first `n` buffered bytes as read (a head the plain path parsed itself).
+  void Consume(std::size_t n) { off_ = std::min(in_.size(), off_ + n); }
+  // Writes all of `data` (httplib's detail::write_data); false when the connection failed.
+  bool WriteAll(const char* data, std::size_t size) {
+    while (size > 0) {
+      const ssize_t n = write(data, size);
+      if (n < 0) return false;
+      data += n;
+      size -= static_cast<std::size_t>(n);
+    }
+    return true;
+  }
 
   bool is_readable() const override {
     if (buffered()) return true;
@@ -299,6 +312,12 @@ class ListeningServer : public httplib::Server {
     if (sock != INVALID_SOCKET) ::close(sock);
   }
   const GateOptions& gate_options() const { return gate_options_; }
+  // The handlers httplib was given, for the requests ServeRequest answers on the plain path (plain_get.h).
+  void set_plain_handlers(PlainGetHandlers handlers) {
+    handlers.keep_alive_timeout_s = static_cast<int>(keep_alive_timeout_sec_);
+    handlers.keep_alive_max_count = keep_alive_max_count_;
+    plain_ = std::move(handlers);
+  }
 
   // On a pool thread: serves the request that has arrived on `c`, and the next ones while each arrives whole within
   // kNextRequestWaitMs of the previous response (a client's next call usually follows at once, and a trip through
@@ -322,7 +341,8 @@ class ListeningServer : public httplib::Server {
     closing = closing || c->requests + 1 >= keep_alive_max_count_;
     bool connection_closed = false;
     current_stream = &stream;
-    bool ret = process_request(stream, closing, connection_closed, nullptr);
+    bool ret = false;
+    if (!TryServePlainGet(stream, *c, closing, &ret)) ret = process_request(stream, closing, connection_closed, nullptr);
     ret = stream.Flush() && ret;
     current_stream = nullptr;
     ++c->requests;
@@ -339,6 +359,66 @@ class ListeningServer : public httplib::Server {
     }
     c->received = stream.TakeUnread();
     return ret && !connection_closed && !closing;
+  }
+
+  // Serves the request on `c` on the plain path when it is a plain API GET or HEAD (ParsePlainGet), setting *ok to
+  // whether the connection held; false to leave it to httplib.
+  bool TryServePlainGet(DeadlineStream& stream, const GateConnection& c, bool closing, bool* ok) {
+    if (!plain_.dispatch || !c.head_complete) return false;
+    httplib::Request req;
+    if (!ParsePlainGet(std::string_view(c.received).substr(0, c.head_bytes), &req)) return false;
+    stream.Consume(c.head_bytes);
+    metrics_->RecordPlainRequest();
+    *ok = ServePlainGet(stream, c, closing, req);
+    return true;
+  }
+
+  // Answers a request ParsePlainGet read, as process_request would have (AnswerPlainGet), and writes the response:
+  // its head, then the body or the content provider's bytes unless it is a HEAD. False when the connection failed.
+  // (httplib would also have copied the addresses into REMOTE_ADDR-style pseudo-headers, which nothing here reads.)
+  bool ServePlainGet(DeadlineStream& stream, const GateConnection& c, bool closing, httplib::Request& req) {
+    req.remote_addr = c.address;
+    req.remote_port = c.port;
+    req.local_addr = c.local_address;
+    req.local_port = c.local_port;
+    httplib::Response res;
+    AnswerPlainGet(plain_, req, res, closing);
+    const std::string head = ResponseHead(res);
+    if (!stream.WriteAll(head.data(), head.size())) return false;
+    if (req.method == "HEAD") return true;
+    if (!res.body.empty()) return stream.WriteAll(res.body.data(), res.body.size());
+    if (!res.content_provider_ || res.content_length_ == 0) return true;
+    // detail::write_content: the provider is called until it has written content_length_ bytes.
+    ProviderWrite w{&stream};
+    httplib::DataSink& sink = ThreadSink(&w);
+    while (w.offset < res.content_length_) {
+      if (!res.content_provider_(w.offset, res.content_length_ - w.offset, sink) || !w.ok) return false;
+    }
+    return true;
+  }
+
+  // A content provider's writes to the stream (ServePlainGet).
+  struct ProviderWrite {
+    DeadlineStream* stream;
+    std::size_t offset = 0;
+    bool ok = true;
+  };
+  // This thread's DataSink, pointed at `w`: made once per thread (a DataSink holds a std::ostream, whose
+  // construction would cost more than the rest of a /model answer), its functions capturing one pointer.
+  static httplib::DataSink& ThreadSink(ProviderWrite* w) {
+    thread_local httplib::DataSink sink;
+    thread_local ProviderWrite* current = nullptr;
+    current = w;
+    if (!sink.write) {
+      sink.write = [](const char* data, std::size_t size) {
+        ProviderWrite* p = current;
+        p->ok = p->ok && p->stream->WriteAll(data, size);
+        if (p->ok) p->offset += size;
+        return p->ok;
+      };
+      sink.is_writable = [] { return current->ok && current->stream->is_writable(); };
+    }
+    return sink;
   }
 
   // Waits up to kNextRequestWaitMs for the rest of the next request; true when it has arrived (RequestArrived).
@@ -368,6 +448,7 @@ class ListeningServer : public httplib::Server {
 
   GateOptions gate_options_;
   Metrics* metrics_;
+  PlainGetHandlers plain_;  // none: every request goes through httplib
 };
 
 HttpServer::HttpServer(App* app, HttpOptions options)
@@ -406,7 +487,7 @@ HttpServer::HttpServer(App* app, HttpOptions options)
 
   // Only fills in bodies httplib left empty (wrapped as HandlerWithResponse so handler bodies stay).
   const GateOptions gate_options = server_->gate_options();
-  s.set_error_handler(httplib::Server::HandlerWithResponse(
+  const httplib::Server::HandlerWithResponse on_error(
       [a, gate_options](const httplib::Request& req, httplib::Response& res) -> httplib::Server::HandlerResponse {
         if (current_stream && current_stream->timed_out()) {
           res.set_header("Connection", "close");
@@ -424,7 +505,8 @@ HttpServer::HttpServer(App* app, HttpOptions options)
         WriteProblem(res, ProblemForStatus(res.status, req));
         if (res.status == 413) a->metrics->RecordRequest(req.method, "unmatched", 413, 0);
         return httplib::Server::HandlerResponse::Handled;
-      }));
+      });
+  s.set_error_handler(on_error);
   // A decoded path with a ".." segment (or a NUL or backslash) is refused before the static mount or the API
   // see it; httplib would not serve it either, but this says why.
   // Dashboard files are answered here (precompressed gzip, immutable hashed names, ETag and 304: static_files.h);
@@ -446,11 +528,12 @@ HttpServer::HttpServer(App* app, HttpOptions options)
     return httplib::Server::HandlerResponse::Handled;
   });
   // Nothing of an exception reaches the client (without this, what() would appear in a header).
-  s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+  auto on_exception = [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
     WriteProblem(res, {ProblemKind::kInternal, "the server could not complete the request", "", nullptr});
-  });
+  };
+  s.set_exception_handler(on_exception);
   // Every response (API, dashboard, errors): no MIME sniffing, no referrer, no framing; CORS for the one origin.
-  s.set_post_routing_handler([cors_origin](const httplib::Request& req, httplib::Response& res) {
+  auto post_routing = [cors_origin](const httplib::Request& req, httplib::Response& res) {
     bool is_api = IsApiPath(req.path);
     if (!res.has_header("X-Content-Type-Options")) res.set_header("X-Content-Type-Options", "nosniff");
     if (!res.has_header("Content-Security-Policy")) {
@@ -479,7 +562,10 @@ HttpServer::HttpServer(App* app, HttpOptions options)
         res.set_header("Access-Control-Expose-Headers", kCorsExposeHeaders);
       }
     }
-  });
+  };
+  s.set_post_routing_handler(post_routing);
+  // A plain API GET or HEAD is answered past httplib's parsing and writing, with the same handlers (plain_get.h).
+  server_->set_plain_handlers({dispatch, on_error, on_exception, post_routing});
   if (!options_.web_dir.empty()) {
     httplib::Headers headers = {{"X-Content-Type-Options", "nosniff"}, {"Content-Security-Policy", kDashboardCsp}};
     s.set_mount_point("/", options_.web_dir, headers);

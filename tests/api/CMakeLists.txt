@@ -49,6 +49,8 @@ fieldtune_api_test(api_bad_input bad_input_test.py COST 30)
 fieldtune_api_test(api_security security_test.py)
 # The dashboard's static files: precompressed gzip, immutable hashed names, ETag and 304 (static_files.cc).
 fieldtune_api_test(api_static_files static_files_test.py)
+# Plain API GETs and HEADs, answered past httplib, give the bytes httplib gives (server/http/plain_get.h).
+fieldtune_api_test(api_plain_get plain_get_test.py ARGS ${FIELDTUNE_TEST_DATA_ARGS})
 # Online backup while writers go on, and fieldtune restore (round trip, bad inputs, a held target).
 fieldtune_api_test(backup_restore backup_restore_test.py COST 6)
 
