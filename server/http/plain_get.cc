@@ -65,9 +65,8 @@ bool EndsWith(std::string_view s, std::string_view tail) {
 // API GET routes whose answer httplib itself encodes: text it compresses when the client accepts gzip or br
 // (the metrics, the OpenAPI document, the CSV export) and the chunked event stream.
 bool HttplibEncodedRoute(std::string_view path) {
-  const std::string_view prefix(kApiPrefix);
-  return path == std::string(prefix) + "/metrics" || path == std::string(prefix) + "/openapi.yaml" ||
-         EndsWith(path, "/events") || EndsWith(path, "/export.csv");
+  const std::string_view rest = path.substr(std::string_view(kApiPrefix).size());  // path starts with kApiPrefix
+  return rest == "/metrics" || rest == "/openapi.yaml" || EndsWith(rest, "/events") || EndsWith(rest, "/export.csv");
 }
 
 // Fields httplib acts on before the handler (Range, Expect, Connection but "keep-alive", HTTP/1.1's default, which
