@@ -47,15 +47,6 @@ int PortOf(const sockaddr_storage& addr) {
   return 0;
 }
 
-bool EqualsIgnoringCase(const std::string& a, const char* b) {
-  std::size_t n = std::strlen(b);
-  if (a.size() != n) return false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (std::tolower(static_cast<unsigned char>(a[i])) != b[i]) return false;
-  }
-  return true;
-}
-
 // Calls fn(name, value) for each header field of a request head (its request line skipped) until fn returns false.
 template <typename Fn>
 void ForEachHeader(const std::string& head, Fn fn) {
@@ -123,6 +114,14 @@ void SkipEmptyLines(std::string* received) {
 }
 
 }  // namespace
+
+bool EqualsIgnoringCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  }
+  return true;
+}
 
 bool RequestArrived(GateConnection* c, const GateOptions& options, GateClock::time_point now) {
   if (!c->head_complete) {

@@ -17,6 +17,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -67,6 +68,9 @@ struct GateConnection {
 // Content-Length nor Transfer-Encoding (other than GET or HEAD) gets "Content-Length: 0" inserted in c->received,
 // its body being empty (RFC 9112 section 6.3), so the worker answers at once instead of reading until a timeout.
 bool RequestArrived(GateConnection* c, const GateOptions& options, GateClock::time_point now);
+
+// Whether two header field names (or tokens such as "keep-alive") are equal ignoring ASCII case.
+bool EqualsIgnoringCase(std::string_view a, std::string_view b);
 
 // After a request: what is left of c->received (empty lines skipped) is the start of the next one, received `now`.
 void StartNextRequest(GateConnection* c, GateClock::time_point now);

@@ -38,27 +38,6 @@ constexpr int kNextRequestWaitMs = 10;
 
 constexpr std::size_t kGzipApiMinBytes = 1024;  // smaller answers fit a packet or two as they are
 
-bool IsApiPath(const std::string& path) { return path.rfind(kApiPrefix, 0) == 0; }
-
-// Whether `path` is one the API route (kApiPrefix + "(/.*)?") matches: the prefix alone or followed by '/'.
-bool MatchesApiRoute(const std::string& path) {
-  const std::size_t n = std::string_view(kApiPrefix).size();
-  return IsApiPath(path) && (path.size() == n || path[n] == '/');
-}
-
-// Whether a (percent-decoded) request path has a ".." segment, a backslash or a NUL.
-bool EscapesRoot(const std::string& path) {
-  if (path.find('\\') != std::string::npos || path.find('\0') != std::string::npos) return true;
-  std::size_t start = 0;
-  while (start <= path.size()) {
-    std::size_t end = path.find('/', start);
-    if (end == std::string::npos) end = path.size();
-    if (path.compare(start, end - start, "..") == 0) return true;
-    start = end + 1;
-  }
-  return false;
-}
-
 // One request's connection for httplib: first the bytes the front already received (the head, maybe the body),
 // then the socket (non-blocking: every wait is a poll). A read fails, and marks the stream timed out, when it would
 // wait past the per-read timeout, past the header deadline while the head is incomplete, past the body's minimum rate

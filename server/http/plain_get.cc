@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "server/http/connection_gate.h"
 #include "server/http/routes.h"
 
 namespace fieldtune {
@@ -47,17 +48,6 @@ struct CharClasses {
 };
 constexpr CharClasses kChars;
 
-bool EqualsIgnoringCase(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    char x = a[i], y = b[i];
-    if (x >= 'A' && x <= 'Z') x = static_cast<char>(x - 'A' + 'a');
-    if (y >= 'A' && y <= 'Z') y = static_cast<char>(y - 'A' + 'a');
-    if (x != y) return false;
-  }
-  return true;
-}
-
 bool EndsWith(std::string_view s, std::string_view tail) {
   return s.size() >= tail.size() && s.substr(s.size() - tail.size()) == tail;
 }
@@ -65,7 +55,7 @@ bool EndsWith(std::string_view s, std::string_view tail) {
 // API GET routes whose answer httplib itself encodes: text it compresses when the client accepts gzip or br
 // (the metrics, the OpenAPI document, the CSV export) and the chunked event stream.
 bool HttplibEncodedRoute(std::string_view path) {
-  const std::string_view rest = path.substr(std::string_view(kApiPrefix).size());  // path starts with kApiPrefix
+  const std::string_view rest = path.substr(std::string_view(kApiPrefix).size());  // path: MatchesApiRoute
   return rest == "/metrics" || rest == "/openapi.yaml" || EndsWith(rest, "/events") || EndsWith(rest, "/export.csv");
 }
 
@@ -138,11 +128,7 @@ bool ParsePlainGet(std::string_view head, httplib::Request* req) {
   if (!kChars.All(target, kTarget)) return false;
   const std::size_t question = target.find('?');
   const std::string_view path = target.substr(0, question);
-  const std::string_view prefix(kApiPrefix);
-  if (path.substr(0, prefix.size()) != prefix || (path.size() > prefix.size() && path[prefix.size()] != '/')) {
-    return false;
-  }
-  if (HttplibEncodedRoute(path) || path.find("/../") != std::string_view::npos || EndsWith(path, "/..")) return false;
+  if (!MatchesApiRoute(path) || EscapesRoot(path) || HttplibEncodedRoute(path)) return false;
   if (question != std::string_view::npos) {
     const std::string_view query = target.substr(question + 1);
     if (query.find('?') != std::string_view::npos || !ParsePlainQuery(query, &req->params)) return false;

@@ -171,6 +171,25 @@ bool IfNoneMatchHits(const std::string& field, const std::string& etag) {
   return false;
 }
 
+bool IsApiPath(std::string_view path) { return path.substr(0, std::string_view(kApiPrefix).size()) == kApiPrefix; }
+
+bool MatchesApiRoute(std::string_view path) {
+  const std::size_t n = std::string_view(kApiPrefix).size();
+  return IsApiPath(path) && (path.size() == n || path[n] == '/');
+}
+
+bool EscapesRoot(std::string_view path) {
+  if (path.find('\\') != std::string_view::npos || path.find('\0') != std::string_view::npos) return true;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    std::size_t end = path.find('/', start);
+    if (end == std::string_view::npos) end = path.size();
+    if (path.substr(start, end - start) == "..") return true;
+    start = end + 1;
+  }
+  return false;
+}
+
 std::string_view HeaderView(const httplib::Request& req, const std::string& name) {
   auto it = req.headers.find(name);
   return it == req.headers.end() ? std::string_view() : std::string_view(it->second);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -63,6 +64,12 @@ Problem NotFound(std::string what);
 // Whether an If-None-Match field matches `etag` (RFC 9110 section 13.1.2): "*", or any listed tag by weak
 // comparison (W/"x" and "x" are the same tag).
 bool IfNoneMatchHits(const std::string& field, const std::string& etag);
+// Whether `path` starts with kApiPrefix.
+bool IsApiPath(std::string_view path);
+// Whether `path` is one the API route (kApiPrefix + "(/.*)?") matches: the prefix alone or followed by '/'.
+bool MatchesApiRoute(std::string_view path);
+// Whether a (percent-decoded) request path has a ".." segment, a backslash or a NUL.
+bool EscapesRoot(std::string_view path);
 // Header names the hot paths look up, made once (httplib takes a name as a std::string).
 inline const std::string kAuthorizationHeader = "Authorization";
 inline const std::string kAcceptEncodingHeader = "Accept-Encoding";
