@@ -238,23 +238,26 @@ std::optional<BinomialFamily> DefaultOptimumFamily(const ModelSnapshot& snapshot
 // The headers of a /model body rendered once per version: its ETag; no-cache (a client revalidates, as the next
 // trial makes a new version); Vary, as the gzip form has its own ETag. Emplaced rather than set_header'ed: the values
 // are ours (an ETag is digits, a response key and a family name: ValidKey), so there is no CR or LF to scan for.
-void SetRenderedValidators(httplib::Response& res, const std::string& etag) {
+// Then a 304, and true, when If-None-Match names `etag` or the other encoding's ETag (the same content; other_etag()
+// is called only then).
+template <typename OtherEtag>
+bool RenderedNotModified(Context& ctx, const std::string& etag, OtherEtag other_etag) {
   static const std::string kEtag = "ETag", kCacheControl = "Cache-Control", kNoCache = "no-cache", kVary = "Vary",
                            kAcceptEncoding = "Accept-Encoding";
-  res.headers.emplace(kEtag, etag);
-  res.headers.emplace(kCacheControl, kNoCache);
-  res.headers.emplace(kVary, kAcceptEncoding);
+  ctx.res.headers.emplace(kEtag, etag);
+  ctx.res.headers.emplace(kCacheControl, kNoCache);
+  ctx.res.headers.emplace(kVary, kAcceptEncoding);
+  const std::string if_none_match(HeaderView(ctx.req, kIfNoneMatchHeader));
+  if (if_none_match.empty()) return false;
+  if (!IfNoneMatchHits(if_none_match, etag) && !IfNoneMatchHits(if_none_match, other_etag())) return false;
+  ctx.res.status = 304;
+  return true;
 }
 
 // GET /model?family=binomial|quasibinomial: the response's binomial body of this version (rendered once).
 Outcome ReplyBinomialModel(Context& ctx, const ResponseModel& m, BinomialFamily family) {
   const bool gzip = AcceptsGzip(HeaderView(ctx.req, kAcceptEncodingHeader));
-  const std::string etag = m.BinomialEtag(family, gzip);
-  SetRenderedValidators(ctx.res, etag);
-  const std::string if_none_match(HeaderView(ctx.req, kIfNoneMatchHeader));
-  if (!if_none_match.empty() &&
-      (IfNoneMatchHits(if_none_match, etag) || IfNoneMatchHits(if_none_match, m.BinomialEtag(family, !gzip)))) {
-    ctx.res.status = 304;
+  if (RenderedNotModified(ctx, m.BinomialEtag(family, gzip), [&] { return m.BinomialEtag(family, !gzip); })) {
     return std::nullopt;
   }
   if (gzip) ctx.res.set_header("Content-Encoding", "gzip");
@@ -335,12 +338,7 @@ Outcome HandleGetModel(Context& ctx) {
   if (auto p = ParseFamily(ctx, m->default_family, &family)) return p;
   if (family) return ReplyBinomialModel(ctx, *m, *family);
   const bool gzip = AcceptsGzip(HeaderView(ctx.req, kAcceptEncodingHeader));
-  const std::string etag = m->Etag(diagnostics, gzip);
-  SetRenderedValidators(ctx.res, etag);
-  const std::string if_none_match(HeaderView(ctx.req, kIfNoneMatchHeader));
-  if (!if_none_match.empty() &&
-      (IfNoneMatchHits(if_none_match, etag) || IfNoneMatchHits(if_none_match, m->Etag(diagnostics, !gzip)))) {
-    ctx.res.status = 304;
+  if (RenderedNotModified(ctx, m->Etag(diagnostics, gzip), [&] { return m->Etag(diagnostics, !gzip); })) {
     return std::nullopt;
   }
   if (gzip) ctx.res.set_header("Content-Encoding", "gzip");
