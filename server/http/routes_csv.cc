@@ -158,20 +158,22 @@ Outcome HandleExportCsv(Context& ctx) {
   comment_row("# label", [](const std::string& label, const std::string&) { return label; });
   comment_row("# unit", [](const std::string&, const std::string& unit) { return unit; });
   out += "trial_id,run_id,std,source";
-  for (const Factor& f : study.factors) out += "," + CsvField(f.key);
-  for (const ResponseDef& r : study.responses) out += "," + CsvField(r.key);
+  // Cells are appended to `out` one by one (also cheaper than a temporary per cell): `"," + std::string` inlined here
+  // draws GCC 12's false -Wrestrict (its bug 105329).
+  for (const Factor& f : study.factors) out.append(",").append(CsvField(f.key));
+  for (const ResponseDef& r : study.responses) out.append(",").append(CsvField(r.key));
   out += ",excluded,exclusion_reason,outside_region,operator,notes,client_id,version,correction_reason,created_at\r\n";
   for (const Trial& t : *trials) {
     out += std::to_string(t.id) + ",";
     // The run's provenance: a design run, or one added later (whose std a study of the same design lacks).
     auto run = t.data.run_id ? run_of_id.find(*t.data.run_id) : run_of_id.end();
     if (run != run_of_id.end()) {
-      out += std::to_string(run->second->id) + "," + std::to_string(run->second->std_order) + "," +
-             CsvField(run->second->source);
+      out.append(std::to_string(run->second->id)).append(",").append(std::to_string(run->second->std_order));
+      out.append(",").append(CsvField(run->second->source));
     } else {
       out += ",,";
     }
-    for (double x : t.data.settings) out += "," + Num(x);
+    for (double x : t.data.settings) out.append(",").append(Num(x));
     for (const ResponseDef& r : study.responses) {
       out += ",";
       auto it = t.data.responses.find(r.key);

@@ -14,6 +14,15 @@ namespace {
 
 constexpr std::size_t kMaxReasonLength = 2000;  // the reason of an exclusion, inclusion or correction
 
+// A trial's strong ETag, its version in quotes (what If-Match on PUT …/trials/{tid} names). Appended piece by piece:
+// GCC 12 reports a false -Wrestrict (its bug 105329) for a literal + std::string inlined into these handlers.
+void SetTrialETag(Context& ctx, int version) {
+  std::string etag = "\"";
+  etag += std::to_string(version);
+  etag += '"';
+  ctx.res.set_header("ETag", etag);
+}
+
 nlohmann::json WithModelVersion(Context& ctx, nlohmann::json body, std::int64_t study_id) {
   if (auto snapshot = ctx.app.models->Get(study_id)) body["model_version"] = snapshot->version;
   return body;
@@ -33,7 +42,7 @@ Outcome SetExcluded(Context& ctx, bool excluded) {
   if (reason.empty()) return Problem{ProblemKind::kInvalidValue, "reason must not be empty", "/reason", nullptr};
   StatusOr<Trial> trial = ctx.app.store->SetExcluded(study->id, *tid, excluded, reason, ctx.who.name);
   if (!trial.ok()) return ProblemFromStatus(trial.status());
-  ctx.res.set_header("ETag", "\"" + std::to_string(trial->version) + "\"");
+  SetTrialETag(ctx, trial->version);
   return ReplyJson(ctx, 200, WithModelVersion(ctx, TrialJson(*study, *trial), study->id));
 }
 
@@ -102,7 +111,7 @@ Outcome HandleAddTrial(Context& ctx) {
   const TrialWrite& w = written->front();
   if (w.key_reused) return IdempotencyKeyReused(w.trial.client_id, w.trial.id);
   if (w.replay) ctx.res.set_header("Idempotent-Replayed", "true");
-  ctx.res.set_header("ETag", "\"" + std::to_string(w.trial.version) + "\"");
+  SetTrialETag(ctx, w.trial.version);
   ctx.res.set_header("Location", std::string(kApiPrefix) + "/studies/" + std::to_string(study->id) + "/trials/" +
                                      std::to_string(w.trial.id));
   return ReplyJson(ctx, w.replay ? 200 : 201, WithModelVersion(ctx, TrialJson(*study, w.trial), study->id));
@@ -185,7 +194,7 @@ Outcome HandleCorrectTrial(Context& ctx) {
     if (trial.ok() || trial.status().code() != StatusCode::kAborted) break;
   }
   if (!trial.ok()) return ProblemFromStatus(trial.status());
-  ctx.res.set_header("ETag", "\"" + std::to_string(trial->version) + "\"");
+  SetTrialETag(ctx, trial->version);
   return ReplyJson(ctx, 200, WithModelVersion(ctx, TrialJson(*study, *trial), study->id));
 }
 
