@@ -14,5 +14,8 @@ endforeach()
 # About their seconds in the release tree on a quiet machine: ctest starts the long tests first (tests/api's COST).
 set_tests_properties(reliability_crash_safety PROPERTIES COST 21)
 set_tests_properties(reliability_concurrency PROPERTIES COST 22)
-set_tests_properties(reliability_connections PROPERTIES COST 21)
+# The connections test asserts latency budgets (p99 of /health and GET /model < 50 ms, 200 samples each) and cut
+# times within 1.5 s of a deadline: it measures the server, so it takes both of ctest -j2's slots and runs alone
+# (beside a browser test starting Chromium, two slow samples are enough to miss a p99 budget).
+set_tests_properties(reliability_connections PROPERTIES COST 21 PROCESSORS 2)
 set_tests_properties(reliability_memory PROPERTIES COST 10)
