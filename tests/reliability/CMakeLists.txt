@@ -16,6 +16,7 @@ set_tests_properties(reliability_crash_safety PROPERTIES COST 21)
 set_tests_properties(reliability_concurrency PROPERTIES COST 22)
 # The connections test asserts latency budgets (p99 of /health and GET /model < 50 ms, 200 samples each) and cut
 # times within 1.5 s of a deadline: it measures the server, so it takes both of ctest -j2's slots and runs alone
-# (beside a browser test starting Chromium, two slow samples are enough to miss a p99 budget).
+# (the nearest-rank p99 of 200 samples is the third slowest: three slow samples during a neighbour's burst, a
+# browser test starting Chromium say, miss the budget).
 set_tests_properties(reliability_connections PROPERTIES COST 21 PROCESSORS 2)
 set_tests_properties(reliability_memory PROPERTIES COST 10)
