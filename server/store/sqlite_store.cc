@@ -6,11 +6,13 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <optional>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
 #include "server/store/migrations.h"
+#include "server/store/statement_cache.h"
 #include "server/store/store_sql.h"
 #include "server/store/store_tx.h"
 
@@ -383,11 +385,14 @@ StatusOr<std::unique_ptr<Store>> Store::Open(const std::string& path, const Opti
   if (!checkpoint.ok()) return checkpoint.status();
   store->checkpoint_db_ = *checkpoint;
   for (int i = 0; i < options.read_connections; ++i) {
-    StatusOr<sqlite3*> reader = store_sql::OpenDatabase(path, false, options);
-    if (!reader.ok()) return reader.status();
-    store->all_readers_.push_back(*reader);
+    StatusOr<sqlite3*> db = store_sql::OpenDatabase(path, false, options);
+    if (!db.ok()) return db.status();
+    auto reader = std::make_unique<SqliteStore::Reader>();
+    reader->db = *db;
+    reader->statements = std::make_unique<store_sql::StatementCache>();
+    store->all_readers_.push_back(std::move(reader));
     MutexLock lock(&store->readers_mu_);
-    store->idle_readers_.push_back(*reader);
+    store->idle_readers_.push_back(store->all_readers_.back().get());
   }
   store->writer_ = std::thread([s = store.get()] { s->WriterLoop(); });
   store->checkpointer_ = std::thread([s = store.get()] { s->CheckpointLoop(); });
@@ -415,7 +420,10 @@ SqliteStore::~SqliteStore() {
   publish_cv_.SignalAll();
   if (publisher_.joinable()) publisher_.join();
   if (checkpoint_db_) store_sql::CloseDatabase(checkpoint_db_);
-  for (sqlite3* db : all_readers_) store_sql::CloseDatabase(db);
+  for (const std::unique_ptr<Reader>& reader : all_readers_) {
+    reader->statements->Clear();  // no lease is open any more: none of them is in use
+    store_sql::CloseDatabase(reader->db);
+  }
   if (writer_statements_) writer_statements_->Clear();
   if (writer_db_) store_sql::CloseDatabase(writer_db_);
 }
@@ -437,29 +445,39 @@ StoreStats SqliteStore::Stats() {
 
 // ---- readers ---------------------------------------------------------------------------------------------------------
 
+// An idle read connection for the lease's lifetime, its prepared statements in use on this thread meanwhile
+// (StatementCache::Use: every Stmt on db() takes its statement from them).
 class SqliteStore::ReadLease {
  public:
-  explicit ReadLease(SqliteStore* store) : store_(store), db_(store->AcquireReader()) {}
-  ~ReadLease() { store_->ReleaseReader(db_); }
-  sqlite3* db() const { return db_; }
+  explicit ReadLease(SqliteStore* store) : store_(store), reader_(store->AcquireReader()) {
+    statements_.emplace(reader_->statements.get(), reader_->db);
+  }
+  ~ReadLease() {
+    statements_.reset();  // this thread is done with the statements before another thread can lease them
+    store_->ReleaseReader(reader_);
+  }
+  ReadLease(const ReadLease&) = delete;
+  ReadLease& operator=(const ReadLease&) = delete;
+  sqlite3* db() const { return reader_->db; }
 
  private:
   SqliteStore* store_;
-  sqlite3* db_;
+  Reader* reader_;
+  std::optional<store_sql::StatementCache::Use> statements_;
 };
 
-sqlite3* SqliteStore::AcquireReader() {
+SqliteStore::Reader* SqliteStore::AcquireReader() {
   MutexLock lock(&readers_mu_);
   while (idle_readers_.empty()) readers_cv_.Wait(&readers_mu_);
-  sqlite3* db = idle_readers_.back();
+  Reader* reader = idle_readers_.back();
   idle_readers_.pop_back();
-  return db;
+  return reader;
 }
 
-void SqliteStore::ReleaseReader(sqlite3* db) {
+void SqliteStore::ReleaseReader(Reader* reader) {
   {
     MutexLock lock(&readers_mu_);
-    idle_readers_.push_back(db);
+    idle_readers_.push_back(reader);
   }
   readers_cv_.Signal();
 }

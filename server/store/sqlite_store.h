@@ -108,6 +108,12 @@ class SqliteStore final : public Store {
     LeaseDelta leases;  // of the writes that committed, in commit order
   };
   class ReadLease;
+  // One read connection and its prepared statements (a study's read runs the same dozen statements every time, and
+  // parsing them was 42 % of GET /studies/{id}'s instructions). Used by one ReadLease at a time.
+  struct Reader {
+    sqlite3* db = nullptr;
+    std::unique_ptr<store_sql::StatementCache> statements;
+  };
 
   friend class Store;  // Store::Open constructs it
   SqliteStore() = default;
@@ -138,8 +144,8 @@ class SqliteStore final : public Store {
   // (publisher_busy_, taken before writer_busy_ is given back); the acknowledged listener follows on the publisher
   // thread.
   Status RunInline(WriteOp& op) EXCLUDES(queue_mu_, publish_mu_);
-  sqlite3* AcquireReader() EXCLUDES(readers_mu_);
-  void ReleaseReader(sqlite3* db) EXCLUDES(readers_mu_);
+  Reader* AcquireReader() EXCLUDES(readers_mu_);
+  void ReleaseReader(Reader* reader) EXCLUDES(readers_mu_);
 
   std::string path_;
   Options options_;
@@ -181,8 +187,8 @@ class SqliteStore final : public Store {
 
   Mutex readers_mu_;
   CondVar readers_cv_;
-  std::vector<sqlite3*> idle_readers_ GUARDED_BY(readers_mu_);
-  std::vector<sqlite3*> all_readers_;  // filled by Open, then only read (closed by the destructor)
+  std::vector<Reader*> idle_readers_ GUARDED_BY(readers_mu_);
+  std::vector<std::unique_ptr<Reader>> all_readers_;  // filled by Open, then only read (closed by the destructor)
 };
 
 }  // namespace fieldtune

@@ -1,5 +1,6 @@
 // Store against a real temporary SQLite file: round trip, idempotent client ids, append-only corrections and
-// exclusions with versions, group commit of concurrent writers, and persistence across reopen.
+// exclusions with versions, group commit of concurrent writers, persistence across reopen, and reads on reused
+// prepared statements seeing every commit.
 #include "server/store/store.h"
 
 #include <unistd.h>
@@ -136,6 +137,38 @@ TEST_F(StoreTest, ConcurrentWritersShareCommitsAndLoseNothing) {
   std::printf("writes %llu in %llu commits\n", static_cast<unsigned long long>(stats.writes),
               static_cast<unsigned long long>(stats.commits));
   EXPECT_LT(stats.commits, stats.writes);
+}
+
+// Reads keep their prepared statements per connection (SqliteStore::Reader): with one read connection every read
+// below reuses the previous read's statements, and each must still see every commit made since (a statement left
+// unreset would hold its read transaction, and with it the snapshot of an earlier commit).
+TEST_F(StoreTest, ReadsOnReusedStatementsSeeEveryCommit) {
+  Store::Options options;
+  options.read_connections = 1;
+  StatusOr<std::unique_ptr<Store>> opened = Store::Open(path_, options);
+  ASSERT_TRUE(opened.ok()) << opened.status().ToString();
+  Store& store = **opened;
+  const std::int64_t study_id = store.CreateStudy(SeedStudy(), "admin")->id;
+  for (int i = 1; i <= 5; ++i) {
+    NewTrial t;
+    t.client_id = "phone-" + std::to_string(i);
+    t.data.settings = {3.0, 150};
+    t.data.responses["success"] = ResponseValue{50.0 + i, std::nullopt, std::nullopt};
+    ASSERT_TRUE(store.AddTrials(study_id, {t}, "field").ok());
+    std::int64_t cursor = 0;
+    StatusOr<std::vector<Trial>> trials = store.ListTrials(study_id, 0, &cursor);
+    ASSERT_TRUE(trials.ok()) << trials.status().ToString();
+    ASSERT_EQ(trials->size(), static_cast<std::size_t>(i));
+    EXPECT_EQ(trials->back().data.responses.at("success").value, 50.0 + i);
+    StatusOr<Study> study = store.GetStudy(study_id);
+    ASSERT_TRUE(study.ok()) << study.status().ToString();
+    EXPECT_EQ(study->name, "tea");
+  }
+  std::int64_t cursor = 0;
+  const std::int64_t first = store.ListTrials(study_id, 0, &cursor)->front().id;
+  ASSERT_TRUE(store.SetExcluded(study_id, first, true, "wet leaves", "field").ok());
+  EXPECT_TRUE(store.ListTrials(study_id, 0, &cursor)->front().excluded);
+  EXPECT_EQ(store.ListStudies()->size(), 1u);
 }
 
 }  // namespace
