@@ -36,7 +36,10 @@ std::string Term::Name() const {
   for (size_t i = 0; i < powers.size(); ++i) {
     if (powers[i] == 0) continue;
     name += FactorLetter(static_cast<int>(i));
-    if (powers[i] > 1) name += "^" + std::to_string(powers[i]);
+    if (powers[i] > 1) {
+      name += '^';  // appended: "^" + std::to_string(...) draws GCC 12's false -Wrestrict (bug 105329)
+      name += std::to_string(powers[i]);
+    }
   }
   return name;
 }

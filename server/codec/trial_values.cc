@@ -42,8 +42,12 @@ std::optional<Problem> CheckResponseValue(const ResponseDef& def, const Response
   bool below = def.min_value && value.value < *def.min_value;
   bool above = def.max_value && value.value > *def.max_value;
   if (below || above) {
-    std::string range = "[" + (def.min_value ? std::to_string(*def.min_value) : std::string("-inf")) + ", " +
-                        (def.max_value ? std::to_string(*def.max_value) : std::string("inf")) + "]";
+    // Appended piece by piece: "[" + std::string inlined here draws GCC 12's false -Wrestrict (bug 105329).
+    std::string range = "[";
+    range += def.min_value ? std::to_string(*def.min_value) : std::string("-inf");
+    range += ", ";
+    range += def.max_value ? std::to_string(*def.max_value) : std::string("inf");
+    range += ']';
     return Problem{ProblemKind::kOutsideBounds,
                    "'" + def.key + "' = " + std::to_string(value.value) + " is outside its physical bounds " + range,
                    pointer, nullptr};

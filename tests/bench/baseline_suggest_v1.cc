@@ -515,6 +515,7 @@ const char* BaselineSuggestModelName(SuggestModel model) {
     case SuggestModel::kQuadratic: return "quadratic";
     case SuggestModel::kLocal: return "local_gp";
     case SuggestModel::kSurrogate: return "surrogate";  // not produced by this version
+    case SuggestModel::kBinomial: return "binomial_glm";  // nor this
   }
   return "unknown";
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/analysis.h"
@@ -11,6 +12,15 @@
 namespace fieldtune::bench {
 
 inline constexpr uint64_t kBenchSeed = 20221005;
+
+// "x1", "x2", ...: factor i's key. Appended rather than "x" + std::to_string(...): once inlined after such a loop,
+// GCC 12 reports a false -Wrestrict (its bug 105329) for that, and for assigning a literal to a std::string (hence
+// the assign(1, 'y') below and in optimize_bench.cc).
+inline std::string FactorKey(int i) {
+  std::string key = "x";
+  key += std::to_string(i + 1);
+  return key;
+}
 
 class SplitMix64 {
  public:
@@ -51,8 +61,8 @@ inline Observation RandomTrial(SplitMix64& rng, int k, int run) {
 
 inline Dataset RandomDataset(int n, int k, uint64_t seed = kBenchSeed) {
   Dataset d;
-  for (int i = 0; i < k; ++i) d.factors.push_back({"x" + std::to_string(i + 1), "", "", -1.0, 1.0});
-  d.response = "y";
+  for (int i = 0; i < k; ++i) d.factors.push_back({FactorKey(i), "", "", -1.0, 1.0});
+  d.response.assign(1, 'y');
   SplitMix64 rng(seed);
   d.runs.reserve(n);
   for (int r = 0; r < n; ++r) d.runs.push_back(RandomTrial(rng, k, r + 1));

@@ -33,7 +33,7 @@ BinomialDataset LargeDataset() {
   const Dataset ols = bench::RandomDataset(kLargeN, kLargeK);
   BinomialDataset d;
   d.factors = ols.factors;
-  d.response = "y";
+  d.response = ols.response;
   bench::SplitMix64 rng(bench::kBenchSeed + 7);
   d.runs.reserve(kLargeN);
   for (const Observation& o : ols.runs) {

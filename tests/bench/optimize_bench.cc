@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "core/optimize.h"
+#include "tests/bench/bench_data.h"
 #include "tests/unit/core/seed_bbd_fixture.h"
 
 namespace fieldtune {
@@ -47,9 +48,9 @@ ResponseGoal EightFactorGoal() {
     beta.push_back(static_cast<double>(state >> 11) / 9007199254740992.0 * 10.0 - 5.0);
   }
   std::vector<Factor> factors;
-  for (int i = 0; i < k; ++i) factors.push_back({"x" + std::to_string(i + 1), "", "", 0.0, 10.0});
+  for (int i = 0; i < k; ++i) factors.push_back({bench::FactorKey(i), "", "", 0.0, 10.0});
   ResponseGoal r;
-  r.name = "y";
+  r.name.assign(1, 'y');
   const int df = static_cast<int>(design.size() - terms.size());
   r.model = testing::ModelFromDesign(factors, design, std::move(terms), std::move(beta), 1.0, df);
   r.desirability.goal = Goal::kMaximize;

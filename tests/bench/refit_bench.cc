@@ -16,7 +16,7 @@ namespace {
 Study BenchStudy(int k) {
   Study s;
   s.id = 1;
-  for (int i = 0; i < k; ++i) s.factors.push_back({"x" + std::to_string(i + 1), "", "", -1.0, 1.0});
+  for (int i = 0; i < k; ++i) s.factors.push_back({bench::FactorKey(i), "", "", -1.0, 1.0});
   ResponseDef r;
   r.key = "y";
   r.goal = "maximize";

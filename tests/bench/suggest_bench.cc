@@ -15,6 +15,7 @@
 #include "core/suggest.h"
 #include "core/surrogate.h"
 #include "tests/bench/baseline_suggest_v1.h"
+#include "tests/bench/bench_data.h"
 #include "tests/unit/core/seed_bbd_fixture.h"
 
 namespace fieldtune {
@@ -62,7 +63,7 @@ StudyState SeedSeason60() {
 StudyState EightFactor200() {
   const int k = 8;
   StudyState s;
-  for (int i = 0; i < k; ++i) s.factors.push_back({"x" + std::to_string(i + 1), "", "", 0.0, 10.0});
+  for (int i = 0; i < k; ++i) s.factors.push_back({bench::FactorKey(i), "", "", 0.0, 10.0});
   Noise noise;
   for (const auto& u : HaltonPoints(k, 200, 1)) {
     std::vector<double> x(k);

@@ -111,7 +111,9 @@ TEST(AnalyzeOptionsTest, BackwardReductionKeepsHierarchy) {
     if (t.IsIntercept()) continue;
     bool contained = false;
     for (const Term& other : a->term_list) contained = contained || (!(other == t) && other.Contains(t));
-    if (!contained) EXPECT_LE(FindRow(*a, t.Name())->p, options.alpha_out) << t.Name();
+    if (!contained) {
+      EXPECT_LE(FindRow(*a, t.Name())->p, options.alpha_out) << t.Name();
+    }
   }
   // Identity: the reduced model equals Analyze with its terms given as a list.
   AnalysisOptions custom;

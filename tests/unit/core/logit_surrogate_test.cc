@@ -365,7 +365,9 @@ TEST(LogitSurrogate, ExpectedMeanIsTheRatesPosteriorMean) {
       integral += w * std::exp(-0.5 * z * z) / std::sqrt(2.0 * kPi) * 100.0 / (1.0 + std::exp(-(eta + sd_eta * z)));
     }
     EXPECT_NEAR(surface->ExpectedMean(x), integral, 2.0) << x[0] << " " << x[1] << " " << x[2];
-    if (mu > 0.5) EXPECT_LT(surface->ExpectedMean(x), rate);
+    if (mu > 0.5) {
+      EXPECT_LT(surface->ExpectedMean(x), rate);
+    }
   }
 }
 

@@ -131,7 +131,9 @@ TEST(CsvReaderTest, RandomInputEitherParsesConsistentlyOrFailsCleanly) {
     ASSERT_EQ(t->rows.size(), t->lines.size());
     for (size_t r = 0; r < t->rows.size(); ++r) {
       EXPECT_EQ(t->rows[r].size(), t->header.size()) << "input: " << text;
-      if (r > 0) EXPECT_GT(t->lines[r], t->lines[r - 1]) << "input: " << text;
+      if (r > 0) {
+        EXPECT_GT(t->lines[r], t->lines[r - 1]) << "input: " << text;
+      }
     }
   }
   EXPECT_GT(parsed, 0) << "some random inputs are valid CSV";

@@ -123,7 +123,10 @@ TEST_F(StoreFaultsTest, RandomWriteAndFsyncFaultsInGroupCommitsFailOnlyTheWrites
   for (int w = 0; w < kThreads; ++w) {
     threads.emplace_back([&, w] {
       for (int i = 0; i < kWritesPerThread; ++i) {
-        std::string id = "w" + std::to_string(w) + "-" + std::to_string(i);
+        std::string id = "w";  // appended: a literal + std::string here draws GCC 12's false -Wrestrict
+        id += std::to_string(w);
+        id += '-';
+        id += std::to_string(i);
         Status s = Add(id);
         std::lock_guard<std::mutex> lock(mu);
         result[id] = s;
