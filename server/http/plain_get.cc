@@ -48,15 +48,11 @@ struct CharClasses {
 };
 constexpr CharClasses kChars;
 
-bool EndsWith(std::string_view s, std::string_view tail) {
-  return s.size() >= tail.size() && s.substr(s.size() - tail.size()) == tail;
-}
-
 // API GET routes whose answer httplib itself encodes: text it compresses when the client accepts gzip or br
 // (the metrics, the OpenAPI document, the CSV export) and the chunked event stream.
 bool HttplibEncodedRoute(std::string_view path) {
   const std::string_view rest = path.substr(std::string_view(kApiPrefix).size());  // path: MatchesApiRoute
-  return rest == "/metrics" || rest == "/openapi.yaml" || EndsWith(rest, "/events") || EndsWith(rest, "/export.csv");
+  return rest == "/metrics" || rest == "/openapi.yaml" || rest.ends_with("/events") || rest.ends_with("/export.csv");
 }
 
 // Fields httplib acts on before the handler (Range, Expect, Connection but "keep-alive", HTTP/1.1's default, which

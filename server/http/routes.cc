@@ -171,7 +171,7 @@ bool IfNoneMatchHits(const std::string& field, const std::string& etag) {
   return false;
 }
 
-bool IsApiPath(std::string_view path) { return path.substr(0, std::string_view(kApiPrefix).size()) == kApiPrefix; }
+bool IsApiPath(std::string_view path) { return path.starts_with(kApiPrefix); }
 
 bool MatchesApiRoute(std::string_view path) {
   const std::size_t n = std::string_view(kApiPrefix).size();
