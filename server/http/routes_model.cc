@@ -242,11 +242,10 @@ std::optional<BinomialFamily> DefaultOptimumFamily(const ModelSnapshot& snapshot
 // is called only then).
 template <typename OtherEtag>
 bool RenderedNotModified(Context& ctx, const std::string& etag, OtherEtag other_etag) {
-  static const std::string kEtag = "ETag", kCacheControl = "Cache-Control", kNoCache = "no-cache", kVary = "Vary",
-                           kAcceptEncoding = "Accept-Encoding";
+  static const std::string kEtag = "ETag", kCacheControl = "Cache-Control", kNoCache = "no-cache", kVary = "Vary";
   ctx.res.headers.emplace(kEtag, etag);
   ctx.res.headers.emplace(kCacheControl, kNoCache);
-  ctx.res.headers.emplace(kVary, kAcceptEncoding);
+  ctx.res.headers.emplace(kVary, kAcceptEncodingHeader);
   const std::string if_none_match(HeaderView(ctx.req, kIfNoneMatchHeader));
   if (if_none_match.empty()) return false;
   if (!IfNoneMatchHits(if_none_match, etag) && !IfNoneMatchHits(if_none_match, other_etag())) return false;
