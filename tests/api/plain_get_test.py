@@ -14,7 +14,7 @@ import re
 import socket
 import unittest
 
-from fieldtune_server import Server, TOKENS, run_unittests
+from fieldtune_server import Server, TOKENS, metric, run_unittests
 
 ARGS = None
 ORIGIN = "https://example.org"
@@ -65,10 +65,8 @@ class PlainGetTest(unittest.TestCase):
             return head, body
 
     def plain_count(self):
-        _, body = self.exchange(request_bytes("GET", "/api/v1/metrics", ["Authorization: Bearer " + TOKENS["read"]]))
-        m = re.search(rb"^fieldtune_http_plain_requests_total (\d+)$", body, re.M)
-        self.assertIsNotNone(m, "no plain-request counter in /metrics")
-        return int(m.group(1))
+        # /metrics itself is left to httplib (it may be compressed), so reading it counts nothing here.
+        return int(metric(self.server, "fieldtune_http_plain_requests_total"))
 
     def etag(self, target, headers):
         head, _ = self.exchange(request_bytes("GET", target, headers))
