@@ -154,16 +154,16 @@ Outcome ReadJsonBody(const Context& ctx, nlohmann::json* out) {
   return ParseJsonBody(ctx.req.get_header_value("Content-Type"), ctx.req.body, out);
 }
 
-bool IfNoneMatchHits(const std::string& field, const std::string& etag) {
-  auto opaque = [](std::string tag) { return tag.rfind("W/", 0) == 0 ? tag.substr(2) : tag; };
-  const std::string mine = opaque(etag);
+bool IfNoneMatchHits(std::string_view field, std::string_view etag) {
+  auto opaque = [](std::string_view tag) { return tag.starts_with("W/") ? tag.substr(2) : tag; };
+  const std::string_view mine = opaque(etag);
   std::size_t start = 0;
   while (start < field.size()) {
     std::size_t end = std::min(field.find(',', start), field.size());
     std::size_t first = field.find_first_not_of(" \t", start);
     std::size_t last = field.find_last_not_of(" \t", end - 1);
-    if (first < end && last != std::string::npos && last >= first) {
-      std::string tag = field.substr(first, last - first + 1);
+    if (first < end && last != std::string_view::npos && last >= first) {
+      std::string_view tag = field.substr(first, last - first + 1);
       if (tag == "*" || opaque(tag) == mine) return true;
     }
     start = end + 1;

@@ -63,7 +63,7 @@ Outcome ReadJsonBody(const Context& ctx, nlohmann::json* out);
 Problem NotFound(std::string what);
 // Whether an If-None-Match field matches `etag` (RFC 9110 section 13.1.2): "*", or any listed tag by weak
 // comparison (W/"x" and "x" are the same tag).
-bool IfNoneMatchHits(const std::string& field, const std::string& etag);
+bool IfNoneMatchHits(std::string_view field, std::string_view etag);
 // Whether `path` starts with kApiPrefix.
 bool IsApiPath(std::string_view path);
 // Whether `path` is one the API route (kApiPrefix + "(/.*)?") matches: the prefix alone or followed by '/'.

@@ -246,7 +246,7 @@ bool RenderedNotModified(Context& ctx, const std::string& etag, OtherEtag other_
   ctx.res.headers.emplace(kEtag, etag);
   ctx.res.headers.emplace(kCacheControl, kNoCache);
   ctx.res.headers.emplace(kVary, kAcceptEncodingHeader);
-  const std::string if_none_match(HeaderView(ctx.req, kIfNoneMatchHeader));
+  const std::string_view if_none_match = HeaderView(ctx.req, kIfNoneMatchHeader);
   if (if_none_match.empty()) return false;
   if (!IfNoneMatchHits(if_none_match, etag) && !IfNoneMatchHits(if_none_match, other_etag())) return false;
   ctx.res.status = 304;
